@@ -1,0 +1,29 @@
+// wingman: the command-line entry point (topology tools now; sim, run, compare later).
+//
+// Exit codes: 0 success; 1 a tool or system failure (e.g. graphviz missing); 2 invalid input or
+// usage (every problem on stderr).
+#include <CLI/CLI.hpp>
+#include <iostream>
+
+#include "topology_cmd.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"wingman: adaptive (MRAC) consensus of UAV formations, one process per UAV"};
+  app.require_subcommand(1);
+  int exit_code = 0;
+  wingman::cli::add_topology_commands(app, exit_code);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);  // prints the message and usage hint
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << '\n';
+    return 1;
+  }
+  return exit_code;
+}

@@ -1,0 +1,178 @@
+#include "topology_cmd.h"
+
+#include <iostream>
+#include <memory>
+
+#include "wingman/topology/formation.h"
+#include "wingman/topology/generate.h"
+#include "wingman/util/process.h"
+
+namespace wingman::cli {
+namespace topo = wingman::topology;
+
+namespace {
+
+constexpr int kOk = 0;
+constexpr int kInvalid = 2;  ///< invalid input (file, options); every problem is on stderr
+
+/// Loads a topology; on failure prints every problem to stderr and returns empty.
+std::unique_ptr<topo::Formation> load_or_report(const std::string& path) {
+  try {
+    return std::make_unique<topo::Formation>(topo::load_topology(path));
+  } catch (const topo::TopologyError& e) {
+    for (const auto& p : e.problems()) std::cerr << "error: " << p.to_string() << '\n';
+    std::cerr << path << ": " << e.problems().size() << " problem"
+              << (e.problems().size() == 1 ? "" : "s") << "; not a valid topology\n";
+  }
+  return nullptr;
+}
+
+std::string summary(const topo::Formation& f) {
+  std::string s = f.name() + ": " + std::to_string(f.size()) + " UAV" + (f.size() == 1 ? "" : "s") +
+                  ", depth " + std::to_string(f.depth()) + ", lead " + f.uav(f.lead()).id;
+  const auto b = f.backup_count();
+  s += ", " + std::to_string(b) + " backup link" + (b == 1 ? "" : "s");
+  return s;
+}
+
+void show_tree(const topo::Formation& f, std::ostream& os) {
+  os << summary(f) << '\n';
+  // Iterative depth-first walk; `prefix` holds the tree drawing of the ancestors.
+  struct Item {
+    topo::UavIndex uav;
+    std::string prefix;
+    bool last;
+  };
+  std::vector<Item> stack{{f.lead(), "", true}};
+  while (!stack.empty()) {
+    Item it = std::move(stack.back());
+    stack.pop_back();
+    const topo::Uav& u = f.uav(it.uav);
+    std::string line;
+    std::string child_prefix;
+    if (!u.leader) {
+      line = u.id + "  (lead)";
+    } else {
+      line = it.prefix + (it.last ? "└── " : "├── ") + u.id + "  depth " + std::to_string(u.depth);
+      child_prefix = it.prefix + (it.last ? "    " : "│   ");
+    }
+    if (!u.backups.empty()) {
+      line += "  backup:";
+      for (std::size_t k = 0; k < u.backups.size(); ++k)
+        line += (k ? ", " : " ") + f.uav(u.backups[k]).id;
+    }
+    os << line << '\n';
+    for (std::size_t k = u.children.size(); k-- > 0;)
+      stack.push_back(Item{u.children[k], child_prefix, k + 1 == u.children.size()});
+  }
+}
+
+bool ends_with(const std::string& s, const std::string& suffix) {
+  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+int render(const std::string& path, const std::string& out) {
+  std::string format;
+  if (ends_with(out, ".svg")) format = "svg";
+  if (ends_with(out, ".png")) format = "png";
+  if (format.empty()) {
+    std::cerr << "error: -o " << out << ": expected a file name ending in .svg or .png\n";
+    return kInvalid;
+  }
+  auto f = load_or_report(path);
+  if (!f) return kInvalid;
+  util::ProcessResult r;
+  try {
+    r = util::run_process({"dot", "-T" + format}, topo::draw_dot(*f), std::chrono::minutes(2));
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << " (install graphviz: scripts/install-deps.sh)\n";
+    return 1;
+  }
+  if (r.timed_out || r.exit_code != 0 || r.out.empty()) {
+    std::cerr << "error: graphviz 'dot' failed"
+              << (r.timed_out ? " (timed out)"
+                              : r.term_signal ? " (signal " + std::to_string(r.term_signal) + ")"
+                                              : " (exit " + std::to_string(r.exit_code) + ")")
+              << ": " << r.err << '\n';
+    return 1;
+  }
+  try {
+    util::write_file_atomic(out, r.out);
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << '\n';
+    return 1;
+  }
+  std::cout << "wrote " << out << " (" << r.out.size() << " bytes): " << summary(*f) << '\n';
+  return kOk;
+}
+
+}  // namespace
+
+void add_topology_commands(CLI::App& app, int& exit_code) {
+  auto* topology = app.add_subcommand("topology", "Check, show, draw and generate formation graphs");
+  topology->require_subcommand(1);
+
+  auto file = std::make_shared<std::string>();
+  auto* check = topology->add_subcommand(
+      "check", "Validate a topology file: exit 0 with a summary, or 2 with every problem");
+  check->add_option("FILE", *file, "topology file (Graphviz DOT digraph)")->required();
+  check->callback([file, &exit_code] {
+    auto f = load_or_report(*file);
+    if (f) std::cout << summary(*f) << '\n';
+    exit_code = f ? kOk : kInvalid;
+  });
+
+  auto* show = topology->add_subcommand("show", "Print who follows whom as an indented tree");
+  show->add_option("FILE", *file, "topology file")->required();
+  show->callback([file, &exit_code] {
+    auto f = load_or_report(*file);
+    if (f) show_tree(*f, std::cout);
+    exit_code = f ? kOk : kInvalid;
+  });
+
+  auto out = std::make_shared<std::string>();
+  auto* draw = topology->add_subcommand("render", "Draw a topology with graphviz dot (SVG or PNG)");
+  draw->add_option("FILE", *file, "topology file")->required();
+  draw->add_option("-o,--output", *out, "output drawing, OUT.svg or OUT.png")->required();
+  draw->callback([file, out, &exit_code] { exit_code = render(*file, *out); });
+
+  auto shape = std::make_shared<std::string>();
+  auto opts = std::make_shared<topo::GenerateOptions>();
+  auto* gen = topology->add_subcommand("generate", "Write a valid topology of a given shape");
+  gen->add_option("--shape", *shape, "chain|star|tree|v|random")
+      ->required()
+      ->check(CLI::IsMember({"chain", "star", "tree", "v", "random"}));
+  gen->add_option("--n", opts->n, "UAVs including the lead (1.." +
+                                      std::to_string(topo::kMaxUavs) + ")")
+      ->required();
+  gen->add_option("--branching", opts->branching, "children per UAV for --shape tree")
+      ->capture_default_str();
+  gen->add_option("--seed", opts->seed, "seed for --shape random")->capture_default_str();
+  gen->add_option("-o,--output", *out, "output file (default: standard output)");
+  gen->callback([shape, opts, out, &exit_code] {
+    opts->shape = *topo::parse_shape(*shape);
+    std::string dot;
+    try {
+      dot = topo::generate_dot(*opts);
+      topo::parse_topology(dot, "generated");  // always-on check of the generator itself
+    } catch (const std::exception& e) {
+      std::cerr << "error: " << e.what() << '\n';
+      exit_code = kInvalid;
+      return;
+    }
+    if (out->empty()) {
+      std::cout << dot;
+    } else {
+      try {
+        util::write_file_atomic(*out, dot);
+      } catch (const std::exception& e) {
+        std::cerr << "error: " << e.what() << '\n';
+        exit_code = 1;
+        return;
+      }
+    }
+    exit_code = kOk;
+  });
+}
+
+}  // namespace wingman::cli

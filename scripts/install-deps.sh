@@ -1,0 +1,39 @@
+#!/usr/bin/env bash
+# Installs, from Debian bookworm's archive, exactly what wingman's build, tests and demo need.
+# Idempotent: when every package is already installed it does nothing (no apt-get update).
+# Usage: scripts/install-deps.sh            (as root, or with sudo on PATH)
+set -euo pipefail
+
+packages=(
+  # toolchain
+  g++ cmake make ninja-build pkg-config
+  # libraries
+  libboost-graph-dev libcli11-dev libeigen3-dev libyaml-cpp-dev nlohmann-json3-dev
+  # tests, benchmarks, fuzzing (clang's libFuzzer runtime)
+  libgtest-dev libgmock-dev libbenchmark-dev clang libclang-rt-14-dev
+  # drawing topologies
+  graphviz
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q '^install ok installed$'; then
+    missing+=("$p")
+  fi
+done
+
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install-deps: all ${#packages[@]} packages present"
+  exit 0
+fi
+
+sudo=""
+if [ "$(id -u)" -ne 0 ]; then
+  if command -v sudo >/dev/null 2>&1; then sudo="sudo"; else
+    echo "install-deps: need root to install: ${missing[*]}" >&2; exit 1
+  fi
+fi
+echo "install-deps: installing ${missing[*]}"
+export DEBIAN_FRONTEND=noninteractive
+$sudo apt-get update -q
+$sudo apt-get install -y -q --no-install-recommends "${missing[@]}"

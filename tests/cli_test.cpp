@@ -1,0 +1,174 @@
+// Tests of the `wingman` executable, run as a real child process: exit codes (0 valid, 2
+// invalid, never a signal), messages on stderr, drawings made by graphviz.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "wingman/util/process.h"
+
+namespace fs = std::filesystem;
+using wingman::util::ProcessResult;
+
+namespace {
+
+const fs::path kSource = WINGMAN_SOURCE_DIR;
+
+ProcessResult run_wingman(std::vector<std::string> args, const std::string& input = "") {
+  args.insert(args.begin(), WINGMAN_BIN);
+  ProcessResult r = wingman::util::run_process(args, input, std::chrono::seconds(60));
+  EXPECT_FALSE(r.timed_out);
+  EXPECT_EQ(r.term_signal, 0) << "killed by a signal";
+  return r;
+}
+
+std::string read(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::string replace_all(std::string s, const std::string& from, const std::string& to) {
+  for (std::size_t at = 0; (at = s.find(from, at)) != std::string::npos; at += to.size())
+    s.replace(at, from.size(), to);
+  return s;
+}
+
+class TempDir {
+ public:
+  TempDir() {
+    path_ = fs::temp_directory_path() /
+            ("wingman_cli_test_" + std::string(::testing::UnitTest::GetInstance()
+                                                   ->current_test_info()
+                                                   ->name()));
+    fs::remove_all(path_);
+    fs::create_directories(path_);
+  }
+  ~TempDir() { fs::remove_all(path_); }
+  fs::path operator/(const std::string& s) const { return path_ / s; }
+
+ private:
+  fs::path path_;
+};
+
+std::vector<fs::path> files(const fs::path& dir, const std::string& ext) {
+  std::vector<fs::path> out;
+  for (const auto& e : fs::directory_iterator(dir))
+    if (e.path().extension() == ext) out.push_back(e.path());
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+}  // namespace
+
+TEST(Cli, CheckAcceptsEveryExample) {
+  const auto examples = files(kSource / "topology", ".dot");
+  ASSERT_GE(examples.size(), 6u);
+  for (const auto& f : examples) {
+    ProcessResult r = run_wingman({"topology", "check", f.string()});
+    EXPECT_EQ(r.exit_code, 0) << f << r.err;
+    EXPECT_EQ(r.out.rfind(f.string() + ": ", 0), 0u) << r.out;
+    EXPECT_NE(r.out.find(" UAVs, depth "), std::string::npos) << r.out;
+    EXPECT_TRUE(r.err.empty()) << r.err;
+  }
+  EXPECT_EQ(run_wingman({"topology", "check", (kSource / "topology/paper.dot").string()}).out,
+            (kSource / "topology/paper.dot").string() +
+                ": 2 UAVs, depth 1, lead lead, 0 backup links\n");
+}
+
+TEST(Cli, CheckRejectsEveryBadFileWithItsMessages) {
+  const fs::path dir = kSource / "tests/topology/bad";
+  for (const auto& f : files(dir, ".dot")) {
+    ProcessResult r = run_wingman({"topology", "check", f.string()});
+    EXPECT_EQ(r.exit_code, 2) << f;
+    EXPECT_TRUE(r.out.empty()) << r.out;
+    std::string want;
+    std::istringstream in(read(fs::path(f).replace_extension(".expected")));
+    std::size_t n = 0;
+    for (std::string line; std::getline(in, line); ++n) want += "error: " + line + "\n";
+    want += f.filename().string() + ": " + std::to_string(n) + " problem" + (n == 1 ? "" : "s") +
+            "; not a valid topology\n";
+    EXPECT_EQ(replace_all(r.err, dir.string() + "/", ""), want) << f;
+  }
+}
+
+TEST(Cli, MissingFileAndBadUsageExitTwo) {
+  ProcessResult r = run_wingman({"topology", "check", "/nonexistent/x.dot"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("/nonexistent/x.dot: cannot open file for reading"), std::string::npos);
+  EXPECT_EQ(run_wingman({}).exit_code, 2);
+  EXPECT_EQ(run_wingman({"topology"}).exit_code, 2);
+  EXPECT_EQ(run_wingman({"topology", "check"}).exit_code, 2);
+  EXPECT_EQ(run_wingman({"topology", "frobnicate", "x"}).exit_code, 2);
+  EXPECT_EQ(run_wingman({"topology", "generate", "--shape", "blob", "--n", "3"}).exit_code, 2);
+  EXPECT_EQ(run_wingman({"topology", "generate", "--shape", "tree", "--n", "abc"}).exit_code, 2);
+  ProcessResult big = run_wingman({"topology", "generate", "--shape", "tree", "--n", "1001"});
+  EXPECT_EQ(big.exit_code, 2);
+  EXPECT_NE(big.err.find("--n 1001: expected 1..1000 UAVs"), std::string::npos) << big.err;
+  EXPECT_EQ(run_wingman({"--help"}).exit_code, 0);
+}
+
+TEST(Cli, ShowPrintsTheTreeWithDepthsAndBackups) {
+  ProcessResult r = run_wingman({"topology", "show", (kSource / "topology/backup9.dot").string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("lead  (lead)\n"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("└── tail  depth 1\n"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("    └── slot  depth 2  backup: left1, right1\n"), std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("            └── sweep2  depth 4\n"), std::string::npos) << r.out;
+}
+
+TEST(Cli, RenderEveryExampleToSvgAndPng) {
+  TempDir tmp;
+  for (const auto& f : files(kSource / "topology", ".dot")) {
+    const fs::path svg = tmp / (f.stem().string() + ".svg");
+    ProcessResult r = run_wingman({"topology", "render", f.string(), "-o", svg.string()});
+    ASSERT_EQ(r.exit_code, 0) << f << r.err;
+    const std::string text = read(svg);
+    EXPECT_NE(text.find("<svg"), std::string::npos) << svg;
+    EXPECT_NE(text.find("</svg>"), std::string::npos) << svg;
+    EXPECT_NE(text.find(">lead</text>"), std::string::npos) << svg;
+    const fs::path png = tmp / (f.stem().string() + ".png");
+    r = run_wingman({"topology", "render", f.string(), "-o", png.string()});
+    ASSERT_EQ(r.exit_code, 0) << f << r.err;
+    const std::string bytes = read(png);
+    ASSERT_GT(bytes.size(), 1000u);
+    EXPECT_EQ(bytes.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8)) << png;
+  }
+  // Backups are drawn dashed.
+  EXPECT_NE(read(tmp / "backup9.svg").find("stroke-dasharray"), std::string::npos);
+}
+
+TEST(Cli, RenderRefusesBadOutputAndBadTopologyWithoutWriting) {
+  TempDir tmp;
+  ProcessResult r = run_wingman(
+      {"topology", "render", (kSource / "topology/paper.dot").string(), "-o", (tmp / "x.pdf").string()});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("expected a file name ending in .svg or .png"), std::string::npos);
+  r = run_wingman({"topology", "render", (kSource / "tests/topology/bad/cycle.dot").string(), "-o",
+               (tmp / "x.svg").string()});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_FALSE(fs::exists(tmp / "x.svg"));
+}
+
+TEST(Cli, GenerateThenCheckEveryShape) {
+  TempDir tmp;
+  for (std::string shape : {"chain", "star", "tree", "v", "random"}) {
+    const fs::path out = tmp / (shape + ".dot");
+    ProcessResult g = run_wingman({"topology", "generate", "--shape", shape, "--n", "1000",
+                               "--branching", "3", "--seed", "5", "-o", out.string()});
+    ASSERT_EQ(g.exit_code, 0) << g.err;
+    ProcessResult c = run_wingman({"topology", "check", out.string()});
+    EXPECT_EQ(c.exit_code, 0) << c.err;
+    EXPECT_NE(c.out.find(": 1000 UAVs, depth "), std::string::npos) << c.out;
+  }
+  // Same seed, same file; to stdout without -o.
+  ProcessResult a = run_wingman({"topology", "generate", "--shape", "random", "--n", "50", "--seed", "9"});
+  ProcessResult b = run_wingman({"topology", "generate", "--shape", "random", "--n", "50", "--seed", "9"});
+  EXPECT_EQ(a.exit_code, 0);
+  EXPECT_EQ(a.out, b.out);
+  EXPECT_NE(a.out.find("digraph formation {"), std::string::npos);
+}

@@ -1,0 +1,32 @@
+// wingman/util/process.h: run a child process with a deadline, and write files atomically.
+//
+// Used by the CLI (graphviz `dot`, later the launcher) and by the tests, which start the real
+// executables. Every child is reaped; a child that outlives its deadline is killed (SIGKILL).
+#pragma once
+
+#include <chrono>
+#include <string>
+#include <vector>
+
+namespace wingman::util {
+
+struct ProcessResult {
+  int exit_code = -1;      ///< exit status, or -1 when the child died of a signal
+  int term_signal = 0;     ///< the signal that ended it, or 0
+  bool timed_out = false;  ///< killed by us at the deadline
+  std::string out;         ///< everything it wrote to stdout
+  std::string err;         ///< everything it wrote to stderr
+};
+
+/// Runs argv[0] (looked up on PATH) with `input` on its stdin, collecting stdout and stderr,
+/// for at most `timeout`. Throws std::runtime_error when the program cannot be started (the
+/// message names it and the cause, e.g. "cannot run 'dot': No such file or directory").
+ProcessResult run_process(const std::vector<std::string>& argv, const std::string& input,
+                          std::chrono::milliseconds timeout);
+
+/// Writes `content` to `path` through a temporary file in the same directory and a rename, so a
+/// reader never sees a partial file and a failure leaves any old file untouched. Throws
+/// std::runtime_error naming the path and the cause.
+void write_file_atomic(const std::string& path, const std::string& content);
+
+}  // namespace wingman::util

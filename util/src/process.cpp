@@ -1,0 +1,135 @@
+#include "wingman/util/process.h"
+
+#include <fcntl.h>
+#include <poll.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <stdexcept>
+
+namespace wingman::util {
+namespace {
+
+std::string errno_text(int e) { return std::strerror(e); }
+
+void close_fd(int& fd) {
+  if (fd >= 0) ::close(fd);
+  fd = -1;
+}
+
+}  // namespace
+
+ProcessResult run_process(const std::vector<std::string>& argv, const std::string& input,
+                          std::chrono::milliseconds timeout) {
+  if (argv.empty()) throw std::runtime_error("run_process: empty command");
+  int in[2], out[2], err[2], exec_err[2];
+  if (::pipe2(in, O_CLOEXEC) || ::pipe2(out, O_CLOEXEC) || ::pipe2(err, O_CLOEXEC) ||
+      ::pipe2(exec_err, O_CLOEXEC))
+    throw std::runtime_error("cannot create pipes: " + errno_text(errno));
+
+  std::vector<char*> args;
+  for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+  args.push_back(nullptr);
+
+  const pid_t pid = ::fork();
+  if (pid < 0) throw std::runtime_error("cannot fork: " + errno_text(errno));
+  if (pid == 0) {
+    ::dup2(in[0], 0);
+    ::dup2(out[1], 1);
+    ::dup2(err[1], 2);
+    ::signal(SIGPIPE, SIG_DFL);
+    ::execvp(args[0], args.data());
+    const int e = errno;
+    (void)!::write(exec_err[1], &e, sizeof e);
+    ::_exit(127);
+  }
+  ::close(in[0]);
+  ::close(out[1]);
+  ::close(err[1]);
+  ::close(exec_err[1]);
+  int exec_errno = 0;
+  const bool exec_failed = ::read(exec_err[0], &exec_errno, sizeof exec_errno) == sizeof exec_errno;
+  ::close(exec_err[0]);
+
+  ProcessResult r;
+  int fds[3] = {in[1], out[0], err[0]};
+  std::size_t written = 0;
+  if (exec_failed || input.empty()) close_fd(fds[0]);
+  if (fds[0] >= 0) ::fcntl(fds[0], F_SETFL, O_NONBLOCK);
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (fds[0] >= 0 || fds[1] >= 0 || fds[2] >= 0) {
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
+        deadline - std::chrono::steady_clock::now());
+    if (left.count() <= 0) {
+      r.timed_out = true;
+      ::kill(pid, SIGKILL);
+      break;
+    }
+    pollfd p[3];
+    nfds_t n = 0;
+    int which[3];
+    for (int i = 0; i < 3; ++i)
+      if (fds[i] >= 0) {
+        p[n] = pollfd{fds[i], static_cast<short>(i == 0 ? POLLOUT : POLLIN), 0};
+        which[n++] = i;
+      }
+    const int k = ::poll(p, n, static_cast<int>(std::min<long long>(left.count(), 1000)));
+    if (k < 0 && errno != EINTR) break;
+    for (nfds_t j = 0; k > 0 && j < n; ++j) {
+      if (p[j].revents == 0) continue;
+      const int i = which[j];
+      if (i == 0) {
+        const ssize_t w = ::write(fds[0], input.data() + written, input.size() - written);
+        if (w > 0) written += static_cast<std::size_t>(w);
+        if (w < 0 && errno != EAGAIN && errno != EINTR) close_fd(fds[0]);  // EPIPE: child quit
+        if (written == input.size()) close_fd(fds[0]);
+        continue;
+      }
+      char buf[65536];
+      const ssize_t got = ::read(fds[i], buf, sizeof buf);
+      if (got > 0)
+        (i == 1 ? r.out : r.err).append(buf, static_cast<std::size_t>(got));
+      else if (got == 0 || (errno != EAGAIN && errno != EINTR))
+        close_fd(fds[i]);
+    }
+  }
+  for (auto& fd : fds) close_fd(fd);
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  if (exec_failed)
+    throw std::runtime_error("cannot run '" + argv[0] + "': " + errno_text(exec_errno));
+  if (WIFEXITED(status)) r.exit_code = WEXITSTATUS(status);
+  if (WIFSIGNALED(status)) r.term_signal = WTERMSIG(status);
+  return r;
+}
+
+void write_file_atomic(const std::string& path, const std::string& content) {
+  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) throw std::runtime_error("cannot write '" + path + "': " + errno_text(errno));
+  std::size_t done = 0;
+  while (done < content.size()) {
+    const ssize_t w = ::write(fd, content.data() + done, content.size() - done);
+    if (w < 0 && errno == EINTR) continue;
+    if (w < 0) {
+      const int e = errno;
+      ::close(fd);
+      ::unlink(tmp.c_str());
+      throw std::runtime_error("cannot write '" + path + "': " + errno_text(e));
+    }
+    done += static_cast<std::size_t>(w);
+  }
+  if (::close(fd) != 0 || ::rename(tmp.c_str(), path.c_str()) != 0) {
+    const int e = errno;
+    ::unlink(tmp.c_str());
+    throw std::runtime_error("cannot write '" + path + "': " + errno_text(e));
+  }
+}
+
+}  // namespace wingman::util
