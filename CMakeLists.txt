@@ -29,7 +29,10 @@ find_package(Boost 1.74 REQUIRED COMPONENTS graph)
 find_package(CLI11 REQUIRED)
 
 add_subdirectory(util)
+add_subdirectory(core)
 add_subdirectory(topology)
+add_subdirectory(scenario)
+add_subdirectory(sim)
 add_subdirectory(cli)
 
 if(WINGMAN_TESTS)

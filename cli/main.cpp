@@ -1,10 +1,11 @@
-// wingman: the command-line entry point (topology tools now; sim, run, compare later).
+// wingman: the command-line entry point.
 //
-// Exit codes: 0 success; 1 a tool or system failure (e.g. graphviz missing); 2 invalid input or
-// usage (every problem on stderr).
+// Exit codes: 0 success (for sim/compare: converged); 1 a tool or system failure, or a run
+// that did not converge; 2 invalid input or usage (every problem on stderr).
 #include <CLI/CLI.hpp>
 #include <iostream>
 
+#include "sim_cmd.h"
 #include "topology_cmd.h"
 
 int main(int argc, char** argv) {
@@ -12,6 +13,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   int exit_code = 0;
   wingman::cli::add_topology_commands(app, exit_code);
+  wingman::cli::add_sim_commands(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

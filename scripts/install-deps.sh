@@ -7,8 +7,9 @@ set -euo pipefail
 packages=(
   # toolchain
   g++ cmake make ninja-build pkg-config
-  # libraries
-  libboost-graph-dev libcli11-dev libeigen3-dev libyaml-cpp-dev nlohmann-json3-dev
+  # libraries: graphs, CLI, linear algebra and control numerics, scenario files, JSON
+  libboost-graph-dev libcli11-dev libeigen3-dev libslicot-dev liblapack-dev
+  libyaml-cpp-dev nlohmann-json3-dev
   # tests, benchmarks, fuzzing (clang's libFuzzer runtime)
   libgtest-dev libgmock-dev libbenchmark-dev clang libclang-rt-14-dev
   # drawing topologies

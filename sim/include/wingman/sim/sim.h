@@ -1,0 +1,89 @@
+// wingman/sim/sim.h: running a formation in one process, and the records every run writes.
+//
+// The in-process simulator steps every UAV through core::UavSim::step in topological order
+// (leaders first). The tracker and the writers here are shared with the distributed monitor, so
+// that `wingman sim` and `wingman run` produce the same trajectory.csv and summary.json.
+#pragma once
+
+#include <cstdint>
+#include <cstdio>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "wingman/core/uav.h"
+#include "wingman/scenario/scenario.h"
+
+namespace wingman::sim {
+
+/// Convergence of one follower against its nominal leader.
+struct Tracking {
+  core::VectorXd final_error;      ///< follower minus leader at the last step [SI]
+  double final_error_norm = 0;     ///< Euclidean norm of final_error
+  bool converged = false;          ///< every |error_i| <= tolerance_i at the last step
+  std::optional<double> converge_time;  ///< time after which the error stays within [s]
+  std::int64_t last_outside = -1;  ///< last step with some |error_i| > tolerance_i
+};
+
+/// Feeds on every UAV's sample of each step, leaders' and followers' alike.
+class FormationTracker {
+ public:
+  explicit FormationTracker(const scenario::Scenario& s);
+  /// All samples of step k, indexed like the formation's UAVs.
+  void observe(std::int64_t k, const std::vector<const core::Sample*>& samples);
+  const std::vector<Tracking>& tracking() const { return tracking_; }
+  bool all_converged() const;
+
+ private:
+  const scenario::Scenario& s_;
+  std::vector<Tracking> tracking_;
+};
+
+/// trajectory.csv: header `t,uav,<states...>,<inputs...>`, one row per UAV per recorded step
+/// (every record_every-th and always the last), UAVs in topological order, `%.17g` numbers.
+/// Written to PATH.partial and renamed to PATH by finish(): a crashed run leaves the partial
+/// file, never a truncated file under the final name.
+class TrajectoryWriter {
+ public:
+  TrajectoryWriter(const scenario::Scenario& s, const std::string& path);
+  ~TrajectoryWriter();
+  TrajectoryWriter(const TrajectoryWriter&) = delete;
+  TrajectoryWriter& operator=(const TrajectoryWriter&) = delete;
+  bool records(std::int64_t k) const;
+  /// Rows of step k for every UAV (samples indexed like the formation's UAVs).
+  void write(std::int64_t k, const std::vector<const core::Sample*>& samples);
+  void finish();
+
+ private:
+  const scenario::Scenario& s_;
+  std::string path_, partial_;
+  std::FILE* f_ = nullptr;
+};
+
+struct RunInfo {
+  std::string controller;  ///< "mrac", "fixed" or "mixed"
+  std::string mode;        ///< "inprocess", "lockstep", "realtime"
+  std::int64_t steps = 0;
+  double wall_time_s = 0;
+};
+
+/// summary.json (SI units), see README.md.
+std::string summary_json(const scenario::Scenario& s, const RunInfo& info,
+                         const std::vector<Tracking>& tracking);
+
+struct SimResult {
+  RunInfo info;
+  std::vector<Tracking> tracking;
+  bool converged = false;
+  std::vector<core::Sample> final_samples;  ///< per UAV, step `steps`
+};
+
+/// Runs the whole formation in this process. With `out_dir` non-empty, writes
+/// out_dir/trajectory.csv and out_dir/summary.json (creating out_dir).
+SimResult run_inprocess(const scenario::Scenario& s, const std::vector<scenario::UavPlan>& plans,
+                        const std::string& out_dir);
+
+/// "mrac", "fixed", or "mixed" over the followers of a plan.
+std::string controller_name(const std::vector<scenario::UavPlan>& plans);
+
+}  // namespace wingman::sim

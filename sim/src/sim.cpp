@@ -1,0 +1,169 @@
+#include "wingman/sim/sim.h"
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+
+#include "wingman/util/process.h"
+
+namespace wingman::sim {
+namespace fs = std::filesystem;
+
+FormationTracker::FormationTracker(const scenario::Scenario& s) : s_(s), tracking_(s.formation.size()) {}
+
+void FormationTracker::observe(std::int64_t k, const std::vector<const core::Sample*>& samples) {
+  for (topology::UavIndex i = 0; i < s_.formation.size(); ++i) {
+    const auto leader = s_.formation.uav(i).leader;
+    if (!leader) continue;
+    Tracking& tr = tracking_[i];
+    tr.final_error = samples[i]->x - samples[*leader]->x;
+    bool within = true;
+    for (Eigen::Index j = 0; j < tr.final_error.size(); ++j)
+      within = within && std::fabs(tr.final_error[j]) <= s_.tolerance[j];
+    if (!within) tr.last_outside = k;
+    tr.final_error_norm = tr.final_error.norm();
+    tr.converged = within;
+    tr.converge_time.reset();
+    if (within) tr.converge_time = static_cast<double>(tr.last_outside + 1) * s_.dt;
+  }
+}
+
+bool FormationTracker::all_converged() const {
+  for (topology::UavIndex i = 0; i < s_.formation.size(); ++i)
+    if (s_.formation.uav(i).leader && !tracking_[i].converged) return false;
+  return true;
+}
+
+TrajectoryWriter::TrajectoryWriter(const scenario::Scenario& s, const std::string& path)
+    : s_(s), path_(path), partial_(path + ".partial") {
+  f_ = std::fopen(partial_.c_str(), "w");
+  if (!f_) throw std::runtime_error("cannot write '" + partial_ + "'");
+  std::string h = "t,uav";
+  for (const auto& n : s.state_names) h += "," + n;
+  for (const auto& n : s.input_names) h += "," + n;
+  std::fprintf(f_, "%s\n", h.c_str());
+}
+
+TrajectoryWriter::~TrajectoryWriter() {
+  if (f_) std::fclose(f_);  // not finished: the .partial file stays for inspection
+}
+
+bool TrajectoryWriter::records(std::int64_t k) const {
+  return k % s_.record_every == 0 || k == s_.steps;
+}
+
+void TrajectoryWriter::write(std::int64_t, const std::vector<const core::Sample*>& samples) {
+  for (topology::UavIndex i : s_.formation.topological_order()) {
+    const core::Sample& x = *samples[i];
+    std::fprintf(f_, "%.17g,%s", x.t, s_.formation.uav(i).id.c_str());
+    for (Eigen::Index j = 0; j < x.x.size(); ++j) std::fprintf(f_, ",%.17g", x.x[j]);
+    for (Eigen::Index j = 0; j < x.u.size(); ++j) std::fprintf(f_, ",%.17g", x.u[j]);
+    std::fputc('\n', f_);
+  }
+}
+
+void TrajectoryWriter::finish() {
+  const bool ok = std::fflush(f_) == 0 && std::ferror(f_) == 0;
+  std::fclose(f_);
+  f_ = nullptr;
+  if (!ok || std::rename(partial_.c_str(), path_.c_str()) != 0)
+    throw std::runtime_error("cannot write '" + path_ + "'");
+}
+
+std::string summary_json(const scenario::Scenario& s, const RunInfo& info,
+                         const std::vector<Tracking>& tracking) {
+  using nlohmann::ordered_json;
+  ordered_json j;
+  j["scenario"] = s.name;
+  j["scenario_file"] = s.path;
+  j["topology"] = s.topology_path;
+  j["controller"] = info.controller;
+  j["mode"] = info.mode;
+  j["dt"] = s.dt;
+  j["duration"] = s.duration;
+  j["steps"] = info.steps;
+  j["wall_time_s"] = info.wall_time_s;
+  bool all = true;
+  ordered_json agents = ordered_json::array();
+  for (topology::UavIndex i : s.formation.topological_order()) {
+    const auto& u = s.formation.uav(i);
+    ordered_json a;
+    a["id"] = u.id;
+    a["leader"] = u.leader ? ordered_json(s.formation.uav(*u.leader).id) : ordered_json(nullptr);
+    a["depth"] = u.depth;
+    if (!u.leader) {
+      a["final_error"] = nullptr;
+      a["final_error_norm"] = nullptr;
+      a["converged"] = nullptr;
+      a["converge_time"] = nullptr;
+    } else {
+      const Tracking& t = tracking[i];
+      ordered_json e = ordered_json::object();
+      for (std::size_t k = 0; k < s.state_names.size(); ++k)
+        e[s.state_names[k]] = t.final_error.size() ? t.final_error[static_cast<Eigen::Index>(k)] : 0.0;
+      a["final_error"] = e;
+      a["final_error_norm"] = t.final_error_norm;
+      a["converged"] = t.converged;
+      a["converge_time"] = t.converge_time ? ordered_json(*t.converge_time) : ordered_json(nullptr);
+      all = all && t.converged;
+    }
+    agents.push_back(a);
+  }
+  j["converged"] = all;
+  j["agents"] = agents;
+  return j.dump(2) + "\n";
+}
+
+std::string controller_name(const std::vector<scenario::UavPlan>& plans) {
+  std::string name;
+  for (const auto& p : plans) {
+    if (p.channels.empty()) continue;
+    const std::string k = scenario::to_string(p.config.channels.front().kind);
+    if (name.empty()) name = k;
+    if (name != k) return "mixed";
+  }
+  return name.empty() ? "none" : name;
+}
+
+SimResult run_inprocess(const scenario::Scenario& s, const std::vector<scenario::UavPlan>& plans,
+                        const std::string& out_dir) {
+  const auto start = std::chrono::steady_clock::now();
+  std::vector<core::UavSim> uavs;
+  uavs.reserve(plans.size());
+  for (const auto& p : plans) uavs.emplace_back(p.config);
+  std::vector<const core::Sample*> samples(plans.size(), nullptr);
+  FormationTracker tracker(s);
+  std::unique_ptr<TrajectoryWriter> writer;
+  if (!out_dir.empty()) {
+    fs::create_directories(out_dir);
+    writer = std::make_unique<TrajectoryWriter>(s, (fs::path(out_dir) / "trajectory.csv").string());
+  }
+  const auto& order = s.formation.topological_order();
+  for (std::int64_t k = 0; k <= s.steps; ++k) {
+    for (topology::UavIndex i : order) {
+      const auto leader = s.formation.uav(i).leader;
+      samples[i] = &uavs[i].step(k, leader ? samples[*leader] : nullptr);
+    }
+    tracker.observe(k, samples);
+    if (writer && writer->records(k)) writer->write(k, samples);
+  }
+  SimResult r;
+  r.info.controller = controller_name(plans);
+  r.info.mode = "inprocess";
+  r.info.steps = s.steps;
+  r.tracking = tracker.tracking();
+  r.converged = tracker.all_converged();
+  for (const auto* x : samples) r.final_samples.push_back(*x);
+  r.info.wall_time_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (writer) {
+    writer->finish();
+    util::write_file_atomic((fs::path(out_dir) / "summary.json").string(),
+                            summary_json(s, r.info, r.tracking));
+  }
+  return r;
+}
+
+}  // namespace wingman::sim
