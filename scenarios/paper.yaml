@@ -61,3 +61,13 @@ uavs:
       lateral:
         offset: [1 deg, 0.7 deg]
         terms: [{basis: constant, coeff: [0 deg, 6 deg]}]   # "3 * [0, 2]"
+
+# The paper's reported final tracking errors (wing minus lead), printed beside ours by
+# `wingman compare`.
+reference:
+  source: Zhen, Tao, Xu, Song (2019), section 4, final tracking errors of figures 2-6
+  uav: wing
+  fixed: {V: 1.3046 m/s, alpha: -1.0830 deg, q: 0.0226 deg/s, theta: -1.1288 deg,
+          beta: 0.9053 deg, p: 3.1228 deg/s, r: 0.1203 deg/s}
+  adaptive: {V: 0.2004 m/s, alpha: 0 deg, q: 0 deg/s, theta: 0 deg,
+             beta: 0 deg, p: 0 deg/s, r: 0 deg/s}

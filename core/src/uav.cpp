@@ -306,6 +306,11 @@ const Sample& UavSim::step(std::int64_t k, const Sample* leader) {
     ox += channel_states_[c];
     ou += channel_inputs_[c];
   }
+  if (!sample_.x.allFinite() || !sample_.u.allFinite())
+    throw std::runtime_error("UAV " + id_ + ": state or input is no longer finite at t = " +
+                             std::to_string(t) +
+                             " s: the closed loop diverged (a smaller dt or adaptation gain S "
+                             "may help)");
   ++next_;
   return sample_;
 }

@@ -91,7 +91,8 @@ class UavSim {
   /// Step k: reads the nominal leader's sample of step k (nullptr for the lead; for a follower
   /// it must hold leader.step == k and matching sizes, else std::invalid_argument), returns
   /// this UAV's sample of step k and advances the state to step k + 1. Steps must be called
-  /// in order 0, 1, 2, ...
+  /// in order 0, 1, 2, ... Throws std::runtime_error when x_k or u_k is not finite (the closed
+  /// loop diverged).
   const Sample& step(std::int64_t k, const Sample* leader);
 
   const std::string& id() const { return id_; }
