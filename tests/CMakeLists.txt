@@ -19,3 +19,16 @@ target_compile_definitions(cli_test PRIVATE
 add_dependencies(cli_test wingman)
 wingman_warnings(cli_test)
 gtest_discover_tests(cli_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+
+# Core numerics: solvers, design, the step function against exact solutions.
+add_executable(core_test core_test.cpp)
+target_link_libraries(core_test PRIVATE wingman::core GTest::gtest_main)
+wingman_warnings(core_test)
+gtest_discover_tests(core_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+
+# Closed loops on the scenarios, records, and the bad-scenario corpus.
+add_executable(sim_test sim_test.cpp)
+target_link_libraries(sim_test PRIVATE wingman::sim GTest::gtest_main)
+target_compile_definitions(sim_test PRIVATE WINGMAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+wingman_warnings(sim_test)
+gtest_discover_tests(sim_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)

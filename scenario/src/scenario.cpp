@@ -28,6 +28,13 @@ namespace {
 
 constexpr std::int64_t kMaxSteps = 2'000'000'000;
 
+std::string fmt(double v) {
+  std::ostringstream o;
+  o.precision(4);
+  o << v;
+  return o.str();
+}
+
 const std::initializer_list<const char*> kUavKeys = {
     "airframe", "controller", "initial_state", "command", "disturbance", "uncertainty", "design"};
 
@@ -200,7 +207,7 @@ class UavLookup {
       }
       if (per.has(ch)) return per.get(ch);
     }
-    return uav_.where().child(key + "." + ch, YAML::Node());
+    return uav_.where().child(key + "." + ch, YAML::Node(YAML::NodeType::Undefined));
   }
 
  private:
@@ -290,6 +297,8 @@ Scenario load_scenario(const std::string& path) {
   fs::path tp = detail::scalar(topo);
   if (tp.is_relative()) tp = fs::path(path).parent_path() / tp;
   s.topology_path = tp.lexically_normal().string();
+  if (!fs::is_regular_file(s.topology_path, ec))
+    topo.fail("cannot read the topology file '" + s.topology_path + "'");
   s.formation = topology::load_topology(s.topology_path);
 
   // Time.
@@ -337,6 +346,7 @@ Scenario load_scenario(const std::string& path) {
     const UavLookup look(entry, defaults);
     UavSpec& u = s.uavs[i];
     u.id = tu.id;
+    u.where = s.path + ":" + std::to_string(entry.where().line()) + ": uavs." + tu.id;
     const bool is_lead = !tu.leader;
 
     bool own = false;
@@ -475,8 +485,8 @@ std::vector<UavPlan> plan_formation(const Scenario& s,
         continue;
       }
       const UavSpec& l = s.uavs[*leader];
-      const std::string where = "UAV " + u.id + ", channel " + frame[c].name + " (tracking " +
-                                l.id + ")";
+      const std::string where =
+          u.where + ": channel " + frame[c].name + " (tracking " + l.id + ")";
       const ChannelDesignSpec& ds = u.design[c];
       core::DesignWeights w{ds.lq_Q, ds.lq_R, ds.lyap_Q, ds.S, ds.Be};
       ChannelPlan cp;
@@ -523,10 +533,8 @@ std::vector<UavPlan> plan_formation(const Scenario& s,
       }
       if (cc.projection_bound > 0) {
         if (cp.theta_star.norm() >= cc.projection_bound)
-          throw std::runtime_error(where + ": projection bound " +
-                                   std::to_string(cc.projection_bound) +
-                                   " is below ||Theta*||_F = " +
-                                   std::to_string(cp.theta_star.norm()) +
+          throw std::runtime_error(where + ": projection bound " + fmt(cc.projection_bound) +
+                                   " is below ||Theta*||_F = " + fmt(cp.theta_star.norm()) +
                                    ": the ideal gains would lie outside; raise the bound");
         if (cc.theta0.norm() > cc.projection_bound)
           throw std::runtime_error(where + ": the initial gains lie outside the projection bound");

@@ -58,7 +58,7 @@ Where Where::item(std::size_t i, const YAML::Node& n) const {
 }
 
 MapReader::MapReader(const Where& w) : w_(w) {
-  if (!w.node || w.node.IsNull()) return;
+  if (!w.node.IsDefined() || w.node.IsNull()) return;
   if (!w.node.IsMap()) w.fail("expected a mapping (key: value)");
   std::set<std::string> seen;
   for (auto it = w.node.begin(); it != w.node.end(); ++it) {
@@ -92,7 +92,7 @@ bool MapReader::has(const std::string& key) const {
 Where MapReader::get(const std::string& key, bool required) const {
   if (!has(key)) {
     if (required) w_.fail("missing key '" + key + "'");
-    return w_.child(key, YAML::Node());
+    return w_.child(key, YAML::Node(YAML::NodeType::Undefined));
   }
   return w_.child(key, w_.node[key]);
 }

@@ -37,6 +37,7 @@ struct ChannelDesignSpec {
 /// One UAV of the scenario, per channel of its airframe, after defaults.
 struct UavSpec {
   std::string id;
+  std::string where;  ///< "FILE:LINE: uavs.ID" of its entry, for messages about it
   std::string airframe;
   core::ControllerKind controller = core::ControllerKind::kMrac;  ///< kLead for the lead
   std::vector<VectorXd> x0;                 ///< initial state per channel [SI]

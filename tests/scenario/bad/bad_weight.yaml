@@ -1,0 +1,6 @@
+topology: ../../../topology/paper.dot
+time: {dt: 1 ms, duration: 1 s}
+uavs:
+  lead: {}
+  wing:
+    design: {longitudinal: {lq_R: [1, -1]}}

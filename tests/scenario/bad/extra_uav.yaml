@@ -1,0 +1,3 @@
+topology: ../../../topology/paper.dot
+time: {dt: 1 ms, duration: 1 s}
+uavs: {lead: {}, wing: {}, extra: {}}

@@ -1,0 +1,5 @@
+topology: ../../../topology/paper.dot
+time: {dt: 1 ms, duration: 1 s}
+uavs:
+  lead: {controller: mrac}
+  wing: {}

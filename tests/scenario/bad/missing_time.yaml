@@ -1,0 +1,2 @@
+topology: ../../../topology/paper.dot
+uavs: {lead: {}, wing: {}}

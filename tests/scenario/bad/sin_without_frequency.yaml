@@ -1,0 +1,6 @@
+topology: ../../../topology/paper.dot
+time: {dt: 1 ms, duration: 1 s}
+uavs:
+  lead: {}
+  wing:
+    disturbance: {longitudinal: {terms: [{basis: sin, coeff: [1 deg, 0]}]}}

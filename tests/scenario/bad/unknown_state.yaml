@@ -1,0 +1,4 @@
+topology: ../../../topology/paper.dot
+time: {dt: 1 ms, duration: 1 s}
+uavs: {lead: {}, wing: {}}
+tolerance: {Q: 1 deg/s}

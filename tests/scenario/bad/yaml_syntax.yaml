@@ -1,0 +1,2 @@
+topology: [unclosed
+time: {dt: 1 ms

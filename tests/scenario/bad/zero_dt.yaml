@@ -1,0 +1,3 @@
+topology: ../../../topology/paper.dot
+time: {dt: 0 s, duration: 1 s}
+uavs: {lead: {}, wing: {}}

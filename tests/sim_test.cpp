@@ -1,0 +1,261 @@
+// Closed-loop tests on the scenarios: the paper's claim (adaptive converges, fixed does not, with
+// the analytic steady error), Theorem 1 in numbers, convergence in dt, projection, determinism,
+// every multi-UAV scenario on every edge, and the bad-scenario corpus.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <iostream>
+#include <fstream>
+#include <sstream>
+
+#include "wingman/core/linalg.h"
+#include "wingman/scenario/scenario.h"
+#include "wingman/sim/sim.h"
+
+namespace fs = std::filesystem;
+using namespace wingman;
+using core::MatrixXd;
+using core::VectorXd;
+
+namespace {
+
+const fs::path kSource = WINGMAN_SOURCE_DIR;
+
+scenario::Scenario paper() { return scenario::load_scenario((kSource / "scenarios/paper.yaml").string()); }
+
+std::string read(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+/// Runs lead + one follower step by step, calling `each(k, lead sample, wing before its step)`.
+template <class F>
+void run_pair(const scenario::Scenario& s, const std::vector<scenario::UavPlan>& plans, F each) {
+  const auto lead = s.formation.lead();
+  const auto wing = s.formation.uav(lead).children.at(0);
+  core::UavSim l(plans[lead].config), w(plans[wing].config);
+  for (std::int64_t k = 0; k <= s.steps; ++k) {
+    const core::Sample& ls = l.step(k, nullptr);
+    each(k, ls, w);
+    w.step(k, &ls);
+  }
+}
+
+}  // namespace
+
+TEST(Paper, AdaptiveConvergesFixedDoesNot) {
+  const auto s = paper();
+  const auto mrac = sim::run_inprocess(s, scenario::plan_formation(s, core::ControllerKind::kMrac), "");
+  const auto fixed = sim::run_inprocess(s, scenario::plan_formation(s, core::ControllerKind::kFixed), "");
+  const auto wing = *s.formation.find("wing");
+  EXPECT_TRUE(mrac.converged);
+  for (Eigen::Index j = 0; j < s.tolerance.size(); ++j)
+    EXPECT_LE(std::fabs(mrac.tracking[wing].final_error[j]), s.tolerance[j]) << s.state_names[static_cast<std::size_t>(j)];
+  EXPECT_FALSE(fixed.converged);
+  EXPECT_GT(std::fabs(fixed.tracking[wing].final_error[0]), 100 * s.tolerance[0]);  // V
+}
+
+TEST(Paper, FixedLawSteadyErrorIsTheAnalyticOne) {
+  // With Am = A, Bm = B (paper.yaml), k2 = I, k3 = 0 and k5 = 0, the error obeys
+  // e' = Ae e + B (d - dm): at steady state e = -Ae^-1 B (d - dm), d and dm constant.
+  const auto s = paper();
+  const auto plans = scenario::plan_formation(s, core::ControllerKind::kFixed);
+  const auto r = sim::run_inprocess(s, plans, "");
+  const auto lead = s.formation.lead(), wing = *s.formation.find("wing");
+  Eigen::Index o = 0;
+  for (std::size_t c = 0; c < plans[wing].channels.size(); ++c) {
+    const auto& d = plans[wing].channels[c].design;
+    const auto& B = s.uavs[wing].B_true[c];
+    const VectorXd dd = s.uavs[wing].disturbance[c](0.0) - s.uavs[lead].disturbance[c](0.0);
+    const VectorXd e_ss = -d.Ae.lu().solve(B * dd);
+    const VectorXd got = r.tracking[wing].final_error.segment(o, e_ss.size());
+    EXPECT_LT((got - e_ss).norm(), 1e-6 * e_ss.norm()) << "channel " << c << ": " << got.transpose()
+                                                          << " vs " << e_ss.transpose();
+    o += e_ss.size();
+  }
+}
+
+namespace {
+/// Per channel of the wing: V at t = 0, the largest one-step rise of V, V at the end.
+struct VTrace {
+  std::vector<double> v0, worst_rise, last;
+};
+
+/// V = e'Pe + tr(Theta~' Ms^-1 Theta~) of eq. (24) (gains stacked: Theta~ = Theta - Theta*),
+/// evaluated with the true k* of the simulated plant at every step of a paper.yaml run.
+VTrace lyapunov_trace(double dt, double duration) {
+  auto s = paper();
+  s.dt = dt;
+  s.steps = std::llround(duration / dt);
+  const auto plans = scenario::plan_formation(s, core::ControllerKind::kMrac);
+  const auto wing = *s.formation.find("wing");
+  const auto& chans = plans[wing].channels;
+  VTrace tr{std::vector<double>(chans.size(), -1), std::vector<double>(chans.size(), 0),
+            std::vector<double>(chans.size(), 0)};
+  run_pair(s, plans, [&](std::int64_t, const core::Sample& ls, const core::UavSim& w) {
+    const VectorXd x = w.state();
+    Eigen::Index o = 0;
+    for (std::size_t c = 0; c < chans.size(); ++c) {
+      const auto n = chans[c].design.P.rows();
+      const VectorXd e = x.segment(o, n) - ls.x.segment(o, n);
+      const MatrixXd tt = w.gains(c) - chans[c].theta_star;
+      const double V = e.dot(chans[c].design.P * e) +
+                       (tt.transpose() * chans[c].truth.Ms.llt().solve(tt)).trace();
+      if (tr.v0[c] < 0)
+        tr.v0[c] = V;
+      else
+        tr.worst_rise[c] = std::max(tr.worst_rise[c], V - tr.last[c]);
+      tr.last[c] = V;
+      o += n;
+    }
+  });
+  return tr;
+}
+}  // namespace
+
+TEST(Paper, LyapunovFunctionDoesNotIncrease) {
+  // Theorem 1: V' = -e'Qe <= 0 (eq. 31). Along the discretized run V may rise only by the
+  // integration error, which must shrink with dt; and V falls overall.
+  const VTrace a = lyapunov_trace(1e-3, 20), b = lyapunov_trace(5e-4, 20);
+  for (std::size_t c = 0; c < a.v0.size(); ++c) {
+    EXPECT_GT(a.v0[c], 0);
+    EXPECT_LT(a.worst_rise[c], 1e-4 * a.v0[c]) << "channel " << c;
+    EXPECT_LT(b.worst_rise[c], 0.6 * a.worst_rise[c] + 1e-15 * a.v0[c]) << "channel " << c;
+    EXPECT_LT(a.last[c], a.v0[c]) << "channel " << c;  // gains need not reach Theta* (Remark 3)
+    std::cout << "channel " << c << ": V(0) " << a.v0[c] << ", V(20 s) " << a.last[c]
+              << ", worst one-step rise " << a.worst_rise[c] << " (dt 1 ms), " << b.worst_rise[c]
+              << " (dt 0.5 ms)\n";
+  }
+}
+
+TEST(Paper, GainsStayBoundedAndInsideTheProjectionBound) {
+  auto s = paper();
+  auto plans = scenario::plan_formation(s, core::ControllerKind::kMrac);
+  const auto wing = *s.formation.find("wing");
+  double free_max = 0;
+  run_pair(s, plans, [&](std::int64_t, const core::Sample&, const core::UavSim& w) {
+    for (std::size_t c = 0; c < w.channels(); ++c) free_max = std::max(free_max, w.gains(c).norm());
+  });
+  double star = 0, init = 0;
+  for (std::size_t c = 0; c < plans[wing].channels.size(); ++c) {
+    star = std::max(star, plans[wing].channels[c].theta_star.norm());
+    init = std::max(init, plans[wing].config.channels[c].theta0.norm());
+  }
+  EXPECT_LT(free_max, 10 * (star + init));  // bounded (Theorem 1)
+  // With projection on a bound just above the ideal and initial gains, the bound holds and the
+  // errors still converge.
+  const double bound = 1.05 * std::max(star, init);
+  ASSERT_LT(bound, free_max) << "the test needs a bound the free run exceeds";
+  for (auto& c : plans[wing].config.channels) c.projection_bound = bound;
+  double proj_max = 0;
+  VectorXd last_error;
+  run_pair(s, plans, [&](std::int64_t, const core::Sample& ls, const core::UavSim& w) {
+    for (std::size_t c = 0; c < w.channels(); ++c) proj_max = std::max(proj_max, w.gains(c).norm());
+    last_error = w.state() - ls.x;
+  });
+  EXPECT_LE(proj_max, bound * (1 + 1e-12));
+  EXPECT_LT(last_error.cwiseAbs().maxCoeff(), 1e-3);
+}
+
+TEST(Paper, ConvergesToTheContinuousTimeSolutionAsDtShrinks) {
+  // Wing state at t = 2 s for dt = 4, 2, 1, 0.5 ms against dt = 1/32 ms: first order (the held
+  // leader sample), so each halving of dt about halves the error.
+  auto at_two_seconds = [](double dt) {
+    auto s = paper();
+    s.dt = dt;
+    s.steps = std::llround(2.0 / dt);
+    const auto plans = scenario::plan_formation(s, core::ControllerKind::kMrac);
+    VectorXd x;
+    run_pair(s, plans, [&](std::int64_t k, const core::Sample&, const core::UavSim& w) {
+      if (k == s.steps) x = w.state();
+    });
+    return x;
+  };
+  const VectorXd ref = at_two_seconds(1.0 / 32000);
+  double prev = 0;
+  for (double dt : {4e-3, 2e-3, 1e-3, 5e-4}) {
+    const double err = (at_two_seconds(dt) - ref).norm();
+    if (prev > 0) {  // about first order (ratio 2), never worse
+      EXPECT_GT(prev / err, 1.8) << "dt " << dt;
+      EXPECT_LT(prev / err, 4.5) << "dt " << dt;
+    }
+    prev = err;
+  }
+  EXPECT_LT(prev, 1e-2 * ref.norm());
+}
+
+TEST(Scenarios, EveryMultiUavScenarioConvergesOnEveryEdge) {
+  for (const char* name : {"chain5", "v7", "tree15", "star10"}) {
+    const auto s = scenario::load_scenario((kSource / "scenarios" / (std::string(name) + ".yaml")).string());
+    ASSERT_GE(s.formation.size(), 5u);
+    const auto r = sim::run_inprocess(s, scenario::plan_formation(s), "");
+    for (topology::UavIndex i = 0; i < s.formation.size(); ++i) {
+      if (!s.formation.uav(i).leader) continue;
+      EXPECT_TRUE(r.tracking[i].converged) << name << ": " << s.formation.uav(i).id << " error "
+                                           << r.tracking[i].final_error.transpose();
+      // ... and each edge had something to reject: its plant or disturbance differs from its
+      // leader's.
+      const auto& u = s.uavs[i];
+      const auto& l = s.uavs[*s.formation.uav(i).leader];
+      bool differs = false;
+      for (std::size_t c = 0; c < u.A_true.size(); ++c)
+        differs = differs || u.B_true[c] != l.B_true[c] || u.A_true[c] != l.A_true[c] ||
+                  (u.disturbance[c](3.0) - l.disturbance[c](3.0)).norm() > 0;
+      EXPECT_TRUE(differs) << name << ": " << u.id;
+    }
+    EXPECT_TRUE(r.converged) << name;
+    const auto fixed = sim::run_inprocess(s, scenario::plan_formation(s, core::ControllerKind::kFixed), "");
+    EXPECT_FALSE(fixed.converged) << name;
+  }
+}
+
+TEST(Records, TrajectoryAndSummaryAreDeterministic) {
+  const auto s = paper();
+  const auto plans = scenario::plan_formation(s);
+  const fs::path a = fs::temp_directory_path() / "wingman_sim_test_a";
+  const fs::path b = fs::temp_directory_path() / "wingman_sim_test_b";
+  sim::run_inprocess(s, plans, a.string());
+  sim::run_inprocess(s, plans, b.string());
+  const std::string ta = read(a / "trajectory.csv");
+  EXPECT_EQ(ta, read(b / "trajectory.csv"));
+  EXPECT_EQ(ta.substr(0, ta.find('\n')), "t,uav,V,alpha,q,theta,beta,p,r,delta_e,delta_T,delta_a,delta_r");
+  // one row per UAV per recorded step, the last included: 60000 / 10 + 1 steps, 2 UAVs.
+  EXPECT_EQ(std::count(ta.begin(), ta.end(), '\n'), 1 + 2 * 6001);
+  EXPECT_NE(ta.find("\n60,wing,"), std::string::npos);
+  const std::string js = read(a / "summary.json");
+  for (const char* key : {"\"scenario\": \"paper\"", "\"controller\": \"mrac\"", "\"mode\": \"inprocess\"",
+                          "\"steps\": 60000", "\"converged\": true", "\"converge_time\"", "\"final_error_norm\""})
+    EXPECT_NE(js.find(key), std::string::npos) << key;
+  EXPECT_FALSE(fs::exists(a / "trajectory.csv.partial"));
+  fs::remove_all(a);
+  fs::remove_all(b);
+}
+
+TEST(ScenarioCorpus, EveryBadScenarioGivesItsMessage) {
+  const fs::path dir = kSource / "tests/scenario/bad";
+  std::size_t n = 0;
+  const auto cwd = fs::current_path();
+  fs::current_path(dir);  // messages name files as given: relative here
+  for (const auto& e : fs::directory_iterator(".")) {
+    if (e.path().extension() != ".yaml") continue;
+    ++n;
+    const std::string want = read(fs::path(e.path()).replace_extension(".expected"));
+    std::string got;
+    try {
+      const auto s = scenario::load_scenario(e.path().filename().string());
+      scenario::plan_formation(s);
+      got = "(accepted)";
+    } catch (const topology::TopologyError& err) {
+      got = err.what();
+    } catch (const std::exception& err) {
+      got = err.what();
+    }
+    EXPECT_EQ(got + "\n", want) << e.path();
+  }
+  fs::current_path(cwd);
+  EXPECT_GE(n, 25u);
+}
