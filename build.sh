@@ -59,10 +59,14 @@ case "$cmd" in
     echo
     for f in topology/*.dot; do
       name=$(basename "$f" .dot)
-      "$bin" topology render "$f" -o "$out/$name.svg"
+      "$bin" topology render "$f" -o "$out/$name.svg" >/dev/null
       "$bin" topology render "$f" -o "$out/$name.png" >/dev/null
     done
     echo "drawings in $out/"
+    echo
+    "$bin" compare scenarios/paper.yaml --out "$out/paper"
+    echo
+    "$bin" sim scenarios/tree15.yaml --out "$out/tree15"
     ;;
   fuzz) fuzz "${2:-60}" ;;
   *) echo "usage: $0 demo|test|build|fuzz [SECONDS]" >&2; exit 2 ;;

@@ -172,3 +172,55 @@ TEST(Cli, GenerateThenCheckEveryShape) {
   EXPECT_EQ(a.out, b.out);
   EXPECT_NE(a.out.find("digraph formation {"), std::string::npos);
 }
+
+// ---- scenarios: check, sim, compare, design --------------------------------------------------
+
+TEST(CliSim, CheckAcceptsEveryScenarioAndRejectsBadOnesWithExitTwo) {
+  for (const auto& f : files(kSource / "scenarios", ".yaml")) {
+    ProcessResult r = run_wingman({"check", f.string()});
+    EXPECT_EQ(r.exit_code, 0) << f << r.err;
+    EXPECT_NE(r.out.find(": scenario "), std::string::npos) << r.out;
+  }
+  for (const auto& f : files(kSource / "tests/scenario/bad", ".yaml")) {
+    ProcessResult r = run_wingman({"check", f.string()});
+    EXPECT_EQ(r.exit_code, 2) << f;
+    EXPECT_EQ(r.err.rfind("error: ", 0), 0u) << r.err;
+  }
+  EXPECT_EQ(run_wingman({"check", "/nonexistent.yaml"}).err,
+            "error: /nonexistent.yaml: cannot open file for reading\n");
+}
+
+TEST(CliSim, SimWritesRecordsAndExitsByConvergence) {
+  TempDir tmp;
+  const std::string paper = (kSource / "scenarios/paper.yaml").string();
+  ProcessResult r = run_wingman({"sim", paper, "--out", (tmp / "mrac").string()});
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("converged: 1 of 1 followers within tolerance"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("wing      lead"), std::string::npos) << r.out;
+  EXPECT_TRUE(fs::exists(tmp / "mrac/trajectory.csv"));
+  EXPECT_NE(read(tmp / "mrac/summary.json").find("\"converged\": true"), std::string::npos);
+  r = run_wingman({"sim", paper, "--controller", "fixed", "--out", (tmp / "fixed").string()});
+  EXPECT_EQ(r.exit_code, 1) << r.err;  // ran, did not converge
+  EXPECT_NE(read(tmp / "fixed/summary.json").find("\"controller\": \"fixed\""), std::string::npos);
+  EXPECT_EQ(run_wingman({"sim", paper, "--controller", "pid"}).exit_code, 2);
+}
+
+TEST(CliSim, ComparePrintsOursBesideThePapers) {
+  ProcessResult r = run_wingman({"compare", (kSource / "scenarios/paper.yaml").string()});
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  for (const char* s : {"paper fixed", "paper adaptive", "wing     V [m/s]", "wing     theta [deg]",
+                        "wing     p [deg/s]", "fixed: NOT converged; adaptive: converged"})
+    EXPECT_NE(r.out.find(s), std::string::npos) << s << "\n" << r.out;
+}
+
+TEST(CliSim, DesignPrintsGainsAndJson) {
+  const std::string paper = (kSource / "scenarios/paper.yaml").string();
+  ProcessResult r = run_wingman({"design", paper});
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  for (const char* s : {"k1* (LQ, n x p):", "eig(Ae):", "matching residuals, nominal:", "P:"})
+    EXPECT_NE(r.out.find(s), std::string::npos) << s;
+  r = run_wingman({"design", paper, "--json"});
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("\"theta_star_norm\""), std::string::npos);
+  EXPECT_EQ(r.out.front(), '[');
+}
