@@ -34,6 +34,8 @@ add_subdirectory(core)
 add_subdirectory(topology)
 add_subdirectory(scenario)
 add_subdirectory(sim)
+add_subdirectory(idl)
+add_subdirectory(agents)
 add_subdirectory(cli)
 
 if(WINGMAN_TESTS)

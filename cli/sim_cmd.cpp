@@ -59,36 +59,6 @@ std::string pad(const std::string& s, std::size_t w) {
   return s.size() >= w ? s + " " : s + std::string(w - s.size(), ' ');
 }
 
-void print_table(const Loaded& l, const sim::SimResult& r, std::ostream& os) {
-  const auto& s = l.s;
-  os << s.name << " (" << r.info.controller << ", " << r.info.mode << "): " << s.steps
-     << " steps of " << s.dt * 1e3 << " ms, " << s.duration << " s simulated in "
-     << num(r.info.wall_time_s, 0) << " s wall\n";
-  os << "final tracking error (follower minus its leader):\n" << pad("UAV", 10) << pad("leader", 10);
-  for (std::size_t k = 0; k < s.state_names.size(); ++k)
-    os << pad(s.state_names[k] + " [" + display(s.state_units[k]).first + "]", 12);
-  os << pad("converged", 10) << "after [s]\n";
-  for (topology::UavIndex i : s.formation.topological_order()) {
-    const auto& u = s.formation.uav(i);
-    if (!u.leader) continue;
-    const auto& t = r.tracking[i];
-    os << pad(u.id, 10) << pad(s.formation.uav(*u.leader).id, 10);
-    for (std::size_t k = 0; k < s.state_names.size(); ++k)
-      os << num(t.final_error[static_cast<Eigen::Index>(k)] * display(s.state_units[k]).second)
-         << " ";
-    os << pad(t.converged ? "yes" : "no", 10)
-       << (t.converge_time ? num(*t.converge_time, 0) : std::string("-")) << '\n';
-  }
-  std::size_t followers = 0, ok = 0;
-  for (topology::UavIndex i = 0; i < s.formation.size(); ++i)
-    if (s.formation.uav(i).leader) {
-      ++followers;
-      ok += r.tracking[i].converged;
-    }
-  os << (r.converged ? "converged: " : "NOT converged: ") << ok << " of " << followers
-     << " followers within tolerance\n";
-}
-
 std::optional<core::ControllerKind> parse_kind(const std::string& k) {
   if (k == "mrac") return core::ControllerKind::kMrac;
   if (k == "fixed") return core::ControllerKind::kFixed;
@@ -233,7 +203,7 @@ void add_sim_commands(CLI::App& app, int& exit_code) {
     const std::string dir = out->empty() ? "out/" + l->s.name : *out;
     try {
       const sim::SimResult r = sim::run_inprocess(l->s, l->plans, dir);
-      print_table(*l, r, std::cout);
+      std::cout << sim::final_table(l->s, r.info, r.tracking);
       std::cout << "wrote " << dir << "/trajectory.csv, " << dir << "/summary.json\n";
       exit_code = r.converged ? kOk : kNotConverged;
     } catch (const std::exception& e) {

@@ -1,6 +1,8 @@
 #include "wingman/sim/sim.h"
 
 #include <chrono>
+#include <cstdio>
+#include <memory>
 #include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -19,6 +21,7 @@ void FormationTracker::observe(std::int64_t k, const std::vector<const core::Sam
     if (!leader) continue;
     Tracking& tr = tracking_[i];
     tr.final_error = samples[i]->x - samples[*leader]->x;
+    tr.final_error_to_lead = samples[i]->x - samples[s_.formation.lead()]->x;
     bool within = true;
     for (Eigen::Index j = 0; j < tr.final_error.size(); ++j)
       within = within && std::fabs(tr.final_error[j]) <= s_.tolerance[j];
@@ -85,6 +88,12 @@ std::string summary_json(const scenario::Scenario& s, const RunInfo& info,
   j["duration"] = s.duration;
   j["steps"] = info.steps;
   j["wall_time_s"] = info.wall_time_s;
+  j["status"] = info.error.empty() ? "completed" : "failed";
+  if (!info.error.empty()) {
+    j["error"] = info.error;
+    j["last_step"] = info.last_step;
+  }
+  if (info.held_steps > 0) j["held_steps"] = info.held_steps;
   bool all = true;
   ordered_json agents = ordered_json::array();
   for (topology::UavIndex i : s.formation.topological_order()) {
@@ -96,6 +105,7 @@ std::string summary_json(const scenario::Scenario& s, const RunInfo& info,
     if (!u.leader) {
       a["final_error"] = nullptr;
       a["final_error_norm"] = nullptr;
+      a["final_error_to_lead_norm"] = nullptr;
       a["converged"] = nullptr;
       a["converge_time"] = nullptr;
     } else {
@@ -105,13 +115,15 @@ std::string summary_json(const scenario::Scenario& s, const RunInfo& info,
         e[s.state_names[k]] = t.final_error.size() ? t.final_error[static_cast<Eigen::Index>(k)] : 0.0;
       a["final_error"] = e;
       a["final_error_norm"] = t.final_error_norm;
+      a["final_error_to_lead_norm"] =
+          t.final_error_to_lead.size() ? t.final_error_to_lead.norm() : 0.0;
       a["converged"] = t.converged;
       a["converge_time"] = t.converge_time ? ordered_json(*t.converge_time) : ordered_json(nullptr);
       all = all && t.converged;
     }
     agents.push_back(a);
   }
-  j["converged"] = all;
+  j["converged"] = all && info.error.empty();
   j["agents"] = agents;
   return j.dump(2) + "\n";
 }
@@ -125,6 +137,54 @@ std::string controller_name(const std::vector<scenario::UavPlan>& plans) {
     if (name != k) return "mixed";
   }
   return name.empty() ? "none" : name;
+}
+
+namespace {
+std::pair<std::string, double> display(const std::string& si) {
+  if (si == "rad") return {"deg", 180.0 / M_PI};
+  if (si == "rad/s") return {"deg/s", 180.0 / M_PI};
+  return {si, 1.0};
+}
+std::string num(double v, int width = 11) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%*.4g", width, v);
+  return buf;
+}
+std::string pad(const std::string& x, std::size_t w) {
+  return x.size() >= w ? x + " " : x + std::string(w - x.size(), ' ');
+}
+}  // namespace
+
+std::string final_table(const scenario::Scenario& s, const RunInfo& info,
+                        const std::vector<Tracking>& tracking) {
+  std::string os = s.name + " (" + info.controller + ", " + info.mode + "): " +
+                   std::to_string(s.steps) + " steps of " + num(s.dt * 1e3, 0) + " ms, " +
+                   num(s.duration, 0) + " s simulated in " + num(info.wall_time_s, 0) +
+                   " s wall\n";
+  os += "final tracking error (follower minus its leader):\n" + pad("UAV", 10) + pad("leader", 10);
+  for (std::size_t k = 0; k < s.state_names.size(); ++k)
+    os += pad(s.state_names[k] + " [" + display(s.state_units[k]).first + "]", 12);
+  os += pad("converged", 10) + "after [s]\n";
+  std::size_t followers = 0, ok = 0;
+  for (topology::UavIndex i : s.formation.topological_order()) {
+    const auto& u = s.formation.uav(i);
+    if (!u.leader) continue;
+    const auto& t = tracking[i];
+    ++followers;
+    ok += t.converged;
+    os += pad(u.id, 10) + pad(s.formation.uav(*u.leader).id, 10);
+    for (std::size_t k = 0; k < s.state_names.size(); ++k)
+      os += (t.final_error.size() ? num(t.final_error[static_cast<Eigen::Index>(k)] *
+                                        display(s.state_units[k]).second)
+                                  : std::string("          -")) +
+            " ";
+    os += pad(t.converged ? "yes" : "no", 10) +
+          (t.converge_time ? num(*t.converge_time, 0) : std::string("-")) + "\n";
+  }
+  const bool all = ok == followers && info.error.empty();
+  os += std::string(all ? "converged: " : "NOT converged: ") + std::to_string(ok) + " of " +
+        std::to_string(followers) + " followers within tolerance\n";
+  return os;
 }
 
 SimResult run_inprocess(const scenario::Scenario& s, const std::vector<scenario::UavPlan>& plans,
@@ -153,6 +213,7 @@ SimResult run_inprocess(const scenario::Scenario& s, const std::vector<scenario:
   r.info.controller = controller_name(plans);
   r.info.mode = "inprocess";
   r.info.steps = s.steps;
+  r.info.last_step = s.steps;
   r.tracking = tracker.tracking();
   r.converged = tracker.all_converged();
   for (const auto* x : samples) r.final_samples.push_back(*x);

@@ -23,6 +23,7 @@ struct Tracking {
   bool converged = false;          ///< every |error_i| <= tolerance_i at the last step
   std::optional<double> converge_time;  ///< time after which the error stays within [s]
   std::int64_t last_outside = -1;  ///< last step with some |error_i| > tolerance_i
+  core::VectorXd final_error_to_lead;  ///< follower minus the lead at the last step [SI]
 };
 
 /// Feeds on every UAV's sample of each step, leaders' and followers' alike.
@@ -65,7 +66,15 @@ struct RunInfo {
   std::string mode;        ///< "inprocess", "lockstep", "realtime"
   std::int64_t steps = 0;
   double wall_time_s = 0;
+  std::string error;            ///< non-empty: the run failed (summary "status": "failed")
+  std::int64_t last_step = -1;  ///< last step every UAV completed (-1: none); = steps when done
+  std::int64_t held_steps = 0;  ///< realtime: steps the monitor filled by holding a sample
 };
+
+/// The table printed at the end of a run (sim and monitor alike): per follower its leader, the
+/// final error of every state in display units (m/s, deg, deg/s), converged and when.
+std::string final_table(const scenario::Scenario& s, const RunInfo& info,
+                        const std::vector<Tracking>& tracking);
 
 /// summary.json (SI units), see README.md.
 std::string summary_json(const scenario::Scenario& s, const RunInfo& info,

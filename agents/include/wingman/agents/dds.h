@@ -1,0 +1,116 @@
+// wingman/agents/dds.h: wingman's DDS layer: one participant per process, the topics, and every
+// QoS choice in one place (dds.cpp; README.md, "DDS topics", documents them).
+//
+// Topics (types from idl/wingman.idl), all in the DDS partition "wingman/<run id>" so that runs
+// sharing a domain never mix:
+//   wingman/sample/<uav>   UavSamples   written by that UAV's agent; read by its followers and
+//                                       the monitor (a follower reads only its nominal leader's)
+//   wingman/status         AgentStatus  keyed by uav; every agent, and the monitor as "monitor"
+//   wingman/control        RunControl   START / STOP from the monitor and the launcher
+#pragma once
+
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <map>
+#include <mutex>
+#include <string>
+
+#include "wingman/core/uav.h"
+#include "wingman/scenario/scenario.h"
+#include "wingmanPubSubTypes.h"
+
+namespace wingman::agents {
+
+namespace dds = eprosima::fastdds::dds;
+
+enum class Clock { kLockstep, kRealtime };
+
+struct DdsOptions {
+  int domain = 0;             ///< DDS domain id (0..232)
+  std::string run;            ///< run id: the partition "wingman/<run>"
+  std::string transport = "default";  ///< "default" (shared memory + UDPv4) or "udp" (UDPv4 only)
+};
+
+/// Wakes a waiting thread when DDS has data or matches change (DDS callbacks never throw).
+class Notifier : public dds::DataReaderListener {
+ public:
+  void on_data_available(dds::DataReader*) override { notify(); }
+  void on_subscription_matched(dds::DataReader*, const dds::SubscriptionMatchedStatus&) override {
+    notify();
+  }
+  void on_liveliness_changed(dds::DataReader*, const dds::LivelinessChangedStatus&) override {
+    notify();
+  }
+  void notify();
+  /// Waits until notified or `timeout` passes; returns whether it was notified.
+  bool wait_for(std::chrono::milliseconds timeout);
+
+ private:
+  std::mutex m_;
+  std::condition_variable cv_;
+  bool pending_ = false;
+};
+
+/// The process's participant and wingman's topics. Throws std::runtime_error naming what failed.
+class Dds {
+ public:
+  Dds(const DdsOptions& options, const std::string& participant_name);
+  ~Dds();
+  Dds(const Dds&) = delete;
+  Dds& operator=(const Dds&) = delete;
+
+  dds::DataWriter* sample_writer(const std::string& uav, Clock clock);
+  dds::DataReader* sample_reader(const std::string& uav, Clock clock, dds::DataReaderListener* l);
+  dds::DataWriter* status_writer();
+  dds::DataReader* status_reader(dds::DataReaderListener* l);
+  dds::DataWriter* control_writer();
+  dds::DataReader* control_reader(dds::DataReaderListener* l);
+
+  const DdsOptions& options() const { return options_; }
+
+ private:
+  dds::Topic* topic(const std::string& name, const std::string& type);
+
+  DdsOptions options_;
+  dds::DomainParticipant* participant_ = nullptr;
+  dds::Publisher* publisher_ = nullptr;
+  dds::Subscriber* subscriber_ = nullptr;
+  std::map<std::string, dds::Topic*> topics_;
+};
+
+/// Samples per UavSamples message in lockstep (batching changes no value).
+inline constexpr std::size_t kMaxBatch = 256;
+
+/// Converts between core samples and IDL messages; the one place that knows both.
+class SampleCodec {
+ public:
+  explicit SampleCodec(const scenario::Scenario& s);
+  void to_msg(const core::Sample& in, msg::StepSample& out) const;
+  /// Throws std::invalid_argument when the message does not fit the scenario's layout.
+  void from_msg(const msg::StepSample& in, core::Sample& out) const;
+
+ private:
+  std::vector<Eigen::Index> states_, inputs_;
+  Eigen::Index nx_ = 0, nu_ = 0;
+};
+
+/// "wingman/sample/<uav>".
+std::string sample_topic(const std::string& uav);
+
+/// Publishes an AgentStatus (best effort: logs nothing, never throws).
+void publish_status(dds::DataWriter* w, const std::string& uav, msg::AgentState state,
+                    std::int64_t step, const std::string& reason = "");
+void publish_control(dds::DataWriter* w, msg::RunCommand c, const std::string& reason = "");
+
+std::string to_string(msg::AgentState s);
+
+}  // namespace wingman::agents

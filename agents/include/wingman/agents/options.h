@@ -1,0 +1,39 @@
+// Command-line options shared by wingman-agent and wingman-monitor (and built by the launcher).
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <string>
+
+#include "wingman/agents/dds.h"
+
+namespace wingman::agents {
+
+struct AgentOptions {
+  std::string scenario;
+  std::string uav;          ///< agent only
+  std::string out;          ///< monitor only: output folder
+  DdsOptions dds;
+  Clock clock = Clock::kLockstep;
+  double rate = 1.0;        ///< realtime: sim seconds per wall second
+  std::size_t batch = 128;  ///< lockstep: steps per message (1..kMaxBatch)
+  std::chrono::seconds stall_timeout{30};   ///< no progress for this long: fail
+  std::chrono::seconds start_timeout{120};  ///< not all ready / started within this: fail
+  std::string log_level;    ///< spdlog level; empty: SPDLOG_LEVEL or info
+  bool plain = false;       ///< monitor: line-per-interval output even on a terminal
+};
+
+/// --scenario, --domain, --run, --clock, --rate, --batch, --transport, --stall-timeout,
+/// --start-timeout, --log-level (and --uav for the agent, --out/--plain for the monitor).
+void add_common_options(CLI::App& app, AgentOptions& o);
+void add_agent_options(CLI::App& app, AgentOptions& o);
+void add_monitor_options(CLI::App& app, AgentOptions& o);
+
+/// Resolves defaults after parsing: the run id defaults to the scenario file's stem, so that
+/// agents and a monitor started by hand without --run agree. Throws std::invalid_argument.
+void finish_options(AgentOptions& o);
+
+/// spdlog to stderr, "[time] [name] [level] message"; level from `level`, else SPDLOG_LEVEL.
+void setup_logging(const std::string& name, const std::string& level);
+
+}  // namespace wingman::agents

@@ -1,0 +1,300 @@
+// wingman-agent: one UAV in its own process. Loads the scenario, builds its plant and controller
+// (the same plan and the same core::UavSim::step as `wingman sim`), reads only its nominal
+// leader's samples over DDS, publishes its own, and reports its status.
+//
+// Exit codes: 0 the run completed; 2 invalid input, a failure (published as a FAILED status
+// with the reason), a STOP from the monitor or launcher, or SIGINT/SIGTERM.
+#include <CLI/CLI.hpp>
+#include <spdlog/cfg/env.h>
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+
+#include <csignal>
+#include <deque>
+#include <thread>
+
+#include "wingman/agents/dds.h"
+#include "wingman/agents/options.h"
+
+namespace {
+
+using namespace wingman;
+using namespace wingman::agents;
+namespace fdds = eprosima::fastdds::dds;
+using Clock_t = std::chrono::steady_clock;
+
+// Set by SIGINT/SIGTERM; every wait below is at most 50 ms long and re-checks it.
+volatile std::sig_atomic_t g_stop = 0;
+
+void on_signal(int) { g_stop = 1; }
+
+/// A failure that ends the run: published as FAILED with this reason.
+struct Failure : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+class Agent {
+ public:
+  Agent(const AgentOptions& o) : o_(o), s_(scenario::load_scenario(o.scenario)), codec_(s_) {
+    const auto idx = s_.formation.find(o.uav);
+    if (!idx)
+      throw std::invalid_argument("--uav " + o.uav + ": no such UAV in the topology " +
+                                  s_.topology_path);
+    index_ = *idx;
+    auto plans = scenario::plan_formation(s_);
+    uav_ = std::make_unique<core::UavSim>(plans[index_].config);
+    const auto& tu = s_.formation.uav(index_);
+    if (tu.leader) leader_ = s_.formation.uav(*tu.leader).id;
+    expected_subscribers_ = static_cast<int>(tu.children.size()) + 1;  // followers + monitor
+    dds_ = std::make_unique<Dds>(o.dds, "wingman-agent " + o.uav);
+    status_ = dds_->status_writer();
+    control_ = dds_->control_reader(&notifier_);
+    writer_ = dds_->sample_writer(o.uav, o.clock);
+    if (!leader_.empty()) reader_ = dds_->sample_reader(leader_, o.clock, &notifier_);
+  }
+
+  int run() {
+    try {
+      publish_status(status_, o_.uav, msg::AGENT_STARTING, -1);
+      wait_ready();
+      publish_status(status_, o_.uav, msg::AGENT_READY, -1);
+      spdlog::info("ready: {} subscriber(s) matched{}", expected_subscribers_,
+                   leader_.empty() ? "" : ", leader " + leader_ + " matched");
+      wait_start();
+      publish_status(status_, o_.uav, msg::AGENT_RUNNING, -1);
+      const auto t0 = Clock_t::now();
+      if (o_.clock == Clock::kLockstep)
+        run_lockstep();
+      else
+        run_realtime();
+      publish_status(status_, o_.uav, msg::AGENT_DONE, s_.steps);
+      const double secs = std::chrono::duration<double>(Clock_t::now() - t0).count();
+      spdlog::info("done: {} steps in {:.3f} s ({:.1f}x real time){}", s_.steps + 1, secs,
+                   s_.duration / std::max(secs, 1e-9),
+                   o_.clock == Clock::kRealtime ? fmt::format(", worst lag {:.3f} ms", worst_lag_ms_) : "");
+      // Do not leave before every subscriber has our samples.
+      if (writer_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(10, 0)) !=
+          ReturnCode_ok())
+        spdlog::warn("not every subscriber acknowledged the last samples within 10 s");
+      return 0;
+    } catch (const std::exception& e) {
+      const std::string why = e.what();
+      spdlog::error("{}", why);
+      publish_status(status_, o_.uav, msg::AGENT_FAILED, last_step_, why);
+      writer_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(1, 0));
+      status_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
+      return 2;
+    }
+  }
+
+ private:
+  static eprosima::fastrtps::types::ReturnCode_t ReturnCode_ok() {
+    return eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
+  }
+
+  /// Throws Failure on a signal or a STOP command.
+  void check_stop() {
+    if (g_stop) throw Failure("stopped by a signal");
+    msg::RunControl c;
+    fdds::SampleInfo info;
+    while (control_->take_next_sample(&c, &info) == ReturnCode_ok()) {
+      if (!info.valid_data) continue;
+      if (c.command() == msg::RUN_STOP) throw Failure("stopped: " + c.reason().to_string());
+      if (c.command() == msg::RUN_START) started_ = true;
+    }
+  }
+
+  void wait_ready() {
+    const auto deadline = Clock_t::now() + o_.start_timeout;
+    for (;;) {
+      check_stop();
+      fdds::PublicationMatchedStatus pub;
+      writer_->get_publication_matched_status(pub);
+      fdds::SubscriptionMatchedStatus sub;
+      if (reader_) reader_->get_subscription_matched_status(sub);
+      const bool leader_ok = !reader_ || sub.current_count >= 1;
+      if (pub.current_count >= expected_subscribers_ && leader_ok) return;
+      if (Clock_t::now() > deadline)
+        throw Failure(fmt::format(
+            "timed out after {} s waiting for {} of {} subscribers (its followers and the "
+            "monitor){}",
+            o_.start_timeout.count(), expected_subscribers_ - pub.current_count,
+            expected_subscribers_, leader_ok ? "" : " and for its leader " + leader_));
+      notifier_.wait_for(std::chrono::milliseconds(50));
+    }
+  }
+
+  void wait_start() {
+    const auto deadline = Clock_t::now() + o_.start_timeout;
+    while (!started_) {
+      check_stop();
+      if (started_) break;
+      if (Clock_t::now() > deadline)
+        throw Failure(fmt::format("timed out after {} s waiting for START from the monitor",
+                                  o_.start_timeout.count()));
+      notifier_.wait_for(std::chrono::milliseconds(50));
+    }
+  }
+
+  /// Publishes the pending steps, waiting (bounded) while subscribers are full.
+  void flush() {
+    if (out_.steps().empty()) return;
+    const auto deadline = Clock_t::now() + o_.stall_timeout;
+    while (!writer_->write(&out_)) {  // write blocks up to 100 ms when the history is full
+      check_stop();
+      if (Clock_t::now() > deadline)
+        throw Failure(fmt::format("no subscriber took samples for {} s (step {})",
+                                  o_.stall_timeout.count(), out_.steps().back().step()));
+    }
+    last_step_ = out_.steps().back().step();
+    out_.steps().clear();
+  }
+
+  /// Takes one leader message into the queue; returns false when none was available.
+  bool take_leader() {
+    fdds::SampleInfo info;
+    if (reader_->take_next_sample(&in_, &info) != ReturnCode_ok()) return false;
+    if (!info.valid_data) return true;
+    for (const auto& st : in_.steps()) {
+      if (st.step() != next_leader_step_)
+        throw Failure(fmt::format("leader {} sent step {}, expected step {}", leader_, st.step(),
+                                  next_leader_step_));
+      core::Sample x;
+      codec_.from_msg(st, x);
+      leader_q_.push_back(std::move(x));
+      ++next_leader_step_;
+    }
+    return true;
+  }
+
+  void wait_leader(std::int64_t k) {
+    const auto deadline = Clock_t::now() + o_.stall_timeout;
+    while (!take_leader()) {
+      check_stop();
+      fdds::LivelinessChangedStatus live;
+      reader_->get_liveliness_changed_status(live);
+      if (live.not_alive_count > 0 && live.alive_count == 0)
+        throw Failure("leader " + leader_ + " is gone (its DDS writer is no longer alive)");
+      if (Clock_t::now() > deadline)
+        throw Failure(fmt::format("no sample from leader {} for {} s (waiting for step {})",
+                                  leader_, o_.stall_timeout.count(), k));
+      notifier_.wait_for(std::chrono::milliseconds(20));
+    }
+  }
+
+  void run_lockstep() {
+    out_.uav(o_.uav);
+    out_.steps().reserve(o_.batch);
+    for (std::int64_t k = 0; k <= s_.steps; ++k) {
+      const core::Sample* ls = nullptr;
+      if (reader_) {
+        if (leader_q_.empty()) {
+          flush();  // never wait for input while holding output others may need
+          wait_leader(k);
+        }
+        ls = &leader_q_.front();
+      }
+      const core::Sample& x = uav_->step(k, ls);
+      if (reader_) leader_q_.pop_front();
+      codec_.to_msg(x, out_.steps().emplace_back());
+      if (out_.steps().size() >= o_.batch) {
+        flush();
+        check_stop();
+      }
+    }
+    flush();
+  }
+
+  void run_realtime() {
+    out_.uav(o_.uav);
+    const auto t0 = Clock_t::now();
+    const double step_s = s_.dt / o_.rate;
+    core::Sample held;
+    bool have = false;
+    for (std::int64_t k = 0; k <= s_.steps; ++k) {
+      const auto target = t0 + std::chrono::duration_cast<Clock_t::duration>(
+                                   std::chrono::duration<double>(static_cast<double>(k) * step_s));
+      while (Clock_t::now() < target) {
+        check_stop();
+        std::this_thread::sleep_until(std::min(target, Clock_t::now() + std::chrono::milliseconds(50)));
+      }
+      worst_lag_ms_ = std::max(
+          worst_lag_ms_, std::chrono::duration<double, std::milli>(Clock_t::now() - target).count());
+      const core::Sample* ls = nullptr;
+      if (reader_) {
+        while (take_leader_latest()) {
+        }
+        if (leader_q_.empty() && !have) wait_leader(k);
+        if (!leader_q_.empty()) {
+          held = leader_q_.back();
+          leader_q_.clear();
+          have = true;
+        }
+        held.step = k;  // zero-order hold of the newest leader sample
+        ls = &held;
+      }
+      const core::Sample& x = uav_->step(k, ls);
+      out_.steps().clear();
+      codec_.to_msg(x, out_.steps().emplace_back());
+      flush();
+      if (k % 100 == 0) check_stop();
+    }
+  }
+
+  /// Realtime: takes any leader message, newest wins (gaps allowed).
+  bool take_leader_latest() {
+    fdds::SampleInfo info;
+    if (reader_->take_next_sample(&in_, &info) != ReturnCode_ok()) return false;
+    if (!info.valid_data || in_.steps().empty()) return true;
+    core::Sample x;
+    codec_.from_msg(in_.steps().back(), x);
+    next_leader_step_ = x.step + 1;
+    leader_q_.clear();
+    leader_q_.push_back(std::move(x));
+    return true;
+  }
+
+  AgentOptions o_;
+  scenario::Scenario s_;
+  SampleCodec codec_;
+  topology::UavIndex index_ = 0;
+  std::unique_ptr<core::UavSim> uav_;
+  std::string leader_;
+  int expected_subscribers_ = 1;
+  Notifier notifier_;
+  std::unique_ptr<Dds> dds_;
+  fdds::DataWriter* status_ = nullptr;
+  fdds::DataReader* control_ = nullptr;
+  fdds::DataWriter* writer_ = nullptr;
+  fdds::DataReader* reader_ = nullptr;
+  msg::UavSamples out_, in_;
+  std::deque<core::Sample> leader_q_;
+  std::int64_t next_leader_step_ = 0, last_step_ = -1;
+  bool started_ = false;
+  double worst_lag_ms_ = 0;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  AgentOptions o;
+  CLI::App app{"wingman-agent: one UAV of a wingman formation, over DDS"};
+  add_agent_options(app, o);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);
+    return rc == 0 ? 0 : 2;
+  }
+  setup_logging(o.uav, o.log_level);
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  try {
+    finish_options(o);
+    Agent a(o);
+    return a.run();
+  } catch (const std::exception& e) {
+    spdlog::error("{}", e.what());
+    return 2;
+  }
+}

@@ -1,0 +1,283 @@
+#include "wingman/agents/dds.h"
+
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
+#include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
+
+#include <stdexcept>
+
+namespace wingman::agents {
+
+using namespace eprosima::fastdds::dds;
+using eprosima::fastrtps::Duration_t;
+
+void Notifier::notify() {
+  {
+    std::lock_guard<std::mutex> lock(m_);
+    pending_ = true;
+  }
+  cv_.notify_all();
+}
+
+bool Notifier::wait_for(std::chrono::milliseconds timeout) {
+  std::unique_lock<std::mutex> lock(m_);
+  const bool got = cv_.wait_for(lock, timeout, [this] { return pending_; });
+  pending_ = false;
+  return got;
+}
+
+namespace {
+
+// ---- every QoS choice of wingman ---------------------------------------------------------
+//
+// Samples, lockstep: RELIABLE + KEEP_ALL with small resource limits on both sides. A reader
+// that does not take its data stops acknowledging, the writer's history fills and write()
+// blocks: a slow consumer slows its producers, nothing is dropped, memory stays bounded
+// (kLockstepDepth messages of at most kMaxBatch steps per link).
+constexpr int kLockstepDepth = 8;
+// Samples, realtime: RELIABLE + KEEP_LAST: a writer never blocks on a slow reader; a follower
+// uses the newest sample it holds (zero-order hold).
+constexpr int kRealtimeDepth = 64;
+// Status and control: RELIABLE + TRANSIENT_LOCAL, KEEP_LAST: a late joiner sees each agent's
+// last status and the last commands.
+constexpr int kControlDepth = 4;
+
+DataWriterQos sample_writer_qos(Clock clock) {
+  DataWriterQos q = DATAWRITER_QOS_DEFAULT;
+  q.reliability().kind = RELIABLE_RELIABILITY_QOS;
+  q.reliability().max_blocking_time = Duration_t(0, 100'000'000);  // 100 ms, then retry
+  q.durability().kind = VOLATILE_DURABILITY_QOS;
+  if (clock == Clock::kLockstep) {
+    q.history().kind = KEEP_ALL_HISTORY_QOS;
+    q.resource_limits().max_samples = kLockstepDepth;
+    q.resource_limits().max_samples_per_instance = kLockstepDepth;
+    q.resource_limits().allocated_samples = kLockstepDepth;
+  } else {
+    q.history().kind = KEEP_LAST_HISTORY_QOS;
+    q.history().depth = kRealtimeDepth;
+  }
+  q.resource_limits().max_instances = 1;
+  q.endpoint().history_memory_policy =
+      eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
+  q.publish_mode().kind = SYNCHRONOUS_PUBLISH_MODE;
+  return q;
+}
+
+DataReaderQos sample_reader_qos(Clock clock) {
+  DataReaderQos q = DATAREADER_QOS_DEFAULT;
+  q.reliability().kind = RELIABLE_RELIABILITY_QOS;
+  q.durability().kind = VOLATILE_DURABILITY_QOS;
+  if (clock == Clock::kLockstep) {
+    q.history().kind = KEEP_ALL_HISTORY_QOS;
+    q.resource_limits().max_samples = kLockstepDepth;
+    q.resource_limits().max_samples_per_instance = kLockstepDepth;
+    q.resource_limits().allocated_samples = kLockstepDepth;
+  } else {
+    q.history().kind = KEEP_LAST_HISTORY_QOS;
+    q.history().depth = kRealtimeDepth;
+  }
+  q.resource_limits().max_instances = 1;
+  q.endpoint().history_memory_policy =
+      eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
+  return q;
+}
+
+template <class Qos>
+void control_qos(Qos& q) {
+  q.reliability().kind = RELIABLE_RELIABILITY_QOS;
+  q.durability().kind = TRANSIENT_LOCAL_DURABILITY_QOS;
+  q.history().kind = KEEP_LAST_HISTORY_QOS;
+  q.history().depth = kControlDepth;
+}
+
+DomainParticipantQos participant_qos(const DdsOptions& o, const std::string& name) {
+  DomainParticipantQos q = PARTICIPANT_QOS_DEFAULT;
+  q.name(name);
+  // Notice a vanished peer within a few seconds (the agents also keep their own timeouts: Fast
+  // DDS 2.9 may report a lost remote participant late).
+  q.wire_protocol().builtin.discovery_config.leaseDuration = Duration_t(3, 0);
+  q.wire_protocol().builtin.discovery_config.leaseDuration_announcementperiod = Duration_t(1, 0);
+  if (o.transport == "udp") {
+    q.transport().use_builtin_transports = false;
+    q.transport().user_transports.push_back(
+        std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>());
+  } else if (o.transport != "default") {
+    throw std::invalid_argument("--transport " + o.transport + ": expected default or udp");
+  }
+  return q;
+}
+
+}  // namespace
+
+Dds::Dds(const DdsOptions& options, const std::string& name) : options_(options) {
+  if (options.domain < 0 || options.domain > 232)
+    throw std::invalid_argument("--domain " + std::to_string(options.domain) + ": expected 0..232");
+  auto* factory = DomainParticipantFactory::get_instance();
+  participant_ = factory->create_participant(static_cast<DomainId_t>(options.domain),
+                                              participant_qos(options, name));
+  if (!participant_)
+    throw std::runtime_error("cannot create a DDS participant on domain " +
+                             std::to_string(options.domain));
+  for (TypeSupport t : {TypeSupport(new msg::UavSamplesPubSubType()),
+                        TypeSupport(new msg::AgentStatusPubSubType()),
+                        TypeSupport(new msg::RunControlPubSubType())})
+    t.register_type(participant_);
+  PublisherQos pq = PUBLISHER_QOS_DEFAULT;
+  pq.partition().push_back(("wingman/" + options.run).c_str());
+  SubscriberQos sq = SUBSCRIBER_QOS_DEFAULT;
+  sq.partition().push_back(("wingman/" + options.run).c_str());
+  publisher_ = participant_->create_publisher(pq);
+  subscriber_ = participant_->create_subscriber(sq);
+  if (!publisher_ || !subscriber_) throw std::runtime_error("cannot create DDS publisher/subscriber");
+}
+
+Dds::~Dds() {
+  if (!participant_) return;
+  participant_->delete_contained_entities();
+  DomainParticipantFactory::get_instance()->delete_participant(participant_);
+}
+
+dds::Topic* Dds::topic(const std::string& name, const std::string& type) {
+  auto it = topics_.find(name);
+  if (it != topics_.end()) return it->second;
+  Topic* t = participant_->create_topic(name, type, TOPIC_QOS_DEFAULT);
+  if (!t) throw std::runtime_error("cannot create DDS topic " + name);
+  topics_[name] = t;
+  return t;
+}
+
+std::string sample_topic(const std::string& uav) { return "wingman/sample/" + uav; }
+
+DataWriter* Dds::sample_writer(const std::string& uav, Clock clock) {
+  DataWriter* w = publisher_->create_datawriter(topic(sample_topic(uav), "wingman::msg::UavSamples"),
+                                                sample_writer_qos(clock));
+  if (!w) throw std::runtime_error("cannot create the DDS writer of " + sample_topic(uav));
+  return w;
+}
+
+DataReader* Dds::sample_reader(const std::string& uav, Clock clock, DataReaderListener* l) {
+  DataReader* r = subscriber_->create_datareader(
+      topic(sample_topic(uav), "wingman::msg::UavSamples"), sample_reader_qos(clock), l);
+  if (!r) throw std::runtime_error("cannot create the DDS reader of " + sample_topic(uav));
+  return r;
+}
+
+DataWriter* Dds::status_writer() {
+  DataWriterQos q = DATAWRITER_QOS_DEFAULT;
+  control_qos(q);
+  DataWriter* w = publisher_->create_datawriter(topic("wingman/status", "wingman::msg::AgentStatus"), q);
+  if (!w) throw std::runtime_error("cannot create the DDS writer of wingman/status");
+  return w;
+}
+
+DataReader* Dds::status_reader(DataReaderListener* l) {
+  DataReaderQos q = DATAREADER_QOS_DEFAULT;
+  control_qos(q);
+  DataReader* r =
+      subscriber_->create_datareader(topic("wingman/status", "wingman::msg::AgentStatus"), q, l);
+  if (!r) throw std::runtime_error("cannot create the DDS reader of wingman/status");
+  return r;
+}
+
+DataWriter* Dds::control_writer() {
+  DataWriterQos q = DATAWRITER_QOS_DEFAULT;
+  control_qos(q);
+  DataWriter* w =
+      publisher_->create_datawriter(topic("wingman/control", "wingman::msg::RunControl"), q);
+  if (!w) throw std::runtime_error("cannot create the DDS writer of wingman/control");
+  return w;
+}
+
+DataReader* Dds::control_reader(DataReaderListener* l) {
+  DataReaderQos q = DATAREADER_QOS_DEFAULT;
+  control_qos(q);
+  DataReader* r =
+      subscriber_->create_datareader(topic("wingman/control", "wingman::msg::RunControl"), q, l);
+  if (!r) throw std::runtime_error("cannot create the DDS reader of wingman/control");
+  return r;
+}
+
+SampleCodec::SampleCodec(const scenario::Scenario& s) {
+  for (const auto& m : s.airframes.at(s.uavs.front().airframe)) {
+    states_.push_back(m.n());
+    inputs_.push_back(m.p());
+    nx_ += m.n();
+    nu_ += m.p();
+  }
+}
+
+void SampleCodec::to_msg(const core::Sample& in, msg::StepSample& out) const {
+  out.step(in.step);
+  out.t(in.t);
+  auto& ch = out.channels();
+  ch.resize(states_.size());
+  Eigen::Index ox = 0, ou = 0;
+  for (std::size_t c = 0; c < states_.size(); ++c) {
+    auto& x = ch[c].x();
+    auto& u = ch[c].u();
+    x.assign(in.x.data() + ox, in.x.data() + ox + states_[c]);
+    u.assign(in.u.data() + ou, in.u.data() + ou + inputs_[c]);
+    ch[c].gain_norm(in.gain_norm[static_cast<Eigen::Index>(c)]);
+    ox += states_[c];
+    ou += inputs_[c];
+  }
+}
+
+void SampleCodec::from_msg(const msg::StepSample& in, core::Sample& out) const {
+  const auto& ch = in.channels();
+  if (ch.size() != states_.size())
+    throw std::invalid_argument("sample of step " + std::to_string(in.step()) + " has " +
+                                std::to_string(ch.size()) + " channels, expected " +
+                                std::to_string(states_.size()));
+  out.step = in.step();
+  out.t = in.t();
+  out.x.resize(nx_);
+  out.u.resize(nu_);
+  out.gain_norm.resize(static_cast<Eigen::Index>(states_.size()));
+  Eigen::Index ox = 0, ou = 0;
+  for (std::size_t c = 0; c < states_.size(); ++c) {
+    if (static_cast<Eigen::Index>(ch[c].x().size()) != states_[c] ||
+        static_cast<Eigen::Index>(ch[c].u().size()) != inputs_[c])
+      throw std::invalid_argument("sample of step " + std::to_string(in.step()) + ", channel " +
+                                  std::to_string(c + 1) + ": wrong number of states or inputs");
+    for (Eigen::Index j = 0; j < states_[c]; ++j) out.x[ox + j] = ch[c].x()[static_cast<std::size_t>(j)];
+    for (Eigen::Index j = 0; j < inputs_[c]; ++j) out.u[ou + j] = ch[c].u()[static_cast<std::size_t>(j)];
+    out.gain_norm[static_cast<Eigen::Index>(c)] = ch[c].gain_norm();
+    ox += states_[c];
+    ou += inputs_[c];
+  }
+}
+
+void publish_status(dds::DataWriter* w, const std::string& uav, msg::AgentState state,
+                    std::int64_t step, const std::string& reason) {
+  if (!w) return;
+  msg::AgentStatus s;
+  s.uav(uav);
+  s.state(state);
+  s.step(step);
+  s.reason(reason.substr(0, 500));
+  w->write(&s);
+}
+
+void publish_control(dds::DataWriter* w, msg::RunCommand c, const std::string& reason) {
+  if (!w) return;
+  msg::RunControl m;
+  m.command(c);
+  m.reason(reason.substr(0, 500));
+  w->write(&m);
+}
+
+std::string to_string(msg::AgentState s) {
+  switch (s) {
+    case msg::AGENT_STARTING: return "starting";
+    case msg::AGENT_READY: return "ready";
+    case msg::AGENT_RUNNING: return "running";
+    case msg::AGENT_DONE: return "done";
+    case msg::AGENT_FAILED: return "failed";
+  }
+  return "?";
+}
+
+}  // namespace wingman::agents

@@ -1,0 +1,308 @@
+// wingman-monitor: watches a formation over DDS. Checks that exactly the topology's UAVs take
+// part, starts the run once every agent is READY, tracks every follower against its nominal
+// leader and the lead, prints progress and the final table, and writes the same
+// trajectory.csv and summary.json as `wingman sim`.
+//
+// Exit codes: 0 converged; 1 ran to the end but did not converge; 2 a UAV failed, vanished or
+// never appeared, invalid input, or interrupted.
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <csignal>
+#include <deque>
+#include <filesystem>
+#include <iostream>
+#include <set>
+#include <spdlog/spdlog.h>
+
+#include "wingman/agents/dds.h"
+#include "wingman/agents/options.h"
+#include "wingman/sim/sim.h"
+#include "wingman/util/process.h"
+
+namespace {
+
+using namespace wingman;
+using namespace wingman::agents;
+namespace fdds = eprosima::fastdds::dds;
+namespace fs = std::filesystem;
+using Clock_t = std::chrono::steady_clock;
+using eprosima::fastrtps::types::ReturnCode_t;
+
+volatile std::sig_atomic_t g_stop = 0;
+void on_signal(int) { g_stop = 1; }
+
+struct Failure : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+class Monitor {
+ public:
+  explicit Monitor(const AgentOptions& o)
+      : o_(o), s_(scenario::load_scenario(o.scenario)), codec_(s_) {
+    plans_ = scenario::plan_formation(s_);  // refuse a design that cannot hold before starting
+    dir_ = o.out.empty() ? "out/" + s_.name : o.out;
+    dds_ = std::make_unique<Dds>(o.dds, "wingman-monitor");
+    status_w_ = dds_->status_writer();
+    status_r_ = dds_->status_reader(&notifier_);
+    control_w_ = dds_->control_writer();
+    control_r_ = dds_->control_reader(&notifier_);
+    const auto n = s_.formation.size();
+    readers_.resize(n);
+    queues_.resize(n);
+    state_.assign(n, msg::AGENT_STARTING);
+    seen_.assign(n, false);
+    next_.assign(n, 0);
+    for (topology::UavIndex i = 0; i < n; ++i)
+      readers_[i] = dds_->sample_reader(s_.formation.uav(i).id, o.clock, &notifier_);
+  }
+
+  int run() {
+    const auto t0 = Clock_t::now();
+    publish_status(status_w_, "monitor", msg::AGENT_STARTING, -1);
+    sim::RunInfo info;
+    info.controller = sim::controller_name(plans_);
+    info.mode = o_.clock == Clock::kLockstep ? "lockstep" : "realtime";
+    info.steps = s_.steps;
+    fs::create_directories(dir_);
+    sim::TrajectoryWriter writer(s_, (fs::path(dir_) / "trajectory.csv").string());
+    sim::FormationTracker tracker(s_);
+    int code = 2;
+    try {
+      wait_for_agents();
+      publish_control(control_w_, msg::RUN_START);
+      publish_status(status_w_, "monitor", msg::AGENT_RUNNING, -1);
+      start_ = Clock_t::now();
+      std::cout << s_.name << ": all " << s_.formation.size() << " UAVs ready after "
+                << std::chrono::duration<double>(start_ - t0).count() << " s; started ("
+                << info.mode << ", run " << o_.dds.run << ", domain " << o_.dds.domain << ")\n"
+                << std::flush;
+      follow(writer, tracker, info);
+      info.last_step = s_.steps;
+      code = tracker.all_converged() ? 0 : 1;
+    } catch (const std::exception& e) {
+      info.error = e.what();
+      publish_control(control_w_, msg::RUN_STOP, info.error);
+      std::cerr << "error: " << info.error << '\n';
+    }
+    info.wall_time_s = std::chrono::duration<double>(Clock_t::now() - t0).count();
+    try {
+      writer.finish();  // what was recorded so far is kept
+      util::write_file_atomic((fs::path(dir_) / "summary.json").string(),
+                              sim::summary_json(s_, info, tracker.tracking()));
+    } catch (const std::exception& e) {
+      std::cerr << "error: " << e.what() << '\n';
+      code = 2;
+    }
+    if (info.error.empty()) std::cout << sim::final_table(s_, info, tracker.tracking());
+    std::cout << "wrote " << dir_ << "/trajectory.csv, " << dir_ << "/summary.json\n" << std::flush;
+    publish_status(status_w_, "monitor", code == 2 ? msg::AGENT_FAILED : msg::AGENT_DONE, s_.steps,
+                   info.error);
+    control_w_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
+    return code;
+  }
+
+ private:
+  void check_signal() {
+    if (g_stop) throw Failure("interrupted");
+  }
+
+  /// Reads statuses and control; throws on a failed agent, an unknown UAV, or a STOP.
+  void poll_status(bool running) {
+    msg::AgentStatus st;
+    fdds::SampleInfo info;
+    while (status_r_->take_next_sample(&st, &info) == ReturnCode_t::RETCODE_OK) {
+      const std::string id = st.uav().to_string();
+      if (!info.valid_data || id == "monitor") continue;
+      const auto i = s_.formation.find(id);
+      if (!i)
+        throw Failure("UAV '" + id + "' takes part in run " + o_.dds.run +
+                      " but is not in the topology " + s_.topology_path);
+      seen_[*i] = true;
+      state_[*i] = st.state();
+      if (st.state() == msg::AGENT_FAILED)
+        throw Failure("UAV " + id + " failed" +
+                      (st.step() >= 0 ? " after step " + std::to_string(st.step()) : "") + ": " +
+                      st.reason().to_string());
+    }
+    msg::RunControl c;
+    while (control_r_->take_next_sample(&c, &info) == ReturnCode_t::RETCODE_OK)
+      if (info.valid_data && c.command() == msg::RUN_STOP && c.reason().size() > 0 &&
+          info.sample_identity.writer_guid() != control_w_->guid())
+        throw Failure(c.reason().to_string());
+    if (!running) return;
+    for (topology::UavIndex i = 0; i < readers_.size(); ++i) {
+      if (next_[i] > s_.steps) continue;
+      fdds::LivelinessChangedStatus live;
+      readers_[i]->get_liveliness_changed_status(live);
+      if (live.not_alive_count > 0 && live.alive_count == 0)
+        throw Failure("UAV " + s_.formation.uav(i).id +
+                      " vanished after step " + std::to_string(next_[i] - 1) +
+                      " (its DDS writer is no longer alive: the agent died or lost the network)");
+    }
+  }
+
+  void wait_for_agents() {
+    const auto deadline = Clock_t::now() + o_.start_timeout;
+    for (;;) {
+      check_signal();
+      poll_status(false);
+      std::vector<std::string> missing;
+      for (topology::UavIndex i = 0; i < s_.formation.size(); ++i) {
+        fdds::SubscriptionMatchedStatus m;
+        readers_[i]->get_subscription_matched_status(m);
+        if (state_[i] != msg::AGENT_READY || m.current_count < 1)
+          missing.push_back(s_.formation.uav(i).id + (seen_[i] ? " (" + to_string(state_[i]) + ")"
+                                                               : " (never appeared)"));
+      }
+      if (missing.empty()) return;
+      if (Clock_t::now() > deadline) {
+        std::string list;
+        for (const auto& m : missing) list += (list.empty() ? "" : ", ") + m;
+        throw Failure("not ready after " + std::to_string(o_.start_timeout.count()) +
+                      " s: " + list);
+      }
+      notifier_.wait_for(std::chrono::milliseconds(50));
+    }
+  }
+
+  /// Takes one message of UAV i into its queue; false when none was available.
+  bool take(topology::UavIndex i) {
+    fdds::SampleInfo info;
+    if (readers_[i]->take_next_sample(&in_, &info) != ReturnCode_t::RETCODE_OK) return false;
+    if (!info.valid_data) return true;
+    for (const auto& st : in_.steps()) {
+      if (st.step() < next_[i]) continue;
+      if (st.step() > next_[i]) {
+        if (o_.clock == Clock::kLockstep)
+          throw Failure("UAV " + s_.formation.uav(i).id + " sent step " + std::to_string(st.step()) +
+                        ", expected step " + std::to_string(next_[i]));
+        // realtime: hold the previous sample over the gap
+        while (next_[i] < st.step() && !queues_[i].empty()) {
+          core::Sample hold = queues_[i].back();
+          hold.step = next_[i]++;
+          hold.t = static_cast<double>(hold.step) * s_.dt;
+          queues_[i].push_back(hold);
+          ++held_;
+        }
+        next_[i] = st.step();
+      }
+      core::Sample x;
+      codec_.from_msg(st, x);
+      queues_[i].push_back(std::move(x));
+      ++next_[i];
+    }
+    last_progress_ = Clock_t::now();
+    return true;
+  }
+
+  void follow(sim::TrajectoryWriter& writer, sim::FormationTracker& tracker, sim::RunInfo& info) {
+    const auto n = s_.formation.size();
+    std::vector<const core::Sample*> samples(n);
+    last_progress_ = Clock_t::now();
+    auto next_print = Clock_t::now() + std::chrono::seconds(1);
+    std::int64_t k = 0;
+    while (k <= s_.steps) {
+      check_signal();
+      poll_status(true);
+      // Take only from the UAVs that hold the frontier back: the others stay in DDS, so their
+      // writers feel the back-pressure and memory stays bounded.
+      bool took = false;
+      for (topology::UavIndex i = 0; i < n; ++i)
+        if (queues_[i].empty()) took = take(i) || took;
+      bool all = true;
+      for (const auto& q : queues_) all = all && !q.empty();
+      while (all && k <= s_.steps) {
+        for (topology::UavIndex i = 0; i < n; ++i) samples[i] = &queues_[i].front();
+        tracker.observe(k, samples);
+        if (writer.records(k)) writer.write(k, samples);
+        info.last_step = k;
+        for (auto& q : queues_) q.pop_front();
+        ++k;
+        for (const auto& q : queues_) all = all && !q.empty();
+      }
+      if (Clock_t::now() >= next_print) {
+        progress(k, tracker);
+        next_print += std::chrono::seconds(1);
+      }
+      if (k > s_.steps) break;
+      if (!took && !all) {
+        if (Clock_t::now() - last_progress_ > o_.stall_timeout) {
+          std::string waiting;
+          for (topology::UavIndex i = 0; i < n; ++i)
+            if (queues_[i].empty()) waiting += (waiting.empty() ? "" : ", ") + s_.formation.uav(i).id;
+          throw Failure("no progress for " + std::to_string(o_.stall_timeout.count()) +
+                        " s; waiting for step " + std::to_string(k) + " of " + waiting);
+        }
+        notifier_.wait_for(std::chrono::milliseconds(20));
+      }
+    }
+    info.held_steps = held_;
+  }
+
+  void progress(std::int64_t k, const sim::FormationTracker& tracker) {
+    double worst = 0;
+    std::string who = "-";
+    for (topology::UavIndex i = 0; i < s_.formation.size(); ++i) {
+      const auto& t = tracker.tracking()[i];
+      if (s_.formation.uav(i).leader && t.final_error.size() && t.final_error_norm >= worst) {
+        worst = t.final_error_norm;
+        who = s_.formation.uav(i).id;
+      }
+    }
+    std::size_t running = 0;
+    for (auto st : state_) running += st == msg::AGENT_RUNNING;
+    char line[256];
+    std::snprintf(line, sizeof line, "t = %7.2f / %.2f s  %zu/%zu UAVs running  worst error %.3g (%s)",
+                  static_cast<double>(std::max<std::int64_t>(k - 1, 0)) * s_.dt, s_.duration,
+                  running, s_.formation.size(), worst, who.c_str());
+    std::cout << line << '\n' << std::flush;
+  }
+
+  AgentOptions o_;
+  scenario::Scenario s_;
+  SampleCodec codec_;
+  std::vector<scenario::UavPlan> plans_;
+  std::string dir_;
+  Notifier notifier_;
+  std::unique_ptr<Dds> dds_;
+  fdds::DataWriter* status_w_ = nullptr;
+  fdds::DataReader* status_r_ = nullptr;
+  fdds::DataWriter* control_w_ = nullptr;
+  fdds::DataReader* control_r_ = nullptr;
+  std::vector<fdds::DataReader*> readers_;
+  std::vector<std::deque<core::Sample>> queues_;
+  std::vector<msg::AgentState> state_;
+  std::vector<bool> seen_;
+  std::vector<std::int64_t> next_;
+  msg::UavSamples in_;
+  Clock_t::time_point start_, last_progress_;
+  std::int64_t held_ = 0;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  AgentOptions o;
+  CLI::App app{"wingman-monitor: watch a wingman formation converge, over DDS"};
+  add_monitor_options(app, o);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);
+    return rc == 0 ? 0 : 2;
+  }
+  setup_logging("monitor", o.log_level);
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  try {
+    finish_options(o);
+    Monitor m(o);
+    return m.run();
+  } catch (const topology::TopologyError& e) {
+    for (const auto& p : e.problems()) std::cerr << "error: " << p.to_string() << '\n';
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << '\n';
+  }
+  return 2;
+}

@@ -1,0 +1,68 @@
+#include "wingman/agents/options.h"
+
+#include <spdlog/cfg/env.h>
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+
+#include <filesystem>
+
+namespace wingman::agents {
+
+void add_common_options(CLI::App& app, AgentOptions& o) {
+  app.add_option("--scenario", o.scenario, "scenario file (YAML)")->required();
+  app.add_option("--domain", o.dds.domain, "DDS domain id (0..232)")->capture_default_str();
+  app.add_option("--run", o.dds.run, "run id: the DDS partition (default: the scenario file's stem)");
+  app.add_option_function<std::string>(
+         "--clock",
+         [&o](const std::string& v) { o.clock = v == "realtime" ? Clock::kRealtime : Clock::kLockstep; },
+         "lockstep (default: deterministic) or realtime (wall-clock paced)")
+      ->check(CLI::IsMember({"lockstep", "realtime"}));
+  app.add_option("--rate", o.rate, "realtime: sim seconds per wall second")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--batch", o.batch, "lockstep: steps per DDS message")
+      ->check(CLI::Range(std::size_t{1}, kMaxBatch))
+      ->capture_default_str();
+  app.add_option("--transport", o.dds.transport, "default (shared memory + UDP) or udp")
+      ->check(CLI::IsMember({"default", "udp"}))
+      ->capture_default_str();
+  app.add_option_function<int>(
+         "--stall-timeout", [&o](int s) { o.stall_timeout = std::chrono::seconds(s); },
+         "fail after this many seconds without progress (default 30)")
+      ->check(CLI::Range(1, 86400));
+  app.add_option_function<int>(
+         "--start-timeout", [&o](int s) { o.start_timeout = std::chrono::seconds(s); },
+         "fail when the run has not started after this many seconds (default 120)")
+      ->check(CLI::Range(1, 86400));
+  app.add_option("--log-level", o.log_level, "trace|debug|info|warn|error (default: SPDLOG_LEVEL or info)")
+      ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "critical", "off"}));
+}
+
+void add_agent_options(CLI::App& app, AgentOptions& o) {
+  add_common_options(app, o);
+  app.add_option("--uav", o.uav, "the UAV this agent flies (a topology node)")->required();
+}
+
+void add_monitor_options(CLI::App& app, AgentOptions& o) {
+  add_common_options(app, o);
+  app.add_option("--out", o.out, "output folder for trajectory.csv and summary.json (default out/<scenario>)");
+  app.add_flag("--plain", o.plain, "plain line-per-interval progress even on a terminal");
+}
+
+void finish_options(AgentOptions& o) {
+  if (o.dds.run.empty()) o.dds.run = std::filesystem::path(o.scenario).stem().string();
+  for (char c : o.dds.run)
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.'))
+      throw std::invalid_argument("--run " + o.dds.run + ": use letters, digits, '_', '-', '.'");
+}
+
+void setup_logging(const std::string& name, const std::string& level) {
+  auto logger = spdlog::stderr_color_mt(name.empty() ? "wingman" : name);
+  logger->set_pattern("[%H:%M:%S.%e] [%n] [%l] %v");
+  spdlog::set_default_logger(logger);
+  spdlog::set_level(spdlog::level::info);
+  spdlog::cfg::load_env_levels();
+  if (!level.empty()) spdlog::set_level(spdlog::level::from_str(level));
+}
+
+}  // namespace wingman::agents
