@@ -10,6 +10,8 @@ packages=(
   # libraries: graphs, CLI, linear algebra and control numerics, scenario files, JSON
   libboost-graph-dev libcli11-dev libeigen3-dev libslicot-dev liblapack-dev
   libyaml-cpp-dev nlohmann-json3-dev
+  # DDS (Fast DDS 2.9 and its IDL compiler), logging
+  libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools libspdlog-dev
   # tests, benchmarks, fuzzing (clang's libFuzzer runtime)
   libgtest-dev libgmock-dev libbenchmark-dev clang libclang-rt-14-dev
   # drawing topologies

@@ -11,7 +11,11 @@
 
 #include <csignal>
 #include <deque>
+#include <limits>
+#include <map>
 #include <thread>
+#include <fastdds/dds/core/LoanableSequence.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
 
 #include "wingman/agents/dds.h"
 #include "wingman/agents/options.h"
@@ -33,6 +37,8 @@ struct Failure : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+FASTDDS_SEQUENCE(SamplesSeq, msg::UavSamples);
+
 class Agent {
  public:
   Agent(const AgentOptions& o) : o_(o), s_(scenario::load_scenario(o.scenario)), codec_(s_) {
@@ -51,6 +57,13 @@ class Agent {
     control_ = dds_->control_reader(&notifier_);
     writer_ = dds_->sample_writer(o.uav, o.clock);
     if (!leader_.empty()) reader_ = dds_->sample_reader(leader_, o.clock, &notifier_);
+    if (o.clock == Clock::kLockstep) {
+      consumed_w_ = dds_->consumed_writer();
+      consumed_r_ = dds_->consumed_reader(&notifier_);
+      for (auto c : tu.children) consumed_[s_.formation.uav(c).id] = -1;
+      consumed_["monitor"] = -1;
+      window_ = static_cast<std::int64_t>(kLockstepWindow * o.batch);
+    }
   }
 
   int run() {
@@ -136,10 +149,38 @@ class Agent {
     }
   }
 
-  /// Publishes the pending steps, waiting (bounded) while subscribers are full.
+  /// Lockstep credits: the lowest step every reader of ours has taken.
+  std::int64_t slowest_reader() {
+    msg::Consumed c;
+    fdds::SampleInfo info;
+    while (consumed_r_->take_next_sample(&c, &info) == ReturnCode_ok()) {
+      if (!info.valid_data || c.uav().to_string() != o_.uav) continue;
+      auto it = consumed_.find(c.reader().to_string());
+      if (it != consumed_.end()) it->second = std::max(it->second, c.step());
+    }
+    std::int64_t m = std::numeric_limits<std::int64_t>::max();
+    for (const auto& [r, k] : consumed_) m = std::min(m, k);
+    return m;
+  }
+
+  /// Publishes the pending steps: in lockstep once every reader is within the credit window,
+  /// waiting (bounded by the stall timeout) while one lags.
   void flush() {
     if (out_.steps().empty()) return;
     const auto deadline = Clock_t::now() + o_.stall_timeout;
+    if (consumed_r_) {
+      const std::int64_t last = out_.steps().back().step();
+      while (last - slowest_reader() > window_) {
+        check_stop();
+        if (Clock_t::now() > deadline) {
+          std::string lagging;
+          for (const auto& [r, k] : consumed_)
+            if (last - k > window_) lagging += (lagging.empty() ? "" : ", ") + r + " (step " + std::to_string(k) + ")";
+          throw Failure(fmt::format("readers took no samples for {} s: {}", o_.stall_timeout.count(), lagging));
+        }
+        notifier_.wait_for(std::chrono::milliseconds(20));
+      }
+    }
     while (!writer_->write(&out_)) {  // write blocks up to 100 ms when the history is full
       check_stop();
       if (Clock_t::now() > deadline)
@@ -152,18 +193,25 @@ class Agent {
 
   /// Takes one leader message into the queue; returns false when none was available.
   bool take_leader() {
-    fdds::SampleInfo info;
-    if (reader_->take_next_sample(&in_, &info) != ReturnCode_ok()) return false;
-    if (!info.valid_data) return true;
-    for (const auto& st : in_.steps()) {
-      if (st.step() != next_leader_step_)
-        throw Failure(fmt::format("leader {} sent step {}, expected step {}", leader_, st.step(),
-                                  next_leader_step_));
-      core::Sample x;
-      codec_.from_msg(st, x);
-      leader_q_.push_back(std::move(x));
-      ++next_leader_step_;
+    SamplesSeq data;
+    fdds::SampleInfoSeq infos;
+    if (reader_->take(data, infos, 1) != ReturnCode_ok()) return false;
+    const bool valid = infos.length() > 0 && infos[0].valid_data;
+    if (valid) {
+      for (const auto& st : data[0].steps()) {
+        if (st.step() != next_leader_step_) {
+          reader_->return_loan(data, infos);
+          throw Failure(fmt::format("leader {} sent step {}, expected step {}", leader_,
+                                    st.step(), next_leader_step_));
+        }
+        core::Sample x;
+        codec_.from_msg(st, x);
+        leader_q_.push_back(std::move(x));
+        ++next_leader_step_;
+      }
     }
+    reader_->return_loan(data, infos);
+    if (valid) publish_consumed(consumed_w_, o_.uav, leader_, next_leader_step_ - 1);
     return true;
   }
 
@@ -267,6 +315,10 @@ class Agent {
   fdds::DataReader* control_ = nullptr;
   fdds::DataWriter* writer_ = nullptr;
   fdds::DataReader* reader_ = nullptr;
+  fdds::DataWriter* consumed_w_ = nullptr;
+  fdds::DataReader* consumed_r_ = nullptr;
+  std::map<std::string, std::int64_t> consumed_;  ///< lockstep: reader -> last step it took
+  std::int64_t window_ = 0;
   msg::UavSamples out_, in_;
   std::deque<core::Sample> leader_q_;
   std::int64_t next_leader_step_ = 0, last_step_ = -1;

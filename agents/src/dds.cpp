@@ -8,6 +8,8 @@
 
 #include <stdexcept>
 
+#include "wingman/topology/formation.h"
+
 namespace wingman::agents {
 
 using namespace eprosima::fastdds::dds;
@@ -30,13 +32,37 @@ bool Notifier::wait_for(std::chrono::milliseconds timeout) {
 
 namespace {
 
+/// fastddsgen 2.3's keyed PubSubTypes compute instance keys in shared member buffers (m_keyBuffer,
+/// m_md5) without a lock, and one type object serves every writer and reader of a type in a
+/// participant: a follower's writer (main thread) and its leader's reader (receive thread) raced
+/// and produced a wrong key, and the sample was dropped ("History has reached the maximum number
+/// of instances"; a batch missing in lockstep). Serialize getKey.
+template <class T>
+class KeyLocked : public T {
+ public:
+  bool getKey(void* data, eprosima::fastrtps::rtps::InstanceHandle_t* handle,
+              bool force_md5) override {
+    std::lock_guard<std::mutex> lock(m_);
+    return T::getKey(data, handle, force_md5);
+  }
+
+ private:
+  std::mutex m_;
+};
+
 // ---- every QoS choice of wingman ---------------------------------------------------------
 //
-// Samples, lockstep: RELIABLE + KEEP_ALL with small resource limits on both sides. A reader
-// that does not take its data stops acknowledging, the writer's history fills and write()
-// blocks: a slow consumer slows its producers, nothing is dropped, memory stays bounded
-// (kLockstepDepth messages of at most kMaxBatch steps per link).
-constexpr int kLockstepDepth = 8;
+// Samples, lockstep: flow control is the application's own (credits, kLockstepWindow in dds.h):
+// every reader reports on wingman/consumed how far it has taken a UAV's samples, and that UAV's
+// agent never publishes more than the window ahead of its slowest reader. A slow consumer slows
+// its producers, nothing is dropped, memory stays bounded. DDS only carries the data: RELIABLE,
+// KEEP_ALL, VOLATILE, with limits far above what the window lets through, and a short
+// heartbeat period so that acknowledged samples leave the writer's history quickly.
+// Not relying on DDS resource limits for back-pressure keeps the flow control independent of
+// vendor semantics (in Fast DDS a VOLATILE KEEP_ALL writer at its limit discards its oldest
+// sample, and a rejected sample's fate depends on the version).
+constexpr int kLockstepLimit = 4096;  // messages, never reached with the window
+const eprosima::fastrtps::Duration_t kHeartbeat{0, 20000000};  // 20 ms
 // Samples, realtime: RELIABLE + KEEP_LAST: a writer never blocks on a slow reader; a follower
 // uses the newest sample it holds (zero-order hold).
 constexpr int kRealtimeDepth = 64;
@@ -49,19 +75,21 @@ DataWriterQos sample_writer_qos(Clock clock) {
   q.reliability().kind = RELIABLE_RELIABILITY_QOS;
   q.reliability().max_blocking_time = Duration_t(0, 100'000'000);  // 100 ms, then retry
   q.durability().kind = VOLATILE_DURABILITY_QOS;
+  q.reliable_writer_qos().times.heartbeatPeriod = kHeartbeat;
   if (clock == Clock::kLockstep) {
     q.history().kind = KEEP_ALL_HISTORY_QOS;
-    q.resource_limits().max_samples = kLockstepDepth;
-    q.resource_limits().max_samples_per_instance = kLockstepDepth;
-    q.resource_limits().allocated_samples = kLockstepDepth;
+    q.resource_limits().max_instances = 1;  // one UAV per topic
+    q.resource_limits().max_samples = kLockstepLimit;
+    q.resource_limits().max_samples_per_instance = kLockstepLimit;
+    q.resource_limits().allocated_samples = 16;
   } else {
     q.history().kind = KEEP_LAST_HISTORY_QOS;
     q.history().depth = kRealtimeDepth;
   }
-  q.resource_limits().max_instances = 1;
   q.endpoint().history_memory_policy =
       eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
   q.publish_mode().kind = SYNCHRONOUS_PUBLISH_MODE;
+  q.data_sharing().off();
   return q;
 }
 
@@ -71,17 +99,49 @@ DataReaderQos sample_reader_qos(Clock clock) {
   q.durability().kind = VOLATILE_DURABILITY_QOS;
   if (clock == Clock::kLockstep) {
     q.history().kind = KEEP_ALL_HISTORY_QOS;
-    q.resource_limits().max_samples = kLockstepDepth;
-    q.resource_limits().max_samples_per_instance = kLockstepDepth;
-    q.resource_limits().allocated_samples = kLockstepDepth;
+    q.resource_limits().max_instances = 1;  // one UAV per topic
+    q.resource_limits().max_samples = kLockstepLimit;
+    q.resource_limits().max_samples_per_instance = kLockstepLimit;
+    q.resource_limits().allocated_samples = 16;
   } else {
     q.history().kind = KEEP_LAST_HISTORY_QOS;
     q.history().depth = kRealtimeDepth;
   }
-  q.resource_limits().max_instances = 1;
   q.endpoint().history_memory_policy =
       eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
+  q.data_sharing().off();
   return q;
+}
+
+/// Keyed topics with one instance per UAV (status) or per (reader, UAV) pair (consumed): room
+/// for every instance of the largest formation. Fast DDS's default of 10 instances silently
+/// dropped the statuses of the 11th UAV on ("History has reached the maximum number of
+/// instances").
+constexpr int kMaxKeyInstances = 2 * (static_cast<int>(topology::kMaxUavs) + 1);
+
+template <class Qos>
+void keyed_limits(Qos& q, int depth) {
+  q.history().kind = KEEP_LAST_HISTORY_QOS;
+  q.history().depth = depth;
+  q.resource_limits().max_instances = kMaxKeyInstances;
+  q.resource_limits().max_samples_per_instance = depth;
+  q.resource_limits().max_samples = kMaxKeyInstances * depth;
+  q.resource_limits().allocated_samples = 64;
+}
+
+template <class Qos>
+void consumed_qos(Qos& q) {
+  q.reliability().kind = RELIABLE_RELIABILITY_QOS;
+  // TRANSIENT_LOCAL: a credit written before the writer and reader matched still arrives.
+  q.durability().kind = TRANSIENT_LOCAL_DURABILITY_QOS;
+  keyed_limits(q, 1);  // per (reader, uav): only the newest matters
+}
+
+template <class Qos>
+void status_qos(Qos& q) {
+  q.reliability().kind = RELIABLE_RELIABILITY_QOS;
+  q.durability().kind = TRANSIENT_LOCAL_DURABILITY_QOS;
+  keyed_limits(q, kControlDepth);
 }
 
 template <class Qos>
@@ -120,9 +180,10 @@ Dds::Dds(const DdsOptions& options, const std::string& name) : options_(options)
   if (!participant_)
     throw std::runtime_error("cannot create a DDS participant on domain " +
                              std::to_string(options.domain));
-  for (TypeSupport t : {TypeSupport(new msg::UavSamplesPubSubType()),
-                        TypeSupport(new msg::AgentStatusPubSubType()),
-                        TypeSupport(new msg::RunControlPubSubType())})
+  for (TypeSupport t : {TypeSupport(new KeyLocked<msg::UavSamplesPubSubType>()),
+                        TypeSupport(new KeyLocked<msg::AgentStatusPubSubType>()),
+                        TypeSupport(new msg::RunControlPubSubType()),
+                        TypeSupport(new KeyLocked<msg::ConsumedPubSubType>())})
     t.register_type(participant_);
   PublisherQos pq = PUBLISHER_QOS_DEFAULT;
   pq.partition().push_back(("wingman/" + options.run).c_str());
@@ -166,7 +227,7 @@ DataReader* Dds::sample_reader(const std::string& uav, Clock clock, DataReaderLi
 
 DataWriter* Dds::status_writer() {
   DataWriterQos q = DATAWRITER_QOS_DEFAULT;
-  control_qos(q);
+  status_qos(q);
   DataWriter* w = publisher_->create_datawriter(topic("wingman/status", "wingman::msg::AgentStatus"), q);
   if (!w) throw std::runtime_error("cannot create the DDS writer of wingman/status");
   return w;
@@ -174,7 +235,7 @@ DataWriter* Dds::status_writer() {
 
 DataReader* Dds::status_reader(DataReaderListener* l) {
   DataReaderQos q = DATAREADER_QOS_DEFAULT;
-  control_qos(q);
+  status_qos(q);
   DataReader* r =
       subscriber_->create_datareader(topic("wingman/status", "wingman::msg::AgentStatus"), q, l);
   if (!r) throw std::runtime_error("cannot create the DDS reader of wingman/status");
@@ -197,6 +258,34 @@ DataReader* Dds::control_reader(DataReaderListener* l) {
       subscriber_->create_datareader(topic("wingman/control", "wingman::msg::RunControl"), q, l);
   if (!r) throw std::runtime_error("cannot create the DDS reader of wingman/control");
   return r;
+}
+
+DataWriter* Dds::consumed_writer() {
+  DataWriterQos q = DATAWRITER_QOS_DEFAULT;
+  consumed_qos(q);
+  DataWriter* w =
+      publisher_->create_datawriter(topic("wingman/consumed", "wingman::msg::Consumed"), q);
+  if (!w) throw std::runtime_error("cannot create the DDS writer of wingman/consumed");
+  return w;
+}
+
+DataReader* Dds::consumed_reader(DataReaderListener* l) {
+  DataReaderQos q = DATAREADER_QOS_DEFAULT;
+  consumed_qos(q);
+  DataReader* r =
+      subscriber_->create_datareader(topic("wingman/consumed", "wingman::msg::Consumed"), q, l);
+  if (!r) throw std::runtime_error("cannot create the DDS reader of wingman/consumed");
+  return r;
+}
+
+void publish_consumed(dds::DataWriter* w, const std::string& reader, const std::string& uav,
+                      std::int64_t step) {
+  if (!w) return;
+  msg::Consumed c;
+  c.reader(reader);
+  c.uav(uav);
+  c.step(step);
+  w->write(&c);
 }
 
 SampleCodec::SampleCodec(const scenario::Scenario& s) {

@@ -55,6 +55,7 @@ class Monitor {
     next_.assign(n, 0);
     for (topology::UavIndex i = 0; i < n; ++i)
       readers_[i] = dds_->sample_reader(s_.formation.uav(i).id, o.clock, &notifier_);
+    if (o.clock == Clock::kLockstep) consumed_w_ = dds_->consumed_writer();
   }
 
   int run() {
@@ -144,6 +145,7 @@ class Monitor {
 
   void wait_for_agents() {
     const auto deadline = Clock_t::now() + o_.start_timeout;
+    auto next_report = Clock_t::now() + std::chrono::seconds(5);
     for (;;) {
       check_signal();
       poll_status(false);
@@ -156,6 +158,12 @@ class Monitor {
                                                                : " (never appeared)"));
       }
       if (missing.empty()) return;
+      if (Clock_t::now() > next_report) {
+        std::string list;
+        for (const auto& m : missing) list += (list.empty() ? "" : ", ") + m;
+        std::cout << "waiting for " << missing.size() << " UAV(s): " << list << '\n' << std::flush;
+        next_report += std::chrono::seconds(5);
+      }
       if (Clock_t::now() > deadline) {
         std::string list;
         for (const auto& m : missing) list += (list.empty() ? "" : ", ") + m;
@@ -192,6 +200,7 @@ class Monitor {
       queues_[i].push_back(std::move(x));
       ++next_[i];
     }
+    publish_consumed(consumed_w_, "monitor", s_.formation.uav(i).id, next_[i] - 1);
     last_progress_ = Clock_t::now();
     return true;
   }
@@ -270,6 +279,7 @@ class Monitor {
   fdds::DataReader* status_r_ = nullptr;
   fdds::DataWriter* control_w_ = nullptr;
   fdds::DataReader* control_r_ = nullptr;
+  fdds::DataWriter* consumed_w_ = nullptr;
   std::vector<fdds::DataReader*> readers_;
   std::vector<std::deque<core::Sample>> queues_;
   std::vector<msg::AgentState> state_;

@@ -109,6 +109,60 @@ ProcessResult run_process(const std::vector<std::string>& argv, const std::strin
   return r;
 }
 
+int spawn(const std::vector<std::string>& argv, const std::string& log_path) {
+  if (argv.empty()) throw std::runtime_error("spawn: empty command");
+  int exec_err[2];
+  if (::pipe2(exec_err, O_CLOEXEC)) throw std::runtime_error("cannot create a pipe: " + errno_text(errno));
+  int log_fd = -1;
+  if (!log_path.empty()) {
+    log_fd = ::open(log_path.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
+    if (log_fd < 0) {
+      const int e = errno;
+      ::close(exec_err[0]);
+      ::close(exec_err[1]);
+      throw std::runtime_error("cannot write '" + log_path + "': " + errno_text(e));
+    }
+  }
+  std::vector<char*> args;
+  for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+  args.push_back(nullptr);
+  const pid_t pid = ::fork();
+  if (pid < 0) throw std::runtime_error("cannot fork: " + errno_text(errno));
+  if (pid == 0) {
+    const int devnull = ::open("/dev/null", O_RDONLY);
+    if (devnull >= 0) ::dup2(devnull, 0);
+    if (log_fd >= 0) {
+      ::dup2(log_fd, 1);
+      ::dup2(log_fd, 2);
+    }
+    ::signal(SIGPIPE, SIG_DFL);
+    ::execvp(args[0], args.data());
+    const int e = errno;
+    (void)!::write(exec_err[1], &e, sizeof e);
+    ::_exit(127);
+  }
+  if (log_fd >= 0) ::close(log_fd);
+  ::close(exec_err[1]);
+  int e = 0;
+  const bool failed = ::read(exec_err[0], &e, sizeof e) == sizeof e;
+  ::close(exec_err[0]);
+  if (failed) {
+    int st;
+    ::waitpid(pid, &st, 0);
+    throw std::runtime_error("cannot run '" + argv[0] + "': " + errno_text(e));
+  }
+  return pid;
+}
+
+std::string describe_exit(int status) {
+  if (WIFEXITED(status)) return "exited with code " + std::to_string(WEXITSTATUS(status));
+  if (WIFSIGNALED(status)) {
+    const int sig = WTERMSIG(status);
+    return "killed by signal " + std::to_string(sig) + " (" + ::strsignal(sig) + ")";
+  }
+  return "stopped (status " + std::to_string(status) + ")";
+}
+
 void write_file_atomic(const std::string& path, const std::string& content) {
   const std::string tmp = path + ".tmp." + std::to_string(::getpid());
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);

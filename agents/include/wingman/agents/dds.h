@@ -7,6 +7,8 @@
 //                                       the monitor (a follower reads only its nominal leader's)
 //   wingman/status         AgentStatus  keyed by uav; every agent, and the monitor as "monitor"
 //   wingman/control        RunControl   START / STOP from the monitor and the launcher
+//   wingman/consumed       Consumed     lockstep credits: how far each reader has taken a UAV's
+//                                       samples (followers and the monitor write it)
 #pragma once
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
@@ -74,6 +76,8 @@ class Dds {
   dds::DataReader* status_reader(dds::DataReaderListener* l);
   dds::DataWriter* control_writer();
   dds::DataReader* control_reader(dds::DataReaderListener* l);
+  dds::DataWriter* consumed_writer();
+  dds::DataReader* consumed_reader(dds::DataReaderListener* l);
 
   const DdsOptions& options() const { return options_; }
 
@@ -89,6 +93,10 @@ class Dds {
 
 /// Samples per UavSamples message in lockstep (batching changes no value).
 inline constexpr std::size_t kMaxBatch = 256;
+/// Lockstep credit window, in messages: a UAV's agent publishes the message ending at step k
+/// only when every reader of its samples has reported (wingman/consumed) taking step
+/// k - kLockstepWindow * batch or later. Bounds memory per link to this many messages.
+inline constexpr int kLockstepWindow = 8;
 
 /// Converts between core samples and IDL messages; the one place that knows both.
 class SampleCodec {
@@ -110,6 +118,9 @@ std::string sample_topic(const std::string& uav);
 void publish_status(dds::DataWriter* w, const std::string& uav, msg::AgentState state,
                     std::int64_t step, const std::string& reason = "");
 void publish_control(dds::DataWriter* w, msg::RunCommand c, const std::string& reason = "");
+/// Reports that `reader` has taken `uav`'s samples up to and including `step`.
+void publish_consumed(dds::DataWriter* w, const std::string& reader, const std::string& uav,
+                      std::int64_t step);
 
 std::string to_string(msg::AgentState s);
 

@@ -24,6 +24,14 @@ struct ProcessResult {
 ProcessResult run_process(const std::vector<std::string>& argv, const std::string& input,
                           std::chrono::milliseconds timeout);
 
+/// Starts argv[0] (a path, or looked up on PATH) in the background with stdin from /dev/null and
+/// stdout and stderr appended to `log_path` (empty: inherited). Returns its pid; the caller
+/// reaps it. Throws std::runtime_error naming the program and the cause when it cannot start.
+int spawn(const std::vector<std::string>& argv, const std::string& log_path);
+
+/// Text for a waitpid() status: "exited with code 2", "killed by signal 9 (Killed)".
+std::string describe_exit(int status);
+
 /// Writes `content` to `path` through a temporary file in the same directory and a rename, so a
 /// reader never sees a partial file and a failure leaves any old file untouched. Throws
 /// std::runtime_error naming the path and the cause.

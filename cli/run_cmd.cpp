@@ -1,0 +1,247 @@
+// `wingman run SCENARIO`: starts one wingman-agent per UAV and a wingman-monitor as child
+// processes, forwards Ctrl-C, reaps every child and returns the monitor's exit code. The monitor
+// starts the run once every agent is READY. When an agent dies, the launcher publishes a STOP
+// naming it (the monitor reports it and keeps what was recorded), stops the others, and leaves
+// nothing running.
+#include "run_cmd.h"
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <csignal>
+#include <filesystem>
+#include <iostream>
+#include <map>
+#include <thread>
+
+#include "wingman/agents/dds.h"
+#include "wingman/agents/options.h"
+#include "wingman/scenario/scenario.h"
+#include "wingman/util/process.h"
+
+namespace wingman::cli {
+namespace fs = std::filesystem;
+using Clock_t = std::chrono::steady_clock;
+
+namespace {
+
+volatile std::sig_atomic_t g_interrupt = 0;
+void on_signal(int) { g_interrupt = 1; }
+
+struct Child {
+  std::string name;  ///< UAV id, or "monitor"
+  std::string log;
+  bool running = true;
+  int status = 0;
+};
+
+std::vector<std::string> common_args(const agents::AgentOptions& o) {
+  std::vector<std::string> a = {"--scenario", o.scenario, "--domain", std::to_string(o.dds.domain),
+                                "--run", o.dds.run, "--clock",
+                                o.clock == agents::Clock::kLockstep ? "lockstep" : "realtime",
+                                "--batch", std::to_string(o.batch), "--transport", o.dds.transport,
+                                "--stall-timeout", std::to_string(o.stall_timeout.count()),
+                                "--start-timeout", std::to_string(o.start_timeout.count())};
+  if (o.clock == agents::Clock::kRealtime) {
+    a.push_back("--rate");
+    a.push_back(std::to_string(o.rate));
+  }
+  if (!o.log_level.empty()) {
+    a.push_back("--log-level");
+    a.push_back(o.log_level);
+  }
+  return a;
+}
+
+int launch(agents::AgentOptions o) {
+  scenario::Scenario s;
+  try {  // refuse a bad scenario before anything starts
+    s = scenario::load_scenario(o.scenario);
+    scenario::plan_formation(s);
+    agents::finish_options(o);
+  } catch (const topology::TopologyError& e) {
+    for (const auto& p : e.problems()) std::cerr << "error: " << p.to_string() << '\n';
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << '\n';
+    return 2;
+  }
+  if (o.dds.run == fs::path(o.scenario).stem().string())  // no --run given: a unique one
+    o.dds.run = s.name + "-" + std::to_string(::getpid()) + "-" +
+                std::to_string(std::chrono::duration_cast<std::chrono::milliseconds>(
+                                   std::chrono::system_clock::now().time_since_epoch())
+                                   .count() % 1000000);
+  const std::string dir = o.out.empty() ? "out/" + s.name : o.out;
+  const fs::path logs = fs::path(dir) / "logs";
+  std::error_code ec;
+  fs::create_directories(logs, ec);
+  if (ec) {
+    std::cerr << "error: cannot create " << logs.string() << ": " << ec.message() << '\n';
+    return 2;
+  }
+  const fs::path bin = fs::read_symlink("/proc/self/exe", ec).parent_path();
+  const std::string agent = (bin / "wingman-agent").string(), monitor = (bin / "wingman-monitor").string();
+  for (const auto& p : {agent, monitor})
+    if (::access(p.c_str(), X_OK) != 0) {
+      std::cerr << "error: " << p << " not found (build it: ./build.sh build)\n";
+      return 2;
+    }
+
+  std::unique_ptr<agents::Dds> dds;
+  agents::dds::DataWriter* stop = nullptr;
+  try {
+    dds = std::make_unique<agents::Dds>(o.dds, "wingman-run");
+    stop = dds->control_writer();
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << '\n';
+    return 2;
+  }
+
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  std::map<int, Child> children;
+  int monitor_pid = -1;
+  auto stop_all = [&](int sig) {
+    for (auto& [pid, c] : children)
+      if (c.running) ::kill(pid, sig);
+  };
+  std::string failure;
+  try {
+    auto args = common_args(o);
+    std::vector<std::string> margs = {monitor};
+    margs.insert(margs.end(), args.begin(), args.end());
+    margs.insert(margs.end(), {"--out", dir});
+    if (o.plain) margs.push_back("--plain");
+    monitor_pid = util::spawn(margs, "");
+    children[monitor_pid] = Child{"monitor", "", true, 0};
+    for (topology::UavIndex i : s.formation.topological_order()) {
+      const std::string id = s.formation.uav(i).id;
+      std::vector<std::string> aargs = {agent};
+      aargs.insert(aargs.end(), args.begin(), args.end());
+      aargs.insert(aargs.end(), {"--uav", id});
+      const std::string log = (logs / (id + ".log")).string();
+      fs::remove(log, ec);
+      const int pid = util::spawn(aargs, log);
+      children[pid] = Child{id, log, true, 0};
+    }
+  } catch (const std::exception& e) {
+    failure = e.what();
+    std::cerr << "error: " << failure << '\n';
+    agents::publish_control(stop, msg::RUN_STOP, failure);
+  }
+
+  // Until the monitor ends: reap, report a dead agent once, forward interrupts.
+  const auto deadline = Clock_t::now() + o.start_timeout + std::chrono::hours(1);
+  bool forwarded = false, monitor_running = monitor_pid > 0;
+  int monitor_status = 0;
+  while (monitor_running) {
+    if (g_interrupt && !forwarded) {
+      stop_all(SIGINT);
+      forwarded = true;
+    }
+    if (Clock_t::now() > deadline && failure.empty()) {
+      failure = "the run did not end within its deadline";
+      std::cerr << "error: " << failure << '\n';
+      stop_all(SIGTERM);
+    }
+    int st = 0;
+    const int pid = ::waitpid(-1, &st, WNOHANG);
+    if (pid <= 0) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      continue;
+    }
+    auto it = children.find(pid);
+    if (it == children.end()) continue;
+    it->second.running = false;
+    it->second.status = st;
+    if (pid == monitor_pid) {
+      monitor_running = false;
+      monitor_status = st;
+      continue;
+    }
+    const bool ok = WIFEXITED(st) && WEXITSTATUS(st) == 0;
+    if (!ok && failure.empty() && !g_interrupt) {
+      failure = "UAV " + it->second.name + ": agent " + util::describe_exit(st) + " (log: " +
+                it->second.log + ")";
+      agents::publish_control(stop, msg::RUN_STOP, failure);
+    }
+  }
+
+  // Then the agents: they end on their own (done, or STOP); then TERM, then KILL.
+  auto reap_for = [&](std::chrono::milliseconds d) {
+    const auto until = Clock_t::now() + d;
+    for (;;) {
+      bool any = false;
+      for (auto& [pid, c] : children) {
+        if (!c.running) continue;
+        int st = 0;
+        if (::waitpid(pid, &st, WNOHANG) == pid) {
+          c.running = false;
+          c.status = st;
+        } else {
+          any = true;
+        }
+      }
+      if (!any || Clock_t::now() > until) return !any;
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+  };
+  if (!reap_for(std::chrono::seconds(10))) {
+    agents::publish_control(stop, msg::RUN_STOP, "the monitor has ended");
+    stop_all(SIGTERM);
+    if (!reap_for(std::chrono::seconds(3))) {
+      stop_all(SIGKILL);
+      reap_for(std::chrono::seconds(5));
+    }
+  }
+  for (const auto& [pid, c] : children)
+    if (c.name != "monitor" && !(WIFEXITED(c.status) && WEXITSTATUS(c.status) == 0) &&
+        failure.empty() && !g_interrupt)
+      std::cerr << "warning: UAV " << c.name << ": agent " << util::describe_exit(c.status)
+                << " (log: " << c.log << ")\n";
+  if (monitor_pid <= 0) return 2;
+  if (!WIFEXITED(monitor_status)) {
+    std::cerr << "error: the monitor " << util::describe_exit(monitor_status) << '\n';
+    return 2;
+  }
+  return WEXITSTATUS(monitor_status);
+}
+
+}  // namespace
+
+void add_run_command(CLI::App& app, int& exit_code) {
+  auto o = std::make_shared<agents::AgentOptions>();
+  auto* run = app.add_subcommand(
+      "run", "Run the formation distributed: one wingman-agent process per UAV and a monitor");
+  run->add_option("SCENARIO", o->scenario, "scenario file (YAML)")->required();
+  run->add_option("--out", o->out, "output folder: records and logs/ (default out/<scenario>)");
+  run->add_option("--domain", o->dds.domain, "DDS domain id (0..232)")->capture_default_str();
+  run->add_option("--run", o->dds.run, "run id, the DDS partition (default: unique)");
+  run->add_option_function<std::string>(
+         "--clock",
+         [o](const std::string& v) {
+           o->clock = v == "realtime" ? agents::Clock::kRealtime : agents::Clock::kLockstep;
+         },
+         "lockstep (default: deterministic) or realtime")
+      ->check(CLI::IsMember({"lockstep", "realtime"}));
+  run->add_option("--rate", o->rate, "realtime: sim seconds per wall second")
+      ->check(CLI::PositiveNumber)->capture_default_str();
+  run->add_option("--batch", o->batch, "lockstep: steps per DDS message")
+      ->check(CLI::Range(std::size_t{1}, agents::kMaxBatch))->capture_default_str();
+  run->add_option("--transport", o->dds.transport, "default (shared memory + UDP) or udp")
+      ->check(CLI::IsMember({"default", "udp"}))->capture_default_str();
+  run->add_option_function<int>(
+         "--stall-timeout", [o](int v) { o->stall_timeout = std::chrono::seconds(v); },
+         "fail after this many seconds without progress (default 30)")
+      ->check(CLI::Range(1, 86400));
+  run->add_option_function<int>(
+         "--start-timeout", [o](int v) { o->start_timeout = std::chrono::seconds(v); },
+         "fail when not every agent is ready after this many seconds (default 120)")
+      ->check(CLI::Range(1, 86400));
+  run->add_option("--log-level", o->log_level, "agents' log level (trace..off)");
+  run->add_flag("--plain", o->plain, "plain progress lines even on a terminal");
+  run->callback([o, &exit_code] { exit_code = launch(*o); });
+}
+
+}  // namespace wingman::cli
