@@ -23,7 +23,7 @@ build() {
 fuzz() {
   local seconds=${1:-60} dir="${BUILD_DIR}-fuzz"
   deps
-  CXX=clang++ cmake -S . -B "$dir" -G Ninja -DWINGMAN_FUZZ=ON -DWINGMAN_TESTS=OFF \
+  CXX=clang++ cmake -S . -B "$dir" -G Ninja -DWINGMAN_FUZZ=ON -DWINGMAN_TESTS=OFF -DWINGMAN_BENCH=OFF \
     -DCMAKE_BUILD_TYPE=RelWithDebInfo \
     -DCMAKE_CXX_FLAGS="-fsanitize=address,undefined,fuzzer-no-link -fno-sanitize-recover=all" \
     >/dev/null

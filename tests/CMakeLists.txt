@@ -32,3 +32,13 @@ target_link_libraries(sim_test PRIVATE wingman::sim GTest::gtest_main)
 target_compile_definitions(sim_test PRIVATE WINGMAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 wingman_warnings(sim_test)
 gtest_discover_tests(sim_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+
+# Distributed runs: real agent and monitor processes over real DDS, each test on its own domain.
+add_executable(distributed_test distributed_test.cpp)
+target_link_libraries(distributed_test PRIVATE wingman::util GTest::gtest_main)
+target_compile_definitions(distributed_test PRIVATE
+  WINGMAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  WINGMAN_BIN="$<TARGET_FILE:wingman>")
+add_dependencies(distributed_test wingman wingman-agent wingman-monitor)
+wingman_warnings(distributed_test)
+gtest_discover_tests(distributed_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)

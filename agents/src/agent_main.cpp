@@ -39,6 +39,9 @@ struct Failure : std::runtime_error {
 
 FASTDDS_SEQUENCE(SamplesSeq, msg::UavSamples);
 
+/// Realtime: longest wall time between two messages of an agent [s].
+constexpr double kRealtimePublishPeriod = 0.005;
+
 class Agent {
  public:
   Agent(const AgentOptions& o) : o_(o), s_(scenario::load_scenario(o.scenario)), codec_(s_) {
@@ -217,7 +220,7 @@ class Agent {
 
   void wait_leader(std::int64_t k) {
     const auto deadline = Clock_t::now() + o_.stall_timeout;
-    while (!take_leader()) {
+    while (o_.clock == Clock::kLockstep ? !take_leader() : !take_leader_latest()) {
       check_stop();
       fdds::LivelinessChangedStatus live;
       reader_->get_liveliness_changed_status(live);
@@ -256,12 +259,16 @@ class Agent {
   void run_realtime() {
     out_.uav(o_.uav);
     const auto t0 = Clock_t::now();
-    const double step_s = s_.dt / o_.rate;
+    const double step_wall = s_.dt / o_.rate;  // wall seconds per step
+    // Publish every kRealtimePublishPeriod of wall time (at least every step): at rate 1 and
+    // dt = 1 ms that is every 5 steps; faster rates batch more, so followers see older data.
+    const auto every = static_cast<std::int64_t>(
+        std::max(1.0, std::floor(kRealtimePublishPeriod / step_wall)));
     core::Sample held;
     bool have = false;
     for (std::int64_t k = 0; k <= s_.steps; ++k) {
       const auto target = t0 + std::chrono::duration_cast<Clock_t::duration>(
-                                   std::chrono::duration<double>(static_cast<double>(k) * step_s));
+                                   std::chrono::duration<double>(static_cast<double>(k) * step_wall));
       while (Clock_t::now() < target) {
         check_stop();
         std::this_thread::sleep_until(std::min(target, Clock_t::now() + std::chrono::milliseconds(50)));
@@ -282,10 +289,11 @@ class Agent {
         ls = &held;
       }
       const core::Sample& x = uav_->step(k, ls);
-      out_.steps().clear();
       codec_.to_msg(x, out_.steps().emplace_back());
-      flush();
-      if (k % 100 == 0) check_stop();
+      if ((k + 1) % every == 0 || k == s_.steps || out_.steps().size() >= kMaxBatch) {
+        flush();
+        check_stop();
+      }
     }
   }
 

@@ -63,9 +63,10 @@ class KeyLocked : public T {
 // sample, and a rejected sample's fate depends on the version).
 constexpr int kLockstepLimit = 4096;  // messages, never reached with the window
 const eprosima::fastrtps::Duration_t kHeartbeat{0, 20000000};  // 20 ms
-// Samples, realtime: RELIABLE + KEEP_LAST: a writer never blocks on a slow reader; a follower
-// uses the newest sample it holds (zero-order hold).
-constexpr int kRealtimeDepth = 64;
+// Samples, realtime: RELIABLE + KEEP_LAST: a writer never blocks on a slow reader (the monitor
+// may miss messages if it falls far behind; it then holds the last sample, and says so); a
+// follower uses the newest sample it holds (zero-order hold).
+constexpr int kRealtimeDepth = 256;
 // Status and control: RELIABLE + TRANSIENT_LOCAL, KEEP_LAST: a late joiner sees each agent's
 // last status and the last commands.
 constexpr int kControlDepth = 4;

@@ -53,6 +53,7 @@ class Monitor {
     state_.assign(n, msg::AGENT_STARTING);
     seen_.assign(n, false);
     next_.assign(n, 0);
+    last_.resize(n);
     for (topology::UavIndex i = 0; i < n; ++i)
       readers_[i] = dds_->sample_reader(s_.formation.uav(i).id, o.clock, &notifier_);
     if (o.clock == Clock::kLockstep) consumed_w_ = dds_->consumed_writer();
@@ -121,6 +122,10 @@ class Monitor {
                       " but is not in the topology " + s_.topology_path);
       seen_[*i] = true;
       state_[*i] = st.state();
+      const std::string reason = st.reason().to_string();
+      const std::string stopped = "stopped: ";
+      if (st.state() == msg::AGENT_FAILED && reason.rfind(stopped, 0) == 0)
+        throw Failure(reason.substr(stopped.size()));  // it obeyed a STOP: report the cause
       if (st.state() == msg::AGENT_FAILED)
         throw Failure("UAV " + id + " failed" +
                       (st.step() >= 0 ? " after step " + std::to_string(st.step()) : "") + ": " +
@@ -197,6 +202,7 @@ class Monitor {
       }
       core::Sample x;
       codec_.from_msg(st, x);
+      last_[i] = x;
       queues_[i].push_back(std::move(x));
       ++next_[i];
     }
@@ -236,6 +242,20 @@ class Monitor {
       }
       if (k > s_.steps) break;
       if (!took && !all) {
+        // A UAV that is done but whose last samples never came: realtime holds its last sample
+        // to the end (and counts it); lockstep cannot lose data, so that is an error.
+        for (topology::UavIndex i = 0; i < n; ++i) {
+          if (!queues_[i].empty() || state_[i] != msg::AGENT_DONE || take(i)) continue;
+          if (o_.clock == Clock::kLockstep || next_[i] == 0)
+            throw Failure("UAV " + s_.formation.uav(i).id + " is done but its samples from step " +
+                          std::to_string(next_[i]) + " on never arrived");
+          core::Sample hold = last_[i];
+          hold.step = next_[i]++;
+          hold.t = static_cast<double>(hold.step) * s_.dt;
+          queues_[i].push_back(hold);
+          ++held_;
+          last_progress_ = Clock_t::now();
+        }
         if (Clock_t::now() - last_progress_ > o_.stall_timeout) {
           std::string waiting;
           for (topology::UavIndex i = 0; i < n; ++i)
@@ -285,6 +305,7 @@ class Monitor {
   std::vector<msg::AgentState> state_;
   std::vector<bool> seen_;
   std::vector<std::int64_t> next_;
+  std::vector<core::Sample> last_;  ///< newest sample of each UAV (realtime hold)
   msg::UavSamples in_;
   Clock_t::time_point start_, last_progress_;
   std::int64_t held_ = 0;

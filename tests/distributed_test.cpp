@@ -1,0 +1,206 @@
+// Distributed runs: real wingman-agent and wingman-monitor processes over real DDS (Fast DDS,
+// shared memory and UDP on this machine). Each test uses its own DDS domain and run id; every
+// wait is bounded; every child is reaped; no process is left behind.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include "wingman/util/process.h"
+
+namespace fs = std::filesystem;
+using wingman::util::ProcessResult;
+using Clock_t = std::chrono::steady_clock;
+
+namespace {
+
+const fs::path kSource = WINGMAN_SOURCE_DIR;
+const std::string kWingman = WINGMAN_BIN;
+
+std::string read(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+fs::path temp_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("wingman_distributed_" + name);
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+ProcessResult run_wingman(const std::vector<std::string>& args, std::chrono::seconds timeout) {
+  std::vector<std::string> argv{kWingman};
+  argv.insert(argv.end(), args.begin(), args.end());
+  ProcessResult r = wingman::util::run_process(argv, "", timeout);
+  EXPECT_FALSE(r.timed_out) << "timed out";
+  EXPECT_EQ(r.term_signal, 0);
+  return r;
+}
+
+/// Pids of live processes whose command line holds every one of `needles` as an argument.
+std::vector<int> processes_with(const std::vector<std::string>& needles) {
+  std::vector<int> out;
+  for (const auto& e : fs::directory_iterator("/proc")) {
+    const std::string name = e.path().filename().string();
+    if (name.find_first_not_of("0123456789") != std::string::npos) continue;
+    std::string cmd = read(e.path() / "cmdline");
+    std::vector<std::string> args;
+    std::string cur;
+    for (char c : cmd) {
+      if (c == '\0') {
+        args.push_back(cur);
+        cur.clear();
+      } else {
+        cur += c;
+      }
+    }
+    bool all = !args.empty();
+    for (const auto& n : needles) all = all && std::find(args.begin(), args.end(), n) != args.end();
+    if (all) out.push_back(std::stoi(name));
+  }
+  return out;
+}
+
+/// The in-process reference trajectory.
+std::string sim_trajectory(const std::string& scenario, const fs::path& dir) {
+  ProcessResult r = run_wingman({"sim", (kSource / scenario).string(), "--out", (dir / "sim").string()},
+                            std::chrono::seconds(120));
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  return read(dir / "sim/trajectory.csv");
+}
+
+}  // namespace
+
+TEST(Distributed, PaperRunIsByteIdenticalToSim) {
+  const fs::path dir = temp_dir("paper");
+  ProcessResult r = run_wingman({"run", (kSource / "scenarios/paper.yaml").string(), "--out",
+                             (dir / "run").string(), "--domain", "41", "--run", "t-paper"},
+                            std::chrono::seconds(120));
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("converged: 1 of 1 followers"), std::string::npos) << r.out;
+  const std::string run = read(dir / "run/trajectory.csv");
+  EXPECT_GT(run.size(), 1000000u);
+  EXPECT_TRUE(run == sim_trajectory("scenarios/paper.yaml", dir)) << "trajectories differ";
+  const std::string summary = read(dir / "run/summary.json");
+  EXPECT_NE(summary.find("\"mode\": \"lockstep\""), std::string::npos);
+  EXPECT_NE(summary.find("\"status\": \"completed\""), std::string::npos);
+  EXPECT_TRUE(fs::exists(dir / "run/logs/wing.log"));
+  EXPECT_TRUE(processes_with({"--run", "t-paper"}).empty());
+  fs::remove_all(dir);
+}
+
+TEST(Distributed, Tree15RunIsByteIdenticalToSim) {
+  const fs::path dir = temp_dir("tree15");
+  ProcessResult r = run_wingman({"run", (kSource / "scenarios/tree15.yaml").string(), "--out",
+                             (dir / "run").string(), "--domain", "42", "--run", "t-tree15"},
+                            std::chrono::seconds(300));
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  EXPECT_TRUE(read(dir / "run/trajectory.csv") == sim_trajectory("scenarios/tree15.yaml", dir))
+      << "trajectories differ";
+  EXPECT_TRUE(processes_with({"--run", "t-tree15"}).empty());
+  fs::remove_all(dir);
+}
+
+TEST(Distributed, RealtimeConvergesOnPaper) {
+  const fs::path dir = temp_dir("realtime");
+  ProcessResult r = run_wingman({"run", (kSource / "scenarios/paper.yaml").string(), "--out",
+                             (dir / "run").string(), "--domain", "43", "--run", "t-rt",
+                             "--clock", "realtime", "--rate", "5"},
+                            std::chrono::seconds(120));
+  EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
+  EXPECT_NE(read(dir / "run/summary.json").find("\"mode\": \"realtime\""), std::string::npos);
+  EXPECT_NE(r.out.find("converged: 1 of 1 followers"), std::string::npos) << r.out;
+  EXPECT_TRUE(processes_with({"--run", "t-rt"}).empty());
+  fs::remove_all(dir);
+}
+
+TEST(Distributed, KillingAnAgentGivesExitTwoNamingIt) {
+  const fs::path dir = temp_dir("kill");
+  const fs::path out = dir / "launcher.out";
+  const int launcher = wingman::util::spawn(
+      {kWingman, "run", (kSource / "scenarios/tree15.yaml").string(), "--out",
+       (dir / "run").string(), "--domain", "44", "--run", "t-kill", "--stall-timeout", "20"},
+      out.string());
+  // Wait (bounded) until the run has started and made progress, then kill one agent.
+  const auto deadline = Clock_t::now() + std::chrono::seconds(60);
+  std::vector<int> victim;
+  while (Clock_t::now() < deadline) {
+    if (read(out).find("t = ") != std::string::npos) {
+      victim = processes_with({"--run", "t-kill", "--uav", "b1"});
+      if (!victim.empty()) break;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  ASSERT_EQ(victim.size(), 1u) << read(out);
+  ::kill(victim[0], SIGKILL);
+  int status = 0;
+  const auto end = Clock_t::now() + std::chrono::seconds(90);
+  int got = 0;
+  while ((got = ::waitpid(launcher, &status, WNOHANG)) == 0 && Clock_t::now() < end)
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  if (got == 0) {  // never leave it running
+    ::kill(launcher, SIGKILL);
+    ::waitpid(launcher, &status, 0);
+    FAIL() << "the launcher did not end: " << read(out);
+  }
+  EXPECT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 2) << read(out);
+  const std::string text = read(out);
+  EXPECT_NE(text.find("error: UAV b1: agent killed by signal 9"), std::string::npos) << text;
+  // What was recorded so far is kept, and says it failed.
+  EXPECT_NE(read(dir / "run/summary.json").find("\"status\": \"failed\""), std::string::npos);
+  EXPECT_GT(read(dir / "run/trajectory.csv").size(), 100u);
+  // Nothing is left running.
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  EXPECT_TRUE(processes_with({"--run", "t-kill"}).empty());
+  fs::remove_all(dir);
+}
+
+TEST(Distributed, MismatchedScenarioIsRefusedBeforeAnythingStarts) {
+  const fs::path dir = temp_dir("refused");
+  ProcessResult r = run_wingman({"run", (kSource / "tests/scenario/bad/missing_uav.yaml").string(),
+                             "--out", (dir / "run").string(), "--domain", "45", "--run", "t-bad"},
+                            std::chrono::seconds(30));
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("UAV 'wing' of the topology"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "run"));  // no logs, no records: nothing started
+  EXPECT_TRUE(processes_with({"--run", "t-bad"}).empty());
+  fs::remove_all(dir);
+}
+
+TEST(Distributed, TwoRunsAtOnceDoNotDisturbEachOther) {
+  const fs::path dir = temp_dir("two");
+  const std::string paper = (kSource / "scenarios/paper.yaml").string();
+  const int a = wingman::util::spawn({kWingman, "run", paper, "--out", (dir / "a").string(),
+                                      "--domain", "46", "--run", "t-two-a"},
+                                     (dir / "a.out").string());
+  const int b = wingman::util::spawn({kWingman, "run", paper, "--out", (dir / "b").string(),
+                                      "--domain", "46", "--run", "t-two-b"},
+                                     (dir / "b.out").string());
+  for (int pid : {a, b}) {
+    int status = 0, got = 0;
+    const auto end = Clock_t::now() + std::chrono::seconds(120);
+    while ((got = ::waitpid(pid, &status, WNOHANG)) == 0 && Clock_t::now() < end)
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    if (got == 0) {
+      ::kill(pid, SIGKILL);
+      ::waitpid(pid, &status, 0);
+    }
+    EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0)
+        << read(dir / "a.out") << read(dir / "b.out");
+  }
+  const std::string ref = sim_trajectory("scenarios/paper.yaml", dir);
+  EXPECT_TRUE(read(dir / "a/trajectory.csv") == ref);
+  EXPECT_TRUE(read(dir / "b/trajectory.csv") == ref);
+  fs::remove_all(dir);
+}
