@@ -64,9 +64,11 @@ case "$cmd" in
     done
     echo "drawings in $out/"
     echo
-    "$bin" compare scenarios/paper.yaml --out "$out/paper"
+    "$bin" compare scenarios/paper.yaml --out "$out/compare"
     echo
-    "$bin" sim scenarios/tree15.yaml --out "$out/tree15"
+    "$bin" run scenarios/paper.yaml --out "$out/paper" --plain
+    echo
+    "$bin" run scenarios/tree15.yaml --out "$out/tree15" --plain
     ;;
   fuzz) fuzz "${2:-60}" ;;
   *) echo "usage: $0 demo|test|build|fuzz [SECONDS]" >&2; exit 2 ;;

@@ -30,6 +30,8 @@ using Clock_t = std::chrono::steady_clock;
 using eprosima::fastrtps::types::ReturnCode_t;
 
 volatile std::sig_atomic_t g_stop = 0;
+/// When this process started: "ready after" counts loading, DDS set-up and discovery.
+const Clock_t::time_point g_process_start = Clock_t::now();
 void on_signal(int) { g_stop = 1; }
 
 struct Failure : std::runtime_error {
@@ -60,7 +62,7 @@ class Monitor {
   }
 
   int run() {
-    const auto t0 = Clock_t::now();
+    const auto t0 = g_process_start;
     publish_status(status_w_, "monitor", msg::AGENT_STARTING, -1);
     sim::RunInfo info;
     info.controller = sim::controller_name(plans_);
