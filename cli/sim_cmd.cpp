@@ -42,23 +42,6 @@ std::unique_ptr<Loaded> load_or_report(const std::string& path,
   return nullptr;
 }
 
-/// Display unit for an SI unit (the paper's: m/s, deg, deg/s) and the factor from SI.
-std::pair<std::string, double> display(const std::string& si) {
-  if (si == "rad") return {"deg", 180.0 / M_PI};
-  if (si == "rad/s") return {"deg/s", 180.0 / M_PI};
-  return {si, 1.0};
-}
-
-std::string num(double v, int width = 11) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%*.4g", width, v);
-  return buf;
-}
-
-std::string pad(const std::string& s, std::size_t w) {
-  return s.size() >= w ? s + " " : s + std::string(w - s.size(), ' ');
-}
-
 std::optional<core::ControllerKind> parse_kind(const std::string& k) {
   if (k == "mrac") return core::ControllerKind::kMrac;
   if (k == "fixed") return core::ControllerKind::kFixed;
@@ -69,7 +52,7 @@ std::string matrix_text(const core::MatrixXd& M, const std::string& indent) {
   std::ostringstream os;
   for (Eigen::Index i = 0; i < M.rows(); ++i) {
     os << indent;
-    for (Eigen::Index j = 0; j < M.cols(); ++j) os << num(M(i, j), 12);
+    for (Eigen::Index j = 0; j < M.cols(); ++j) os << sim::number(M(i, j), 12);
     os << '\n';
   }
   return os.str();
@@ -144,10 +127,10 @@ int design(const std::string& path, bool json) {
                     << "    k3*:\n" << matrix_text(d.nominal.k3, "    ")
                     << "    k4*:\n" << matrix_text(d.nominal.k4, "    ") << "    eig(Ae):";
           for (Eigen::Index k = 0; k < d.eig_Ae.size(); ++k) {
-            std::cout << ' ' << num(d.eig_Ae[k].real(), 0);
+            std::cout << ' ' << sim::number(d.eig_Ae[k].real(), 0);
             if (d.eig_Ae[k].imag() != 0)
               std::cout << (d.eig_Ae[k].imag() > 0 ? "+" : "-")
-                        << num(std::fabs(d.eig_Ae[k].imag()), 0) << "i";
+                        << sim::number(std::fabs(d.eig_Ae[k].imag()), 0) << "i";
           }
           std::cout << "\n    P:\n" << matrix_text(d.P, "    ");
           std::cout << "    matching residuals, nominal: Ae " << d.nominal.residual_Ae << ", Bm "
@@ -229,25 +212,25 @@ void add_sim_commands(CLI::App& app, int& exit_code) {
       std::cout << s.name << ": final tracking error, follower minus its leader, at t = "
                 << s.duration << " s (fixed: eq. 9 on the nominal model; adaptive: eq. 12-18)\n";
       const bool ref = s.reference.has_value();
-      std::cout << pad("UAV", 9) << pad("state", 14) << pad("fixed", 12) << pad("adaptive", 12)
-                << pad("tolerance", 12);
-      if (ref) std::cout << pad("paper fixed", 12) << "paper adaptive";
+      std::cout << sim::pad("UAV", 9) << sim::pad("state", 14) << sim::pad("fixed", 12) << sim::pad("adaptive", 12)
+                << sim::pad("tolerance", 12);
+      if (ref) std::cout << sim::pad("paper fixed", 12) << "paper adaptive";
       std::cout << '\n';
       for (topology::UavIndex i : s.formation.topological_order()) {
         const auto& u = s.formation.uav(i);
         if (!u.leader) continue;
         const bool this_ref = ref && s.reference->uav == u.id;
         for (std::size_t k = 0; k < s.state_names.size(); ++k) {
-          const auto [unit, f] = display(s.state_units[k]);
+          const auto [unit, f] = sim::display_unit(s.state_units[k]);
           const auto ki = static_cast<Eigen::Index>(k);
-          std::cout << pad(u.id, 9) << pad(s.state_names[k] + " [" + unit + "]", 14)
-                    << num(rf.tracking[i].final_error[ki] * f) << " "
-                    << num(ra.tracking[i].final_error[ki] * f) << " "
-                    << num(s.tolerance[ki] * f);
+          std::cout << sim::pad(u.id, 9) << sim::pad(s.state_names[k] + " [" + unit + "]", 14)
+                    << sim::number(rf.tracking[i].final_error[ki] * f) << " "
+                    << sim::number(ra.tracking[i].final_error[ki] * f) << " "
+                    << sim::number(s.tolerance[ki] * f);
           if (this_ref) {
             auto show = [&](const std::map<std::string, double>& m) {
               auto it = m.find(s.state_names[k]);
-              return it == m.end() ? std::string("          -") : num(it->second * f);
+              return it == m.end() ? std::string("          -") : sim::number(it->second * f);
             };
             std::cout << " " << show(s.reference->fixed) << " " << show(s.reference->adaptive);
           }

@@ -212,71 +212,57 @@ dds::Topic* Dds::topic(const std::string& name, const std::string& type) {
 
 std::string sample_topic(const std::string& uav) { return "wingman/sample/" + uav; }
 
+DataWriter* Dds::writer(const std::string& topic_name, const std::string& type,
+                        const DataWriterQos& q) {
+  DataWriter* w = publisher_->create_datawriter(topic(topic_name, type), q);
+  if (!w) throw std::runtime_error("cannot create the DDS writer of " + topic_name);
+  return w;
+}
+
+DataReader* Dds::reader(const std::string& topic_name, const std::string& type,
+                        const DataReaderQos& q, DataReaderListener* l) {
+  DataReader* r = subscriber_->create_datareader(topic(topic_name, type), q, l);
+  if (!r) throw std::runtime_error("cannot create the DDS reader of " + topic_name);
+  return r;
+}
+
+namespace {
+template <class Qos>
+Qos with(void (*policy)(Qos&), Qos q) {
+  policy(q);
+  return q;
+}
+}  // namespace
+
 DataWriter* Dds::sample_writer(const std::string& uav, Clock clock) {
-  DataWriter* w = publisher_->create_datawriter(topic(sample_topic(uav), "wingman::msg::UavSamples"),
-                                                sample_writer_qos(clock));
-  if (!w) throw std::runtime_error("cannot create the DDS writer of " + sample_topic(uav));
-  return w;
+  return writer(sample_topic(uav), "wingman::msg::UavSamples", sample_writer_qos(clock));
 }
-
 DataReader* Dds::sample_reader(const std::string& uav, Clock clock, DataReaderListener* l) {
-  DataReader* r = subscriber_->create_datareader(
-      topic(sample_topic(uav), "wingman::msg::UavSamples"), sample_reader_qos(clock), l);
-  if (!r) throw std::runtime_error("cannot create the DDS reader of " + sample_topic(uav));
-  return r;
+  return reader(sample_topic(uav), "wingman::msg::UavSamples", sample_reader_qos(clock), l);
 }
-
 DataWriter* Dds::status_writer() {
-  DataWriterQos q = DATAWRITER_QOS_DEFAULT;
-  status_qos(q);
-  DataWriter* w = publisher_->create_datawriter(topic("wingman/status", "wingman::msg::AgentStatus"), q);
-  if (!w) throw std::runtime_error("cannot create the DDS writer of wingman/status");
-  return w;
+  return writer("wingman/status", "wingman::msg::AgentStatus",
+                with(status_qos<DataWriterQos>, DATAWRITER_QOS_DEFAULT));
 }
-
 DataReader* Dds::status_reader(DataReaderListener* l) {
-  DataReaderQos q = DATAREADER_QOS_DEFAULT;
-  status_qos(q);
-  DataReader* r =
-      subscriber_->create_datareader(topic("wingman/status", "wingman::msg::AgentStatus"), q, l);
-  if (!r) throw std::runtime_error("cannot create the DDS reader of wingman/status");
-  return r;
+  return reader("wingman/status", "wingman::msg::AgentStatus",
+                with(status_qos<DataReaderQos>, DATAREADER_QOS_DEFAULT), l);
 }
-
 DataWriter* Dds::control_writer() {
-  DataWriterQos q = DATAWRITER_QOS_DEFAULT;
-  control_qos(q);
-  DataWriter* w =
-      publisher_->create_datawriter(topic("wingman/control", "wingman::msg::RunControl"), q);
-  if (!w) throw std::runtime_error("cannot create the DDS writer of wingman/control");
-  return w;
+  return writer("wingman/control", "wingman::msg::RunControl",
+                with(control_qos<DataWriterQos>, DATAWRITER_QOS_DEFAULT));
 }
-
 DataReader* Dds::control_reader(DataReaderListener* l) {
-  DataReaderQos q = DATAREADER_QOS_DEFAULT;
-  control_qos(q);
-  DataReader* r =
-      subscriber_->create_datareader(topic("wingman/control", "wingman::msg::RunControl"), q, l);
-  if (!r) throw std::runtime_error("cannot create the DDS reader of wingman/control");
-  return r;
+  return reader("wingman/control", "wingman::msg::RunControl",
+                with(control_qos<DataReaderQos>, DATAREADER_QOS_DEFAULT), l);
 }
-
 DataWriter* Dds::consumed_writer() {
-  DataWriterQos q = DATAWRITER_QOS_DEFAULT;
-  consumed_qos(q);
-  DataWriter* w =
-      publisher_->create_datawriter(topic("wingman/consumed", "wingman::msg::Consumed"), q);
-  if (!w) throw std::runtime_error("cannot create the DDS writer of wingman/consumed");
-  return w;
+  return writer("wingman/consumed", "wingman::msg::Consumed",
+                with(consumed_qos<DataWriterQos>, DATAWRITER_QOS_DEFAULT));
 }
-
 DataReader* Dds::consumed_reader(DataReaderListener* l) {
-  DataReaderQos q = DATAREADER_QOS_DEFAULT;
-  consumed_qos(q);
-  DataReader* r =
-      subscriber_->create_datareader(topic("wingman/consumed", "wingman::msg::Consumed"), q, l);
-  if (!r) throw std::runtime_error("cannot create the DDS reader of wingman/consumed");
-  return r;
+  return reader("wingman/consumed", "wingman::msg::Consumed",
+                with(consumed_qos<DataReaderQos>, DATAREADER_QOS_DEFAULT), l);
 }
 
 void publish_consumed(dds::DataWriter* w, const std::string& reader, const std::string& uav,

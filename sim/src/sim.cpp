@@ -139,31 +139,31 @@ std::string controller_name(const std::vector<scenario::UavPlan>& plans) {
   return name.empty() ? "none" : name;
 }
 
-namespace {
-std::pair<std::string, double> display(const std::string& si) {
+std::pair<std::string, double> display_unit(const std::string& si) {
   if (si == "rad") return {"deg", 180.0 / M_PI};
   if (si == "rad/s") return {"deg/s", 180.0 / M_PI};
   return {si, 1.0};
 }
-std::string num(double v, int width = 11) {
+
+std::string number(double v, int width) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "%*.4g", width, v);
   return buf;
 }
+
 std::string pad(const std::string& x, std::size_t w) {
   return x.size() >= w ? x + " " : x + std::string(w - x.size(), ' ');
 }
-}  // namespace
 
 std::string final_table(const scenario::Scenario& s, const RunInfo& info,
                         const std::vector<Tracking>& tracking) {
   std::string os = s.name + " (" + info.controller + ", " + info.mode + "): " +
-                   std::to_string(s.steps) + " steps of " + num(s.dt * 1e3, 0) + " ms, " +
-                   num(s.duration, 0) + " s simulated in " + num(info.wall_time_s, 0) +
+                   std::to_string(s.steps) + " steps of " + number(s.dt * 1e3, 0) + " ms, " +
+                   number(s.duration, 0) + " s simulated in " + number(info.wall_time_s, 0) +
                    " s wall\n";
   os += "final tracking error (follower minus its leader):\n" + pad("UAV", 10) + pad("leader", 10);
   for (std::size_t k = 0; k < s.state_names.size(); ++k)
-    os += pad(s.state_names[k] + " [" + display(s.state_units[k]).first + "]", 12);
+    os += pad(s.state_names[k] + " [" + display_unit(s.state_units[k]).first + "]", 12);
   os += pad("converged", 10) + "after [s]\n";
   std::size_t followers = 0, ok = 0;
   for (topology::UavIndex i : s.formation.topological_order()) {
@@ -174,12 +174,12 @@ std::string final_table(const scenario::Scenario& s, const RunInfo& info,
     ok += t.converged;
     os += pad(u.id, 10) + pad(s.formation.uav(*u.leader).id, 10);
     for (std::size_t k = 0; k < s.state_names.size(); ++k)
-      os += (t.final_error.size() ? num(t.final_error[static_cast<Eigen::Index>(k)] *
-                                        display(s.state_units[k]).second)
+      os += (t.final_error.size() ? number(t.final_error[static_cast<Eigen::Index>(k)] *
+                                        display_unit(s.state_units[k]).second)
                                   : std::string("          -")) +
             " ";
     os += pad(t.converged ? "yes" : "no", 10) +
-          (t.converge_time ? num(*t.converge_time, 0) : std::string("-")) + "\n";
+          (t.converge_time ? number(*t.converge_time, 0) : std::string("-")) + "\n";
   }
   const bool all = ok == followers && info.error.empty();
   os += std::string(all ? "converged: " : "NOT converged: ") + std::to_string(ok) + " of " +

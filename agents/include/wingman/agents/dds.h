@@ -13,6 +13,8 @@
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
+#include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
 #include <fastdds/dds/subscriber/DataReaderListener.hpp>
@@ -83,6 +85,10 @@ class Dds {
 
  private:
   dds::Topic* topic(const std::string& name, const std::string& type);
+  dds::DataWriter* writer(const std::string& topic, const std::string& type,
+                          const dds::DataWriterQos& q);
+  dds::DataReader* reader(const std::string& topic, const std::string& type,
+                          const dds::DataReaderQos& q, dds::DataReaderListener* l);
 
   DdsOptions options_;
   dds::DomainParticipant* participant_ = nullptr;

@@ -71,6 +71,14 @@ struct RunInfo {
   std::int64_t held_steps = 0;  ///< realtime: steps the monitor filled by holding a sample
 };
 
+/// The paper's display unit for an SI unit and the factor from SI (rad -> deg, rad/s -> deg/s;
+/// others unchanged).
+std::pair<std::string, double> display_unit(const std::string& si);
+/// `v` as "%*.4g" in `width` columns.
+std::string number(double v, int width = 11);
+/// `s` padded with spaces to `width` columns (at least one space after it).
+std::string pad(const std::string& s, std::size_t width);
+
 /// The table printed at the end of a run (sim and monitor alike): per follower its leader, the
 /// final error of every state in display units (m/s, deg, deg/s), converged and when.
 std::string final_table(const scenario::Scenario& s, const RunInfo& info,
