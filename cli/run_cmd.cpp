@@ -18,6 +18,7 @@
 #include "wingman/agents/dds.h"
 #include "wingman/agents/options.h"
 #include "wingman/scenario/scenario.h"
+#include "plot_cmd.h"
 #include "wingman/util/process.h"
 
 namespace wingman::cli {
@@ -241,7 +242,20 @@ void add_run_command(CLI::App& app, int& exit_code) {
       ->check(CLI::Range(1, 86400));
   run->add_option("--log-level", o->log_level, "agents' log level (trace..off)");
   run->add_flag("--plain", o->plain, "plain progress lines even on a terminal");
-  run->callback([o, &exit_code] { exit_code = launch(*o); });
+  auto plots = std::make_shared<bool>(false);
+  run->add_flag("--plots", *plots, "also write figures (wingman plot) in OUT/plots");
+  run->callback([o, plots, &exit_code] {
+    exit_code = launch(*o);
+    if (*plots && (exit_code == 0 || exit_code == 1)) {
+      const std::string dir = o->out.empty() ? "out/" + fs::path(o->scenario).stem().string() : o->out;
+      try {
+        std::cout << "wrote " << make_plots(dir).size() << " figures in " << dir << "/plots\n";
+      } catch (const std::exception& e) {
+        std::cerr << "error: " << e.what() << '\n';
+        exit_code = 2;
+      }
+    }
+  });
 }
 
 }  // namespace wingman::cli

@@ -12,6 +12,8 @@
 #include "wingman/core/linalg.h"
 #include "wingman/scenario/scenario.h"
 #include "wingman/sim/sim.h"
+#include "wingman/util/process.h"
+#include "plot_cmd.h"
 #include "wingman/topology/formation.h"
 
 namespace wingman::cli {
@@ -40,6 +42,81 @@ std::unique_ptr<Loaded> load_or_report(const std::string& path,
     std::cerr << "error: " << e.what() << '\n';
   }
   return nullptr;
+}
+
+/// DIR/report.md of `wingman compare`: scenario, design, final errors fixed vs adaptive (and the
+/// paper's), convergence times, figures.
+std::string report(const Loaded& l, const sim::SimResult& rf, const sim::SimResult& ra,
+                   const std::vector<std::string>& figures) {
+  const auto& s = l.s;
+  std::ostringstream md;
+  md << "# " << s.name << ": fixed vs adaptive control\n\n"
+     << "Scenario `" << s.path << "`, topology `" << s.topology_path << "` (" << s.formation.size()
+     << " UAVs, depth " << s.formation.depth() << "), " << s.duration << " s at dt = " << s.dt * 1e3
+     << " ms. Fixed: the law of eq. (9) designed on the nominal model; adaptive: eq. (12) with the "
+        "laws (13)-(18). Errors are follower minus its nominal leader at the end, in m/s, deg and "
+        "deg/s.\n\n## Design\n\n| UAV | channel | eig(Ae) | k1* (rows) | norm of the ideal gains Theta* |\n|---|---|---|---|---|\n";
+  for (topology::UavIndex i : s.formation.topological_order()) {
+    const auto& u = s.formation.uav(i);
+    if (!u.leader) continue;
+    const auto& frame = s.airframes.at(s.uavs[i].airframe);
+    for (std::size_t c = 0; c < l.plans[i].channels.size(); ++c) {
+      const auto& cp = l.plans[i].channels[c];
+      std::string eig, k1;
+      for (Eigen::Index k = 0; k < cp.design.eig_Ae.size(); ++k) {
+        const auto z = cp.design.eig_Ae[k];
+        eig += (k ? ", " : "") + sim::number(z.real(), 0) +
+               (z.imag() != 0 ? (z.imag() > 0 ? "+" : "-") + sim::number(std::fabs(z.imag()), 0) + "i" : "");
+      }
+      const auto& K = cp.design.nominal.k1;
+      for (Eigen::Index r = 0; r < K.rows(); ++r) {
+        k1 += r ? "; " : "";
+        for (Eigen::Index cc = 0; cc < K.cols(); ++cc) k1 += (cc ? " " : "") + sim::number(K(r, cc), 0);
+      }
+      md << "| " << u.id << " | " << frame[c].name << " | " << eig << " | " << k1 << " | "
+         << sim::number(cp.theta_star.norm(), 0) << " |\n";
+    }
+  }
+  const bool ref = s.reference.has_value();
+  md << "\n## Final tracking error\n\n| UAV | state | fixed | adaptive | tolerance |"
+     << (ref ? " paper fixed | paper adaptive |" : "") << "\n|---|---|---|---|---|" << (ref ? "---|---|" : "") << "\n";
+  for (topology::UavIndex i : s.formation.topological_order()) {
+    const auto& u = s.formation.uav(i);
+    if (!u.leader) continue;
+    for (std::size_t k = 0; k < s.state_names.size(); ++k) {
+      const auto [unit, f] = sim::display_unit(s.state_units[k]);
+      const auto ki = static_cast<Eigen::Index>(k);
+      md << "| " << u.id << " | " << s.state_names[k] << " [" << unit << "] | "
+         << sim::number(rf.tracking[i].final_error[ki] * f, 0) << " | "
+         << sim::number(ra.tracking[i].final_error[ki] * f, 0) << " | " << sim::number(s.tolerance[ki] * f, 0) << " |";
+      if (ref) {
+        auto show = [&](const std::map<std::string, double>& m) {
+          auto it = m.find(s.state_names[k]);
+          return it == m.end() || s.reference->uav != u.id ? std::string("-") : sim::number(it->second * f, 0);
+        };
+        md << " " << show(s.reference->fixed) << " | " << show(s.reference->adaptive) << " |";
+      }
+      md << "\n";
+    }
+  }
+  if (ref) md << "\nPaper: " << s.reference->source << ".\n";
+  md << "\n## Convergence\n\n| UAV | leader | fixed | adaptive: within tolerance after [s] |\n|---|---|---|---|\n";
+  for (topology::UavIndex i : s.formation.topological_order()) {
+    const auto& u = s.formation.uav(i);
+    if (!u.leader) continue;
+    auto t = [](const sim::Tracking& tr) {
+      return tr.converge_time ? sim::number(*tr.converge_time, 0) : std::string("not converged");
+    };
+    md << "| " << u.id << " | " << s.formation.uav(*u.leader).id << " | " << t(rf.tracking[i]) << " | "
+       << t(ra.tracking[i]) << " |\n";
+  }
+  md << "\nFixed: " << (rf.converged ? "converged" : "not converged") << "; adaptive: "
+     << (ra.converged ? "converged" : "not converged") << ".\n";
+  if (!figures.empty()) {
+    md << "\n## Figures\n\n";
+    for (const auto& f : figures) md << "![" << fs::path(f).filename().string() << "](" << f << ".png)\n\n";
+  }
+  return md.str();
 }
 
 std::optional<core::ControllerKind> parse_kind(const std::string& k) {
@@ -177,7 +254,9 @@ void add_sim_commands(CLI::App& app, int& exit_code) {
   sim_cmd->add_option("--controller", *kind, "override the followers' controller: mrac|fixed")
       ->check(CLI::IsMember({"mrac", "fixed"}));
   sim_cmd->add_option("--out", *out, "output folder (default out/<scenario>)");
-  sim_cmd->callback([file, out, kind, &exit_code] {
+  auto plots = std::make_shared<bool>(false);
+  sim_cmd->add_flag("--plots", *plots, "also write figures (wingman plot) in OUT/plots");
+  sim_cmd->callback([file, out, kind, plots, &exit_code] {
     auto l = load_or_report(*file, parse_kind(*kind));
     if (!l) {
       exit_code = kInvalid;
@@ -187,7 +266,8 @@ void add_sim_commands(CLI::App& app, int& exit_code) {
     try {
       const sim::SimResult r = sim::run_inprocess(l->s, l->plans, dir);
       std::cout << sim::final_table(l->s, r.info, r.tracking);
-      std::cout << "wrote " << dir << "/trajectory.csv, " << dir << "/summary.json\n";
+      std::cout << "wrote " << dir << "/trajectory.csv, gains.csv, summary.json\n";
+      if (*plots) std::cout << "wrote " << make_plots(dir).size() << " figures in " << dir << "/plots\n";
       exit_code = r.converged ? kOk : kNotConverged;
     } catch (const std::exception& e) {
       std::cerr << "error: " << e.what() << '\n';
@@ -197,8 +277,9 @@ void add_sim_commands(CLI::App& app, int& exit_code) {
 
   auto* compare = app.add_subcommand("compare", "Fixed (eq. 9) vs adaptive (eq. 12) control");
   compare->add_option("SCENARIO", *file, "scenario file (YAML)")->required();
-  compare->add_option("--out", *out, "also write OUT/fixed/ and OUT/mrac/ records");
-  compare->callback([file, out, &exit_code] {
+  compare->add_option("--out", *out, "also write OUT/fixed/, OUT/mrac/ and OUT/report.md");
+  compare->add_flag("--plots", *plots, "also write figures in OUT/plots (needs --out)");
+  compare->callback([file, out, plots, &exit_code] {
     auto fixed = load_or_report(*file, core::ControllerKind::kFixed);
     auto mrac = fixed ? load_or_report(*file, core::ControllerKind::kMrac) : nullptr;
     if (!mrac) {
@@ -240,6 +321,16 @@ void add_sim_commands(CLI::App& app, int& exit_code) {
       if (ref) std::cout << "paper: " << s.reference->source << '\n';
       std::cout << "fixed: " << (rf.converged ? "converged" : "NOT converged")
                 << "; adaptive: " << (ra.converged ? "converged" : "NOT converged") << '\n';
+      if (!out->empty()) {
+        std::vector<std::string> figures;
+        if (*plots) figures = make_plots(*out);
+        util::write_file_atomic(*out + "/report.md", report(*mrac, rf, ra, figures));
+        std::cout << "wrote " << *out << "/report.md" << (*plots ? " and figures in " + *out + "/plots" : "") << '\n';
+      } else if (*plots) {
+        std::cerr << "error: --plots needs --out DIR\n";
+        exit_code = kInvalid;
+        return;
+      }
       exit_code = ra.converged ? kOk : kNotConverged;
     } catch (const std::exception& e) {
       std::cerr << "error: " << e.what() << '\n';

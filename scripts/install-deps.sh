@@ -14,8 +14,8 @@ packages=(
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools libspdlog-dev
   # tests, benchmarks, fuzzing (clang's libFuzzer runtime)
   libgtest-dev libgmock-dev libbenchmark-dev clang libclang-rt-14-dev
-  # drawing topologies
-  graphviz
+  # drawing topologies, figures; bc for bench/distributed.sh
+  graphviz gnuplot-nox bc
 )
 
 missing=()

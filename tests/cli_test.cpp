@@ -224,3 +224,46 @@ TEST(CliSim, DesignPrintsGainsAndJson) {
   EXPECT_NE(r.out.find("\"theta_star_norm\""), std::string::npos);
   EXPECT_EQ(r.out.front(), '[');
 }
+
+// ---- figures and the report -------------------------------------------------------------------
+
+TEST(CliPlot, CompareWritesReportAndValidFigures) {
+  TempDir tmp;
+  const fs::path out = tmp / "cmp";
+  ProcessResult r = run_wingman({"compare", (kSource / "scenarios/paper.yaml").string(), "--out",
+                                 out.string(), "--plots"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string md = read(out / "report.md");
+  for (const char* s : {"# paper: fixed vs adaptive control", "## Final tracking error",
+                        "| UAV | state | fixed | adaptive | tolerance | paper fixed | paper adaptive |",
+                        "| wing | V [m/s] | 1.307 |", "## Convergence", "![error](plots/error.png)"})
+    EXPECT_NE(md.find(s), std::string::npos) << s;
+  for (const char* f : {"states_wing", "inputs_wing", "error", "gains", "topology"}) {
+    const std::string png = read(out / "plots" / (std::string(f) + ".png"));
+    ASSERT_GT(png.size(), 5000u) << f;
+    EXPECT_EQ(png.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8)) << f;
+    const std::string svg = read(out / "plots" / (std::string(f) + ".svg"));
+    EXPECT_NE(svg.find("<svg"), std::string::npos) << f;
+    EXPECT_NE(svg.find("</svg>"), std::string::npos) << f;
+  }
+  // the legend names both controllers, the axes carry units
+  const std::string states = read(out / "plots/states_wing.svg");
+  for (const char* s : {"wing adaptive", "wing fixed", "lead (leader)", "V [m/s]", "theta [deg]", "t [s]"})
+    EXPECT_NE(states.find(s), std::string::npos) << s;
+}
+
+TEST(CliPlot, PlotEveryExampleScenarioAndRefuseAFolderWithoutRecords) {
+  TempDir tmp;
+  for (const char* name : {"chain5", "star10"}) {
+    const fs::path out = tmp / name;
+    ProcessResult r = run_wingman({"sim", (kSource / "scenarios" / (std::string(name) + ".yaml")).string(),
+                                   "--out", out.string(), "--plots"});
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_GT(read(out / "plots/error.png").size(), 5000u);
+    EXPECT_NE(read(out / "plots/topology.svg").find("<svg"), std::string::npos);
+    EXPECT_NE(read(out / "gains.csv").find("t,uav,longitudinal_gain_norm,lateral_gain_norm"), std::string::npos);
+  }
+  ProcessResult bad = run_wingman({"plot", (tmp / "nothing").string()});
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("summary.json"), std::string::npos) << bad.err;
+}

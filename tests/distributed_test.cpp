@@ -91,6 +91,7 @@ TEST(Distributed, PaperRunIsByteIdenticalToSim) {
   const std::string run = read(dir / "run/trajectory.csv");
   EXPECT_GT(run.size(), 1000000u);
   EXPECT_TRUE(run == sim_trajectory("scenarios/paper.yaml", dir)) << "trajectories differ";
+  EXPECT_TRUE(read(dir / "run/gains.csv") == read(dir / "sim/gains.csv")) << "gains differ";
   const std::string summary = read(dir / "run/summary.json");
   EXPECT_NE(summary.find("\"mode\": \"lockstep\""), std::string::npos);
   EXPECT_NE(summary.find("\"status\": \"completed\""), std::string::npos);

@@ -40,17 +40,27 @@ bool FormationTracker::all_converged() const {
 }
 
 TrajectoryWriter::TrajectoryWriter(const scenario::Scenario& s, const std::string& path)
-    : s_(s), path_(path), partial_(path + ".partial") {
+    : s_(s),
+      path_(path),
+      partial_(path + ".partial"),
+      gains_path_((fs::path(path).parent_path() / "gains.csv").string()),
+      gains_partial_(gains_path_ + ".partial") {
   f_ = std::fopen(partial_.c_str(), "w");
   if (!f_) throw std::runtime_error("cannot write '" + partial_ + "'");
+  g_ = std::fopen(gains_partial_.c_str(), "w");
+  if (!g_) throw std::runtime_error("cannot write '" + gains_partial_ + "'");
   std::string h = "t,uav";
   for (const auto& n : s.state_names) h += "," + n;
   for (const auto& n : s.input_names) h += "," + n;
   std::fprintf(f_, "%s\n", h.c_str());
+  std::string g = "t,uav";
+  for (const auto& c : s.channel_names) g += "," + c + "_gain_norm";
+  std::fprintf(g_, "%s\n", g.c_str());
 }
 
-TrajectoryWriter::~TrajectoryWriter() {
-  if (f_) std::fclose(f_);  // not finished: the .partial file stays for inspection
+TrajectoryWriter::~TrajectoryWriter() {  // not finished: the .partial files stay for inspection
+  if (f_) std::fclose(f_);
+  if (g_) std::fclose(g_);
 }
 
 bool TrajectoryWriter::records(std::int64_t k) const {
@@ -64,15 +74,22 @@ void TrajectoryWriter::write(std::int64_t, const std::vector<const core::Sample*
     for (Eigen::Index j = 0; j < x.x.size(); ++j) std::fprintf(f_, ",%.17g", x.x[j]);
     for (Eigen::Index j = 0; j < x.u.size(); ++j) std::fprintf(f_, ",%.17g", x.u[j]);
     std::fputc('\n', f_);
+    std::fprintf(g_, "%.17g,%s", x.t, s_.formation.uav(i).id.c_str());
+    for (Eigen::Index j = 0; j < x.gain_norm.size(); ++j) std::fprintf(g_, ",%.17g", x.gain_norm[j]);
+    std::fputc('\n', g_);
   }
 }
 
 void TrajectoryWriter::finish() {
   const bool ok = std::fflush(f_) == 0 && std::ferror(f_) == 0;
+  const bool gok = std::fflush(g_) == 0 && std::ferror(g_) == 0;
   std::fclose(f_);
-  f_ = nullptr;
+  std::fclose(g_);
+  f_ = g_ = nullptr;
   if (!ok || std::rename(partial_.c_str(), path_.c_str()) != 0)
     throw std::runtime_error("cannot write '" + path_ + "'");
+  if (!gok || std::rename(gains_partial_.c_str(), gains_path_.c_str()) != 0)
+    throw std::runtime_error("cannot write '" + gains_path_ + "'");
 }
 
 std::string summary_json(const scenario::Scenario& s, const RunInfo& info,
@@ -80,7 +97,7 @@ std::string summary_json(const scenario::Scenario& s, const RunInfo& info,
   using nlohmann::ordered_json;
   ordered_json j;
   j["scenario"] = s.name;
-  j["scenario_file"] = s.path;
+  j["scenario_file"] = fs::absolute(s.path).lexically_normal().string();
   j["topology"] = s.topology_path;
   j["controller"] = info.controller;
   j["mode"] = info.mode;

@@ -42,8 +42,10 @@ class FormationTracker {
 
 /// trajectory.csv: header `t,uav,<states...>,<inputs...>`, one row per UAV per recorded step
 /// (every record_every-th and always the last), UAVs in topological order, `%.17g` numbers.
-/// Written to PATH.partial and renamed to PATH by finish(): a crashed run leaves the partial
-/// file, never a truncated file under the final name.
+/// Beside it, gains.csv: `t,uav,<channel>_gain_norm...` (||Theta||_F of each channel's adaptive
+/// law; 0 for the lead and the fixed law) on the same rows. Both are written to NAME.partial and
+/// renamed by finish(): a crashed run leaves the partial files, never a truncated file under
+/// the final name.
 class TrajectoryWriter {
  public:
   TrajectoryWriter(const scenario::Scenario& s, const std::string& path);
@@ -57,8 +59,9 @@ class TrajectoryWriter {
 
  private:
   const scenario::Scenario& s_;
-  std::string path_, partial_;
+  std::string path_, partial_, gains_path_, gains_partial_;
   std::FILE* f_ = nullptr;
+  std::FILE* g_ = nullptr;
 };
 
 struct RunInfo {
