@@ -88,6 +88,9 @@ TEST(Distributed, PaperRunIsByteIdenticalToSim) {
                             std::chrono::seconds(120));
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
   EXPECT_NE(r.out.find("converged: 1 of 1 followers"), std::string::npos) << r.out;
+  // Not a terminal: plain output (no cursor control), with the final table's UAV row.
+  EXPECT_EQ(r.out.find("\x1b["), std::string::npos);
+  EXPECT_NE(r.out.find("\nwing      lead "), std::string::npos) << r.out;
   const std::string run = read(dir / "run/trajectory.csv");
   EXPECT_GT(run.size(), 1000000u);
   EXPECT_TRUE(run == sim_trajectory("scenarios/paper.yaml", dir)) << "trajectories differ";

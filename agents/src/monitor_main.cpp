@@ -5,7 +5,12 @@
 //
 // Exit codes: 0 converged; 1 ran to the end but did not converge; 2 a UAV failed, vanished or
 // never appeared, invalid input, or interrupted.
+#include <sys/ioctl.h>
 #include <unistd.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <sstream>
 
 #include <CLI/CLI.hpp>
 #include <csignal>
@@ -44,6 +49,7 @@ class Monitor {
       : o_(o), s_(scenario::load_scenario(o.scenario)), codec_(s_) {
     plans_ = scenario::plan_formation(s_);  // refuse a design that cannot hold before starting
     dir_ = o.out.empty() ? "out/" + s_.name : o.out;
+    live_ = !o.plain && ::isatty(STDOUT_FILENO);
     dds_ = std::make_unique<Dds>(o.dds, "wingman-monitor");
     status_w_ = dds_->status_writer();
     status_r_ = dds_->status_reader(&notifier_);
@@ -77,6 +83,7 @@ class Monitor {
       publish_control(control_w_, msg::RUN_START);
       publish_status(status_w_, "monitor", msg::AGENT_RUNNING, -1);
       start_ = Clock_t::now();
+      if (live_) std::cout << "\x1b[2J";
       std::cout << s_.name << ": all " << s_.formation.size() << " UAVs ready after "
                 << std::chrono::duration<double>(start_ - t0).count() << " s; started ("
                 << info.mode << ", run " << o_.dds.run << ", domain " << o_.dds.domain << ")\n"
@@ -217,7 +224,8 @@ class Monitor {
     const auto n = s_.formation.size();
     std::vector<const core::Sample*> samples(n);
     last_progress_ = Clock_t::now();
-    auto next_print = Clock_t::now() + std::chrono::seconds(1);
+    const auto interval = live_ ? std::chrono::milliseconds(250) : std::chrono::milliseconds(1000);
+    auto next_print = Clock_t::now() + interval;
     std::int64_t k = 0;
     while (k <= s_.steps) {
       check_signal();
@@ -239,8 +247,11 @@ class Monitor {
         for (const auto& q : queues_) all = all && !q.empty();
       }
       if (Clock_t::now() >= next_print) {
-        progress(k, tracker);
-        next_print += std::chrono::seconds(1);
+        if (live_)
+          draw_live(k, tracker);
+        else
+          progress(k, tracker);
+        next_print = Clock_t::now() + interval;
       }
       if (k > s_.steps) break;
       if (!took && !all) {
@@ -269,6 +280,94 @@ class Monitor {
       }
     }
     info.held_steps = held_;
+  }
+
+  /// The live view (stdout is a terminal, no --plain): redrawn in place a few times a second.
+  /// One row per UAV, indented by depth, with its leader, error norm against its leader and the
+  /// lead, adaptive gain norm and status; a progress bar of sim time. With more UAVs than fit
+  /// the terminal, the worst are shown and the rest summarised. NO_COLOR turns colours off.
+  void draw_live(std::int64_t k, const sim::FormationTracker& tracker) {
+    const bool color = std::getenv("NO_COLOR") == nullptr;
+    auto paint = [&](const char* code, const std::string& text) {
+      return color ? std::string("\x1b[") + code + "m" + text + "\x1b[0m" : text;
+    };
+    winsize ws{};
+    const int rows = ::ioctl(STDOUT_FILENO, TIOCGWINSZ, &ws) == 0 && ws.ws_row > 8 ? ws.ws_row : 24;
+    const double t = static_cast<double>(std::max<std::int64_t>(k - 1, 0)) * s_.dt;
+    const int width = 40;
+    const int filled = static_cast<int>(width * std::min(1.0, t / s_.duration));
+    std::ostringstream o;
+    o << "\x1b[H" << s_.name << "  [" << std::string(static_cast<std::size_t>(filled), '#')
+      << std::string(static_cast<std::size_t>(width - filled), '.') << "] ";
+    char head[128];
+    std::snprintf(head, sizeof head, "%7.2f / %.2f s  %s  run %s", t, s_.duration,
+                  o_.clock == Clock::kLockstep ? "lockstep" : "realtime", o_.dds.run.c_str());
+    o << head << "\x1b[K\n";
+    char line[256];
+    std::snprintf(line, sizeof line, "%-24s %-10s %12s %12s %10s  %s", "UAV", "leader",
+                  "|e| leader", "|e| lead", "|Theta|", "status");
+    o << line << "\x1b[K\n";
+    struct Row {
+      topology::UavIndex i;
+      double err;
+    };
+    std::vector<Row> order;
+    for (topology::UavIndex i : s_.formation.topological_order()) {
+      const auto& tr = tracker.tracking()[i];
+      order.push_back(Row{i, tr.final_error.size() ? tr.final_error_norm : 0.0});
+    }
+    const std::size_t room = static_cast<std::size_t>(std::max(3, rows - 5));
+    std::vector<Row> shown = order;
+    if (order.size() > room) {  // keep the worst, in formation order
+      std::vector<Row> by_err = order;
+      std::stable_sort(by_err.begin(), by_err.end(), [](const Row& a, const Row& b) { return a.err > b.err; });
+      by_err.resize(room - 1);
+      shown.clear();
+      for (const auto& r : order)
+        for (const auto& w : by_err)
+          if (w.i == r.i) shown.push_back(r);
+    }
+    std::size_t converged = 0, followers = 0;
+    for (const auto& r : order) {
+      const auto& u = s_.formation.uav(r.i);
+      if (u.leader) {
+        ++followers;
+        converged += tracker.tracking()[r.i].converged;
+      }
+    }
+    for (const auto& r : shown) {
+      const auto& u = s_.formation.uav(r.i);
+      const auto& tr = tracker.tracking()[r.i];
+      std::string status = to_string(state_[r.i]);
+      std::string code = "0";
+      if (state_[r.i] == msg::AGENT_RUNNING || state_[r.i] == msg::AGENT_DONE) {
+        if (u.leader && tr.final_error.size()) {
+          status = tr.converged ? "converged" : "running";
+          code = tr.converged ? "32" : "33";
+        } else {
+          status = state_[r.i] == msg::AGENT_DONE ? "done" : "running";
+        }
+      }
+      if (state_[r.i] == msg::AGENT_FAILED) code = "31";
+      double gain = 0;  // newest received: the largest channel's ||Theta||_F
+      for (Eigen::Index c = 0; c < last_[r.i].gain_norm.size(); ++c)
+        gain = std::max(gain, last_[r.i].gain_norm[c]);
+      const std::string name = std::string(2 * u.depth, ' ') + u.id;
+      const std::string leader = u.leader ? s_.formation.uav(*u.leader).id : "-";
+      char e1[32] = "-", e2[32] = "-", g[32] = "-";
+      if (u.leader && tr.final_error.size()) {
+        std::snprintf(e1, sizeof e1, "%.3g", tr.final_error_norm);
+        std::snprintf(e2, sizeof e2, "%.3g", tr.final_error_to_lead.norm());
+        std::snprintf(g, sizeof g, "%.3g", gain);
+      }
+      std::snprintf(line, sizeof line, "%-24s %-10s %12s %12s %10s  ", name.substr(0, 24).c_str(),
+                    leader.c_str(), e1, e2, g);
+      o << line << paint(code.c_str(), status) << "\x1b[K\n";
+    }
+    if (shown.size() < order.size())
+      o << "... " << order.size() - shown.size() << " more UAVs not shown (smaller errors)\x1b[K\n";
+    o << converged << " of " << followers << " followers within tolerance\x1b[K\n\x1b[J" << std::flush;
+    std::cout << o.str() << std::flush;
   }
 
   void progress(std::int64_t k, const sim::FormationTracker& tracker) {
@@ -310,6 +409,7 @@ class Monitor {
   std::vector<core::Sample> last_;  ///< newest sample of each UAV (realtime hold)
   msg::UavSamples in_;
   Clock_t::time_point start_, last_progress_;
+  bool live_ = false;  ///< stdout is a terminal and no --plain
   std::int64_t held_ = 0;
 };
 
