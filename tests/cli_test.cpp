@@ -254,7 +254,7 @@ TEST(CliPlot, CompareWritesReportAndValidFigures) {
 
 TEST(CliPlot, PlotEveryExampleScenarioAndRefuseAFolderWithoutRecords) {
   TempDir tmp;
-  for (const char* name : {"chain5", "star10"}) {
+  for (const char* name : {"chain5", "v7", "tree15", "star10"}) {
     const fs::path out = tmp / name;
     ProcessResult r = run_wingman({"sim", (kSource / "scenarios" / (std::string(name) + ".yaml")).string(),
                                    "--out", out.string(), "--plots"});
