@@ -208,3 +208,31 @@ TEST(Distributed, TwoRunsAtOnceDoNotDisturbEachOther) {
   EXPECT_TRUE(read(dir / "b/trajectory.csv") == ref);
   fs::remove_all(dir);
 }
+
+TEST(Distributed, CtrlCStopsEveryProcessAndKeepsTheRecords) {
+  const fs::path dir = temp_dir("sigint");
+  const fs::path out = dir / "launcher.out";
+  const int launcher = wingman::util::spawn(
+      {kWingman, "run", (kSource / "scenarios/tree15.yaml").string(), "--out",
+       (dir / "run").string(), "--domain", "47", "--run", "t-sigint"},
+      out.string());
+  const auto deadline = Clock_t::now() + std::chrono::seconds(60);
+  while (Clock_t::now() < deadline && read(out).find("t = ") == std::string::npos)
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  ::kill(launcher, SIGINT);  // what Ctrl-C sends
+  int status = 0, got = 0;
+  const auto end = Clock_t::now() + std::chrono::seconds(60);
+  while ((got = ::waitpid(launcher, &status, WNOHANG)) == 0 && Clock_t::now() < end)
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  if (got == 0) {
+    ::kill(launcher, SIGKILL);
+    ::waitpid(launcher, &status, 0);
+    FAIL() << "the launcher did not end after SIGINT: " << read(out);
+  }
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 2) << read(out);
+  EXPECT_NE(read(out).find("interrupted"), std::string::npos) << read(out);
+  EXPECT_NE(read(dir / "run/summary.json").find("\"status\": \"failed\""), std::string::npos);
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  EXPECT_TRUE(processes_with({"--run", "t-sigint"}).empty());
+  fs::remove_all(dir);
+}
