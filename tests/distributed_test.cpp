@@ -24,6 +24,9 @@ namespace {
 const fs::path kSource = WINGMAN_SOURCE_DIR;
 const std::string kWingman = WINGMAN_BIN;
 
+/// A run id unique to this test process, so that test runs on one machine never share one.
+std::string run_id(const std::string& name) { return "t-" + name + "-" + std::to_string(::getpid()); }
+
 std::string read(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
   std::ostringstream s;
@@ -32,7 +35,8 @@ std::string read(const fs::path& p) {
 }
 
 fs::path temp_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("wingman_distributed_" + name);
+  const fs::path d = fs::temp_directory_path() /
+                     ("wingman_distributed_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(d);
   fs::create_directories(d);
   return d;
@@ -84,7 +88,7 @@ std::string sim_trajectory(const std::string& scenario, const fs::path& dir) {
 TEST(Distributed, PaperRunIsByteIdenticalToSim) {
   const fs::path dir = temp_dir("paper");
   ProcessResult r = run_wingman({"run", (kSource / "scenarios/paper.yaml").string(), "--out",
-                             (dir / "run").string(), "--domain", "41", "--run", "t-paper"},
+                             (dir / "run").string(), "--domain", "41", "--run", run_id("paper")},
                             std::chrono::seconds(120));
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
   EXPECT_NE(r.out.find("converged: 1 of 1 followers"), std::string::npos) << r.out;
@@ -99,32 +103,32 @@ TEST(Distributed, PaperRunIsByteIdenticalToSim) {
   EXPECT_NE(summary.find("\"mode\": \"lockstep\""), std::string::npos);
   EXPECT_NE(summary.find("\"status\": \"completed\""), std::string::npos);
   EXPECT_TRUE(fs::exists(dir / "run/logs/wing.log"));
-  EXPECT_TRUE(processes_with({"--run", "t-paper"}).empty());
+  EXPECT_TRUE(processes_with({"--run", run_id("paper")}).empty());
   fs::remove_all(dir);
 }
 
 TEST(Distributed, Tree15RunIsByteIdenticalToSim) {
   const fs::path dir = temp_dir("tree15");
   ProcessResult r = run_wingman({"run", (kSource / "scenarios/tree15.yaml").string(), "--out",
-                             (dir / "run").string(), "--domain", "42", "--run", "t-tree15"},
+                             (dir / "run").string(), "--domain", "42", "--run", run_id("tree15")},
                             std::chrono::seconds(300));
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
   EXPECT_TRUE(read(dir / "run/trajectory.csv") == sim_trajectory("scenarios/tree15.yaml", dir))
       << "trajectories differ";
-  EXPECT_TRUE(processes_with({"--run", "t-tree15"}).empty());
+  EXPECT_TRUE(processes_with({"--run", run_id("tree15")}).empty());
   fs::remove_all(dir);
 }
 
 TEST(Distributed, RealtimeConvergesOnPaper) {
   const fs::path dir = temp_dir("realtime");
   ProcessResult r = run_wingman({"run", (kSource / "scenarios/paper.yaml").string(), "--out",
-                             (dir / "run").string(), "--domain", "43", "--run", "t-rt",
+                             (dir / "run").string(), "--domain", "43", "--run", run_id("rt"),
                              "--clock", "realtime", "--rate", "5"},
                             std::chrono::seconds(120));
   EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
   EXPECT_NE(read(dir / "run/summary.json").find("\"mode\": \"realtime\""), std::string::npos);
   EXPECT_NE(r.out.find("converged: 1 of 1 followers"), std::string::npos) << r.out;
-  EXPECT_TRUE(processes_with({"--run", "t-rt"}).empty());
+  EXPECT_TRUE(processes_with({"--run", run_id("rt")}).empty());
   fs::remove_all(dir);
 }
 
@@ -133,14 +137,14 @@ TEST(Distributed, KillingAnAgentGivesExitTwoNamingIt) {
   const fs::path out = dir / "launcher.out";
   const int launcher = wingman::util::spawn(
       {kWingman, "run", (kSource / "scenarios/tree15.yaml").string(), "--out",
-       (dir / "run").string(), "--domain", "44", "--run", "t-kill", "--stall-timeout", "20"},
+       (dir / "run").string(), "--domain", "44", "--run", run_id("kill"), "--stall-timeout", "20"},
       out.string());
   // Wait (bounded) until the run has started and made progress, then kill one agent.
   const auto deadline = Clock_t::now() + std::chrono::seconds(60);
   std::vector<int> victim;
   while (Clock_t::now() < deadline) {
     if (read(out).find("t = ") != std::string::npos) {
-      victim = processes_with({"--run", "t-kill", "--uav", "b1"});
+      victim = processes_with({"--run", run_id("kill"), "--uav", "b1"});
       if (!victim.empty()) break;
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
@@ -166,19 +170,19 @@ TEST(Distributed, KillingAnAgentGivesExitTwoNamingIt) {
   EXPECT_GT(read(dir / "run/trajectory.csv").size(), 100u);
   // Nothing is left running.
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
-  EXPECT_TRUE(processes_with({"--run", "t-kill"}).empty());
+  EXPECT_TRUE(processes_with({"--run", run_id("kill")}).empty());
   fs::remove_all(dir);
 }
 
 TEST(Distributed, MismatchedScenarioIsRefusedBeforeAnythingStarts) {
   const fs::path dir = temp_dir("refused");
   ProcessResult r = run_wingman({"run", (kSource / "tests/scenario/bad/missing_uav.yaml").string(),
-                             "--out", (dir / "run").string(), "--domain", "45", "--run", "t-bad"},
+                             "--out", (dir / "run").string(), "--domain", "45", "--run", run_id("bad")},
                             std::chrono::seconds(30));
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("UAV 'wing' of the topology"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(dir / "run"));  // no logs, no records: nothing started
-  EXPECT_TRUE(processes_with({"--run", "t-bad"}).empty());
+  EXPECT_TRUE(processes_with({"--run", run_id("bad")}).empty());
   fs::remove_all(dir);
 }
 
@@ -186,10 +190,10 @@ TEST(Distributed, TwoRunsAtOnceDoNotDisturbEachOther) {
   const fs::path dir = temp_dir("two");
   const std::string paper = (kSource / "scenarios/paper.yaml").string();
   const int a = wingman::util::spawn({kWingman, "run", paper, "--out", (dir / "a").string(),
-                                      "--domain", "46", "--run", "t-two-a"},
+                                      "--domain", "46", "--run", run_id("two-a")},
                                      (dir / "a.out").string());
   const int b = wingman::util::spawn({kWingman, "run", paper, "--out", (dir / "b").string(),
-                                      "--domain", "46", "--run", "t-two-b"},
+                                      "--domain", "46", "--run", run_id("two-b")},
                                      (dir / "b.out").string());
   for (int pid : {a, b}) {
     int status = 0, got = 0;
@@ -214,7 +218,7 @@ TEST(Distributed, CtrlCStopsEveryProcessAndKeepsTheRecords) {
   const fs::path out = dir / "launcher.out";
   const int launcher = wingman::util::spawn(
       {kWingman, "run", (kSource / "scenarios/tree15.yaml").string(), "--out",
-       (dir / "run").string(), "--domain", "47", "--run", "t-sigint"},
+       (dir / "run").string(), "--domain", "47", "--run", run_id("sigint")},
       out.string());
   const auto deadline = Clock_t::now() + std::chrono::seconds(60);
   while (Clock_t::now() < deadline && read(out).find("t = ") == std::string::npos)
@@ -233,6 +237,6 @@ TEST(Distributed, CtrlCStopsEveryProcessAndKeepsTheRecords) {
   EXPECT_NE(read(out).find("interrupted"), std::string::npos) << read(out);
   EXPECT_NE(read(dir / "run/summary.json").find("\"status\": \"failed\""), std::string::npos);
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
-  EXPECT_TRUE(processes_with({"--run", "t-sigint"}).empty());
+  EXPECT_TRUE(processes_with({"--run", run_id("sigint")}).empty());
   fs::remove_all(dir);
 }

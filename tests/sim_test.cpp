@@ -2,6 +2,7 @@
 // the analytic steady error), Theorem 1 in numbers, convergence in dt, projection, determinism,
 // every multi-UAV scenario on every edge, and the bad-scenario corpus.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
@@ -216,8 +217,9 @@ TEST(Scenarios, EveryMultiUavScenarioConvergesOnEveryEdge) {
 TEST(Records, TrajectoryAndSummaryAreDeterministic) {
   const auto s = paper();
   const auto plans = scenario::plan_formation(s);
-  const fs::path a = fs::temp_directory_path() / "wingman_sim_test_a";
-  const fs::path b = fs::temp_directory_path() / "wingman_sim_test_b";
+  const std::string pid = std::to_string(::getpid());
+  const fs::path a = fs::temp_directory_path() / ("wingman_sim_test_a_" + pid);
+  const fs::path b = fs::temp_directory_path() / ("wingman_sim_test_b_" + pid);
   sim::run_inprocess(s, plans, a.string());
   sim::run_inprocess(s, plans, b.string());
   const std::string ta = read(a / "trajectory.csv");
