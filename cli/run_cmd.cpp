@@ -55,7 +55,8 @@ std::vector<std::string> common_args(const agents::AgentOptions& o) {
   return a;
 }
 
-int launch(agents::AgentOptions o) {
+/// Runs the formation; fills in o.out (the records' folder) and o.dds.run when they were empty.
+int launch(agents::AgentOptions& o) {
   scenario::Scenario s;
   try {  // refuse a bad scenario before anything starts
     s = scenario::load_scenario(o.scenario);
@@ -73,7 +74,8 @@ int launch(agents::AgentOptions o) {
                 std::to_string(std::chrono::duration_cast<std::chrono::milliseconds>(
                                    std::chrono::system_clock::now().time_since_epoch())
                                    .count() % 1000000);
-  const std::string dir = o.out.empty() ? "out/" + s.name : o.out;
+  if (o.out.empty()) o.out = "out/" + s.name;
+  const std::string dir = o.out;
   const fs::path logs = fs::path(dir) / "logs";
   std::error_code ec;
   fs::create_directories(logs, ec);
@@ -247,7 +249,7 @@ void add_run_command(CLI::App& app, int& exit_code) {
   run->callback([o, plots, &exit_code] {
     exit_code = launch(*o);
     if (*plots && (exit_code == 0 || exit_code == 1)) {
-      const std::string dir = o->out.empty() ? "out/" + fs::path(o->scenario).stem().string() : o->out;
+      const std::string dir = o->out;
       try {
         std::cout << "wrote " << make_plots(dir).size() << " figures in " << dir << "/plots\n";
       } catch (const std::exception& e) {
