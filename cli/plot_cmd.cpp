@@ -104,7 +104,7 @@ std::vector<std::string> make_plots(const std::string& dir_text) {
 
   std::vector<std::string> figures;
   std::ostringstream gp;  // the plotting commands; run once per terminal
-  const std::size_t ns = s.state_names.size(), ni = s.input_names.size();
+  const std::size_t ns = s.state_names.size();
   std::vector<topology::UavIndex> followers;
   for (topology::UavIndex i : s.formation.topological_order())
     if (s.formation.uav(i).leader) followers.push_back(i);
@@ -113,40 +113,36 @@ std::vector<std::string> make_plots(const std::string& dir_text) {
   if (comparison)
     for (const auto& [id, rows] : fixed.traj) write_tsv(data / (id + "_fixed.tsv"), rows, all);
 
+  // One multiplot per follower: each of `names` (columns from `first_col` on in the .tsv files)
+  // of the follower against its leader, and the fixed run's follower after a comparison.
+  auto panels = [&](const std::string& file, const std::string& title, const std::string& f,
+                    const std::string& l, const std::vector<std::string>& names,
+                    const std::vector<std::string>& units, int first_col) {
+    figures.push_back("plots/" + file);
+    gp << "set output " << q(plots / (file + ".EXT")) << "\n"
+       << "set multiplot layout " << (names.size() + 1) / 2 << ",2 title \"" << title << " ("
+       << controller << ")\"\n";
+    for (std::size_t k = 0; k < names.size(); ++k) {
+      const int col = first_col + static_cast<int>(k);
+      gp << "set xlabel 't [s]'\nset ylabel '" << names[k] << " ["
+         << sim::display_unit(units[k]).first << "]'\n"
+         << "plot " << q(data / (f + ".tsv")) << " u 1:" << col << " w l lw 1.5 t '" << f
+         << (comparison ? " adaptive" : "") << "', " << q(data / (l + ".tsv")) << " u 1:" << col
+         << " w l dt 2 lw 1.5 t '" << l << " (leader)'";
+      if (comparison)
+        gp << ", " << q(data / (f + "_fixed.tsv")) << " u 1:" << col << " w l dt 3 lw 1.5 t '" << f
+           << " fixed'";
+      gp << "\n";
+    }
+    gp << "unset multiplot\n";
+  };
   for (topology::UavIndex i : followers) {
     const std::string f = s.formation.uav(i).id, l = s.formation.uav(*s.formation.uav(i).leader).id;
-    // (a) states, follower against its leader (paper figures 2-5)
-    figures.push_back("plots/states_" + f);
-    gp << "set output " << q(plots / ("states_" + f + ".EXT")) << "\n"
-       << "set multiplot layout " << (ns + 1) / 2 << ",2 title \"" << s.name << ": " << f
-       << " and its leader " << l << " (" << controller << ")\"\n";
-    for (std::size_t k = 0; k < ns; ++k) {
-      const int col = static_cast<int>(k) + 2;
-      gp << "set xlabel 't [s]'\nset ylabel '" << s.state_names[k] << " ["
-         << sim::display_unit(s.state_units[k]).first << "]'\n"
-         << "plot " << q(data / (f + ".tsv")) << " u 1:" << col << " w l lw 1.5 t '" << f
-         << (comparison ? " adaptive" : "") << "', " << q(data / (l + ".tsv")) << " u 1:" << col
-         << " w l dt 2 lw 1.5 t '" << l << " (leader)'";
-      if (comparison) gp << ", " << q(data / (f + "_fixed.tsv")) << " u 1:" << col << " w l dt 3 lw 1.5 t '" << f << " fixed'";
-      gp << "\n";
-    }
-    gp << "unset multiplot\n";
-    // (b) control inputs (paper figure 6)
-    figures.push_back("plots/inputs_" + f);
-    gp << "set output " << q(plots / ("inputs_" + f + ".EXT")) << "\n"
-       << "set multiplot layout " << (ni + 1) / 2 << ",2 title \"" << s.name << ": inputs of " << f
-       << " (" << controller << ")\"\n";
-    for (std::size_t k = 0; k < ni; ++k) {
-      const int col = static_cast<int>(ns + k) + 2;
-      gp << "set xlabel 't [s]'\nset ylabel '" << s.input_names[k] << " ["
-         << sim::display_unit(s.input_units[k]).first << "]'\n"
-         << "plot " << q(data / (f + ".tsv")) << " u 1:" << col << " w l lw 1.5 t '" << f
-         << (comparison ? " adaptive" : "") << "', " << q(data / (l + ".tsv")) << " u 1:" << col
-         << " w l dt 2 lw 1.5 t '" << l << " (leader)'";
-      if (comparison) gp << ", " << q(data / (f + "_fixed.tsv")) << " u 1:" << col << " w l dt 3 lw 1.5 t '" << f << " fixed'";
-      gp << "\n";
-    }
-    gp << "unset multiplot\n";
+    // (a) states, follower against its leader (paper figures 2-5); (b) inputs (figure 6)
+    panels("states_" + f, s.name + ": " + f + " and its leader " + l, f, l, s.state_names,
+           s.state_units, 2);
+    panels("inputs_" + f, s.name + ": inputs of " + f, f, l, s.input_names, s.input_units,
+           2 + static_cast<int>(ns));
   }
 
   // (c) tracking-error norm of every follower, log scale: the convergence picture

@@ -10,6 +10,7 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <sstream>
 #include <thread>
 
@@ -73,6 +74,19 @@ std::vector<int> processes_with(const std::vector<std::string>& needles) {
     if (all) out.push_back(std::stoi(name));
   }
   return out;
+}
+
+/// Waits (bounded) for a spawned process; kills and reaps it when the time is up. Returns its
+/// waitpid status, or empty when it had to be killed.
+std::optional<int> wait_or_kill(int pid, std::chrono::seconds timeout) {
+  int status = 0, got = 0;
+  const auto end = Clock_t::now() + timeout;
+  while ((got = ::waitpid(pid, &status, WNOHANG)) == 0 && Clock_t::now() < end)
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  if (got != 0) return status;
+  ::kill(pid, SIGKILL);
+  ::waitpid(pid, &status, 0);
+  return std::nullopt;
 }
 
 /// The in-process reference trajectory.
@@ -151,16 +165,9 @@ TEST(Distributed, KillingAnAgentGivesExitTwoNamingIt) {
   }
   ASSERT_EQ(victim.size(), 1u) << read(out);
   ::kill(victim[0], SIGKILL);
-  int status = 0;
-  const auto end = Clock_t::now() + std::chrono::seconds(90);
-  int got = 0;
-  while ((got = ::waitpid(launcher, &status, WNOHANG)) == 0 && Clock_t::now() < end)
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  if (got == 0) {  // never leave it running
-    ::kill(launcher, SIGKILL);
-    ::waitpid(launcher, &status, 0);
-    FAIL() << "the launcher did not end: " << read(out);
-  }
+  const auto done = wait_or_kill(launcher, std::chrono::seconds(90));
+  ASSERT_TRUE(done) << "the launcher did not end: " << read(out);
+  const int status = *done;
   EXPECT_TRUE(WIFEXITED(status));
   EXPECT_EQ(WEXITSTATUS(status), 2) << read(out);
   const std::string text = read(out);
@@ -196,15 +203,8 @@ TEST(Distributed, TwoRunsAtOnceDoNotDisturbEachOther) {
                                       "--domain", "46", "--run", run_id("two-b")},
                                      (dir / "b.out").string());
   for (int pid : {a, b}) {
-    int status = 0, got = 0;
-    const auto end = Clock_t::now() + std::chrono::seconds(120);
-    while ((got = ::waitpid(pid, &status, WNOHANG)) == 0 && Clock_t::now() < end)
-      std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    if (got == 0) {
-      ::kill(pid, SIGKILL);
-      ::waitpid(pid, &status, 0);
-    }
-    EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0)
+    const auto status = wait_or_kill(pid, std::chrono::seconds(120));
+    EXPECT_TRUE(status && WIFEXITED(*status) && WEXITSTATUS(*status) == 0)
         << read(dir / "a.out") << read(dir / "b.out");
   }
   const std::string ref = sim_trajectory("scenarios/paper.yaml", dir);
@@ -224,15 +224,9 @@ TEST(Distributed, CtrlCStopsEveryProcessAndKeepsTheRecords) {
   while (Clock_t::now() < deadline && read(out).find("t = ") == std::string::npos)
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
   ::kill(launcher, SIGINT);  // what Ctrl-C sends
-  int status = 0, got = 0;
-  const auto end = Clock_t::now() + std::chrono::seconds(60);
-  while ((got = ::waitpid(launcher, &status, WNOHANG)) == 0 && Clock_t::now() < end)
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  if (got == 0) {
-    ::kill(launcher, SIGKILL);
-    ::waitpid(launcher, &status, 0);
-    FAIL() << "the launcher did not end after SIGINT: " << read(out);
-  }
+  const auto done = wait_or_kill(launcher, std::chrono::seconds(60));
+  ASSERT_TRUE(done) << "the launcher did not end after SIGINT: " << read(out);
+  const int status = *done;
   EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 2) << read(out);
   EXPECT_NE(read(out).find("interrupted"), std::string::npos) << read(out);
   EXPECT_NE(read(dir / "run/summary.json").find("\"status\": \"failed\""), std::string::npos);
