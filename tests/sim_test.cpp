@@ -261,3 +261,22 @@ TEST(ScenarioCorpus, EveryBadScenarioGivesItsMessage) {
   fs::current_path(cwd);
   EXPECT_GE(n, 25u);
 }
+
+TEST(ScenarioWildcard, StarEntryStandsForEveryUavNotListed) {
+  const fs::path dir = fs::temp_directory_path() / ("wingman_wildcard_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  {
+    std::ofstream dot(dir / "t.dot");
+    dot << "digraph t { lead -> { a b }; a -> c; }\n";
+    std::ofstream y(dir / "t.yaml");
+    y << "topology: t.dot\ntime: {dt: 1 ms, duration: 1 s}\nuavs:\n  lead: {}\n"
+         "  a: {initial_state: {longitudinal: [1 m/s, 0, 0, 0]}}\n"
+         "  \"*\": {initial_state: {longitudinal: [2 m/s, 0, 0, 0]}}\n";
+  }
+  const auto s = scenario::load_scenario((dir / "t.yaml").string());
+  EXPECT_EQ(s.uavs[*s.formation.find("a")].x0[0][0], 1.0);
+  EXPECT_EQ(s.uavs[*s.formation.find("b")].x0[0][0], 2.0);
+  EXPECT_EQ(s.uavs[*s.formation.find("c")].x0[0][0], 2.0);
+  EXPECT_EQ(s.uavs[*s.formation.find("lead")].x0[0][0], 0.0);  // listed: its own entry
+  fs::remove_all(dir);
+}

@@ -156,10 +156,12 @@ void control_qos(Qos& q) {
 DomainParticipantQos participant_qos(const DdsOptions& o, const std::string& name) {
   DomainParticipantQos q = PARTICIPANT_QOS_DEFAULT;
   q.name(name);
-  // Notice a vanished peer within a few seconds (the agents also keep their own timeouts: Fast
-  // DDS 2.9 may report a lost remote participant late).
-  q.wire_protocol().builtin.discovery_config.leaseDuration = Duration_t(3, 0);
-  q.wire_protocol().builtin.discovery_config.leaseDuration_announcementperiod = Duration_t(1, 0);
+  // Notice a vanished peer within seconds; the agents also keep their own timeouts (Fast DDS 2.9
+  // may report a lost remote participant late). Not shorter: with 51 processes on two cores a
+  // 3 s lease expired under load and Fast DDS 2.9.1 then aborted in
+  // PDP::check_remote_participant_liveliness (an assertion).
+  q.wire_protocol().builtin.discovery_config.leaseDuration = Duration_t(10, 0);
+  q.wire_protocol().builtin.discovery_config.leaseDuration_announcementperiod = Duration_t(2, 0);
   if (o.transport == "udp") {
     q.transport().use_builtin_transports = false;
     q.transport().user_transports.push_back(

@@ -330,19 +330,23 @@ Scenario load_scenario(const std::string& path) {
   // UAVs: exactly the topology's.
   const MapReader defaults(top.get("defaults"), kUavKeys);
   const MapReader uavs(top.get("uavs", true));
+  // "*" is an explicit entry for every UAV not listed (formations generated at any size).
+  const bool wildcard = uavs.has("*");
   for (const auto& id : uavs.keys())
-    if (!s.formation.find(id))
+    if (id != "*" && !s.formation.find(id))
       uavs.get(id).fail("no UAV '" + id + "' in the topology " + s.topology_path);
-  for (const auto& u : s.formation.uavs())
-    if (!uavs.has(u.id))
-      uavs.where().fail("UAV '" + u.id + "' of the topology " + s.topology_path +
-                        " has no entry (an empty {} takes the defaults)");
+  if (!wildcard)
+    for (const auto& u : s.formation.uavs())
+      if (!uavs.has(u.id))
+        uavs.where().fail("UAV '" + u.id + "' of the topology " + s.topology_path +
+                          " has no entry (an empty {} takes the defaults; \"*\" stands for "
+                          "every UAV not listed)");
 
   std::optional<Layout> layout;
   s.uavs.resize(s.formation.size());
   for (topology::UavIndex i = 0; i < s.formation.size(); ++i) {
     const auto& tu = s.formation.uav(i);
-    const MapReader entry(uavs.get(tu.id), kUavKeys);
+    const MapReader entry(uavs.get(uavs.has(tu.id) ? tu.id : "*"), kUavKeys);
     const UavLookup look(entry, defaults);
     UavSpec& u = s.uavs[i];
     u.id = tu.id;
