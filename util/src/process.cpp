@@ -22,44 +22,69 @@ void close_fd(int& fd) {
   fd = -1;
 }
 
-}  // namespace
-
-ProcessResult run_process(const std::vector<std::string>& argv, const std::string& input,
-                          std::chrono::milliseconds timeout) {
-  if (argv.empty()) throw std::runtime_error("run_process: empty command");
-  int in[2], out[2], err[2], exec_err[2];
-  if (::pipe2(in, O_CLOEXEC) || ::pipe2(out, O_CLOEXEC) || ::pipe2(err, O_CLOEXEC) ||
-      ::pipe2(exec_err, O_CLOEXEC))
-    throw std::runtime_error("cannot create pipes: " + errno_text(errno));
-
+/// Forks and execs argv[0] (looked up on PATH) with fd 0/1/2 of the child taken from
+/// `child_fds` (-1: /dev/null for stdin, inherited for stdout and stderr). Waits until the exec
+/// either happened or failed; on failure reaps the child and throws std::runtime_error naming the
+/// program. The caller keeps ownership of child_fds.
+pid_t fork_exec(const std::vector<std::string>& argv, const int (&child_fds)[3]) {
+  if (argv.empty()) throw std::runtime_error("cannot run an empty command");
+  int exec_err[2];
+  if (::pipe2(exec_err, O_CLOEXEC)) throw std::runtime_error("cannot create a pipe: " + errno_text(errno));
   std::vector<char*> args;
   for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
   args.push_back(nullptr);
-
   const pid_t pid = ::fork();
-  if (pid < 0) throw std::runtime_error("cannot fork: " + errno_text(errno));
+  if (pid < 0) {
+    const int e = errno;
+    ::close(exec_err[0]);
+    ::close(exec_err[1]);
+    throw std::runtime_error("cannot fork: " + errno_text(e));
+  }
   if (pid == 0) {
-    ::dup2(in[0], 0);
-    ::dup2(out[1], 1);
-    ::dup2(err[1], 2);
+    const int in = child_fds[0] >= 0 ? child_fds[0] : ::open("/dev/null", O_RDONLY);
+    if (in >= 0) ::dup2(in, 0);
+    if (child_fds[1] >= 0) ::dup2(child_fds[1], 1);
+    if (child_fds[2] >= 0) ::dup2(child_fds[2], 2);
     ::signal(SIGPIPE, SIG_DFL);
     ::execvp(args[0], args.data());
     const int e = errno;
     (void)!::write(exec_err[1], &e, sizeof e);
     ::_exit(127);
   }
+  ::close(exec_err[1]);
+  int e = 0;
+  const bool failed = ::read(exec_err[0], &e, sizeof e) == sizeof e;
+  ::close(exec_err[0]);
+  if (failed) {
+    int st;
+    ::waitpid(pid, &st, 0);
+    throw std::runtime_error("cannot run '" + argv[0] + "': " + errno_text(e));
+  }
+  return pid;
+}
+
+}  // namespace
+
+ProcessResult run_process(const std::vector<std::string>& argv, const std::string& input,
+                          std::chrono::milliseconds timeout) {
+  int in[2], out[2], err[2];
+  if (::pipe2(in, O_CLOEXEC) || ::pipe2(out, O_CLOEXEC) || ::pipe2(err, O_CLOEXEC))
+    throw std::runtime_error("cannot create pipes: " + errno_text(errno));
+  pid_t pid = -1;
+  try {
+    pid = fork_exec(argv, {in[0], out[1], err[1]});
+  } catch (...) {
+    for (int fd : {in[0], in[1], out[0], out[1], err[0], err[1]}) ::close(fd);
+    throw;
+  }
   ::close(in[0]);
   ::close(out[1]);
   ::close(err[1]);
-  ::close(exec_err[1]);
-  int exec_errno = 0;
-  const bool exec_failed = ::read(exec_err[0], &exec_errno, sizeof exec_errno) == sizeof exec_errno;
-  ::close(exec_err[0]);
 
   ProcessResult r;
   int fds[3] = {in[1], out[0], err[0]};
   std::size_t written = 0;
-  if (exec_failed || input.empty()) close_fd(fds[0]);
+  if (input.empty()) close_fd(fds[0]);
   if (fds[0] >= 0) ::fcntl(fds[0], F_SETFL, O_NONBLOCK);
   const auto deadline = std::chrono::steady_clock::now() + timeout;
   while (fds[0] >= 0 || fds[1] >= 0 || fds[2] >= 0) {
@@ -102,56 +127,25 @@ ProcessResult run_process(const std::vector<std::string>& argv, const std::strin
   int status = 0;
   while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
   }
-  if (exec_failed)
-    throw std::runtime_error("cannot run '" + argv[0] + "': " + errno_text(exec_errno));
   if (WIFEXITED(status)) r.exit_code = WEXITSTATUS(status);
   if (WIFSIGNALED(status)) r.term_signal = WTERMSIG(status);
   return r;
 }
 
 int spawn(const std::vector<std::string>& argv, const std::string& log_path) {
-  if (argv.empty()) throw std::runtime_error("spawn: empty command");
-  int exec_err[2];
-  if (::pipe2(exec_err, O_CLOEXEC)) throw std::runtime_error("cannot create a pipe: " + errno_text(errno));
   int log_fd = -1;
   if (!log_path.empty()) {
     log_fd = ::open(log_path.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
-    if (log_fd < 0) {
-      const int e = errno;
-      ::close(exec_err[0]);
-      ::close(exec_err[1]);
-      throw std::runtime_error("cannot write '" + log_path + "': " + errno_text(e));
-    }
+    if (log_fd < 0) throw std::runtime_error("cannot write '" + log_path + "': " + errno_text(errno));
   }
-  std::vector<char*> args;
-  for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-  args.push_back(nullptr);
-  const pid_t pid = ::fork();
-  if (pid < 0) throw std::runtime_error("cannot fork: " + errno_text(errno));
-  if (pid == 0) {
-    const int devnull = ::open("/dev/null", O_RDONLY);
-    if (devnull >= 0) ::dup2(devnull, 0);
-    if (log_fd >= 0) {
-      ::dup2(log_fd, 1);
-      ::dup2(log_fd, 2);
-    }
-    ::signal(SIGPIPE, SIG_DFL);
-    ::execvp(args[0], args.data());
-    const int e = errno;
-    (void)!::write(exec_err[1], &e, sizeof e);
-    ::_exit(127);
+  try {
+    const pid_t pid = fork_exec(argv, {-1, log_fd, log_fd});
+    if (log_fd >= 0) ::close(log_fd);
+    return pid;
+  } catch (...) {
+    if (log_fd >= 0) ::close(log_fd);
+    throw;
   }
-  if (log_fd >= 0) ::close(log_fd);
-  ::close(exec_err[1]);
-  int e = 0;
-  const bool failed = ::read(exec_err[0], &e, sizeof e) == sizeof e;
-  ::close(exec_err[0]);
-  if (failed) {
-    int st;
-    ::waitpid(pid, &st, 0);
-    throw std::runtime_error("cannot run '" + argv[0] + "': " + errno_text(e));
-  }
-  return pid;
 }
 
 std::string describe_exit(int status) {
