@@ -1,5 +1,7 @@
 #include "plot_cmd.h"
 
+#include "errors.h"
+
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -238,11 +240,8 @@ void add_plot_command(CLI::App& app, int& exit_code) {
       const auto figs = make_plots(*dir);
       std::cout << "wrote " << figs.size() << " figures (PNG and SVG) in " << *dir << "/plots\n";
       exit_code = 0;
-    } catch (const topology::TopologyError& e) {
-      std::cerr << "error: " << e.what() << '\n';
-      exit_code = 2;
     } catch (const std::exception& e) {
-      std::cerr << "error: " << e.what() << '\n';
+      print_error(e);
       exit_code = 2;
     }
   });

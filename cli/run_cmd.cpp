@@ -18,6 +18,7 @@
 #include "wingman/agents/dds.h"
 #include "wingman/agents/options.h"
 #include "wingman/scenario/scenario.h"
+#include "errors.h"
 #include "plot_cmd.h"
 #include "wingman/util/process.h"
 
@@ -62,11 +63,8 @@ int launch(agents::AgentOptions& o) {
     s = scenario::load_scenario(o.scenario);
     scenario::plan_formation(s);
     agents::finish_options(o);
-  } catch (const topology::TopologyError& e) {
-    for (const auto& p : e.problems()) std::cerr << "error: " << p.to_string() << '\n';
-    return 2;
   } catch (const std::exception& e) {
-    std::cerr << "error: " << e.what() << '\n';
+    print_error(e);
     return 2;
   }
   if (o.dds.run == fs::path(o.scenario).stem().string())  // no --run given: a unique one

@@ -13,6 +13,7 @@
 #include "wingman/scenario/scenario.h"
 #include "wingman/sim/sim.h"
 #include "wingman/util/process.h"
+#include "errors.h"
 #include "plot_cmd.h"
 #include "wingman/topology/formation.h"
 
@@ -36,10 +37,8 @@ std::unique_ptr<Loaded> load_or_report(const std::string& path,
     l->s = scenario::load_scenario(path);
     l->plans = scenario::plan_formation(l->s, kind);
     return l;
-  } catch (const topology::TopologyError& e) {
-    for (const auto& p : e.problems()) std::cerr << "error: " << p.to_string() << '\n';
   } catch (const std::exception& e) {
-    std::cerr << "error: " << e.what() << '\n';
+    print_error(e);
   }
   return nullptr;
 }
