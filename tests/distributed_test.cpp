@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <optional>
@@ -41,6 +42,19 @@ fs::path temp_dir(const std::string& name) {
   fs::remove_all(d);
   fs::create_directories(d);
   return d;
+}
+
+/// Waits (bounded by `timeout`) until the launcher's output at `out` reports sim time >= `t_min`
+/// seconds in the monitor's progress line ("t = <t> / <T> s ..."). Returns whether it did.
+bool wait_for_progress(const fs::path& out, double t_min, std::chrono::seconds timeout) {
+  const auto deadline = Clock_t::now() + timeout;
+  while (Clock_t::now() < deadline) {
+    const std::string text = read(out);
+    const auto at = text.rfind("t = ");
+    if (at != std::string::npos && std::strtod(text.c_str() + at + 4, nullptr) >= t_min) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  return false;
 }
 
 ProcessResult run_wingman(const std::vector<std::string>& args, std::chrono::seconds timeout) {
@@ -153,17 +167,14 @@ TEST(Distributed, KillingAnAgentGivesExitTwoNamingIt) {
       {kWingman, "run", (kSource / "scenarios/tree15.yaml").string(), "--out",
        (dir / "run").string(), "--domain", "44", "--run", run_id("kill"), "--stall-timeout", "20"},
       out.string());
-  // Wait (bounded) until the run has started and made progress, then kill one agent.
-  const auto deadline = Clock_t::now() + std::chrono::seconds(60);
-  std::vector<int> victim;
-  while (Clock_t::now() < deadline) {
-    if (read(out).find("t = ") != std::string::npos) {
-      victim = processes_with({"--run", run_id("kill"), "--uav", "b1"});
-      if (!victim.empty()) break;
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  // Wait (bounded) until the run has recorded at least a second of sim time, then kill one agent.
+  const bool progressed = wait_for_progress(out, 1.0, std::chrono::seconds(60));
+  const std::vector<int> victim = processes_with({"--run", run_id("kill"), "--uav", "b1"});
+  if (!progressed || victim.size() != 1u) {
+    ::kill(launcher, SIGTERM);
+    wait_or_kill(launcher, std::chrono::seconds(30));
+    FAIL() << "no progress, or not one agent b1 (" << victim.size() << "): " << read(out);
   }
-  ASSERT_EQ(victim.size(), 1u) << read(out);
   ::kill(victim[0], SIGKILL);
   const auto done = wait_or_kill(launcher, std::chrono::seconds(90));
   ASSERT_TRUE(done) << "the launcher did not end: " << read(out);
@@ -220,9 +231,8 @@ TEST(Distributed, CtrlCStopsEveryProcessAndKeepsTheRecords) {
       {kWingman, "run", (kSource / "scenarios/tree15.yaml").string(), "--out",
        (dir / "run").string(), "--domain", "47", "--run", run_id("sigint")},
       out.string());
-  const auto deadline = Clock_t::now() + std::chrono::seconds(60);
-  while (Clock_t::now() < deadline && read(out).find("t = ") == std::string::npos)
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  const bool progressed = wait_for_progress(out, 1.0, std::chrono::seconds(60));
+  EXPECT_TRUE(progressed) << read(out);
   ::kill(launcher, SIGINT);  // what Ctrl-C sends
   const auto done = wait_or_kill(launcher, std::chrono::seconds(60));
   ASSERT_TRUE(done) << "the launcher did not end after SIGINT: " << read(out);
