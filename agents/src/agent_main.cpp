@@ -61,8 +61,8 @@ class Agent {
     writer_ = dds_->sample_writer(o.uav, o.clock);
     if (!leader_.empty()) reader_ = dds_->sample_reader(leader_, o.clock, &notifier_);
     if (o.clock == Clock::kLockstep) {
-      consumed_w_ = dds_->consumed_writer();
-      consumed_r_ = dds_->consumed_reader(&notifier_);
+      if (!leader_.empty()) consumed_w_ = dds_->consumed_writer(leader_);
+      consumed_r_ = dds_->consumed_reader(o.uav, &notifier_);
       for (auto c : tu.children) consumed_[s_.formation.uav(c).id] = -1;
       consumed_["monitor"] = -1;
       window_ = static_cast<std::int64_t>(kLockstepWindow * o.batch);

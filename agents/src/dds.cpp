@@ -156,12 +156,16 @@ void control_qos(Qos& q) {
 DomainParticipantQos participant_qos(const DdsOptions& o, const std::string& name) {
   DomainParticipantQos q = PARTICIPANT_QOS_DEFAULT;
   q.name(name);
-  // Notice a vanished peer within seconds; the agents also keep their own timeouts (Fast DDS 2.9
-  // may report a lost remote participant late). Not shorter: with 51 processes on two cores a
-  // 3 s lease expired under load and Fast DDS 2.9.1 then aborted in
-  // PDP::check_remote_participant_liveliness (an assertion).
-  q.wire_protocol().builtin.discovery_config.leaseDuration = Duration_t(10, 0);
-  q.wire_protocol().builtin.discovery_config.leaseDuration_announcementperiod = Duration_t(2, 0);
+  // Participant lease: infinite, so peers never run a lease check on us. Fast DDS 2.9.1 (as
+  // Debian builds it, assertions on) races a remote participant's lease check against its
+  // removal: with 51 processes on two cores, a monitor aborted in
+  // PDP::check_remote_participant_liveliness ("GUID_t::unknown() != remote_participant->m_guid")
+  // while the agents left, first with a 3 s lease and again with a 10 s one. Liveness comes from
+  // the application instead (the advice for 2.9 anyway): the launcher reaps its agents
+  // and names the one that died; every agent and the monitor fail after --stall-timeout without
+  // progress; a participant that leaves cleanly is still removed at once.
+  q.wire_protocol().builtin.discovery_config.leaseDuration = eprosima::fastrtps::c_TimeInfinite;
+  q.wire_protocol().builtin.discovery_config.leaseDuration_announcementperiod = Duration_t(5, 0);
   if (o.transport == "udp") {
     q.transport().use_builtin_transports = false;
     q.transport().user_transports.push_back(
@@ -258,12 +262,14 @@ DataReader* Dds::control_reader(DataReaderListener* l) {
   return reader("wingman/control", "wingman::msg::RunControl",
                 with(control_qos<DataReaderQos>, DATAREADER_QOS_DEFAULT), l);
 }
-DataWriter* Dds::consumed_writer() {
-  return writer("wingman/consumed", "wingman::msg::Consumed",
+std::string consumed_topic(const std::string& uav) { return "wingman/consumed/" + uav; }
+
+DataWriter* Dds::consumed_writer(const std::string& uav) {
+  return writer(consumed_topic(uav), "wingman::msg::Consumed",
                 with(consumed_qos<DataWriterQos>, DATAWRITER_QOS_DEFAULT));
 }
-DataReader* Dds::consumed_reader(DataReaderListener* l) {
-  return reader("wingman/consumed", "wingman::msg::Consumed",
+DataReader* Dds::consumed_reader(const std::string& uav, DataReaderListener* l) {
+  return reader(consumed_topic(uav), "wingman::msg::Consumed",
                 with(consumed_qos<DataReaderQos>, DATAREADER_QOS_DEFAULT), l);
 }
 

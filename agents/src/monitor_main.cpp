@@ -64,7 +64,11 @@ class Monitor {
     last_.resize(n);
     for (topology::UavIndex i = 0; i < n; ++i)
       readers_[i] = dds_->sample_reader(s_.formation.uav(i).id, o.clock, &notifier_);
-    if (o.clock == Clock::kLockstep) consumed_w_ = dds_->consumed_writer();
+    if (o.clock == Clock::kLockstep) {
+      consumed_w_.resize(n);
+      for (topology::UavIndex i = 0; i < n; ++i)
+        consumed_w_[i] = dds_->consumed_writer(s_.formation.uav(i).id);
+    }
   }
 
   int run() {
@@ -215,7 +219,8 @@ class Monitor {
       queues_[i].push_back(std::move(x));
       ++next_[i];
     }
-    publish_consumed(consumed_w_, "monitor", s_.formation.uav(i).id, next_[i] - 1);
+    if (!consumed_w_.empty())
+      publish_consumed(consumed_w_[i], "monitor", s_.formation.uav(i).id, next_[i] - 1);
     last_progress_ = Clock_t::now();
     return true;
   }
@@ -400,7 +405,7 @@ class Monitor {
   fdds::DataReader* status_r_ = nullptr;
   fdds::DataWriter* control_w_ = nullptr;
   fdds::DataReader* control_r_ = nullptr;
-  fdds::DataWriter* consumed_w_ = nullptr;
+  std::vector<fdds::DataWriter*> consumed_w_;  ///< lockstep: credits, per UAV
   std::vector<fdds::DataReader*> readers_;
   std::vector<std::deque<core::Sample>> queues_;
   std::vector<msg::AgentState> state_;

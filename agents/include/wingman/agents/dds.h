@@ -7,8 +7,9 @@
 //                                       the monitor (a follower reads only its nominal leader's)
 //   wingman/status         AgentStatus  keyed by uav; every agent, and the monitor as "monitor"
 //   wingman/control        RunControl   START / STOP from the monitor and the launcher
-//   wingman/consumed       Consumed     lockstep credits: how far each reader has taken a UAV's
-//                                       samples (followers and the monitor write it)
+//   wingman/consumed/<uav> Consumed     lockstep credits: how far each reader (its followers,
+//                                       the monitor) has taken that UAV's samples; read by that
+//                                       UAV's agent only, so credits cost O(readers), not O(N^2)
 #pragma once
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
@@ -78,8 +79,9 @@ class Dds {
   dds::DataReader* status_reader(dds::DataReaderListener* l);
   dds::DataWriter* control_writer();
   dds::DataReader* control_reader(dds::DataReaderListener* l);
-  dds::DataWriter* consumed_writer();
-  dds::DataReader* consumed_reader(dds::DataReaderListener* l);
+  /// Credits for `uav`'s samples: written by its readers, read by its agent only.
+  dds::DataWriter* consumed_writer(const std::string& uav);
+  dds::DataReader* consumed_reader(const std::string& uav, dds::DataReaderListener* l);
 
   const DdsOptions& options() const { return options_; }
 
@@ -119,6 +121,8 @@ class SampleCodec {
 
 /// "wingman/sample/<uav>".
 std::string sample_topic(const std::string& uav);
+/// "wingman/consumed/<uav>".
+std::string consumed_topic(const std::string& uav);
 
 /// Publishes an AgentStatus (best effort: logs nothing, never throws).
 void publish_status(dds::DataWriter* w, const std::string& uav, msg::AgentState state,
