@@ -8,7 +8,7 @@ target_link_libraries(wingman_dds PUBLIC wingman::idl wingman::scenario CLI11::C
 wingman_warnings(wingman_dds)
 
 add_executable(wingman-agent src/agent_main.cpp)
-target_link_libraries(wingman-agent PRIVATE wingman::dds)
+target_link_libraries(wingman-agent PRIVATE wingman::dds wingman::sim)
 wingman_warnings(wingman-agent)
 
 add_executable(wingman-monitor src/monitor_main.cpp)

@@ -5,13 +5,19 @@
 // nothing running.
 #include "run_cmd.h"
 
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/resource.h>
+#include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
 #include <csignal>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
+#include <sstream>
 #include <map>
 #include <thread>
 
@@ -36,6 +42,105 @@ struct Child {
   std::string log;
   bool running = true;
   int status = 0;
+  rusage usage{};    ///< what wait4 reported when it was reaped
+};
+
+double seconds(const timeval& t) { return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec); }
+
+/// OUT/processes.csv: one row per process of the run (the monitor, then the agents in
+/// topological order): its exit, CPU time [s] and peak resident memory [KiB], from wait4.
+void write_processes_csv(const fs::path& path, const std::map<int, Child>& children,
+                         const std::vector<int>& order) {
+  std::string csv = "process,exit,user_s,sys_s,max_rss_kib\n";
+  for (int pid : order) {
+    const Child& c = children.at(pid);
+    char row[256];
+    std::snprintf(row, sizeof row, ",%s,%.3f,%.3f,%ld\n",
+                  c.running ? "running" : util::describe_exit(c.status).c_str(),
+                  seconds(c.usage.ru_utime), seconds(c.usage.ru_stime), c.usage.ru_maxrss);
+    csv += c.name + row;
+  }
+  util::write_file_atomic(path.string(), csv);
+}
+
+/// A UDP port on 127.0.0.1 that is free now (the kernel's pick for port 0).
+std::uint16_t free_udp_port() {
+  const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
+  if (fd < 0) throw std::runtime_error("cannot open a UDP socket to find a free port");
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  socklen_t len = sizeof a;
+  const bool ok = ::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0 &&
+                  ::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len) == 0;
+  ::close(fd);
+  if (!ok) throw std::runtime_error("cannot find a free UDP port on 127.0.0.1");
+  return ntohs(a.sin_port);
+}
+
+std::string read_text(const fs::path& p) {
+  std::ifstream in(p);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+/// `--discovery-server auto`: a Fast DDS Discovery Server of the run's own (fast-discovery-server,
+/// the program `fastdds discovery` runs) on 127.0.0.1 and a free UDP port, started before the
+/// agents and stopped after them.
+class LocalDiscoveryServer {
+ public:
+  explicit LocalDiscoveryServer(const fs::path& log) : log_(log) {
+    const std::uint16_t port = free_udp_port();
+    address_ = "127.0.0.1:" + std::to_string(port);
+    pid_ = util::spawn({"fast-discovery-server", "-i", "0", "-l", "127.0.0.1", "-p",
+                        std::to_string(port)},
+                       log.string());
+    const auto deadline = Clock_t::now() + std::chrono::seconds(10);
+    for (;;) {  // ready when it says so; refuse when it exits or stays silent
+      if (read_text(log).find("Server is running") != std::string::npos) return;
+      int st = 0;
+      if (::waitpid(pid_, &st, WNOHANG) == pid_) {
+        pid_ = -1;
+        throw std::runtime_error("the discovery server (fast-discovery-server on " + address_ + ") " +
+                                 util::describe_exit(st) + ": " + read_text(log));
+      }
+      if (Clock_t::now() > deadline) {
+        stop();
+        throw std::runtime_error("the discovery server on " + address_ +
+                                 " did not report ready within 10 s (log: " + log.string() + ")");
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+  }
+  ~LocalDiscoveryServer() { stop(); }
+  LocalDiscoveryServer(const LocalDiscoveryServer&) = delete;
+  LocalDiscoveryServer& operator=(const LocalDiscoveryServer&) = delete;
+  const std::string& address() const { return address_; }
+  int pid() const { return pid_; }
+  /// The launcher's wait loop reaped it: it died during the run.
+  void reaped() { pid_ = -1; }
+  /// SIGTERM, up to 3 s, then SIGKILL; always reaped.
+  void stop() {
+    if (pid_ <= 0) return;
+    ::kill(pid_, SIGTERM);
+    const auto until = Clock_t::now() + std::chrono::seconds(3);
+    int st = 0;
+    while (::waitpid(pid_, &st, WNOHANG) != pid_) {
+      if (Clock_t::now() > until) {
+        ::kill(pid_, SIGKILL);
+        ::waitpid(pid_, &st, 0);
+        break;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    pid_ = -1;
+  }
+
+ private:
+  fs::path log_;
+  std::string address_;
+  int pid_ = -1;
 };
 
 std::vector<std::string> common_args(const agents::AgentOptions& o) {
@@ -49,6 +154,10 @@ std::vector<std::string> common_args(const agents::AgentOptions& o) {
     a.push_back("--rate");
     a.push_back(std::to_string(o.rate));
   }
+  if (!o.dds.discovery_server.empty()) {
+    a.push_back("--discovery-server");
+    a.push_back(o.dds.discovery_server);
+  }
   if (!o.log_level.empty()) {
     a.push_back("--log-level");
     a.push_back(o.log_level);
@@ -59,9 +168,14 @@ std::vector<std::string> common_args(const agents::AgentOptions& o) {
 /// Runs the formation; fills in o.out (the records' folder) and o.dds.run when they were empty.
 int launch(agents::AgentOptions& o) {
   scenario::Scenario s;
+  bool auto_server = false;
   try {  // refuse a bad scenario before anything starts
     s = scenario::load_scenario(o.scenario);
     scenario::plan_formation(s);
+    if (o.dds.discovery_server == "auto") {
+      auto_server = true;
+      o.dds.discovery_server.clear();
+    }
     agents::finish_options(o);
   } catch (const std::exception& e) {
     print_error(e);
@@ -89,9 +203,14 @@ int launch(agents::AgentOptions& o) {
       return 2;
     }
 
+  std::unique_ptr<LocalDiscoveryServer> server;
   std::unique_ptr<agents::Dds> dds;
   agents::dds::DataWriter* stop = nullptr;
   try {
+    if (auto_server) {
+      server = std::make_unique<LocalDiscoveryServer>(logs / "discovery-server.log");
+      o.dds.discovery_server = server->address();
+    }
     dds = std::make_unique<agents::Dds>(o.dds, "wingman-run");
     stop = dds->control_writer();
   } catch (const std::exception& e) {
@@ -102,6 +221,7 @@ int launch(agents::AgentOptions& o) {
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   std::map<int, Child> children;
+  std::vector<int> order;  ///< pids in the order they were started
   int monitor_pid = -1;
   auto stop_all = [&](int sig) {
     for (auto& [pid, c] : children)
@@ -115,7 +235,8 @@ int launch(agents::AgentOptions& o) {
     margs.insert(margs.end(), {"--out", dir});
     if (o.plain) margs.push_back("--plain");
     monitor_pid = util::spawn(margs, "");
-    children[monitor_pid] = Child{"monitor", "", true, 0};
+    children[monitor_pid] = Child{"monitor", "", true, 0, {}};
+    order.push_back(monitor_pid);
     for (topology::UavIndex i : s.formation.topological_order()) {
       const std::string id = s.formation.uav(i).id;
       std::vector<std::string> aargs = {agent};
@@ -124,7 +245,8 @@ int launch(agents::AgentOptions& o) {
       const std::string log = (logs / (id + ".log")).string();
       fs::remove(log, ec);
       const int pid = util::spawn(aargs, log);
-      children[pid] = Child{id, log, true, 0};
+      children[pid] = Child{id, log, true, 0, {}};
+      order.push_back(pid);
     }
   } catch (const std::exception& e) {
     failure = e.what();
@@ -147,15 +269,27 @@ int launch(agents::AgentOptions& o) {
       stop_all(SIGTERM);
     }
     int st = 0;
-    const int pid = ::waitpid(-1, &st, WNOHANG);
+    rusage ru{};
+    const int pid = ::wait4(-1, &st, WNOHANG, &ru);
     if (pid <= 0) {
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      continue;
+    }
+    if (server && pid == server->pid()) {
+      server->reaped();
+      if (failure.empty() && !g_interrupt) {
+        failure = "the discovery server " + util::describe_exit(st) + " (log: " +
+                  (logs / "discovery-server.log").string() + ")";
+        std::cerr << "error: " << failure << '\n';
+        agents::publish_control(stop, msg::RUN_STOP, failure);
+      }
       continue;
     }
     auto it = children.find(pid);
     if (it == children.end()) continue;
     it->second.running = false;
     it->second.status = st;
+    it->second.usage = ru;
     if (pid == monitor_pid) {
       monitor_running = false;
       monitor_status = st;
@@ -177,9 +311,11 @@ int launch(agents::AgentOptions& o) {
       for (auto& [pid, c] : children) {
         if (!c.running) continue;
         int st = 0;
-        if (::waitpid(pid, &st, WNOHANG) == pid) {
+        rusage ru{};
+        if (::wait4(pid, &st, WNOHANG, &ru) == pid) {
           c.running = false;
           c.status = st;
+          c.usage = ru;
         } else {
           any = true;
         }
@@ -196,6 +332,13 @@ int launch(agents::AgentOptions& o) {
       reap_for(std::chrono::seconds(5));
     }
   }
+  try {
+    write_processes_csv(fs::path(dir) / "processes.csv", children, order);
+  } catch (const std::exception& e) {
+    std::cerr << "warning: " << e.what() << '\n';
+  }
+  dds.reset();  // leave the domain before its discovery server goes
+  if (server) server->stop();
   for (const auto& [pid, c] : children)
     if (c.name != "monitor" && !(WIFEXITED(c.status) && WEXITSTATUS(c.status) == 0) &&
         failure.empty() && !g_interrupt)
@@ -232,6 +375,9 @@ void add_run_command(CLI::App& app, int& exit_code) {
       ->check(CLI::Range(std::size_t{1}, agents::kMaxBatch))->capture_default_str();
   run->add_option("--transport", o->dds.transport, "default (shared memory + UDP) or udp")
       ->check(CLI::IsMember({"default", "udp"}))->capture_default_str();
+  run->add_option("--discovery-server", o->dds.discovery_server,
+                  "auto: start a Fast DDS Discovery Server for this run on 127.0.0.1; HOST:PORT: "
+                  "use that server (id 0); default: simple discovery over multicast");
   run->add_option_function<int>(
          "--stall-timeout", [o](int v) { o->stall_timeout = std::chrono::seconds(v); },
          "fail after this many seconds without progress (default 30)")

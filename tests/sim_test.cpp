@@ -280,3 +280,24 @@ TEST(ScenarioWildcard, StarEntryStandsForEveryUavNotListed) {
   EXPECT_EQ(s.uavs[*s.formation.find("lead")].x0[0][0], 0.0);  // listed: its own entry
   fs::remove_all(dir);
 }
+
+// An agent plans only its own UAV (scenario::plan_uav); it must fly exactly what the in-process
+// simulator flies from plan_formation, bit for bit.
+TEST(Plan, EachUavsOwnPlanFliesLikeTheFormationsPlan) {
+  const auto s = scenario::load_scenario((kSource / "scenarios/tree15.yaml").string());
+  const auto all = scenario::plan_formation(s);
+  std::vector<std::unique_ptr<core::UavSim>> a(s.formation.size()), b(s.formation.size());
+  for (topology::UavIndex i = 0; i < s.formation.size(); ++i) {
+    a[i] = std::make_unique<core::UavSim>(all[i].config);
+    b[i] = std::make_unique<core::UavSim>(scenario::plan_uav(s, i).config);
+  }
+  std::vector<core::Sample> sa(s.formation.size()), sb(s.formation.size());
+  for (std::int64_t k = 0; k <= 500; ++k)
+    for (topology::UavIndex i : s.formation.topological_order()) {
+      const auto leader = s.formation.uav(i).leader;
+      sa[i] = a[i]->step(k, leader ? &sa[*leader] : nullptr);
+      sb[i] = b[i]->step(k, leader ? &sb[*leader] : nullptr);
+      ASSERT_TRUE(sa[i].x == sb[i].x && sa[i].u == sb[i].u) << s.formation.uav(i).id << " step " << k;
+    }
+  EXPECT_THROW(scenario::plan_uav(s, s.formation.size()), std::out_of_range);
+}

@@ -13,12 +13,14 @@
 #include <deque>
 #include <limits>
 #include <map>
+#include <optional>
 #include <thread>
 #include <fastdds/dds/core/LoanableSequence.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 
 #include "wingman/agents/dds.h"
 #include "wingman/agents/options.h"
+#include "wingman/sim/sim.h"
 
 namespace {
 
@@ -50,18 +52,24 @@ class Agent {
       throw std::invalid_argument("--uav " + o.uav + ": no such UAV in the topology " +
                                   s_.topology_path);
     index_ = *idx;
-    auto plans = scenario::plan_formation(s_);
-    uav_ = std::make_unique<core::UavSim>(plans[index_].config);
+    uav_ = std::make_unique<core::UavSim>(scenario::plan_uav(s_, index_).config);
     const auto& tu = s_.formation.uav(index_);
-    if (tu.leader) leader_ = s_.formation.uav(*tu.leader).id;
-    expected_subscribers_ = static_cast<int>(tu.children.size()) + 1;  // followers + monitor
+    if (tu.leader) {
+      leader_ = s_.formation.uav(*tu.leader).id;
+      tracker_.emplace(s_.tolerance);
+    }
+    followers_ = static_cast<int>(tu.children.size());
     dds_ = std::make_unique<Dds>(o.dds, "wingman-agent " + o.uav);
     status_ = dds_->status_writer();
     control_ = dds_->control_reader(&notifier_);
-    writer_ = dds_->sample_writer(o.uav, o.clock);
+    // Every step for our followers (none for a leaf); the recorded steps for the monitor.
+    if (followers_ > 0) writer_ = dds_->sample_writer(o.uav, o.clock);
+    records_w_ = dds_->record_writer(o.uav, o.clock);
     if (!leader_.empty()) reader_ = dds_->sample_reader(leader_, o.clock, &notifier_);
     if (o.clock == Clock::kLockstep) {
-      if (!leader_.empty()) consumed_w_ = dds_->consumed_writer(leader_);
+      if (!leader_.empty())
+        credits_ = std::make_unique<CreditReporter>(dds_->consumed_writer(leader_), o.uav, leader_,
+                                                    s_.steps);
       consumed_r_ = dds_->consumed_reader(o.uav, &notifier_);
       for (auto c : tu.children) consumed_[s_.formation.uav(c).id] = -1;
       consumed_["monitor"] = -1;
@@ -74,7 +82,7 @@ class Agent {
       publish_status(status_, o_.uav, msg::AGENT_STARTING, -1);
       wait_ready();
       publish_status(status_, o_.uav, msg::AGENT_READY, -1);
-      spdlog::info("ready: {} subscriber(s) matched{}", expected_subscribers_,
+      spdlog::info("ready: {} follower(s) and the monitor matched{}", followers_,
                    leader_.empty() ? "" : ", leader " + leader_ + " matched");
       wait_start();
       publish_status(status_, o_.uav, msg::AGENT_RUNNING, -1);
@@ -89,15 +97,16 @@ class Agent {
                    s_.duration / std::max(secs, 1e-9),
                    o_.clock == Clock::kRealtime ? fmt::format(", worst lag {:.3f} ms", worst_lag_ms_) : "");
       // Do not leave before every subscriber has our samples.
-      if (writer_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(10, 0)) !=
-          ReturnCode_ok())
-        spdlog::warn("not every subscriber acknowledged the last samples within 10 s");
+      for (auto* w : {writer_, records_w_})
+        if (w && w->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(10, 0)) != ReturnCode_ok())
+          spdlog::warn("not every subscriber acknowledged the last samples within 10 s");
       return 0;
     } catch (const std::exception& e) {
       const std::string why = e.what();
       spdlog::error("{}", why);
       publish_status(status_, o_.uav, msg::AGENT_FAILED, last_step_, why);
-      writer_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(1, 0));
+      for (auto* w : {writer_, records_w_})
+        if (w) w->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(1, 0));
       status_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
       return 2;
     }
@@ -124,18 +133,24 @@ class Agent {
     const auto deadline = Clock_t::now() + o_.start_timeout;
     for (;;) {
       check_stop();
-      fdds::PublicationMatchedStatus pub;
-      writer_->get_publication_matched_status(pub);
+      fdds::PublicationMatchedStatus pub, rec;
+      if (writer_) writer_->get_publication_matched_status(pub);
+      records_w_->get_publication_matched_status(rec);
       fdds::SubscriptionMatchedStatus sub;
       if (reader_) reader_->get_subscription_matched_status(sub);
       const bool leader_ok = !reader_ || sub.current_count >= 1;
-      if (pub.current_count >= expected_subscribers_ && leader_ok) return;
-      if (Clock_t::now() > deadline)
-        throw Failure(fmt::format(
-            "timed out after {} s waiting for {} of {} subscribers (its followers and the "
-            "monitor){}",
-            o_.start_timeout.count(), expected_subscribers_ - pub.current_count,
-            expected_subscribers_, leader_ok ? "" : " and for its leader " + leader_));
+      const bool followers_ok = pub.current_count >= followers_, monitor_ok = rec.current_count >= 1;
+      if (followers_ok && monitor_ok && leader_ok) return;
+      if (Clock_t::now() > deadline) {
+        std::vector<std::string> missing;
+        if (!followers_ok)
+          missing.push_back(fmt::format("{} of its {} followers", followers_ - pub.current_count, followers_));
+        if (!monitor_ok) missing.push_back("the monitor");
+        if (!leader_ok) missing.push_back("its leader " + leader_);
+        std::string what;
+        for (const auto& m : missing) what += (what.empty() ? "" : " and ") + m;
+        throw Failure(fmt::format("timed out after {} s waiting for {}", o_.start_timeout.count(), what));
+      }
       notifier_.wait_for(std::chrono::milliseconds(50));
     }
   }
@@ -169,10 +184,10 @@ class Agent {
   /// Publishes the pending steps: in lockstep once every reader is within the credit window,
   /// waiting (bounded by the stall timeout) while one lags.
   void flush() {
-    if (out_.steps().empty()) return;
+    if (through_ == last_step_) return;  // nothing new
+    const std::int64_t last = through_;
     const auto deadline = Clock_t::now() + o_.stall_timeout;
     if (consumed_r_) {
-      const std::int64_t last = out_.steps().back().step();
       while (last - slowest_reader() > window_) {
         check_stop();
         if (Clock_t::now() > deadline) {
@@ -184,14 +199,34 @@ class Agent {
         notifier_.wait_for(std::chrono::milliseconds(20));
       }
     }
-    while (!writer_->write(&out_)) {  // write blocks up to 100 ms when the history is full
+    rec_.through(last);
+    rec_.last_outside(tracker_ ? tracker_->last_outside() : -1);
+    write(writer_, out_, last);
+    write(records_w_, rec_, last);
+    last_step_ = last;
+    out_.steps().clear();
+    rec_.steps().clear();
+  }
+
+  /// Writes one message (nothing when `w` is null), retrying while the history is full.
+  template <class Msg>
+  void write(fdds::DataWriter* w, Msg& m, std::int64_t last) {
+    if (!w) return;
+    const auto deadline = Clock_t::now() + o_.stall_timeout;
+    while (!w->write(&m)) {  // write blocks up to 100 ms when the history is full
       check_stop();
       if (Clock_t::now() > deadline)
         throw Failure(fmt::format("no subscriber took samples for {} s (step {})",
-                                  o_.stall_timeout.count(), out_.steps().back().step()));
+                                  o_.stall_timeout.count(), last));
     }
-    last_step_ = out_.steps().back().step();
-    out_.steps().clear();
+  }
+
+  /// After step k: the sample for the followers, the record for the monitor, our tracking.
+  void add(std::int64_t k, const core::Sample& x, const core::Sample* leader) {
+    if (tracker_) tracker_->observe(k, x.x, leader->x);
+    if (writer_) codec_.to_msg(x, out_.steps().emplace_back());
+    if (s_.recorded(k)) codec_.to_msg(x, rec_.steps().emplace_back());
+    through_ = k;
   }
 
   /// Takes one leader message into the queue; returns false when none was available.
@@ -213,8 +248,9 @@ class Agent {
         ++next_leader_step_;
       }
     }
+    const std::size_t took = valid ? data[0].steps().size() : 0;
     reader_->return_loan(data, infos);
-    if (valid) publish_consumed(consumed_w_, o_.uav, leader_, next_leader_step_ - 1);
+    if (valid && credits_) credits_->taken(next_leader_step_ - 1, took);
     return true;
   }
 
@@ -235,6 +271,7 @@ class Agent {
 
   void run_lockstep() {
     out_.uav(o_.uav);
+    rec_.uav(o_.uav);
     out_.steps().reserve(o_.batch);
     for (std::int64_t k = 0; k <= s_.steps; ++k) {
       const core::Sample* ls = nullptr;
@@ -246,9 +283,9 @@ class Agent {
         ls = &leader_q_.front();
       }
       const core::Sample& x = uav_->step(k, ls);
+      add(k, x, ls);
       if (reader_) leader_q_.pop_front();
-      codec_.to_msg(x, out_.steps().emplace_back());
-      if (out_.steps().size() >= o_.batch) {
+      if (static_cast<std::size_t>(through_ - last_step_) >= o_.batch) {
         flush();
         check_stop();
       }
@@ -258,6 +295,7 @@ class Agent {
 
   void run_realtime() {
     out_.uav(o_.uav);
+    rec_.uav(o_.uav);
     const auto t0 = Clock_t::now();
     const double step_wall = s_.dt / o_.rate;  // wall seconds per step
     // Publish every kRealtimePublishPeriod of wall time (at least every step): at rate 1 and
@@ -289,8 +327,9 @@ class Agent {
         ls = &held;
       }
       const core::Sample& x = uav_->step(k, ls);
-      codec_.to_msg(x, out_.steps().emplace_back());
-      if ((k + 1) % every == 0 || k == s_.steps || out_.steps().size() >= kMaxBatch) {
+      add(k, x, ls);
+      if ((k + 1) % every == 0 || k == s_.steps ||
+          static_cast<std::size_t>(through_ - last_step_) >= kMaxBatch) {
         flush();
         check_stop();
       }
@@ -316,18 +355,22 @@ class Agent {
   topology::UavIndex index_ = 0;
   std::unique_ptr<core::UavSim> uav_;
   std::string leader_;
-  int expected_subscribers_ = 1;
+  int followers_ = 0;
+  std::optional<sim::FollowerTracker> tracker_;  ///< followers: error against the leader
   Notifier notifier_;
   std::unique_ptr<Dds> dds_;
   fdds::DataWriter* status_ = nullptr;
   fdds::DataReader* control_ = nullptr;
-  fdds::DataWriter* writer_ = nullptr;
+  fdds::DataWriter* writer_ = nullptr;     ///< samples, for our followers (null: none)
+  fdds::DataWriter* records_w_ = nullptr;  ///< records, for the monitor
   fdds::DataReader* reader_ = nullptr;
-  fdds::DataWriter* consumed_w_ = nullptr;
+  std::unique_ptr<CreditReporter> credits_;  ///< lockstep: to our leader
   fdds::DataReader* consumed_r_ = nullptr;
   std::map<std::string, std::int64_t> consumed_;  ///< lockstep: reader -> last step it took
   std::int64_t window_ = 0;
   msg::UavSamples out_, in_;
+  msg::UavRecords rec_;
+  std::int64_t through_ = -1;  ///< last step computed
   std::deque<core::Sample> leader_q_;
   std::int64_t next_leader_step_ = 0, last_step_ = -1;
   bool started_ = false;

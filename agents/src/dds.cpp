@@ -4,8 +4,13 @@
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastdds/rtps/attributes/ServerAttributes.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
+#include <fastrtps/utils/IPLocator.h>
+#include <netdb.h>
+#include <arpa/inet.h>
 
+#include <algorithm>
 #include <stdexcept>
 
 #include "wingman/topology/formation.h"
@@ -166,6 +171,22 @@ DomainParticipantQos participant_qos(const DdsOptions& o, const std::string& nam
   // progress; a participant that leaves cleanly is still removed at once.
   q.wire_protocol().builtin.discovery_config.leaseDuration = eprosima::fastrtps::c_TimeInfinite;
   q.wire_protocol().builtin.discovery_config.leaseDuration_announcementperiod = Duration_t(5, 0);
+  if (!o.discovery_server.empty()) {
+    // Discovery Server (v2 in Fast DDS 2.9): the server relays to a client only the discovery
+    // data of participants with which it shares a topic (a writer and a reader of it), so an
+    // agent meets its leader, its followers, the monitor and the launcher: O(N) discovery
+    // traffic for the formation instead of O(N^2). Needs no multicast.
+    const ServerAddress a = parse_server_address(o.discovery_server, "--discovery-server");
+    auto& dc = q.wire_protocol().builtin.discovery_config;
+    dc.discoveryProtocol = eprosima::fastrtps::rtps::DiscoveryProtocol_t::CLIENT;
+    eprosima::fastdds::rtps::RemoteServerAttributes server;
+    eprosima::fastdds::rtps::get_server_client_default_guidPrefix(0, server.guidPrefix);
+    eprosima::fastrtps::rtps::Locator_t loc;
+    eprosima::fastrtps::rtps::IPLocator::setIPv4(loc, a.ip);
+    loc.port = a.port;
+    server.metatrafficUnicastLocatorList.push_back(loc);
+    dc.m_DiscoveryServers.push_back(server);
+  }
   if (o.transport == "udp") {
     q.transport().use_builtin_transports = false;
     q.transport().user_transports.push_back(
@@ -178,6 +199,37 @@ DomainParticipantQos participant_qos(const DdsOptions& o, const std::string& nam
 
 }  // namespace
 
+ServerAddress parse_server_address(const std::string& text, const std::string& what) {
+  const auto colon = text.rfind(':');
+  const auto bad = [&](const std::string& why) {
+    return std::invalid_argument(what + " " + text + ": " + why);
+  };
+  if (colon == std::string::npos || colon == 0 || colon + 1 == text.size())
+    throw bad("expected HOST:PORT (e.g. 127.0.0.1:11811)");
+  const std::string host = text.substr(0, colon), port = text.substr(colon + 1);
+  if (port.find_first_not_of("0123456789") != std::string::npos || port.size() > 5 ||
+      std::stoi(port) < 1 || std::stoi(port) > 65535)
+    throw bad("the port must be a number in 1..65535");
+  ServerAddress a;
+  a.port = static_cast<std::uint16_t>(std::stoi(port));
+  in_addr v4{};
+  if (::inet_pton(AF_INET, host.c_str(), &v4) == 1) {
+    a.ip = host;
+    return a;
+  }
+  addrinfo hints{};
+  hints.ai_family = AF_INET;
+  hints.ai_socktype = SOCK_DGRAM;
+  addrinfo* res = nullptr;
+  const int rc = ::getaddrinfo(host.c_str(), nullptr, &hints, &res);
+  if (rc != 0 || !res) throw bad("cannot resolve " + host + " to an IPv4 address (" + ::gai_strerror(rc) + ")");
+  char buf[INET_ADDRSTRLEN] = {};
+  ::inet_ntop(AF_INET, &reinterpret_cast<sockaddr_in*>(res->ai_addr)->sin_addr, buf, sizeof buf);
+  ::freeaddrinfo(res);
+  a.ip = buf;
+  return a;
+}
+
 Dds::Dds(const DdsOptions& options, const std::string& name) : options_(options) {
   if (options.domain < 0 || options.domain > 232)
     throw std::invalid_argument("--domain " + std::to_string(options.domain) + ": expected 0..232");
@@ -188,6 +240,7 @@ Dds::Dds(const DdsOptions& options, const std::string& name) : options_(options)
     throw std::runtime_error("cannot create a DDS participant on domain " +
                              std::to_string(options.domain));
   for (TypeSupport t : {TypeSupport(new KeyLocked<msg::UavSamplesPubSubType>()),
+                        TypeSupport(new KeyLocked<msg::UavRecordsPubSubType>()),
                         TypeSupport(new KeyLocked<msg::AgentStatusPubSubType>()),
                         TypeSupport(new msg::RunControlPubSubType()),
                         TypeSupport(new KeyLocked<msg::ConsumedPubSubType>())})
@@ -246,6 +299,14 @@ DataWriter* Dds::sample_writer(const std::string& uav, Clock clock) {
 DataReader* Dds::sample_reader(const std::string& uav, Clock clock, DataReaderListener* l) {
   return reader(sample_topic(uav), "wingman::msg::UavSamples", sample_reader_qos(clock), l);
 }
+std::string record_topic(const std::string& uav) { return "wingman/record/" + uav; }
+
+DataWriter* Dds::record_writer(const std::string& uav, Clock clock) {
+  return writer(record_topic(uav), "wingman::msg::UavRecords", sample_writer_qos(clock));
+}
+DataReader* Dds::record_reader(const std::string& uav, Clock clock, DataReaderListener* l) {
+  return reader(record_topic(uav), "wingman::msg::UavRecords", sample_reader_qos(clock), l);
+}
 DataWriter* Dds::status_writer() {
   return writer("wingman/status", "wingman::msg::AgentStatus",
                 with(status_qos<DataWriterQos>, DATAWRITER_QOS_DEFAULT));
@@ -281,6 +342,14 @@ void publish_consumed(dds::DataWriter* w, const std::string& reader, const std::
   c.uav(uav);
   c.step(step);
   w->write(&c);
+}
+
+void CreditReporter::taken(std::int64_t through, std::size_t batch) {
+  if (!w_ || through <= credited_) return;
+  const auto half = static_cast<std::int64_t>(kLockstepWindow / 2 * std::max<std::size_t>(batch, 1));
+  if (through - credited_ < half && through < last_step_) return;
+  publish_consumed(w_, reader_, uav_, through);
+  credited_ = through;
 }
 
 SampleCodec::SampleCodec(const scenario::Scenario& s) {

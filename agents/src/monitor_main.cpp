@@ -62,13 +62,15 @@ class Monitor {
     seen_.assign(n, false);
     next_.assign(n, 0);
     last_.resize(n);
+    through_.assign(n, -1);
+    last_outside_.assign(n, -1);
     for (topology::UavIndex i = 0; i < n; ++i)
-      readers_[i] = dds_->sample_reader(s_.formation.uav(i).id, o.clock, &notifier_);
-    if (o.clock == Clock::kLockstep) {
-      consumed_w_.resize(n);
-      for (topology::UavIndex i = 0; i < n; ++i)
-        consumed_w_[i] = dds_->consumed_writer(s_.formation.uav(i).id);
-    }
+      readers_[i] = dds_->record_reader(s_.formation.uav(i).id, o.clock, &notifier_);
+    if (o.clock == Clock::kLockstep)
+      for (topology::UavIndex i = 0; i < n; ++i) {
+        const std::string& id = s_.formation.uav(i).id;
+        credits_.emplace_back(dds_->consumed_writer(id), "monitor", id, s_.steps);
+      }
   }
 
   int run() {
@@ -156,7 +158,7 @@ class Monitor {
       readers_[i]->get_liveliness_changed_status(live);
       if (live.not_alive_count > 0 && live.alive_count == 0)
         throw Failure("UAV " + s_.formation.uav(i).id +
-                      " vanished after step " + std::to_string(next_[i] - 1) +
+                      " vanished after step " + std::to_string(through_[i]) +
                       " (its DDS writer is no longer alive: the agent died or lost the network)");
     }
   }
@@ -192,7 +194,12 @@ class Monitor {
     }
   }
 
-  /// Takes one message of UAV i into its queue; false when none was available.
+  /// The recorded step after step k.
+  std::int64_t next_recorded(std::int64_t k) const {
+    return std::min(s_.steps, (k / s_.record_every + 1) * s_.record_every);
+  }
+
+  /// Takes one record message of UAV i into its queue; false when none was available.
   bool take(topology::UavIndex i) {
     fdds::SampleInfo info;
     if (readers_[i]->take_next_sample(&in_, &info) != ReturnCode_t::RETCODE_OK) return false;
@@ -206,21 +213,27 @@ class Monitor {
         // realtime: hold the previous sample over the gap
         while (next_[i] < st.step() && !queues_[i].empty()) {
           core::Sample hold = queues_[i].back();
-          hold.step = next_[i]++;
+          hold.step = next_[i];
           hold.t = static_cast<double>(hold.step) * s_.dt;
           queues_[i].push_back(hold);
+          next_[i] = next_recorded(next_[i]);
           ++held_;
         }
         next_[i] = st.step();
       }
+      if (!s_.recorded(st.step()))
+        throw Failure("UAV " + s_.formation.uav(i).id + " sent step " + std::to_string(st.step()) +
+                      " as a record, but it is not a recorded step");
       core::Sample x;
       codec_.from_msg(st, x);
       last_[i] = x;
       queues_[i].push_back(std::move(x));
-      ++next_[i];
+      next_[i] = st.step() == s_.steps ? s_.steps + 1 : next_recorded(st.step());
     }
-    if (!consumed_w_.empty())
-      publish_consumed(consumed_w_[i], "monitor", s_.formation.uav(i).id, next_[i] - 1);
+    const std::int64_t span = in_.through() - through_[i];
+    through_[i] = std::max(through_[i], in_.through());
+    last_outside_[i] = in_.last_outside();
+    if (!credits_.empty() && span > 0) credits_[i].taken(through_[i], static_cast<std::size_t>(span));
     last_progress_ = Clock_t::now();
     return true;
   }
@@ -242,20 +255,21 @@ class Monitor {
         if (queues_[i].empty()) took = take(i) || took;
       bool all = true;
       for (const auto& q : queues_) all = all && !q.empty();
+      // k runs over the recorded steps only: that is all the monitor receives.
       while (all && k <= s_.steps) {
         for (topology::UavIndex i = 0; i < n; ++i) samples[i] = &queues_[i].front();
-        tracker.observe(k, samples);
-        if (writer.records(k)) writer.write(k, samples);
+        tracker.observe_recorded(k, samples, last_outside_);
+        writer.write(k, samples);
         info.last_step = k;
         for (auto& q : queues_) q.pop_front();
-        ++k;
+        k = k == s_.steps ? s_.steps + 1 : next_recorded(k);
         for (const auto& q : queues_) all = all && !q.empty();
       }
       if (Clock_t::now() >= next_print) {
         if (live_)
-          draw_live(k, tracker);
+          draw_live(info.last_step + 1, tracker);
         else
-          progress(k, tracker);
+          progress(info.last_step + 1, tracker);
         next_print = Clock_t::now() + interval;
       }
       if (k > s_.steps) break;
@@ -268,7 +282,8 @@ class Monitor {
             throw Failure("UAV " + s_.formation.uav(i).id + " is done but its samples from step " +
                           std::to_string(next_[i]) + " on never arrived");
           core::Sample hold = last_[i];
-          hold.step = next_[i]++;
+          hold.step = next_[i];
+          next_[i] = next_[i] == s_.steps ? s_.steps + 1 : next_recorded(next_[i]);
           hold.t = static_cast<double>(hold.step) * s_.dt;
           queues_[i].push_back(hold);
           ++held_;
@@ -405,14 +420,16 @@ class Monitor {
   fdds::DataReader* status_r_ = nullptr;
   fdds::DataWriter* control_w_ = nullptr;
   fdds::DataReader* control_r_ = nullptr;
-  std::vector<fdds::DataWriter*> consumed_w_;  ///< lockstep: credits, per UAV
+  std::vector<CreditReporter> credits_;  ///< lockstep: per UAV
   std::vector<fdds::DataReader*> readers_;
   std::vector<std::deque<core::Sample>> queues_;
   std::vector<msg::AgentState> state_;
   std::vector<bool> seen_;
   std::vector<std::int64_t> next_;
   std::vector<core::Sample> last_;  ///< newest sample of each UAV (realtime hold)
-  msg::UavSamples in_;
+  msg::UavRecords in_;
+  std::vector<std::int64_t> through_;       ///< per UAV: steps covered by its records so far
+  std::vector<std::int64_t> last_outside_;  ///< per follower: its own tracking (UavRecords)
   Clock_t::time_point start_, last_progress_;
   bool live_ = false;  ///< stdout is a terminal and no --plain
   std::int64_t held_ = 0;

@@ -26,6 +26,9 @@ void add_common_options(CLI::App& app, AgentOptions& o) {
   app.add_option("--transport", o.dds.transport, "default (shared memory + UDP) or udp")
       ->check(CLI::IsMember({"default", "udp"}))
       ->capture_default_str();
+  app.add_option("--discovery-server", o.dds.discovery_server,
+                 "HOST:PORT of a Fast DDS Discovery Server (fastdds discovery -i 0 ...); "
+                 "default: simple discovery over multicast");
   app.add_option_function<int>(
          "--stall-timeout", [&o](int s) { o.stall_timeout = std::chrono::seconds(s); },
          "fail after this many seconds without progress (default 30)")
@@ -50,6 +53,7 @@ void add_monitor_options(CLI::App& app, AgentOptions& o) {
 }
 
 void finish_options(AgentOptions& o) {
+  if (!o.dds.discovery_server.empty()) parse_server_address(o.dds.discovery_server, "--discovery-server");
   if (o.dds.run.empty()) o.dds.run = std::filesystem::path(o.scenario).stem().string();
   for (char c : o.dds.run)
     if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.'))

@@ -466,12 +466,11 @@ Scenario load_scenario(const std::string& path) {
   return s;
 }
 
-std::vector<UavPlan> plan_formation(const Scenario& s,
-                                    std::optional<core::ControllerKind> controller) {
-  std::vector<UavPlan> plans(s.formation.size());
-  for (topology::UavIndex i = 0; i < s.formation.size(); ++i) {
-    const UavSpec& u = s.uavs[i];
-    UavPlan& plan = plans[i];
+UavPlan plan_uav(const Scenario& s, topology::UavIndex i,
+                 std::optional<core::ControllerKind> controller) {
+  UavPlan plan;
+  {
+    const UavSpec& u = s.uavs.at(i);
     plan.config.id = u.id;
     plan.config.dt = s.dt;
     const auto& frame = s.airframes.at(u.airframe);
@@ -547,6 +546,15 @@ std::vector<UavPlan> plan_formation(const Scenario& s,
       plan.channels.push_back(std::move(cp));
     }
   }
+  return plan;
+}
+
+std::vector<UavPlan> plan_formation(const Scenario& s,
+                                    std::optional<core::ControllerKind> controller) {
+  std::vector<UavPlan> plans;
+  plans.reserve(s.formation.size());
+  for (topology::UavIndex i = 0; i < s.formation.size(); ++i)
+    plans.push_back(plan_uav(s, i, controller));
   return plans;
 }
 

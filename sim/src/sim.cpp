@@ -1,5 +1,6 @@
 #include "wingman/sim/sim.h"
 
+#include <charconv>
 #include <chrono>
 #include <cstdio>
 #include <memory>
@@ -15,17 +16,34 @@ namespace fs = std::filesystem;
 
 FormationTracker::FormationTracker(const scenario::Scenario& s) : s_(s), tracking_(s.formation.size()) {}
 
+bool within_tolerance(const core::VectorXd& e, const core::VectorXd& tolerance) {
+  for (Eigen::Index j = 0; j < e.size(); ++j)
+    if (!(std::fabs(e[j]) <= tolerance[j])) return false;
+  return true;
+}
+
 void FormationTracker::observe(std::int64_t k, const std::vector<const core::Sample*>& samples) {
+  update(k, samples, nullptr);
+}
+
+void FormationTracker::observe_recorded(std::int64_t k, const std::vector<const core::Sample*>& samples,
+                                        const std::vector<std::int64_t>& last_outside) {
+  update(k, samples, &last_outside);
+}
+
+void FormationTracker::update(std::int64_t k, const std::vector<const core::Sample*>& samples,
+                              const std::vector<std::int64_t>* last_outside) {
   for (topology::UavIndex i = 0; i < s_.formation.size(); ++i) {
     const auto leader = s_.formation.uav(i).leader;
     if (!leader) continue;
     Tracking& tr = tracking_[i];
     tr.final_error = samples[i]->x - samples[*leader]->x;
     tr.final_error_to_lead = samples[i]->x - samples[s_.formation.lead()]->x;
-    bool within = true;
-    for (Eigen::Index j = 0; j < tr.final_error.size(); ++j)
-      within = within && std::fabs(tr.final_error[j]) <= s_.tolerance[j];
-    if (!within) tr.last_outside = k;
+    const bool within = within_tolerance(tr.final_error, s_.tolerance);
+    if (last_outside)
+      tr.last_outside = (*last_outside)[i];
+    else if (!within)
+      tr.last_outside = k;
     tr.final_error_norm = tr.final_error.norm();
     tr.converged = within;
     tr.converge_time.reset();
@@ -63,20 +81,47 @@ TrajectoryWriter::~TrajectoryWriter() {  // not finished: the .partial files sta
   if (g_) std::fclose(g_);
 }
 
-bool TrajectoryWriter::records(std::int64_t k) const {
-  return k % s_.record_every == 0 || k == s_.steps;
+bool TrajectoryWriter::records(std::int64_t k) const { return s_.recorded(k); }
+
+namespace {
+/// Appends `v` in the shortest form that reads back to the same double (std::to_chars): exact,
+/// and about ten times cheaper than printf("%.17g").
+void append_number(std::string& line, double v) {
+  char buf[32];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  line.append(buf, r.ptr);
 }
+}  // namespace
 
 void TrajectoryWriter::write(std::int64_t, const std::vector<const core::Sample*>& samples) {
+  std::string row, grow;
   for (topology::UavIndex i : s_.formation.topological_order()) {
     const core::Sample& x = *samples[i];
-    std::fprintf(f_, "%.17g,%s", x.t, s_.formation.uav(i).id.c_str());
-    for (Eigen::Index j = 0; j < x.x.size(); ++j) std::fprintf(f_, ",%.17g", x.x[j]);
-    for (Eigen::Index j = 0; j < x.u.size(); ++j) std::fprintf(f_, ",%.17g", x.u[j]);
-    std::fputc('\n', f_);
-    std::fprintf(g_, "%.17g,%s", x.t, s_.formation.uav(i).id.c_str());
-    for (Eigen::Index j = 0; j < x.gain_norm.size(); ++j) std::fprintf(g_, ",%.17g", x.gain_norm[j]);
-    std::fputc('\n', g_);
+    const std::string& id = s_.formation.uav(i).id;
+    row.clear();
+    append_number(row, x.t);
+    row += ',';
+    row += id;
+    for (Eigen::Index j = 0; j < x.x.size(); ++j) {
+      row += ',';
+      append_number(row, x.x[j]);
+    }
+    for (Eigen::Index j = 0; j < x.u.size(); ++j) {
+      row += ',';
+      append_number(row, x.u[j]);
+    }
+    row += '\n';
+    std::fwrite(row.data(), 1, row.size(), f_);
+    grow.clear();
+    append_number(grow, x.t);
+    grow += ',';
+    grow += id;
+    for (Eigen::Index j = 0; j < x.gain_norm.size(); ++j) {
+      grow += ',';
+      append_number(grow, x.gain_norm[j]);
+    }
+    grow += '\n';
+    std::fwrite(grow.data(), 1, grow.size(), g_);
   }
 }
 

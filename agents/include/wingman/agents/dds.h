@@ -3,8 +3,11 @@
 //
 // Topics (types from idl/wingman.idl), all in the DDS partition "wingman/<run id>" so that runs
 // sharing a domain never mix:
-//   wingman/sample/<uav>   UavSamples   written by that UAV's agent; read by its followers and
-//                                       the monitor (a follower reads only its nominal leader's)
+//   wingman/sample/<uav>   UavSamples   every step of that UAV, written by its agent when it has
+//                                       followers; read by them (a follower reads only its
+//                                       nominal leader's)
+//   wingman/record/<uav>   UavRecords   that UAV's recorded steps and its own tracking: written by
+//                                       its agent, read by the monitor
 //   wingman/status         AgentStatus  keyed by uav; every agent, and the monitor as "monitor"
 //   wingman/control        RunControl   START / STOP from the monitor and the launcher
 //   wingman/consumed/<uav> Consumed     lockstep credits: how far each reader (its followers,
@@ -43,7 +46,21 @@ struct DdsOptions {
   int domain = 0;             ///< DDS domain id (0..232)
   std::string run;            ///< run id: the partition "wingman/<run>"
   std::string transport = "default";  ///< "default" (shared memory + UDPv4) or "udp" (UDPv4 only)
+  /// Empty: simple discovery (SPDP multicast, every participant meets every other). Otherwise
+  /// "HOST:PORT" of a Fast DDS Discovery Server with server id 0 (`fastdds discovery -i 0`):
+  /// this participant is its CLIENT and learns only of the participants it shares a topic with.
+  std::string discovery_server;
 };
+
+/// An IPv4 address and UDP port.
+struct ServerAddress {
+  std::string ip;  ///< dotted quad
+  std::uint16_t port = 0;
+};
+
+/// Parses "HOST:PORT" (HOST an IPv4 address or a name resolved to one). Throws
+/// std::invalid_argument naming `what` (e.g. "--discovery-server") and what was expected.
+ServerAddress parse_server_address(const std::string& text, const std::string& what);
 
 /// Wakes a waiting thread when DDS has data or matches change (DDS callbacks never throw).
 class Notifier : public dds::DataReaderListener {
@@ -75,6 +92,9 @@ class Dds {
 
   dds::DataWriter* sample_writer(const std::string& uav, Clock clock);
   dds::DataReader* sample_reader(const std::string& uav, Clock clock, dds::DataReaderListener* l);
+  /// The record topic (same QoS as samples): what the monitor reads.
+  dds::DataWriter* record_writer(const std::string& uav, Clock clock);
+  dds::DataReader* record_reader(const std::string& uav, Clock clock, dds::DataReaderListener* l);
   dds::DataWriter* status_writer();
   dds::DataReader* status_reader(dds::DataReaderListener* l);
   dds::DataWriter* control_writer();
@@ -106,6 +126,27 @@ inline constexpr std::size_t kMaxBatch = 256;
 /// k - kLockstepWindow * batch or later. Bounds memory per link to this many messages.
 inline constexpr int kLockstepWindow = 8;
 
+/// A reader's side of the lockstep credits for one UAV's samples. It reports how far it has
+/// taken them once per half window (kLockstepWindow / 2 messages of the size just taken) and at
+/// the last step, not after every message: a quarter of the credit traffic. It never stalls the
+/// producer: a producer with batch B waits only while its next message would end more than
+/// kLockstepWindow * B steps past the credit, i.e. while more than 7B steps it sent are
+/// uncredited; a reader credits at 4B, so it has credited all it has taken by then.
+class CreditReporter {
+ public:
+  /// `w` null: no credits (realtime).
+  CreditReporter(dds::DataWriter* w, std::string reader, std::string uav, std::int64_t last_step)
+      : w_(w), reader_(std::move(reader)), uav_(std::move(uav)), last_step_(last_step) {}
+  /// The reader has taken every step up to `through`; the message it took held `batch` steps.
+  void taken(std::int64_t through, std::size_t batch);
+
+ private:
+  dds::DataWriter* w_;
+  std::string reader_, uav_;
+  std::int64_t last_step_;
+  std::int64_t credited_ = -1;
+};
+
 /// Converts between core samples and IDL messages; the one place that knows both.
 class SampleCodec {
  public:
@@ -121,6 +162,8 @@ class SampleCodec {
 
 /// "wingman/sample/<uav>".
 std::string sample_topic(const std::string& uav);
+/// "wingman/record/<uav>".
+std::string record_topic(const std::string& uav);
 /// "wingman/consumed/<uav>".
 std::string consumed_topic(const std::string& uav);
 

@@ -63,6 +63,8 @@ struct Scenario {
   double duration = 60;       ///< [s]
   std::int64_t steps = 0;     ///< duration / dt
   std::int64_t record_every = 1;  ///< record every k-th step (and always the last)
+  /// Whether step k is recorded (in trajectory.csv, and sent to the monitor).
+  bool recorded(std::int64_t k) const { return k % record_every == 0 || k == steps; }
   std::map<std::string, std::vector<core::ChannelModel>> airframes;
   std::vector<UavSpec> uavs;  ///< indexed like formation.uavs()
   /// Channel layout shared by every airframe of the formation.
@@ -92,6 +94,11 @@ struct UavPlan {
 /// Throws std::runtime_error naming the UAV and channel when a design cannot hold.
 std::vector<UavPlan> plan_formation(const Scenario& s,
                                     std::optional<core::ControllerKind> controller = {});
+
+/// The plan of UAV `i` alone (what plan_formation(s, controller)[i] holds): an agent designs
+/// only its own controller. Throws like plan_formation; std::out_of_range for a bad index.
+UavPlan plan_uav(const Scenario& s, topology::UavIndex i,
+                 std::optional<core::ControllerKind> controller = {});
 
 /// "mrac" / "fixed" / "lead".
 std::string to_string(core::ControllerKind k);

@@ -26,22 +26,50 @@ struct Tracking {
   core::VectorXd final_error_to_lead;  ///< follower minus the lead at the last step [SI]
 };
 
+/// Whether every |e_i| <= tolerance_i (the formation-keeping test of the scenario).
+bool within_tolerance(const core::VectorXd& e, const core::VectorXd& tolerance);
+
+/// One follower's tracking against its nominal leader on every step: what an agent computes for
+/// itself (it holds its leader's samples) and the in-process simulator computes per follower.
+class FollowerTracker {
+ public:
+  explicit FollowerTracker(core::VectorXd tolerance) : tolerance_(std::move(tolerance)) {}
+  /// Step k: the follower's state x_k and its leader's xm_k [SI].
+  void observe(std::int64_t k, const core::VectorXd& x, const core::VectorXd& xm) {
+    if (!within_tolerance(x - xm, tolerance_)) last_outside_ = k;
+  }
+  /// The last step observed with some |x_i - xm_i| > tolerance_i; -1 when none.
+  std::int64_t last_outside() const { return last_outside_; }
+
+ private:
+  core::VectorXd tolerance_;
+  std::int64_t last_outside_ = -1;
+};
+
 /// Feeds on every UAV's sample of each step, leaders' and followers' alike.
 class FormationTracker {
  public:
   explicit FormationTracker(const scenario::Scenario& s);
   /// All samples of step k, indexed like the formation's UAVs.
   void observe(std::int64_t k, const std::vector<const core::Sample*>& samples);
+  /// The distributed monitor's form: the samples of a recorded step k, and per UAV the
+  /// FollowerTracker::last_outside() its agent computed over every step up to at least k.
+  /// After the last step, the result equals observe() fed every step.
+  void observe_recorded(std::int64_t k, const std::vector<const core::Sample*>& samples,
+                        const std::vector<std::int64_t>& last_outside);
   const std::vector<Tracking>& tracking() const { return tracking_; }
   bool all_converged() const;
 
  private:
+  void update(std::int64_t k, const std::vector<const core::Sample*>& samples,
+              const std::vector<std::int64_t>* last_outside);
   const scenario::Scenario& s_;
   std::vector<Tracking> tracking_;
 };
 
 /// trajectory.csv: header `t,uav,<states...>,<inputs...>`, one row per UAV per recorded step
-/// (every record_every-th and always the last), UAVs in topological order, `%.17g` numbers.
+/// (every record_every-th and always the last), UAVs in topological order, numbers in the
+/// shortest form that reads back to the same double (std::to_chars).
 /// Beside it, gains.csv: `t,uav,<channel>_gain_norm...` (||Theta||_F of each channel's adaptive
 /// law; 0 for the lead and the fixed law) on the same rows. Both are written to NAME.partial and
 /// renamed by finish(): a crashed run leaves the partial files, never a truncated file under
