@@ -5,3 +5,9 @@ add_executable(wingman_bench core_bench.cpp)
 target_link_libraries(wingman_bench PRIVATE wingman::sim benchmark::benchmark)
 target_compile_definitions(wingman_bench PRIVATE WINGMAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 wingman_warnings(wingman_bench)
+
+# wingman_dds_floor: Fast DDS latency and throughput between two processes for wingman's sample
+# type, on wingman's own DDS layer (the floor under `wingman run`; bench/formation.sh prints it).
+add_executable(wingman_dds_floor dds_floor.cpp)
+target_link_libraries(wingman_dds_floor PRIVATE wingman::dds wingman::util)
+wingman_warnings(wingman_dds_floor)
