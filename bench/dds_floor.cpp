@@ -32,20 +32,15 @@ namespace fdds = eprosima::fastdds::dds;
 using Clock_t = std::chrono::steady_clock;
 using RC = eprosima::fastrtps::types::ReturnCode_t;
 
+/// `steps` steps of the Silver Fox's layout (stride 16: t, 7 states, 4 inputs, 2 gain norms).
 msg::UavSamples message(const std::string& uav, std::size_t steps) {
+  constexpr std::uint16_t kStride = 16;
   msg::UavSamples m;
   m.uav(uav);
-  m.steps().resize(steps);
-  for (std::size_t k = 0; k < steps; ++k) {
-    auto& st = m.steps()[k];
-    st.step(static_cast<std::int64_t>(k));
-    st.t(1e-3 * static_cast<double>(k));
-    st.channels().resize(2);  // the Silver Fox: longitudinal (4 states, 2 inputs), lateral (3, 2)
-    st.channels()[0].x().assign(4, 0.25);
-    st.channels()[0].u().assign(2, 0.5);
-    st.channels()[1].x().assign(3, 0.25);
-    st.channels()[1].u().assign(2, 0.5);
-  }
+  m.first_step(0);
+  m.stride(kStride);
+  m.values().resize(steps * kStride);
+  for (std::size_t i = 0; i < m.values().size(); ++i) m.values()[i] = 0.25 * static_cast<double>(i % 7);
   return m;
 }
 
@@ -105,6 +100,7 @@ int main(int argc, char** argv) {
   DdsOptions o;
   o.domain = 62;
   int round_trips = 2000, batches = 2000;
+  std::size_t steps = kMaxBatch;
   bool is_echo = false;
   CLI::App app{"wingman_dds_floor: Fast DDS latency and throughput for wingman's sample type"};
   app.add_option("--domain", o.domain, "DDS domain id")->capture_default_str();
@@ -113,6 +109,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--round-trips", round_trips, "latency probes")->check(CLI::Range(10, 1000000))->capture_default_str();
   app.add_option("--batches", batches, "throughput messages")->check(CLI::Range(10, 1000000))->capture_default_str();
+  app.add_option("--steps", steps, "steps per throughput message")->check(CLI::Range(std::size_t{1}, std::size_t{1280}))->capture_default_str();
   app.add_option("--run", o.run, "run id (default: unique)");
   app.add_flag("--echo", is_echo, "internal: be the echo process");
   CLI11_PARSE(app, argc, argv);
@@ -140,7 +137,7 @@ int main(int argc, char** argv) {
         if (!take(r, n, back, std::chrono::milliseconds(10000))) throw std::runtime_error("a probe was lost");
         one_way_us.push_back(std::chrono::duration<double, std::micro>(Clock_t::now() - t0).count() / 2);
       }
-      msg::UavSamples batch = message("ping", kMaxBatch);
+      msg::UavSamples batch = message("ping", steps);
       const auto t0 = Clock_t::now();
       for (int i = 0; i < batches; ++i)
         while (!w->write(&batch)) {  // the history is full: write blocked up to 100 ms; again
@@ -151,7 +148,7 @@ int main(int argc, char** argv) {
       std::printf("transport %s: one-way latency, 1-step message: median %.1f us, p99 %.1f us (%d round trips)\n",
                   o.transport.c_str(), percentile(one_way_us, 0.5), percentile(one_way_us, 0.99), round_trips);
       std::printf("transport %s: throughput, %zu-step messages: %.0f messages/s = %.2f M steps/s (%d messages in %.3f s)\n",
-                  o.transport.c_str(), kMaxBatch, msgs, msgs * static_cast<double>(kMaxBatch) / 1e6, batches, secs);
+                  o.transport.c_str(), steps, msgs, msgs * static_cast<double>(steps) / 1e6, batches, secs);
     } catch (const std::exception& e) {
       std::fprintf(stderr, "error: %s\n", e.what());
       ::kill(child, SIGTERM);

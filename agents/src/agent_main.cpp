@@ -15,7 +15,6 @@
 #include <map>
 #include <optional>
 #include <thread>
-#include <fastdds/dds/core/LoanableSequence.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 
 #include "wingman/agents/dds.h"
@@ -38,8 +37,6 @@ void on_signal(int) { g_stop = 1; }
 struct Failure : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
-
-FASTDDS_SEQUENCE(SamplesSeq, msg::UavSamples);
 
 /// Realtime: longest wall time between two messages of an agent [s].
 constexpr double kRealtimePublishPeriod = 0.005;
@@ -204,8 +201,9 @@ class Agent {
     write(writer_, out_, last);
     write(records_w_, rec_, last);
     last_step_ = last;
-    out_.steps().clear();
+    out_.values().clear();
     rec_.steps().clear();
+    rec_.values().clear();
   }
 
   /// Writes one message (nothing when `w` is null), retrying while the history is full.
@@ -224,33 +222,51 @@ class Agent {
   /// After step k: the sample for the followers, the record for the monitor, our tracking.
   void add(std::int64_t k, const core::Sample& x, const core::Sample* leader) {
     if (tracker_) tracker_->observe(k, x.x, leader->x);
-    if (writer_) codec_.to_msg(x, out_.steps().emplace_back());
-    if (s_.recorded(k)) codec_.to_msg(x, rec_.steps().emplace_back());
+    if (writer_) {
+      if (out_.values().empty()) out_.first_step(k);
+      codec_.append(x, out_.values());
+    }
+    if (s_.recorded(k)) {
+      rec_.steps().push_back(k);
+      codec_.append(x, rec_.values());
+    }
     through_ = k;
   }
 
-  /// Takes one leader message into the queue; returns false when none was available.
+  /// Takes one leader message into in_ and returns its number of steps (0: not data); nullopt
+  /// when none was available. Throws std::invalid_argument on a bad layout.
+  std::optional<std::size_t> take_leader_message() {
+    fdds::SampleInfo info;
+    if (reader_->take_next_sample(&in_, &info) != ReturnCode_ok()) return std::nullopt;
+    if (!info.valid_data) return 0;
+    return codec_.check("leader " + leader_, in_.stride(), in_.values());
+  }
+
+  /// Lockstep: takes one leader message into the queue; false when none was available.
   bool take_leader() {
-    SamplesSeq data;
-    fdds::SampleInfoSeq infos;
-    if (reader_->take(data, infos, 1) != ReturnCode_ok()) return false;
-    const bool valid = infos.length() > 0 && infos[0].valid_data;
-    if (valid) {
-      for (const auto& st : data[0].steps()) {
-        if (st.step() != next_leader_step_) {
-          reader_->return_loan(data, infos);
-          throw Failure(fmt::format("leader {} sent step {}, expected step {}", leader_,
-                                    st.step(), next_leader_step_));
-        }
-        core::Sample x;
-        codec_.from_msg(st, x);
-        leader_q_.push_back(std::move(x));
-        ++next_leader_step_;
-      }
+    const auto n = take_leader_message();
+    if (!n) return false;
+    if (*n == 0) return true;
+    if (in_.first_step() != next_leader_step_)
+      throw Failure(fmt::format("leader {} sent step {}, expected step {}", leader_,
+                                in_.first_step(), next_leader_step_));
+    for (std::size_t i = 0; i < *n; ++i) {
+      codec_.read(in_.values(), i, next_leader_step_, leader_q_.emplace_back());
+      ++next_leader_step_;
     }
-    const std::size_t took = valid ? data[0].steps().size() : 0;
-    reader_->return_loan(data, infos);
-    if (valid && credits_) credits_->taken(next_leader_step_ - 1, took);
+    if (credits_) credits_->taken(next_leader_step_ - 1, *n);
+    return true;
+  }
+
+  /// Realtime: takes any leader message, newest wins (gaps allowed).
+  bool take_leader_latest() {
+    const auto n = take_leader_message();
+    if (!n) return false;
+    if (*n == 0) return true;
+    const std::int64_t step = in_.first_step() + static_cast<std::int64_t>(*n - 1);
+    leader_q_.clear();
+    codec_.read(in_.values(), *n - 1, step, leader_q_.emplace_back());
+    next_leader_step_ = step + 1;
     return true;
   }
 
@@ -272,7 +288,9 @@ class Agent {
   void run_lockstep() {
     out_.uav(o_.uav);
     rec_.uav(o_.uav);
-    out_.steps().reserve(o_.batch);
+    out_.stride(codec_.stride());
+    rec_.stride(codec_.stride());
+    out_.values().reserve(o_.batch * codec_.stride());
     for (std::int64_t k = 0; k <= s_.steps; ++k) {
       const core::Sample* ls = nullptr;
       if (reader_) {
@@ -296,6 +314,8 @@ class Agent {
   void run_realtime() {
     out_.uav(o_.uav);
     rec_.uav(o_.uav);
+    out_.stride(codec_.stride());
+    rec_.stride(codec_.stride());
     const auto t0 = Clock_t::now();
     const double step_wall = s_.dt / o_.rate;  // wall seconds per step
     // Publish every kRealtimePublishPeriod of wall time (at least every step): at rate 1 and
@@ -334,19 +354,6 @@ class Agent {
         check_stop();
       }
     }
-  }
-
-  /// Realtime: takes any leader message, newest wins (gaps allowed).
-  bool take_leader_latest() {
-    fdds::SampleInfo info;
-    if (reader_->take_next_sample(&in_, &info) != ReturnCode_ok()) return false;
-    if (!info.valid_data || in_.steps().empty()) return true;
-    core::Sample x;
-    codec_.from_msg(in_.steps().back(), x);
-    next_leader_step_ = x.step + 1;
-    leader_q_.clear();
-    leader_q_.push_back(std::move(x));
-    return true;
   }
 
   AgentOptions o_;

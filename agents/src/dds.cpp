@@ -93,7 +93,7 @@ DataWriterQos sample_writer_qos(Clock clock) {
     q.history().depth = kRealtimeDepth;
   }
   q.endpoint().history_memory_policy =
-      eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
+      eprosima::fastrtps::rtps::DYNAMIC_REUSABLE_MEMORY_MODE;
   q.publish_mode().kind = SYNCHRONOUS_PUBLISH_MODE;
   q.data_sharing().off();
   return q;
@@ -114,7 +114,7 @@ DataReaderQos sample_reader_qos(Clock clock) {
     q.history().depth = kRealtimeDepth;
   }
   q.endpoint().history_memory_policy =
-      eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
+      eprosima::fastrtps::rtps::DYNAMIC_REUSABLE_MEMORY_MODE;
   q.data_sharing().off();
   return q;
 }
@@ -354,53 +354,43 @@ void CreditReporter::taken(std::int64_t through, std::size_t batch) {
 
 SampleCodec::SampleCodec(const scenario::Scenario& s) {
   for (const auto& m : s.airframes.at(s.uavs.front().airframe)) {
-    states_.push_back(m.n());
-    inputs_.push_back(m.p());
     nx_ += m.n();
     nu_ += m.p();
+    ++nc_;
   }
+  stride_ = static_cast<std::uint16_t>(1 + nx_ + nu_ + nc_);
 }
 
-void SampleCodec::to_msg(const core::Sample& in, msg::StepSample& out) const {
-  out.step(in.step);
-  out.t(in.t);
-  auto& ch = out.channels();
-  ch.resize(states_.size());
-  Eigen::Index ox = 0, ou = 0;
-  for (std::size_t c = 0; c < states_.size(); ++c) {
-    auto& x = ch[c].x();
-    auto& u = ch[c].u();
-    x.assign(in.x.data() + ox, in.x.data() + ox + states_[c]);
-    u.assign(in.u.data() + ou, in.u.data() + ou + inputs_[c]);
-    ch[c].gain_norm(in.gain_norm[static_cast<Eigen::Index>(c)]);
-    ox += states_[c];
-    ou += inputs_[c];
-  }
+void SampleCodec::append(const core::Sample& in, std::vector<double>& v) const {
+  v.push_back(in.t);
+  v.insert(v.end(), in.x.data(), in.x.data() + in.x.size());
+  v.insert(v.end(), in.u.data(), in.u.data() + in.u.size());
+  v.insert(v.end(), in.gain_norm.data(), in.gain_norm.data() + in.gain_norm.size());
 }
 
-void SampleCodec::from_msg(const msg::StepSample& in, core::Sample& out) const {
-  const auto& ch = in.channels();
-  if (ch.size() != states_.size())
-    throw std::invalid_argument("sample of step " + std::to_string(in.step()) + " has " +
-                                std::to_string(ch.size()) + " channels, expected " +
-                                std::to_string(states_.size()));
-  out.step = in.step();
-  out.t = in.t();
-  out.x.resize(nx_);
-  out.u.resize(nu_);
-  out.gain_norm.resize(static_cast<Eigen::Index>(states_.size()));
-  Eigen::Index ox = 0, ou = 0;
-  for (std::size_t c = 0; c < states_.size(); ++c) {
-    if (static_cast<Eigen::Index>(ch[c].x().size()) != states_[c] ||
-        static_cast<Eigen::Index>(ch[c].u().size()) != inputs_[c])
-      throw std::invalid_argument("sample of step " + std::to_string(in.step()) + ", channel " +
-                                  std::to_string(c + 1) + ": wrong number of states or inputs");
-    for (Eigen::Index j = 0; j < states_[c]; ++j) out.x[ox + j] = ch[c].x()[static_cast<std::size_t>(j)];
-    for (Eigen::Index j = 0; j < inputs_[c]; ++j) out.u[ou + j] = ch[c].u()[static_cast<std::size_t>(j)];
-    out.gain_norm[static_cast<Eigen::Index>(c)] = ch[c].gain_norm();
-    ox += states_[c];
-    ou += inputs_[c];
-  }
+void SampleCodec::read(const std::vector<double>& v, std::size_t i, std::int64_t step,
+                       core::Sample& out) const {
+  if ((i + 1) * stride_ > v.size())
+    throw std::invalid_argument("sample of step " + std::to_string(step) + " is missing from its message");
+  const double* p = v.data() + i * stride_;
+  out.step = step;
+  out.t = p[0];
+  out.x = Eigen::Map<const core::VectorXd>(p + 1, nx_);
+  out.u = Eigen::Map<const core::VectorXd>(p + 1 + nx_, nu_);
+  out.gain_norm = Eigen::Map<const core::VectorXd>(p + 1 + nx_ + nu_, nc_);
+}
+
+std::size_t SampleCodec::check(const std::string& who, std::uint16_t stride,
+                               const std::vector<double>& values,
+                               std::optional<std::size_t> steps) const {
+  if (stride != stride_)
+    throw std::invalid_argument(who + " sent " + std::to_string(stride) +
+                                " values per step, expected " + std::to_string(stride_) +
+                                " (1 + states + inputs + channels of the scenario's airframe)");
+  if (values.size() % stride_ != 0 || (steps && values.size() != *steps * stride_))
+    throw std::invalid_argument(who + " sent " + std::to_string(values.size()) +
+                                " values, not whole steps of " + std::to_string(stride_));
+  return values.size() / stride_;
 }
 
 void publish_status(dds::DataWriter* w, const std::string& uav, msg::AgentState state,

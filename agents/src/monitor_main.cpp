@@ -204,14 +204,17 @@ class Monitor {
     fdds::SampleInfo info;
     if (readers_[i]->take_next_sample(&in_, &info) != ReturnCode_t::RETCODE_OK) return false;
     if (!info.valid_data) return true;
-    for (const auto& st : in_.steps()) {
-      if (st.step() < next_[i]) continue;
-      if (st.step() > next_[i]) {
+    const std::string& id = s_.formation.uav(i).id;
+    codec_.check("UAV " + id, in_.stride(), in_.values(), in_.steps().size());
+    for (std::size_t r = 0; r < in_.steps().size(); ++r) {
+      const std::int64_t step = in_.steps()[r];
+      if (step < next_[i]) continue;
+      if (step > next_[i]) {
         if (o_.clock == Clock::kLockstep)
-          throw Failure("UAV " + s_.formation.uav(i).id + " sent step " + std::to_string(st.step()) +
+          throw Failure("UAV " + id + " sent step " + std::to_string(step) +
                         ", expected step " + std::to_string(next_[i]));
         // realtime: hold the previous sample over the gap
-        while (next_[i] < st.step() && !queues_[i].empty()) {
+        while (next_[i] < step && !queues_[i].empty()) {
           core::Sample hold = queues_[i].back();
           hold.step = next_[i];
           hold.t = static_cast<double>(hold.step) * s_.dt;
@@ -219,16 +222,16 @@ class Monitor {
           next_[i] = next_recorded(next_[i]);
           ++held_;
         }
-        next_[i] = st.step();
+        next_[i] = step;
       }
-      if (!s_.recorded(st.step()))
-        throw Failure("UAV " + s_.formation.uav(i).id + " sent step " + std::to_string(st.step()) +
+      if (!s_.recorded(step))
+        throw Failure("UAV " + id + " sent step " + std::to_string(step) +
                       " as a record, but it is not a recorded step");
       core::Sample x;
-      codec_.from_msg(st, x);
+      codec_.read(in_.values(), r, step, x);
       last_[i] = x;
       queues_[i].push_back(std::move(x));
-      next_[i] = st.step() == s_.steps ? s_.steps + 1 : next_recorded(st.step());
+      next_[i] = step == s_.steps ? s_.steps + 1 : next_recorded(step);
     }
     const std::int64_t span = in_.through() - through_[i];
     through_[i] = std::max(through_[i], in_.through());

@@ -30,6 +30,8 @@
 #include <condition_variable>
 #include <map>
 #include <mutex>
+#include <optional>
+#include <vector>
 #include <string>
 
 #include "wingman/core/uav.h"
@@ -147,17 +149,26 @@ class CreditReporter {
   std::int64_t credited_ = -1;
 };
 
-/// Converts between core samples and IDL messages; the one place that knows both.
+/// Converts between core samples and the flat per-step blocks of the IDL messages (layout:
+/// idl/wingman.idl); the one place that knows both.
 class SampleCodec {
  public:
   explicit SampleCodec(const scenario::Scenario& s);
-  void to_msg(const core::Sample& in, msg::StepSample& out) const;
-  /// Throws std::invalid_argument when the message does not fit the scenario's layout.
-  void from_msg(const msg::StepSample& in, core::Sample& out) const;
+  /// Doubles per step: 1 + n_x + n_u + channels.
+  std::uint16_t stride() const { return stride_; }
+  /// Appends one step's block to `values`.
+  void append(const core::Sample& in, std::vector<double>& values) const;
+  /// Reads block `i` of `values` as step `step`. Throws std::invalid_argument when the block
+  /// is not there.
+  void read(const std::vector<double>& values, std::size_t i, std::int64_t step, core::Sample& out) const;
+  /// Checks a message's layout: its stride is ours and `values` holds whole steps (`steps` of
+  /// them when given). Throws std::invalid_argument naming `who` and what was wrong.
+  std::size_t check(const std::string& who, std::uint16_t stride, const std::vector<double>& values,
+                    std::optional<std::size_t> steps = {}) const;
 
  private:
-  std::vector<Eigen::Index> states_, inputs_;
-  Eigen::Index nx_ = 0, nu_ = 0;
+  Eigen::Index nx_ = 0, nu_ = 0, nc_ = 0;
+  std::uint16_t stride_ = 0;
 };
 
 /// "wingman/sample/<uav>".
