@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 #include <iostream>
 
+#include "compose_cmd.h"
 #include "plot_cmd.h"
 #include "run_cmd.h"
 #include "sim_cmd.h"
@@ -18,6 +19,7 @@ int main(int argc, char** argv) {
   wingman::cli::add_sim_commands(app, exit_code);
   wingman::cli::add_run_command(app, exit_code);
   wingman::cli::add_plot_command(app, exit_code);
+  wingman::cli::add_compose_command(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -83,15 +83,18 @@ class Agent {
         run_lockstep();
       else
         run_realtime();
-      publish_status(status_, o_.uav, msg::AGENT_DONE, s_.steps);
       const double secs = std::chrono::duration<double>(Clock_t::now() - t0).count();
-      spdlog::info("done: {} steps in {:.3f} s ({:.1f}x real time){}", s_.steps + 1, secs,
-                   s_.duration / std::max(secs, 1e-9),
-                   o_.clock == Clock::kRealtime ? fmt::format(", worst lag {:.3f} ms", worst_lag_ms_) : "");
-      // Do not leave before every subscriber has our samples.
+      // DONE only once every subscriber has our samples: DONE travels on another topic and can
+      // overtake the last samples (seen between containers on a bridge network), and the monitor
+      // takes DONE with samples missing as lost data.
       if (writer_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(10, 0)) !=
           ReturnCode_ok())
         spdlog::warn("not every subscriber acknowledged the last samples within 10 s");
+      publish_status(status_, o_.uav, msg::AGENT_DONE, s_.steps);
+      status_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
+      spdlog::info("done: {} steps in {:.3f} s ({:.1f}x real time){}", s_.steps + 1, secs,
+                   s_.duration / std::max(secs, 1e-9),
+                   o_.clock == Clock::kRealtime ? fmt::format(", worst lag {:.3f} ms", worst_lag_ms_) : "");
       return 0;
     } catch (const std::exception& e) {
       const std::string why = e.what();
