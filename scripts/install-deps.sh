@@ -16,6 +16,9 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev clang libclang-rt-14-dev
   # drawing topologies, figures; bc for bench/distributed.sh
   graphviz gnuplot-nox bc
+  # containers (tests/container_test.cpp): podman with runc, podman-compose, and debootstrap for
+  # the base image (no registry is reachable from CI)
+  podman runc podman-compose debootstrap
 )
 
 missing=()

@@ -42,3 +42,23 @@ target_compile_definitions(distributed_test PRIVATE
 add_dependencies(distributed_test wingman wingman-agent wingman-monitor)
 wingman_warnings(distributed_test)
 gtest_discover_tests(distributed_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+
+# Containers: builds the image with podman (docker/Dockerfile) and runs the paper pair and the
+# 7-UAV V one container per UAV; trajectories byte-identical to `wingman sim`. Needs root, podman,
+# runc, podman-compose, debootstrap (scripts/install-deps.sh) and the Debian mirror; without them
+# it fails, never skips. One CTest test (one process: the image is prepared once); cold (no base
+# image, no cached layers) it takes several minutes.
+option(WINGMAN_CONTAINER_TESTS "Build and run the container test (podman, as root)" ON)
+if(WINGMAN_CONTAINER_TESTS)
+  find_package(yaml-cpp REQUIRED)
+  add_executable(container_test container_test.cpp)
+  target_link_libraries(container_test PRIVATE wingman::util yaml-cpp GTest::gtest_main)
+  target_compile_definitions(container_test PRIVATE
+    WINGMAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    WINGMAN_BIN="$<TARGET_FILE:wingman>"
+    WINGMAN_CONTAINER_WORK_DIR="${CMAKE_CURRENT_BINARY_DIR}/container")
+  add_dependencies(container_test wingman)
+  wingman_warnings(container_test)
+  add_test(NAME container_test COMMAND container_test)
+  set_tests_properties(container_test PROPERTIES RUN_SERIAL TRUE TIMEOUT 2400)
+endif()

@@ -268,3 +268,93 @@ TEST(CliPlot, PlotEveryExampleScenarioAndRefuseAFolderWithoutRecords) {
   EXPECT_EQ(bad.exit_code, 2);
   EXPECT_NE(bad.err.find("summary.json"), std::string::npos) << bad.err;
 }
+
+TEST(CliCompose, OneServicePerUavWithTheFilesMountedWhereTheScenarioFindsThem) {
+  TempDir tmp;
+  const std::string file = (tmp / "compose.yml").string();
+  ProcessResult r = run_wingman({"compose", (kSource / "scenarios/v7.yaml").string(), "-o", file,
+                                 "--domain", "7", "--run", "r1", "--out", (tmp / "rec").string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(fs::is_directory(tmp / "rec"));  // a bind mount needs its source
+  const std::string y = read(file);
+  for (const std::string id : {"lead", "left1", "left2", "left3", "right1", "right2", "right3"}) {
+    EXPECT_NE(y.find("\n  uav-" + id + ":\n"), std::string::npos) << id;
+    EXPECT_NE(y.find("\"--uav\", \"" + id + "\"]"), std::string::npos) << id;
+  }
+  EXPECT_NE(y.find("\n  monitor:\n    image: \"wingman\"\n    command: [\"wingman-monitor\", "
+                   "\"--scenario\", \"/formation/scenarios/v7.yaml\", \"--domain\", \"7\", "
+                   "\"--run\", \"r1\""),
+            std::string::npos)
+      << y;
+  // The scenario says ../topology/v7.dot: inside, /formation/scenarios/../topology/v7.dot.
+  const std::string src = kSource.lexically_normal().string();
+  EXPECT_NE(y.find("- \"" + src + "/scenarios/v7.yaml:/formation/scenarios/v7.yaml:ro\""),
+            std::string::npos)
+      << y;
+  EXPECT_NE(y.find("- \"" + src + "/topology/v7.dot:/formation/topology/v7.dot:ro\""),
+            std::string::npos);
+  EXPECT_NE(y.find("- \"" + (tmp / "rec").string() + ":/records\""), std::string::npos);
+  EXPECT_EQ(y.find("network_mode"), std::string::npos);  // default: the project's bridge network
+
+  // Host networking: shared IPC with the default transport (shared memory), none with UDP.
+  ASSERT_EQ(run_wingman({"compose", (kSource / "scenarios/paper.yaml").string(), "-o", file,
+                         "--network", "host", "--out", (tmp / "rec").string()})
+                .exit_code,
+            0);
+  std::string h = read(file);
+  EXPECT_NE(h.find("    network_mode: host\n    ipc: host\n"), std::string::npos) << h;
+  EXPECT_NE(h.find("\"--run\", \"paper\""), std::string::npos);  // the agents' default run id
+  ASSERT_EQ(run_wingman({"compose", (kSource / "scenarios/paper.yaml").string(), "-o", file,
+                         "--network", "host", "--transport", "udp", "--out", (tmp / "rec").string()})
+                .exit_code,
+            0);
+  h = read(file);
+  EXPECT_NE(h.find("    network_mode: host\n"), std::string::npos);
+  EXPECT_EQ(h.find("ipc:"), std::string::npos);
+  EXPECT_NE(h.find("\"--transport\", \"udp\""), std::string::npos);
+}
+
+TEST(CliCompose, MountsFollowAnyLayoutOfScenarioAndTopology) {
+  TempDir tmp;
+  fs::create_directories(tmp / "a/b");
+  fs::create_directories(tmp / "t");
+  fs::copy_file(kSource / "topology/paper.dot", tmp / "t/x.dot");
+  std::string scenario = read(kSource / "scenarios/paper.yaml");
+  scenario = replace_all(scenario, "topology: ../topology/paper.dot", "topology: ../../t/x.dot");
+  std::ofstream(tmp / "a/b/s.yaml") << scenario;
+  const std::string file = (tmp / "c.yml").string();
+  ProcessResult r = run_wingman({"compose", (tmp / "a/b/s.yaml").string(), "-o", file, "--out",
+                                 (tmp / "rec").string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string y = read(file);
+  EXPECT_NE(y.find((tmp / "a/b/s.yaml").string() + ":/formation/a/b/s.yaml:ro"), std::string::npos) << y;
+  EXPECT_NE(y.find((tmp / "t/x.dot").string() + ":/formation/t/x.dot:ro"), std::string::npos) << y;
+}
+
+TEST(CliCompose, RefusesBadInputWithExitTwoAndWritesNothing) {
+  TempDir tmp;
+  const std::string file = (tmp / "compose.yml").string();
+  ProcessResult r = run_wingman(
+      {"compose", (kSource / "tests/scenario/bad/bad_unit.yaml").string(), "-o", file});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("error: "), std::string::npos);
+  EXPECT_NE(r.err.find("bad_unit.yaml:6: uavs.wing.initial_state.longitudinal[1]"), std::string::npos)
+      << r.err;
+  r = run_wingman({"compose", "/nonexistent.yaml", "-o", file});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.err, "error: /nonexistent.yaml: cannot open file for reading\n");
+  const std::string paper = (kSource / "scenarios/paper.yaml").string();
+  EXPECT_EQ(run_wingman({"compose", paper, "-o", file, "--network", "overlay"}).exit_code, 2);
+  EXPECT_EQ(run_wingman({"compose", paper, "-o", file, "--domain", "233"}).exit_code, 2);
+  r = run_wingman({"compose", paper, "-o", file, "--run", "a b"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--run a b: use letters"), std::string::npos) << r.err;
+  r = run_wingman({"compose", paper, "-o", file, "--out", (tmp / "x:y").string()});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("cannot be mounted"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(file));
+  r = run_wingman({"compose", paper, "-o", (tmp / "no/such/dir/c.yml").string(), "--out",
+                   (tmp / "rec").string()});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("no/such/dir"), std::string::npos) << r.err;
+}

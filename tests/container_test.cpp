@@ -1,0 +1,383 @@
+// Containers, for real: the image is built with podman from docker/Dockerfile, then formations run
+// one container per UAV plus a monitor container, and the monitor's trajectory.csv must be
+// byte-identical to `wingman sim`'s on the host.
+//
+// On this machine (see ../shared/docs/ENVIRONMENT.md): no Docker engine and no registry. Podman
+// runs as root with the settings of a containers.conf written in the build folder (CONTAINERS_CONF,
+// /etc is left alone); the base image localhost/bookworm-base is made once with debootstrap from
+// the mirror apt already uses and `podman import`. The image build uses podman's layer cache.
+//
+// A missing prerequisite (root, podman, runc, podman-compose, debootstrap, the mirror) fails every
+// test with a message saying what to install; nothing is skipped. Every wait is bounded, every
+// container (and the compose network) is removed at the end, also on failure.
+//
+// The paper pair runs with plain `podman run`, translated from the compose file generated with
+// --network host (host networking, shared IPC); the 7-UAV V runs with podman-compose from the
+// compose file generated with the default bridge network. Domains 50 and 51.
+#include <gtest/gtest.h>
+#include <unistd.h>
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <mutex>
+#include <sstream>
+
+#include "wingman/util/process.h"
+
+namespace fs = std::filesystem;
+using wingman::util::ProcessResult;
+using std::chrono::seconds;
+
+namespace {
+
+const fs::path kSource = WINGMAN_SOURCE_DIR;
+const fs::path kWork = WINGMAN_CONTAINER_WORK_DIR;  ///< in the build folder
+const std::string kWingman = WINGMAN_BIN;
+const std::string kBase = "localhost/bookworm-base";
+const std::string kImage = "localhost/wingman:ctest";
+
+std::string read(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::string tail(const std::string& s, std::size_t n = 3000) {
+  return s.size() <= n ? s : "..." + s.substr(s.size() - n);
+}
+
+/// Runs a command with a deadline; a program that cannot start gives exit_code -1 and the
+/// reason in err (run_process throws for it).
+ProcessResult run(const std::vector<std::string>& argv, seconds timeout) {
+  try {
+    return wingman::util::run_process(argv, "", timeout);
+  } catch (const std::exception& e) {
+    ProcessResult r;
+    r.err = e.what();
+    return r;
+  }
+}
+
+ProcessResult podman(std::vector<std::string> args, seconds timeout = seconds(60)) {
+  args.insert(args.begin(), "podman");
+  return run(args, timeout);
+}
+
+std::string describe(const ProcessResult& r) {
+  return (r.timed_out ? "timed out" : "exit code " + std::to_string(r.exit_code)) + "\n" +
+         tail(r.out) + tail(r.err);
+}
+
+/// The mirror apt uses: the first `URIs:` line of debian.sources (deb822), else the first `deb`
+/// line of sources.list. Empty when neither has one.
+std::string apt_mirror() {
+  std::istringstream deb822(read("/etc/apt/sources.list.d/debian.sources"));
+  for (std::string line; std::getline(deb822, line);)
+    if (line.rfind("URIs:", 0) == 0) {
+      std::istringstream words(line.substr(5));
+      std::string uri;
+      words >> uri;
+      return uri;
+    }
+  std::istringstream list(read("/etc/apt/sources.list"));
+  for (std::string line; std::getline(list, line);) {
+    std::istringstream words(line);
+    std::string kind, uri;
+    words >> kind >> uri;
+    if (kind == "deb" && uri.rfind("http", 0) == 0) return uri;
+  }
+  return "";
+}
+
+/// Makes sure podman works and the image is built; returns what went wrong, or "" when ready.
+std::string prepare() {
+  if (::geteuid() != 0)
+    return "the container test needs root (podman as root, debootstrap): run it as root, as CI "
+           "does, or configure with -DWINGMAN_CONTAINER_TESTS=OFF";
+  for (const std::vector<std::string>& probe :
+       {std::vector<std::string>{"podman", "--version"}, {"runc", "--version"},
+        {"podman-compose", "--version"}, {"debootstrap", "--version"}}) {
+    const ProcessResult r = run(probe, seconds(30));
+    if (r.exit_code != 0)
+      return "'" + probe[0] + "' does not run (" + tail(r.err, 300) +
+             "): install podman, runc, podman-compose and debootstrap (scripts/install-deps.sh)";
+  }
+  // (a) podman's settings for this machine, for this process and its children only.
+  std::error_code ec;
+  fs::create_directories(kWork, ec);
+  const fs::path conf = kWork / "containers.conf";
+  std::ofstream(conf) << "[containers]\ndefault_ulimits = []\n[engine]\ncgroup_manager = "
+                         "\"cgroupfs\"\nruntime = \"runc\"\n";
+  ::setenv("CONTAINERS_CONF", conf.c_str(), 1);
+
+  // (b) The base image, made once on this machine.
+  if (podman({"image", "exists", kBase}).exit_code != 0) {
+    const std::string mirror = apt_mirror();
+    if (mirror.empty())
+      return "no Debian mirror: no URIs: line in /etc/apt/sources.list.d/debian.sources (nor a "
+             "deb line in /etc/apt/sources.list)";
+    const fs::path rootfs = kWork / "rootfs";
+    fs::remove_all(rootfs, ec);
+    std::cout << "[container] making " << kBase << ": debootstrap --variant=minbase bookworm from "
+              << mirror << std::endl;
+    const ProcessResult d = run({"debootstrap", "--variant=minbase", "bookworm", rootfs.string(),
+                                 mirror}, seconds(900));
+    if (d.exit_code != 0) {
+      fs::remove_all(rootfs, ec);
+      return "debootstrap from " + mirror + " failed (is the mirror reachable?): " + describe(d);
+    }
+    // What apt leaves behind is not needed in an image (80 MB).
+    for (const char* junk : {"var/cache/apt/archives", "var/lib/apt/lists"})
+      for (const auto& e : fs::directory_iterator(rootfs / junk, ec))
+        if (e.is_regular_file()) fs::remove(e.path(), ec);
+    const ProcessResult i = run({"bash", "-o", "pipefail", "-c",
+                                 "tar -C '" + rootfs.string() + "' -c . | podman import - " + kBase},
+                                seconds(300));
+    fs::remove_all(rootfs, ec);
+    if (i.exit_code != 0) return "podman import of the base image failed: " + describe(i);
+  }
+
+  // (c) The image, with podman's layer cache.
+  std::cout << "[container] podman build -f docker/Dockerfile --build-arg BASE=" << kBase << " -t "
+            << kImage << std::endl;
+  const ProcessResult b =
+      podman({"build", "--layers", "-f", (kSource / "docker/Dockerfile").string(), "--build-arg",
+              "BASE=" + kBase, "-t", kImage, kSource.string()},
+             seconds(1500));
+  if (b.exit_code != 0) return "podman build failed: " + describe(b);
+  return "";
+}
+
+const std::string& prepared() {
+  static std::once_flag once;
+  static std::string problem;
+  std::call_once(once, [] { problem = prepare(); });
+  return problem;
+}
+
+/// A run id unique to this test process.
+std::string run_id(const std::string& name) { return "ct-" + name + "-" + std::to_string(::getpid()); }
+
+fs::path temp_dir(const std::string& name) {
+  const fs::path d = kWork / (name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+ProcessResult run_wingman(std::vector<std::string> args, seconds timeout) {
+  args.insert(args.begin(), kWingman);
+  return run(args, timeout);
+}
+
+std::string sim_trajectory(const std::string& scenario, const fs::path& dir) {
+  const ProcessResult r =
+      run_wingman({"sim", (kSource / scenario).string(), "--out", (dir / "sim").string()}, seconds(180));
+  EXPECT_EQ(r.exit_code, 0) << describe(r);
+  return read(dir / "sim/trajectory.csv");
+}
+
+/// Containers labelled wingman.run=<run> (running or not).
+std::vector<std::string> containers_of(const std::string& run) {
+  const ProcessResult r =
+      podman({"ps", "-a", "--filter", "label=wingman.run=" + run, "--format", "{{.Names}}"});
+  std::vector<std::string> names;
+  std::istringstream lines(r.out);
+  for (std::string line; std::getline(lines, line);)
+    if (!line.empty()) names.push_back(line);
+  return names;
+}
+
+/// Host processes whose command line has "--run <run>" (a container's processes are visible on
+/// the host).
+bool any_process_of(const std::string& run) {
+  for (const auto& e : fs::directory_iterator("/proc")) {
+    const std::string pid = e.path().filename().string();
+    if (pid.find_first_not_of("0123456789") != std::string::npos) continue;
+    const std::string cmd = read(e.path() / "cmdline");
+    if (cmd.find(std::string("--run") + '\0' + run + '\0') != std::string::npos) return true;
+  }
+  return false;
+}
+
+/// Removes every container of a run (and what `extra` adds) when the test ends, however it ends.
+class Cleanup {
+ public:
+  explicit Cleanup(std::string run) : run_(std::move(run)) {}
+  Cleanup(const Cleanup&) = delete;
+  Cleanup& operator=(const Cleanup&) = delete;
+  void also(std::vector<std::string> podman_args) { extra_.push_back(std::move(podman_args)); }
+  ~Cleanup() {
+    for (const auto& a : extra_) podman(a, seconds(120));
+    for (const auto& name : containers_of(run_)) podman({"rm", "-f", "-t", "2", name}, seconds(60));
+  }
+
+ private:
+  std::string run_;
+  std::vector<std::vector<std::string>> extra_;
+};
+
+/// `podman wait` with a deadline: the container's exit code, or -1 when it did not end in time.
+int wait_for(const std::string& container, seconds timeout) {
+  const ProcessResult r = podman({"wait", container}, timeout);
+  if (r.exit_code != 0) return -1;
+  return std::atoi(r.out.c_str());
+}
+
+std::string logs_of(const std::vector<std::string>& containers) {
+  std::string all;
+  for (const auto& c : containers) {
+    const ProcessResult r = podman({"logs", c}, seconds(30));
+    all += "--- " + c + "\n" + tail(r.out + r.err, 1500);
+  }
+  return all;
+}
+
+/// `podman run -d` arguments for one service of a generated compose file: the keys
+/// `wingman compose` writes, each translated to its podman option. An unknown key fails.
+std::vector<std::string> run_args(const std::string& name, const YAML::Node& service) {
+  std::vector<std::string> a = {"run", "-d", "--name", name};
+  std::vector<std::string> command;
+  std::string image;
+  for (const auto& kv : service) {
+    const std::string key = kv.first.as<std::string>();
+    const YAML::Node& v = kv.second;
+    if (key == "image") {
+      image = v.as<std::string>();
+    } else if (key == "command") {
+      for (const auto& w : v) command.push_back(w.as<std::string>());
+    } else if (key == "volumes") {
+      for (const auto& m : v) a.insert(a.end(), {"-v", m.as<std::string>()});
+    } else if (key == "labels") {
+      for (const auto& l : v) a.insert(a.end(), {"--label", l.as<std::string>()});
+    } else if (key == "network_mode") {
+      a.insert(a.end(), {"--network", v.as<std::string>()});
+    } else if (key == "ipc") {
+      a.insert(a.end(), {"--ipc", v.as<std::string>()});
+    } else if (key == "user") {
+      a.insert(a.end(), {"--user", v.as<std::string>()});
+    } else if (key != "restart") {
+      ADD_FAILURE() << "service " << name << ": no podman translation for key '" << key << "'";
+    }
+  }
+  a.push_back(image);
+  a.insert(a.end(), command.begin(), command.end());
+  return a;
+}
+
+}  // namespace
+
+TEST(Container, ImageHoldsTheBinariesAndOnlyTheirRuntime) {
+  ASSERT_EQ(prepared(), "");
+  // Both programs start, and every library they load is there.
+  const ProcessResult r = podman(
+      {"run", "--rm", "--network", "none", kImage, "sh", "-c",
+       "wingman-agent --help >/dev/null && wingman-monitor --help >/dev/null && "
+       "ldd /usr/local/bin/wingman-agent /usr/local/bin/wingman-monitor"},
+      seconds(120));
+  ASSERT_EQ(r.exit_code, 0) << describe(r);
+  EXPECT_EQ(r.out.find("not found"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("libfastrtps.so.2.9"), std::string::npos) << r.out;
+  // No build tools: no compiler, no CMake, no IDL compiler, no Java, no -dev headers.
+  const ProcessResult t = podman(
+      {"run", "--rm", "--network", "none", kImage, "sh", "-c",
+       "for p in g++ c++ cc cmake ninja fastddsgen java; do command -v $p; done; "
+       "ls /usr/include/fastdds /usr/include/eigen3 2>/dev/null; true"},
+      seconds(120));
+  EXPECT_EQ(t.exit_code, 0) << describe(t);
+  EXPECT_EQ(t.out, "") << "build tools in the runtime image";
+  const ProcessResult size = podman({"image", "inspect", "-f", "{{.Size}}", kImage});
+  std::cout << "[container] " << kImage << ": " << std::atoll(size.out.c_str()) / 1000000
+            << " MB" << std::endl;
+}
+
+TEST(Container, PaperPairWithPodmanRunOnHostNetworkIsByteIdenticalToSim) {
+  ASSERT_EQ(prepared(), "");
+  const fs::path dir = temp_dir("paper");
+  const std::string id = run_id("paper");
+  const ProcessResult c =
+      run_wingman({"compose", (kSource / "scenarios/paper.yaml").string(), "-o",
+               (dir / "compose.yml").string(), "--image", kImage, "--network", "host", "--domain",
+               "50", "--run", id, "--out", (dir / "records").string(), "--start-timeout", "90"},
+              seconds(60));
+  ASSERT_EQ(c.exit_code, 0) << describe(c);
+  const YAML::Node services = YAML::LoadFile((dir / "compose.yml").string())["services"];
+  ASSERT_EQ(services.size(), 3u);  // lead, wing, monitor
+  ASSERT_EQ(services["monitor"]["network_mode"].as<std::string>(), "host");
+  ASSERT_EQ(services["monitor"]["ipc"].as<std::string>(), "host");
+
+  Cleanup cleanup(id);
+  std::vector<std::string> names;
+  for (const auto& kv : services) {
+    const std::string name = id + "-" + kv.first.as<std::string>();
+    const ProcessResult r = podman(run_args(name, kv.second), seconds(120));
+    ASSERT_EQ(r.exit_code, 0) << name << ": " << describe(r);
+    names.push_back(name);
+  }
+  const int monitor = wait_for(id + "-monitor", seconds(240));
+  for (const auto& n : names)
+    if (monitor == 0) {
+      EXPECT_EQ(wait_for(n, seconds(60)), 0) << n << "\n" << logs_of({n});
+    }
+  ASSERT_EQ(monitor, 0) << logs_of(names);
+  const ProcessResult mlog = podman({"logs", id + "-monitor"}, seconds(30));
+  EXPECT_NE(mlog.out.find("converged: 1 of 1 followers"), std::string::npos) << mlog.out;
+  const std::string trajectory = read(dir / "records/trajectory.csv");
+  EXPECT_GT(trajectory.size(), 1000000u);
+  EXPECT_TRUE(trajectory == sim_trajectory("scenarios/paper.yaml", dir)) << "trajectories differ";
+  EXPECT_NE(read(dir / "records/summary.json").find("\"status\": \"completed\""), std::string::npos);
+  fs::remove_all(dir);
+}
+
+TEST(Container, V7FormationWithPodmanComposeOnBridgeNetworkIsByteIdenticalToSim) {
+  ASSERT_EQ(prepared(), "");
+  const fs::path dir = temp_dir("v7");
+  const std::string id = run_id("v7");
+  const std::string project = "wm" + id;  // podman-compose: container <project>_<service>_1
+  const std::string file = (dir / "docker-compose.yml").string();
+  const ProcessResult c =
+      run_wingman({"compose", (kSource / "scenarios/v7.yaml").string(), "-o", file, "--image", kImage,
+               "--domain", "51", "--run", id, "--out", (dir / "records").string(),
+               "--start-timeout", "90"},
+              seconds(60));
+  ASSERT_EQ(c.exit_code, 0) << describe(c);
+  const YAML::Node services = YAML::LoadFile(file)["services"];
+  ASSERT_EQ(services.size(), 8u);  // 7 UAVs + monitor
+  EXPECT_FALSE(services["uav-left3"]["network_mode"]) << "bridge is the default";
+
+  Cleanup cleanup(id);
+  cleanup.also({"network", "rm", "-f", project + "_default"});
+  std::vector<std::string> names;
+  for (const auto& kv : services) names.push_back(project + "_" + kv.first.as<std::string>() + "_1");
+  const ProcessResult up = run({"podman-compose", "-p", project, "-f", file, "up", "-d"}, seconds(300));
+  ASSERT_EQ(up.exit_code, 0) << describe(up);
+  const int monitor = wait_for(project + "_monitor_1", seconds(300));
+  for (const auto& n : names)
+    if (monitor == 0) {
+      EXPECT_EQ(wait_for(n, seconds(60)), 0) << n << "\n" << logs_of({n});
+    }
+  ASSERT_EQ(monitor, 0) << logs_of(names);
+  const ProcessResult down =
+      run({"podman-compose", "-p", project, "-f", file, "down"}, seconds(120));
+  EXPECT_EQ(down.exit_code, 0) << describe(down);
+  EXPECT_TRUE(read(dir / "records/trajectory.csv") == sim_trajectory("scenarios/v7.yaml", dir))
+      << "trajectories differ";
+  EXPECT_NE(read(dir / "records/summary.json").find("\"status\": \"completed\""), std::string::npos);
+  fs::remove_all(dir);
+}
+
+TEST(Container, NothingIsLeftBehind) {
+  ASSERT_EQ(prepared(), "");
+  // The Cleanup guards of the runs above have ended; nothing of theirs may remain.
+  for (const std::string name : {"paper", "v7"}) {
+    EXPECT_TRUE(containers_of(run_id(name)).empty()) << name;
+    EXPECT_FALSE(any_process_of(run_id(name))) << name;
+  }
+  EXPECT_NE(podman({"network", "exists", "wm" + run_id("v7") + "_default"}).exit_code, 0);
+}
