@@ -143,28 +143,6 @@ class LocalDiscoveryServer {
   int pid_ = -1;
 };
 
-std::vector<std::string> common_args(const agents::AgentOptions& o) {
-  std::vector<std::string> a = {"--scenario", o.scenario, "--domain", std::to_string(o.dds.domain),
-                                "--run", o.dds.run, "--clock",
-                                o.clock == agents::Clock::kLockstep ? "lockstep" : "realtime",
-                                "--batch", std::to_string(o.batch), "--transport", o.dds.transport,
-                                "--stall-timeout", std::to_string(o.stall_timeout.count()),
-                                "--start-timeout", std::to_string(o.start_timeout.count())};
-  if (o.clock == agents::Clock::kRealtime) {
-    a.push_back("--rate");
-    a.push_back(std::to_string(o.rate));
-  }
-  if (!o.dds.discovery_server.empty()) {
-    a.push_back("--discovery-server");
-    a.push_back(o.dds.discovery_server);
-  }
-  if (!o.log_level.empty()) {
-    a.push_back("--log-level");
-    a.push_back(o.log_level);
-  }
-  return a;
-}
-
 /// Runs the formation; fills in o.out (the records' folder) and o.dds.run when they were empty.
 int launch(agents::AgentOptions& o) {
   scenario::Scenario s;
@@ -229,7 +207,7 @@ int launch(agents::AgentOptions& o) {
   };
   std::string failure;
   try {
-    auto args = common_args(o);
+    auto args = agents::common_args(o, o.scenario);
     std::vector<std::string> margs = {monitor};
     margs.insert(margs.end(), args.begin(), args.end());
     margs.insert(margs.end(), {"--out", dir});

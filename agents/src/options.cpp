@@ -60,6 +60,19 @@ void finish_options(AgentOptions& o) {
       throw std::invalid_argument("--run " + o.dds.run + ": use letters, digits, '_', '-', '.'");
 }
 
+std::vector<std::string> common_args(const AgentOptions& o, const std::string& scenario) {
+  std::vector<std::string> a = {"--scenario", scenario, "--domain", std::to_string(o.dds.domain),
+                                "--run", o.dds.run, "--clock",
+                                o.clock == Clock::kLockstep ? "lockstep" : "realtime",
+                                "--batch", std::to_string(o.batch), "--transport", o.dds.transport,
+                                "--stall-timeout", std::to_string(o.stall_timeout.count()),
+                                "--start-timeout", std::to_string(o.start_timeout.count())};
+  if (o.clock == Clock::kRealtime) a.insert(a.end(), {"--rate", std::to_string(o.rate)});
+  if (!o.dds.discovery_server.empty()) a.insert(a.end(), {"--discovery-server", o.dds.discovery_server});
+  if (!o.log_level.empty()) a.insert(a.end(), {"--log-level", o.log_level});
+  return a;
+}
+
 void setup_logging(const std::string& name, const std::string& level) {
   auto logger = spdlog::stderr_color_mt(name.empty() ? "wingman" : name);
   logger->set_pattern("[%H:%M:%S.%e] [%n] [%l] %v");

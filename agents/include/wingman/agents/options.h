@@ -4,6 +4,7 @@
 #include <CLI/CLI.hpp>
 #include <chrono>
 #include <string>
+#include <vector>
 
 #include "wingman/agents/dds.h"
 
@@ -32,6 +33,11 @@ void add_monitor_options(CLI::App& app, AgentOptions& o);
 /// Resolves defaults after parsing: the run id defaults to the scenario file's stem, so that
 /// agents and a monitor started by hand without --run agree. Throws std::invalid_argument.
 void finish_options(AgentOptions& o);
+
+/// The command-line arguments of add_common_options that reproduce `o` (the same for every
+/// participant of a run), with `scenario` as --scenario: what the launcher and `wingman
+/// compose` pass to every agent and the monitor.
+std::vector<std::string> common_args(const AgentOptions& o, const std::string& scenario);
 
 /// spdlog to stderr, "[time] [name] [level] message"; level from `level`, else SPDLOG_LEVEL.
 void setup_logging(const std::string& name, const std::string& level);
