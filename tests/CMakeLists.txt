@@ -42,3 +42,14 @@ target_compile_definitions(distributed_test PRIVATE
 add_dependencies(distributed_test wingman wingman-agent wingman-monitor)
 wingman_warnings(distributed_test)
 gtest_discover_tests(distributed_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+
+# Across hosts, simulated: network namespaces joined by a bridge, UDP only, simple discovery and
+# a Discovery Server; needs root (fails, never skips, without it). Own domains 55-58.
+add_executable(hosts_test hosts_test.cpp)
+target_link_libraries(hosts_test PRIVATE wingman::util GTest::gtest_main)
+target_compile_definitions(hosts_test PRIVATE
+  WINGMAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  WINGMAN_BIN="$<TARGET_FILE:wingman>")
+add_dependencies(hosts_test wingman wingman-agent wingman-monitor)
+wingman_warnings(hosts_test)
+gtest_discover_tests(hosts_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 180 RUN_SERIAL TRUE)
