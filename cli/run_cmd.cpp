@@ -34,6 +34,9 @@ using Clock_t = std::chrono::steady_clock;
 
 namespace {
 
+/// `wingman run` starts its own Discovery Server for formations of more UAVs than this.
+constexpr std::size_t kOwnServerAbove = 20;
+
 volatile std::sig_atomic_t g_interrupt = 0;
 void on_signal(int) { g_interrupt = 1; }
 
@@ -150,6 +153,12 @@ int launch(agents::AgentOptions& o) {
   try {  // refuse a bad scenario before anything starts
     s = scenario::load_scenario(o.scenario);
     scenario::plan_formation(s);
+    // Simple discovery costs O(N^2) (every participant meets every other): 18 s for 50 UAVs
+    // against 8.6 s through a server, and 100 UAVs did not get ready within 120 s. A server costs
+    // about 0.8 s more for the paper pair. So: a server of our own above 20 UAVs.
+    if (o.dds.discovery_server.empty())
+      o.dds.discovery_server = s.formation.size() > kOwnServerAbove ? "auto" : "none";
+    if (o.dds.discovery_server == "none") o.dds.discovery_server.clear();
     if (o.dds.discovery_server == "auto") {
       auto_server = true;
       o.dds.discovery_server.clear();
@@ -189,7 +198,9 @@ int launch(agents::AgentOptions& o) {
       server = std::make_unique<LocalDiscoveryServer>(logs / "discovery-server.log");
       o.dds.discovery_server = server->address();
     }
-    dds = std::make_unique<agents::Dds>(o.dds, "wingman-run");
+    agents::DdsOptions mine = o.dds;
+    mine.participant_id = 0;
+    dds = std::make_unique<agents::Dds>(mine, "wingman-run");
     stop = dds->control_writer();
   } catch (const std::exception& e) {
     std::cerr << "error: " << e.what() << '\n';
@@ -210,7 +221,10 @@ int launch(agents::AgentOptions& o) {
     auto args = agents::common_args(o, o.scenario);
     std::vector<std::string> margs = {monitor};
     margs.insert(margs.end(), args.begin(), args.end());
-    margs.insert(margs.end(), {"--out", dir});
+    // Distinct RTPS participant ids: 0 the launcher, 1 the monitor, 2... the agents (no probing
+    // for free ports at start-up).
+    int next_id = 1;
+    margs.insert(margs.end(), {"--out", dir, "--participant-id", std::to_string(next_id++)});
     if (o.plain) margs.push_back("--plain");
     monitor_pid = util::spawn(margs, "");
     children[monitor_pid] = Child{"monitor", "", true, 0, {}};
@@ -220,6 +234,7 @@ int launch(agents::AgentOptions& o) {
       std::vector<std::string> aargs = {agent};
       aargs.insert(aargs.end(), args.begin(), args.end());
       aargs.insert(aargs.end(), {"--uav", id});
+      if (next_id < 120) aargs.insert(aargs.end(), {"--participant-id", std::to_string(next_id++)});
       const std::string log = (logs / (id + ".log")).string();
       fs::remove(log, ec);
       const int pid = util::spawn(aargs, log);
@@ -354,8 +369,9 @@ void add_run_command(CLI::App& app, int& exit_code) {
   run->add_option("--transport", o->dds.transport, "default (shared memory + UDP) or udp")
       ->check(CLI::IsMember({"default", "udp"}))->capture_default_str();
   run->add_option("--discovery-server", o->dds.discovery_server,
-                  "auto: start a Fast DDS Discovery Server for this run on 127.0.0.1; HOST:PORT: "
-                  "use that server (id 0); default: simple discovery over multicast");
+                  "auto: start a Fast DDS Discovery Server for this run on 127.0.0.1; none: simple "
+                  "discovery over multicast; HOST:PORT: use that server (id 0). Default: auto for "
+                  "more than 20 UAVs, else none");
   run->add_option_function<int>(
          "--stall-timeout", [o](int v) { o->stall_timeout = std::chrono::seconds(v); },
          "fail after this many seconds without progress (default 30)")

@@ -149,6 +149,9 @@ void status_qos(Qos& q) {
   q.durability().kind = TRANSIENT_LOCAL_DURABILITY_QOS;
   keyed_limits(q, kControlDepth);
 }
+/// Writers whose acknowledgment someone waits for (an agent's DONE) heartbeat every 20 ms, not
+/// Fast DDS's 3 s, so that the wait ends as soon as the reader has the sample.
+void fast_heartbeat(DataWriterQos& q) { q.reliable_writer_qos().times.heartbeatPeriod = kHeartbeat; }
 
 template <class Qos>
 void control_qos(Qos& q) {
@@ -171,6 +174,7 @@ DomainParticipantQos participant_qos(const DdsOptions& o, const std::string& nam
   // progress; a participant that leaves cleanly is still removed at once.
   q.wire_protocol().builtin.discovery_config.leaseDuration = eprosima::fastrtps::c_TimeInfinite;
   q.wire_protocol().builtin.discovery_config.leaseDuration_announcementperiod = Duration_t(5, 0);
+  q.wire_protocol().participant_id = o.participant_id;
   if (!o.discovery_server.empty()) {
     // Discovery Server (v2 in Fast DDS 2.9): the server relays to a client only the discovery
     // data of participants with which it shares a topic (a writer and a reader of it), so an
@@ -308,8 +312,9 @@ DataReader* Dds::record_reader(const std::string& uav, Clock clock, DataReaderLi
   return reader(record_topic(uav), "wingman::msg::UavRecords", sample_reader_qos(clock), l);
 }
 DataWriter* Dds::status_writer() {
-  return writer("wingman/status", "wingman::msg::AgentStatus",
-                with(status_qos<DataWriterQos>, DATAWRITER_QOS_DEFAULT));
+  DataWriterQos q = with(status_qos<DataWriterQos>, DATAWRITER_QOS_DEFAULT);
+  fast_heartbeat(q);
+  return writer("wingman/status", "wingman::msg::AgentStatus", q);
 }
 DataReader* Dds::status_reader(DataReaderListener* l) {
   return reader("wingman/status", "wingman::msg::AgentStatus",

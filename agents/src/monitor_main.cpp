@@ -96,6 +96,7 @@ class Monitor {
                 << std::flush;
       follow(writer, tracker, info);
       info.last_step = s_.steps;
+      wait_done(std::chrono::seconds(2));
       code = tracker.all_converged() ? 0 : 1;
     } catch (const std::exception& e) {
       info.error = e.what();
@@ -160,6 +161,18 @@ class Monitor {
         throw Failure("UAV " + s_.formation.uav(i).id +
                       " vanished after step " + std::to_string(through_[i]) +
                       " (its DDS writer is no longer alive: the agent died or lost the network)");
+    }
+  }
+
+  /// After the last record: stay (at most `timeout`) until every agent has said DONE, so that
+  /// an agent's wait for its DONE to be acknowledged ends at once instead of waiting for the
+  /// monitor's participant to vanish (slow through a Discovery Server).
+  void wait_done(std::chrono::seconds timeout) {
+    const auto deadline = Clock_t::now() + timeout;
+    while (Clock_t::now() < deadline) {
+      poll_status(false);
+      if (std::all_of(state_.begin(), state_.end(), [](auto st) { return st == msg::AGENT_DONE; })) return;
+      notifier_.wait_for(std::chrono::milliseconds(20));
     }
   }
 

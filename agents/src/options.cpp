@@ -29,6 +29,9 @@ void add_common_options(CLI::App& app, AgentOptions& o) {
   app.add_option("--discovery-server", o.dds.discovery_server,
                  "HOST:PORT of a Fast DDS Discovery Server (fastdds discovery -i 0 ...); "
                  "default: simple discovery over multicast");
+  app.add_option("--participant-id", o.dds.participant_id,
+                 "RTPS participant id, 0..119 (default: the first free one)")
+      ->check(CLI::Range(-1, 119));
   app.add_option_function<int>(
          "--stall-timeout", [&o](int s) { o.stall_timeout = std::chrono::seconds(s); },
          "fail after this many seconds without progress (default 30)")

@@ -52,6 +52,9 @@ struct DdsOptions {
   /// "HOST:PORT" of a Fast DDS Discovery Server with server id 0 (`fastdds discovery -i 0`):
   /// this participant is its CLIENT and learns only of the participants it shares a topic with.
   std::string discovery_server;
+  /// RTPS participant id (its UDP ports are 7410 + 250 * domain + 2 * id and the next one);
+  /// -1: Fast DDS picks the first free one. The launcher numbers its processes 0, 1, 2, ...
+  int participant_id = -1;
 };
 
 /// An IPv4 address and UDP port.
