@@ -14,7 +14,7 @@ packages=(
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools libspdlog-dev
   # tests, benchmarks, fuzzing (clang's libFuzzer runtime)
   libgtest-dev libgmock-dev libbenchmark-dev clang libclang-rt-14-dev
-  # drawing topologies, figures; bc for bench/distributed.sh
+  # drawing topologies, figures; bc for bench/formation.sh
   graphviz gnuplot-nox bc
   # containers (tests/container_test.cpp): podman with runc, podman-compose, and debootstrap for
   # the base image (no registry is reachable from CI)

@@ -99,7 +99,9 @@ class Agent {
       status_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
       spdlog::info("done: {} steps in {:.3f} s ({:.1f}x real time){}", s_.steps + 1, secs,
                    s_.duration / std::max(secs, 1e-9),
-                   o_.clock == Clock::kRealtime ? fmt::format(", worst lag {:.3f} ms", worst_lag_ms_) : "");
+                   o_.clock == Clock::kRealtime
+                       ? fmt::format(", worst lag {:.3f} ms, last step's lag {:.3f} ms", worst_lag_ms_, last_lag_ms_)
+                       : "");
       return 0;
     } catch (const std::exception& e) {
       const std::string why = e.what();
@@ -202,7 +204,9 @@ class Agent {
     rec_.through(last);
     rec_.last_outside(tracker_ ? tracker_->last_outside() : -1);
     write(writer_, out_, last);
-    write(records_w_, rec_, last);
+    // Lockstep: every flush, for the credits; realtime: only with a recorded step in it (one
+    // message per record interval to the monitor, not one per publish period).
+    if (o_.clock == Clock::kLockstep || !rec_.steps().empty()) write(records_w_, rec_, last);
     last_step_ = last;
     out_.values().clear();
     rec_.steps().clear();
@@ -334,8 +338,8 @@ class Agent {
         check_stop();
         std::this_thread::sleep_until(std::min(target, Clock_t::now() + std::chrono::milliseconds(50)));
       }
-      worst_lag_ms_ = std::max(
-          worst_lag_ms_, std::chrono::duration<double, std::milli>(Clock_t::now() - target).count());
+      last_lag_ms_ = std::chrono::duration<double, std::milli>(Clock_t::now() - target).count();
+      worst_lag_ms_ = std::max(worst_lag_ms_, last_lag_ms_);
       const core::Sample* ls = nullptr;
       if (reader_) {
         while (take_leader_latest()) {
@@ -384,7 +388,8 @@ class Agent {
   std::deque<core::Sample> leader_q_;
   std::int64_t next_leader_step_ = 0, last_step_ = -1;
   bool started_ = false;
-  double worst_lag_ms_ = 0;
+  double worst_lag_ms_ = 0;  ///< realtime: latest start of a step behind its wall-clock time
+  double last_lag_ms_ = 0;   ///< realtime: that of the last step (a growing lag shows here)
 };
 
 }  // namespace

@@ -1,0 +1,115 @@
+#!/usr/bin/env bash
+# bench/formation.sh: every distributed figure of BENCHMARKS.md in one run.
+#
+#  1. the floor: Fast DDS one-way latency and throughput between two processes for wingman's
+#     sample type, on wingman's own DDS layer (wingman_dds_floor), shared memory and UDP;
+#  2. `wingman sim` and `wingman run` (lockstep, 60 s at dt = 1 ms) on the paper pair, the 15-UAV
+#     tree of scenarios/ and generated 50- and 100-UAV binary trees (`wingman topology generate`
+#     plus a templated scenario whose "*" entry stands for every follower): wall time (start-up
+#     included), time to first step (the monitor's "ready after": process start, discovery, START
+#     barrier), steady-state sim seconds per wall second (after START), CPU time and peak memory
+#     per agent and of the monitor (the launcher's processes.csv, from wait4), distributed /
+#     in-process ratio, and whether trajectory.csv is byte-identical to the simulator's;
+#  3. realtime at 100 Hz (dt = 10 ms, rate 1) with the 100-UAV tree for 30 s: the worst lag of
+#     any agent's step behind wall-clock time, the last step's lag (a growing lag would show
+#     there) and the samples the monitor had to hold.
+#
+# Usage: bench/formation.sh [BUILD_DIR]       (default build; DDS domain $DOMAIN, default 60)
+# Environment: SIZES="50 100" (generated trees), SKIP_REALTIME=1.
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+bin=${1:-$root/build}/bin
+domain=${DOMAIN:-60}
+sizes=${SIZES:-"50 100"}
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+for tool in wingman wingman-agent wingman-monitor wingman_dds_floor; do
+  [ -x "$bin/$tool" ] || { echo "error: $bin/$tool not found (./build.sh build)" >&2; exit 2; }
+done
+
+echo "## Floor (wingman_dds_floor, 2 processes)"
+"$bin/wingman_dds_floor" --domain "$domain"
+"$bin/wingman_dds_floor" --domain "$domain" --transport udp
+echo
+
+# Scenarios, 60 s each. A generated tree: every follower starts off its leader, has its own
+# (scaled) input effectiveness and a disturbance it must reject.
+for s in paper tree15; do
+  sed -e "s#topology: ../topology/#topology: $root/topology/#" \
+      -e "s/duration: [0-9]* s/duration: 60 s/" "$root/scenarios/$s.yaml" > "$tmp/$s.yaml"
+done
+tree() {  # tree N DT -> $tmp/treeN.yaml
+  "$bin/wingman" topology generate --shape tree --n "$1" -o "$tmp/tree$1.dot"
+  cat > "$tmp/tree$1${3:-}.yaml" <<EOF
+name: tree$1
+topology: tree$1.dot
+time: {dt: $2, duration: ${4:-60 s}, record_interval: ${5:-10 ms}}
+tolerance: {V: 0.02 m/s, alpha: 0.02 deg, q: 0.02 deg/s, theta: 0.02 deg, beta: 0.02 deg,
+            p: 0.02 deg/s, r: 0.02 deg/s}
+defaults:
+  airframe: silver_fox
+  controller: mrac
+  design:
+    longitudinal: {lq_Q: [0.032, 0.21, 0.094, 0.076], lq_R: [1, 0.77], lyapunov_Q: 1, S: 2}
+    lateral: {lq_Q: 1, lq_R: 1, lyapunov_Q: 1, S: 1}
+uavs:
+  lead:
+    initial_state: {longitudinal: [-1 m/s, -1 deg, 0 deg/s, 2 deg], lateral: [-1 deg, 0 deg/s, -1 deg/s]}
+    command: {longitudinal: [4 deg, 0.05], lateral: [-1 deg, -1 deg]}
+  "*":
+    initial_state: {longitudinal: [1 m/s, 1 deg, 0 deg/s, -1 deg], lateral: [0.5 deg, 1 deg/s, 0 deg/s]}
+    uncertainty:
+      longitudinal: {input_gain: [0.9, 1.1]}
+      lateral: {input_gain: 0.9}
+    disturbance:
+      longitudinal: {offset: [1 deg, -0.02], terms: [{basis: sin, frequency: 0.1 Hz, coeff: [0.3 deg, 0.01]}]}
+      lateral: [0.5 deg, 0.3 deg]
+EOF
+}
+cases="paper tree15"
+for n in $sizes; do tree "$n" "1 ms"; cases="$cases tree$n"; done
+
+now() { date +%s.%N; }
+calc() { echo "$1" | bc -l; }
+echo "## Lockstep, 60 s at dt = 1 ms"
+printf '%-8s %4s %9s %9s %10s %10s %10s %10s %9s %9s %7s  %s\n' case UAVs "sim [s]" "run [s]" \
+  "first [s]" "steady x" "agent CPU" "agent max" "agent MB" "mon CPU" ratio trajectory
+for c in $cases; do
+  # exit code 1 (not converged within 60 s) is fine here; 2 is not
+  t0=$(now); "$bin/wingman" sim "$tmp/$c.yaml" --out "$tmp/$c-sim" > "$tmp/$c-sim.txt" || [ $? -eq 1 ]; t1=$(now)
+  wall_sim=$(calc "$t1 - $t0")
+  t0=$(now)
+  "$bin/wingman" run "$tmp/$c.yaml" --out "$tmp/$c-run" --domain "$domain" --plain > "$tmp/$c-run.txt" 2>&1 ||
+    [ $? -eq 1 ] || { echo "error: wingman run $c failed:" >&2; tail -5 "$tmp/$c-run.txt" >&2; exit 2; }
+  t1=$(now)
+  wall_run=$(calc "$t1 - $t0")
+  first=$(sed -n 's/.*ready after \([0-9.e-]*\) s.*/\1/p' "$tmp/$c-run.txt")
+  # the monitor's "60 s simulated in Y s wall" counts from its own start; Y - first is the run
+  y=$(sed -n 's/.* simulated in \([0-9.e-]*\) s wall.*/\1/p' "$tmp/$c-run.txt")
+  steady=$(calc "60 / ($y - $first)")
+  read -r n cpu cpumax rss mon < <(awk -F, 'NR > 1 && $1 == "monitor" { mon = $3 + $4; next }
+    NR > 1 { n++; c = $3 + $4; sum += c; if (c > max) max = c; if ($5 > rss) rss = $5 }
+    END { printf "%d %.3f %.3f %.1f %.3f\n", n, sum / n, max, rss / 1024, mon }' "$tmp/$c-run/processes.csv")
+  same=$(cmp -s "$tmp/$c-sim/trajectory.csv" "$tmp/$c-run/trajectory.csv" && echo identical || echo DIFFERENT)
+  printf '%-8s %4d %9.3f %9.3f %10.3f %10.1f %10.3f %10.3f %9.1f %9.3f %7.1f  %s\n' "$c" "$n" \
+    "$wall_sim" "$wall_run" "$first" "$steady" "$cpu" "$cpumax" "$rss" "$mon" \
+    "$(calc "$wall_run / $wall_sim")" "$same"
+done
+echo "(sim/run: wall time with start-up; first: time to the first step; steady x: sim seconds per"
+echo " wall second after START; agent CPU: mean user+sys per agent [s], agent max: the largest;"
+echo " agent MB: the largest peak RSS of an agent; mon CPU: the monitor's user+sys [s])"
+
+[ "${SKIP_REALTIME:-0}" = 1 ] && exit 0
+echo
+echo "## Realtime, 100 Hz (dt = 10 ms, rate 1), 100-UAV tree, 30 s"
+tree 100 "10 ms" -rt "30 s" "100 ms"
+t0=$(now)
+"$bin/wingman" run "$tmp/tree100-rt.yaml" --out "$tmp/rt" --domain "$domain" --plain --clock realtime \
+  > "$tmp/rt.txt" 2>&1 || [ $? -eq 1 ] || { echo "error: realtime run failed:" >&2; tail -5 "$tmp/rt.txt" >&2; exit 2; }
+t1=$(now)
+read -r worst last < <(sed -n 's/.*worst lag \([0-9.]*\) ms, last step.s lag \([0-9.]*\) ms.*/\1 \2/p' \
+  "$tmp"/rt/logs/*.log | awk '{ if ($1 > w) w = $1; if ($2 > l) l = $2 } END { printf "%.3f %.3f\n", w, l }')
+held=$(sed -n 's/.*"held_steps": \([0-9]*\).*/\1/p' "$tmp/rt/summary.json")
+printf 'wall %.2f s (30 s simulated, after %s s to first step); worst step lag of any agent %s ms;\n' \
+  "$(calc "$t1 - $t0")" "$(sed -n 's/.*ready after \([0-9.e-]*\) s.*/\1/p' "$tmp/rt.txt")" "$worst"
+printf 'largest lag at the last step %s ms; samples the monitor held: %s\n' "$last" "${held:-0}"
