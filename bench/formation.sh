@@ -10,12 +10,13 @@
 #     barrier), steady-state sim seconds per wall second (after START), CPU time and peak memory
 #     per agent and of the monitor (the launcher's processes.csv, from wait4), distributed /
 #     in-process ratio, and whether trajectory.csv is byte-identical to the simulator's;
-#  3. realtime at 100 Hz (dt = 10 ms, rate 1) with the 100-UAV tree for 30 s: the worst lag of
-#     any agent's step behind wall-clock time, the last step's lag (a growing lag would show
-#     there) and the samples the monitor had to hold.
+#  3. realtime at 100 Hz (every agent publishes 100 messages per wall second; dt = 1 ms, rate 1)
+#     with the 100-UAV tree for 30 s: the worst lag of any agent's step behind wall-clock time,
+#     the last step's lag (a growing lag would show there), the samples the monitor had to hold,
+#     and the CPU time of agents and monitor.
 #
 # Usage: bench/formation.sh [BUILD_DIR]       (default build; DDS domain $DOMAIN, default 60)
-# Environment: SIZES="50 100" (generated trees), SKIP_REALTIME=1.
+# Environment: SIZES="50 100" (generated trees), SKIP_LOCKSTEP=1, SKIP_REALTIME=1.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 bin=${1:-$root/build}/bin
@@ -68,10 +69,11 @@ EOF
 }
 cases="paper tree15"
 for n in $sizes; do tree "$n" "1 ms"; cases="$cases tree$n"; done
+[ "${SKIP_LOCKSTEP:-0}" = 1 ] && cases=""
 
 now() { date +%s.%N; }
 calc() { echo "$1" | bc -l; }
-echo "## Lockstep, 60 s at dt = 1 ms"
+[ -n "$cases" ] && echo "## Lockstep, 60 s at dt = 1 ms"
 printf '%-8s %4s %9s %9s %10s %10s %10s %10s %9s %9s %7s  %s\n' case UAVs "sim [s]" "run [s]" \
   "first [s]" "steady x" "agent CPU" "agent max" "agent MB" "mon CPU" ratio trajectory
 for c in $cases; do
@@ -95,16 +97,16 @@ for c in $cases; do
     "$wall_sim" "$wall_run" "$first" "$steady" "$cpu" "$cpumax" "$rss" "$mon" \
     "$(calc "$wall_run / $wall_sim")" "$same"
 done
-echo "(sim/run: wall time with start-up; first: time to the first step; steady x: sim seconds per"
-echo " wall second after START; agent CPU: mean user+sys per agent [s], agent max: the largest;"
-echo " agent MB: the largest peak RSS of an agent; mon CPU: the monitor's user+sys [s])"
+[ -n "$cases" ] && echo "(sim/run: wall time with start-up; first: time to the first step; steady x: sim
+ seconds per wall second after START; agent CPU: mean user+sys per agent [s], agent max: the
+ largest; agent MB: the largest peak RSS of an agent; mon CPU: the monitor's user+sys [s])"
 
 [ "${SKIP_REALTIME:-0}" = 1 ] && exit 0
 echo
-echo "## Realtime, 100 Hz (dt = 10 ms, rate 1), 100-UAV tree, 30 s"
-tree 100 "10 ms" -rt "30 s" "100 ms"
+echo "## Realtime, 100 Hz publishing (dt = 1 ms, rate 1), 100-UAV tree, 30 s"
+tree 100 "1 ms" -rt "30 s" "10 ms"
 t0=$(now)
-"$bin/wingman" run "$tmp/tree100-rt.yaml" --out "$tmp/rt" --domain "$domain" --plain --clock realtime \
+"$bin/wingman" run "$tmp/tree100-rt.yaml" --out "$tmp/rt" --domain "$domain" --plain --clock realtime --publish-rate 100 \
   > "$tmp/rt.txt" 2>&1 || [ $? -eq 1 ] || { echo "error: realtime run failed:" >&2; tail -5 "$tmp/rt.txt" >&2; exit 2; }
 t1=$(now)
 read -r worst last < <(sed -n 's/.*worst lag \([0-9.]*\) ms, last step.s lag \([0-9.]*\) ms.*/\1 \2/p' \
@@ -113,3 +115,7 @@ held=$(sed -n 's/.*"held_steps": \([0-9]*\).*/\1/p' "$tmp/rt/summary.json")
 printf 'wall %.2f s (30 s simulated, after %s s to first step); worst step lag of any agent %s ms;\n' \
   "$(calc "$t1 - $t0")" "$(sed -n 's/.*ready after \([0-9.e-]*\) s.*/\1/p' "$tmp/rt.txt")" "$worst"
 printf 'largest lag at the last step %s ms; samples the monitor held: %s\n' "$last" "${held:-0}"
+awk -F, 'NR > 1 && $1 == "monitor" { mon = $3 + $4; next } NR > 1 { n++; sum += $3 + $4 }
+  END { printf "CPU: %.3f s per agent (mean), monitor %.3f s, all %d agents %.1f s over 30 s\n", sum / n, mon, n, sum }' \
+  "$tmp/rt/processes.csv"
+grep -E "converged:" "$tmp/rt.txt" || true

@@ -364,6 +364,8 @@ void add_run_command(CLI::App& app, int& exit_code) {
       ->check(CLI::IsMember({"lockstep", "realtime"}));
   run->add_option("--rate", o->rate, "realtime: sim seconds per wall second")
       ->check(CLI::PositiveNumber)->capture_default_str();
+  run->add_option("--publish-rate", o->publish_rate, "realtime: messages per wall second of each agent [Hz]")
+      ->check(CLI::Range(1.0, 10000.0))->capture_default_str();
   run->add_option("--batch", o->batch, "lockstep: steps per DDS message")
       ->check(CLI::Range(std::size_t{1}, agents::kMaxBatch))->capture_default_str();
   run->add_option("--transport", o->dds.transport, "default (shared memory + UDP) or udp")

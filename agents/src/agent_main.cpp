@@ -9,6 +9,7 @@
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <csignal>
 #include <deque>
 #include <limits>
@@ -38,8 +39,8 @@ struct Failure : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-/// Realtime: longest wall time between two messages of an agent [s].
-constexpr double kRealtimePublishPeriod = 0.005;
+/// Realtime: the shortest wall time between two record messages to the monitor.
+constexpr std::chrono::milliseconds kRealtimeRecordPeriod{100};
 
 class Agent {
  public:
@@ -204,13 +205,20 @@ class Agent {
     rec_.through(last);
     rec_.last_outside(tracker_ ? tracker_->last_outside() : -1);
     write(writer_, out_, last);
-    // Lockstep: every flush, for the credits; realtime: only with a recorded step in it (one
-    // message per record interval to the monitor, not one per publish period).
-    if (o_.clock == Clock::kLockstep || !rec_.steps().empty()) write(records_w_, rec_, last);
+    // Lockstep: every flush, for the credits. Realtime: the monitor is decimated, at most one
+    // message per kRealtimeRecordPeriod of wall time (and the last step), however fast agents
+    // publish to their followers; the records it holds are all there, only later.
+    const bool records_due =
+        o_.clock == Clock::kLockstep || last == s_.steps ||
+        (!rec_.steps().empty() && Clock_t::now() - last_record_ >= kRealtimeRecordPeriod);
+    if (records_due) {
+      write(records_w_, rec_, last);
+      last_record_ = Clock_t::now();
+      rec_.steps().clear();
+      rec_.values().clear();
+    }
     last_step_ = last;
     out_.values().clear();
-    rec_.steps().clear();
-    rec_.values().clear();
   }
 
   /// Writes one message (nothing when `w` is null), retrying while the history is full.
@@ -318,6 +326,10 @@ class Agent {
     flush();
   }
 
+  /// Realtime: steps in chunks of one publish period (1 / --publish-rate of wall time, at most
+  /// kMaxBatch steps). A chunk is computed once the wall clock reaches its last step, on the
+  /// newest leader sample held then (zero-order hold), and published at once: nothing is
+  /// computed ahead of its time, and an agent wakes once per period, not once per step.
   void run_realtime() {
     out_.uav(o_.uav);
     rec_.uav(o_.uav);
@@ -325,41 +337,38 @@ class Agent {
     rec_.stride(codec_.stride());
     const auto t0 = Clock_t::now();
     const double step_wall = s_.dt / o_.rate;  // wall seconds per step
-    // Publish every kRealtimePublishPeriod of wall time (at least every step): at rate 1 and
-    // dt = 1 ms that is every 5 steps; faster rates batch more, so followers see older data.
-    const auto every = static_cast<std::int64_t>(
-        std::max(1.0, std::floor(kRealtimePublishPeriod / step_wall)));
+    const auto every = static_cast<std::int64_t>(std::clamp(
+        std::floor(1.0 / (o_.publish_rate * step_wall)), 1.0, static_cast<double>(kMaxBatch)));
     core::Sample held;
     bool have = false;
-    for (std::int64_t k = 0; k <= s_.steps; ++k) {
+    for (std::int64_t k0 = 0; k0 <= s_.steps; k0 += every) {
+      const std::int64_t k1 = std::min(s_.steps, k0 + every - 1);
       const auto target = t0 + std::chrono::duration_cast<Clock_t::duration>(
-                                   std::chrono::duration<double>(static_cast<double>(k) * step_wall));
+                                   std::chrono::duration<double>(static_cast<double>(k1) * step_wall));
       while (Clock_t::now() < target) {
         check_stop();
         std::this_thread::sleep_until(std::min(target, Clock_t::now() + std::chrono::milliseconds(50)));
       }
       last_lag_ms_ = std::chrono::duration<double, std::milli>(Clock_t::now() - target).count();
       worst_lag_ms_ = std::max(worst_lag_ms_, last_lag_ms_);
-      const core::Sample* ls = nullptr;
       if (reader_) {
         while (take_leader_latest()) {
         }
-        if (leader_q_.empty() && !have) wait_leader(k);
+        if (leader_q_.empty() && !have) wait_leader(k0);
         if (!leader_q_.empty()) {
           held = leader_q_.back();
           leader_q_.clear();
           have = true;
         }
-        held.step = k;  // zero-order hold of the newest leader sample
-        ls = &held;
       }
-      const core::Sample& x = uav_->step(k, ls);
-      add(k, x, ls);
-      if ((k + 1) % every == 0 || k == s_.steps ||
-          static_cast<std::size_t>(through_ - last_step_) >= kMaxBatch) {
-        flush();
-        check_stop();
+      for (std::int64_t k = k0; k <= k1; ++k) {
+        held.step = k;
+        const core::Sample* ls = reader_ ? &held : nullptr;
+        const core::Sample& x = uav_->step(k, ls);
+        add(k, x, ls);
       }
+      flush();
+      check_stop();
     }
   }
 
@@ -389,7 +398,8 @@ class Agent {
   std::int64_t next_leader_step_ = 0, last_step_ = -1;
   bool started_ = false;
   double worst_lag_ms_ = 0;  ///< realtime: latest start of a step behind its wall-clock time
-  double last_lag_ms_ = 0;   ///< realtime: that of the last step (a growing lag shows here)
+  double last_lag_ms_ = 0;
+  Clock_t::time_point last_record_{};  ///< realtime: when records last went to the monitor   ///< realtime: that of the last step (a growing lag shows here)
 };
 
 }  // namespace

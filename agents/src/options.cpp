@@ -20,6 +20,11 @@ void add_common_options(CLI::App& app, AgentOptions& o) {
   app.add_option("--rate", o.rate, "realtime: sim seconds per wall second")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
+  app.add_option("--publish-rate", o.publish_rate,
+                 "realtime: messages per wall second of each agent [Hz]; steps are computed in "
+                 "chunks of one period")
+      ->check(CLI::Range(1.0, 10000.0))
+      ->capture_default_str();
   app.add_option("--batch", o.batch, "lockstep: steps per DDS message")
       ->check(CLI::Range(std::size_t{1}, kMaxBatch))
       ->capture_default_str();
@@ -70,7 +75,8 @@ std::vector<std::string> common_args(const AgentOptions& o, const std::string& s
                                 "--batch", std::to_string(o.batch), "--transport", o.dds.transport,
                                 "--stall-timeout", std::to_string(o.stall_timeout.count()),
                                 "--start-timeout", std::to_string(o.start_timeout.count())};
-  if (o.clock == Clock::kRealtime) a.insert(a.end(), {"--rate", std::to_string(o.rate)});
+  if (o.clock == Clock::kRealtime)
+    a.insert(a.end(), {"--rate", std::to_string(o.rate), "--publish-rate", std::to_string(o.publish_rate)});
   if (!o.dds.discovery_server.empty()) a.insert(a.end(), {"--discovery-server", o.dds.discovery_server});
   if (!o.log_level.empty()) a.insert(a.end(), {"--log-level", o.log_level});
   return a;

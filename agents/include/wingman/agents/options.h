@@ -17,6 +17,7 @@ struct AgentOptions {
   DdsOptions dds;
   Clock clock = Clock::kLockstep;
   double rate = 1.0;        ///< realtime: sim seconds per wall second
+  double publish_rate = 100;  ///< realtime: messages per wall second of each agent [Hz]
   std::size_t batch = kMaxBatch;  ///< lockstep: steps per message (1..kMaxBatch)
   std::chrono::seconds stall_timeout{30};   ///< no progress for this long: fail
   std::chrono::seconds start_timeout{120};  ///< not all ready / started within this: fail
