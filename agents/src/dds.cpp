@@ -357,6 +357,11 @@ void CreditReporter::taken(std::int64_t through, std::size_t batch) {
   credited_ = through;
 }
 
+// The IDL bounds `values` to 20480 doubles: a full batch of the largest airframe the scenario
+// loader accepts (kMaxChannels channels of kMaxStates states and kMaxInputs inputs) fits.
+static_assert(kMaxBatch * (1 + core::kMaxChannels * (core::kMaxStates + core::kMaxInputs + 1)) <= 20480,
+              "a full batch must fit UavSamples::values");
+
 SampleCodec::SampleCodec(const scenario::Scenario& s) {
   for (const auto& m : s.airframes.at(s.uavs.front().airframe)) {
     nx_ += m.n();
