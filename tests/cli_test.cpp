@@ -358,3 +358,24 @@ TEST(CliCompose, RefusesBadInputWithExitTwoAndWritesNothing) {
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("no/such/dir"), std::string::npos) << r.err;
 }
+
+// A bad Discovery Server address is refused before anything starts, naming the option and what
+// was expected; nothing is left on disk.
+TEST(Cli, RunRefusesABadDiscoveryServerAddress) {
+  const fs::path out = fs::temp_directory_path() / ("wingman_cli_ds_" + std::to_string(::getpid()));
+  fs::remove_all(out);
+  const std::string paper = (kSource / "scenarios/paper.yaml").string();
+  struct Case {
+    std::string address, expected;
+  };
+  for (const Case& c : {Case{"127.0.0.1", "expected HOST:PORT"},
+                        Case{"127.0.0.1:99999", "the port must be a number in 1..65535"},
+                        Case{"127.0.0.1:port", "the port must be a number in 1..65535"},
+                        Case{"no-such-host.invalid:11811", "cannot resolve no-such-host.invalid"}}) {
+    ProcessResult r = run_wingman({"run", paper, "--out", out.string(), "--discovery-server", c.address});
+    EXPECT_EQ(r.exit_code, 2) << c.address;
+    EXPECT_NE(r.err.find("--discovery-server " + c.address + ": " + c.expected), std::string::npos)
+        << c.address << ": " << r.err;
+    EXPECT_FALSE(fs::exists(out)) << c.address;
+  }
+}
