@@ -151,7 +151,7 @@ TEST(Distributed, RealtimeConvergesOnPaper) {
   const fs::path dir = temp_dir("realtime");
   ProcessResult r = run_wingman({"run", (kSource / "scenarios/paper.yaml").string(), "--out",
                              (dir / "run").string(), "--domain", "43", "--run", run_id("rt"),
-                             "--clock", "realtime", "--rate", "5", "--publish-rate", "200"},
+                             "--clock", "realtime", "--rate", "2", "--publish-rate", "400"},
                             std::chrono::seconds(120));
   EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
   EXPECT_NE(read(dir / "run/summary.json").find("\"mode\": \"realtime\""), std::string::npos);

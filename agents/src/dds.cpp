@@ -68,13 +68,25 @@ class KeyLocked : public T {
 // sample, and a rejected sample's fate depends on the version).
 constexpr int kLockstepLimit = 4096;  // messages, never reached with the window
 const eprosima::fastrtps::Duration_t kHeartbeat{0, 20000000};  // 20 ms
-// Samples, realtime: RELIABLE + KEEP_LAST: a writer never blocks on a slow reader (the monitor
-// may miss messages if it falls far behind; it then holds the last sample, and says so); a
-// follower uses the newest sample it holds (zero-order hold).
+// Samples, realtime: BEST_EFFORT + KEEP_LAST: a follower flies on the newest sample it holds
+// (zero-order hold), so a lost or late message is simply superseded by the next one; no
+// acknowledgments or heartbeats (half the messages of RELIABLE, which matters at 100 agents
+// x 100 Hz), and a writer never blocks. Records, realtime: RELIABLE + KEEP_LAST (they are the
+// trajectory; the monitor holds the last sample over a gap if it ever falls that far behind,
+// and says so).
 constexpr int kRealtimeDepth = 256;
+constexpr int kRealtimeSampleDepth = 4;
 // Status and control: RELIABLE + TRANSIENT_LOCAL, KEEP_LAST: a late joiner sees each agent's
 // last status and the last commands.
 constexpr int kControlDepth = 4;
+
+/// Realtime samples to followers: newest wins (see above).
+template <class Qos>
+void realtime_samples(Qos& q) {
+  q.reliability().kind = BEST_EFFORT_RELIABILITY_QOS;
+  q.history().kind = KEEP_LAST_HISTORY_QOS;
+  q.history().depth = kRealtimeSampleDepth;
+}
 
 DataWriterQos sample_writer_qos(Clock clock) {
   DataWriterQos q = DATAWRITER_QOS_DEFAULT;
@@ -298,10 +310,14 @@ Qos with(void (*policy)(Qos&), Qos q) {
 }  // namespace
 
 DataWriter* Dds::sample_writer(const std::string& uav, Clock clock) {
-  return writer(sample_topic(uav), "wingman::msg::UavSamples", sample_writer_qos(clock));
+  DataWriterQos q = sample_writer_qos(clock);
+  if (clock == Clock::kRealtime) realtime_samples(q);
+  return writer(sample_topic(uav), "wingman::msg::UavSamples", q);
 }
 DataReader* Dds::sample_reader(const std::string& uav, Clock clock, DataReaderListener* l) {
-  return reader(sample_topic(uav), "wingman::msg::UavSamples", sample_reader_qos(clock), l);
+  DataReaderQos q = sample_reader_qos(clock);
+  if (clock == Clock::kRealtime) realtime_samples(q);
+  return reader(sample_topic(uav), "wingman::msg::UavSamples", q, l);
 }
 std::string record_topic(const std::string& uav) { return "wingman/record/" + uav; }
 
