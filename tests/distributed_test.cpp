@@ -16,6 +16,7 @@
 #include <thread>
 
 #include "wingman/util/process.h"
+#include "test_support.h"
 
 namespace fs = std::filesystem;
 using wingman::util::ProcessResult;
@@ -23,18 +24,16 @@ using Clock_t = std::chrono::steady_clock;
 
 namespace {
 
+using wingman::testing::processes_with;
+using wingman::testing::read;
+using wingman::testing::wait_or_kill;
+
 const fs::path kSource = WINGMAN_SOURCE_DIR;
 const std::string kWingman = WINGMAN_BIN;
 
 /// A run id unique to this test process, so that test runs on one machine never share one.
 std::string run_id(const std::string& name) { return "t-" + name + "-" + std::to_string(::getpid()); }
 
-std::string read(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 fs::path temp_dir(const std::string& name) {
   const fs::path d = fs::temp_directory_path() /
@@ -66,42 +65,7 @@ ProcessResult run_wingman(const std::vector<std::string>& args, std::chrono::sec
   return r;
 }
 
-/// Pids of live processes whose command line holds every one of `needles` as an argument.
-std::vector<int> processes_with(const std::vector<std::string>& needles) {
-  std::vector<int> out;
-  for (const auto& e : fs::directory_iterator("/proc")) {
-    const std::string name = e.path().filename().string();
-    if (name.find_first_not_of("0123456789") != std::string::npos) continue;
-    std::string cmd = read(e.path() / "cmdline");
-    std::vector<std::string> args;
-    std::string cur;
-    for (char c : cmd) {
-      if (c == '\0') {
-        args.push_back(cur);
-        cur.clear();
-      } else {
-        cur += c;
-      }
-    }
-    bool all = !args.empty();
-    for (const auto& n : needles) all = all && std::find(args.begin(), args.end(), n) != args.end();
-    if (all) out.push_back(std::stoi(name));
-  }
-  return out;
-}
 
-/// Waits (bounded) for a spawned process; kills and reaps it when the time is up. Returns its
-/// waitpid status, or empty when it had to be killed.
-std::optional<int> wait_or_kill(int pid, std::chrono::seconds timeout) {
-  int status = 0, got = 0;
-  const auto end = Clock_t::now() + timeout;
-  while ((got = ::waitpid(pid, &status, WNOHANG)) == 0 && Clock_t::now() < end)
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  if (got != 0) return status;
-  ::kill(pid, SIGKILL);
-  ::waitpid(pid, &status, 0);
-  return std::nullopt;
-}
 
 /// The in-process reference trajectory.
 std::string sim_trajectory(const std::string& scenario, const fs::path& dir) {

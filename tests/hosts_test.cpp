@@ -27,12 +27,17 @@
 #include <thread>
 
 #include "wingman/util/process.h"
+#include "test_support.h"
 
 namespace fs = std::filesystem;
 using wingman::util::ProcessResult;
 using Clock_t = std::chrono::steady_clock;
 
 namespace {
+
+using wingman::testing::processes_with;
+using wingman::testing::read;
+using wingman::testing::wait_or_kill;
 
 const fs::path kSource = WINGMAN_SOURCE_DIR;
 const std::string kBin = fs::path(WINGMAN_BIN).parent_path().string();
@@ -42,12 +47,6 @@ const std::string kMonitor = kBin + "/wingman-monitor";
 
 std::string tag(const std::string& name) { return name + "-" + std::to_string(::getpid()); }
 
-std::string read(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 fs::path temp_dir(const std::string& name) {
   const fs::path d = fs::temp_directory_path() / ("wingman_hosts_" + tag(name));
@@ -71,41 +70,7 @@ std::string must(const std::vector<std::string>& argv) {
   return r.out;
 }
 
-/// Pids of live processes whose command line holds every one of `needles` as an argument.
-std::vector<int> processes_with(const std::vector<std::string>& needles) {
-  std::vector<int> out;
-  for (const auto& e : fs::directory_iterator("/proc")) {
-    const std::string name = e.path().filename().string();
-    if (name.find_first_not_of("0123456789") != std::string::npos) continue;
-    std::vector<std::string> args;
-    std::string cur;
-    for (char c : read(e.path() / "cmdline")) {
-      if (c == '\0') {
-        args.push_back(cur);
-        cur.clear();
-      } else {
-        cur += c;
-      }
-    }
-    bool all = !args.empty();
-    for (const auto& n : needles) all = all && std::find(args.begin(), args.end(), n) != args.end();
-    if (all) out.push_back(std::stoi(name));
-  }
-  return out;
-}
 
-/// Waits (bounded) for a child; kills and reaps it when the time is up. Returns its waitpid
-/// status, or empty when it had to be killed.
-std::optional<int> wait_or_kill(int pid, std::chrono::milliseconds timeout) {
-  int status = 0, got = 0;
-  const auto end = Clock_t::now() + timeout;
-  while ((got = ::waitpid(pid, &status, WNOHANG)) == 0 && Clock_t::now() < end)
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  if (got != 0) return status;
-  ::kill(pid, SIGKILL);
-  ::waitpid(pid, &status, 0);
-  return std::nullopt;
-}
 
 /// Children of one test: whatever is not waited for by the end is killed and reaped.
 class Children {

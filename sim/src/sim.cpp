@@ -91,37 +91,43 @@ void append_number(std::string& line, double v) {
   const auto r = std::to_chars(buf, buf + sizeof buf, v);
   line.append(buf, r.ptr);
 }
+
+
+/// Appends ",v0,v1,..." for every entry of `v`.
+template <class Vector>
+void append_values(std::string& row, const Vector& v) {
+  for (Eigen::Index j = 0; j < v.size(); ++j) {
+    row += ',';
+    append_number(row, v[j]);
+  }
+}
+
+/// Starts a CSV row with "t,uav".
+void begin_row(std::string& row, double t, const std::string& id) {
+  row.clear();
+  append_number(row, t);
+  row += ',';
+  row += id;
+}
+
+void end_row(std::FILE* f, std::string& row) {
+  row += '\n';
+  std::fwrite(row.data(), 1, row.size(), f);
+}
 }  // namespace
 
 void TrajectoryWriter::write(std::int64_t, const std::vector<const core::Sample*>& samples) {
-  std::string row, grow;
+  std::string row;
   for (topology::UavIndex i : s_.formation.topological_order()) {
     const core::Sample& x = *samples[i];
     const std::string& id = s_.formation.uav(i).id;
-    row.clear();
-    append_number(row, x.t);
-    row += ',';
-    row += id;
-    for (Eigen::Index j = 0; j < x.x.size(); ++j) {
-      row += ',';
-      append_number(row, x.x[j]);
-    }
-    for (Eigen::Index j = 0; j < x.u.size(); ++j) {
-      row += ',';
-      append_number(row, x.u[j]);
-    }
-    row += '\n';
-    std::fwrite(row.data(), 1, row.size(), f_);
-    grow.clear();
-    append_number(grow, x.t);
-    grow += ',';
-    grow += id;
-    for (Eigen::Index j = 0; j < x.gain_norm.size(); ++j) {
-      grow += ',';
-      append_number(grow, x.gain_norm[j]);
-    }
-    grow += '\n';
-    std::fwrite(grow.data(), 1, grow.size(), g_);
+    begin_row(row, x.t, id);
+    append_values(row, x.x);
+    append_values(row, x.u);
+    end_row(f_, row);
+    begin_row(row, x.t, id);
+    append_values(row, x.gain_norm);
+    end_row(g_, row);
   }
 }
 

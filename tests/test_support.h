@@ -1,0 +1,64 @@
+// tests/test_support.h: helpers the process-level tests share (distributed, hosts): reading a
+// file whole, finding live processes by their arguments, and a bounded wait that always reaps.
+#pragma once
+
+#include <signal.h>
+#include <sys/wait.h>
+
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace wingman::testing {
+
+/// The whole file (empty when it cannot be read).
+inline std::string read(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+/// Pids of live processes whose command line holds every one of `needles` as an argument.
+inline std::vector<int> processes_with(const std::vector<std::string>& needles) {
+  std::vector<int> out;
+  for (const auto& e : std::filesystem::directory_iterator("/proc")) {
+    const std::string name = e.path().filename().string();
+    if (name.find_first_not_of("0123456789") != std::string::npos) continue;
+    std::vector<std::string> args;
+    std::string cur;
+    for (char c : read(e.path() / "cmdline")) {
+      if (c == '\0') {
+        args.push_back(cur);
+        cur.clear();
+      } else {
+        cur += c;
+      }
+    }
+    bool all = !args.empty();
+    for (const auto& n : needles) all = all && std::find(args.begin(), args.end(), n) != args.end();
+    if (all) out.push_back(std::stoi(name));
+  }
+  return out;
+}
+
+/// Waits (bounded) for a child; kills and reaps it when the time is up. Returns its waitpid
+/// status, or empty when it had to be killed.
+inline std::optional<int> wait_or_kill(int pid, std::chrono::milliseconds timeout) {
+  int status = 0, got = 0;
+  const auto end = std::chrono::steady_clock::now() + timeout;
+  while ((got = ::waitpid(pid, &status, WNOHANG)) == 0 && std::chrono::steady_clock::now() < end)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  if (got != 0) return status;
+  ::kill(pid, SIGKILL);
+  ::waitpid(pid, &status, 0);
+  return std::nullopt;
+}
+
+}  // namespace wingman::testing
