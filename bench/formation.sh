@@ -106,8 +106,15 @@ echo
 echo "## Realtime, 100 Hz publishing (dt = 1 ms, rate 1), 100-UAV tree, 30 s"
 tree 100 "1 ms" -rt "30 s" "10 ms"
 t0=$(now)
+rc=0
 "$bin/wingman" run "$tmp/tree100-rt.yaml" --out "$tmp/rt" --domain "$domain" --plain --clock realtime --publish-rate 100 \
-  > "$tmp/rt.txt" 2>&1 || [ $? -eq 1 ] || { echo "error: realtime run failed:" >&2; tail -5 "$tmp/rt.txt" >&2; exit 2; }
+  > "$tmp/rt.txt" 2>&1 || rc=$?
+if [ "$rc" -eq 2 ]; then  # a result, not a failure of this command: say what happened
+  echo "realtime run FAILED (does not keep up): $(grep -m1 '^error:' "$tmp/rt.txt" || tail -1 "$tmp/rt.txt")"
+  awk -F, 'NR > 1 && $1 != "monitor" { n++; sum += $3 + $4 } END { printf "CPU: %.1f s in all %d agents\n", sum, n }' \
+    "$tmp/rt/processes.csv"
+  exit 0
+fi
 t1=$(now)
 read -r worst last < <(sed -n 's/.*worst lag \([0-9.]*\) ms, last step.s lag \([0-9.]*\) ms.*/\1 \2/p' \
   "$tmp"/rt/logs/*.log | awk '{ if ($1 > w) w = $1; if ($2 > l) l = $2 } END { printf "%.3f %.3f\n", w, l }')
