@@ -63,6 +63,10 @@ class Agent {
     // Every step for our followers (none for a leaf); the recorded steps for the monitor.
     if (followers_ > 0) writer_ = dds_->sample_writer(o.uav, o.clock);
     records_w_ = dds_->record_writer(o.uav, o.clock);
+    out_.uav(o.uav);
+    rec_.uav(o.uav);
+    out_.stride(codec_.stride());
+    rec_.stride(codec_.stride());
     if (!leader_.empty()) reader_ = dds_->sample_reader(leader_, o.clock, &notifier_);
     if (o.clock == Clock::kLockstep) {
       if (!leader_.empty())
@@ -301,10 +305,6 @@ class Agent {
   }
 
   void run_lockstep() {
-    out_.uav(o_.uav);
-    rec_.uav(o_.uav);
-    out_.stride(codec_.stride());
-    rec_.stride(codec_.stride());
     out_.values().reserve(o_.batch * codec_.stride());
     for (std::int64_t k = 0; k <= s_.steps; ++k) {
       const core::Sample* ls = nullptr;
@@ -331,10 +331,6 @@ class Agent {
   /// newest leader sample held then (zero-order hold), and published at once: nothing is
   /// computed ahead of its time, and an agent wakes once per period, not once per step.
   void run_realtime() {
-    out_.uav(o_.uav);
-    rec_.uav(o_.uav);
-    out_.stride(codec_.stride());
-    rec_.stride(codec_.stride());
     const auto t0 = Clock_t::now();
     const double step_wall = s_.dt / o_.rate;  // wall seconds per step
     const auto every = static_cast<std::int64_t>(std::clamp(

@@ -191,25 +191,34 @@ class Monitor {
                                                                : " (never appeared)"));
       }
       if (missing.empty()) return;
+      std::string list;
+      for (const auto& m : missing) list += (list.empty() ? "" : ", ") + m;
       if (Clock_t::now() > next_report) {
-        std::string list;
-        for (const auto& m : missing) list += (list.empty() ? "" : ", ") + m;
         std::cout << "waiting for " << missing.size() << " UAV(s): " << list << '\n' << std::flush;
         next_report += std::chrono::seconds(5);
       }
-      if (Clock_t::now() > deadline) {
-        std::string list;
-        for (const auto& m : missing) list += (list.empty() ? "" : ", ") + m;
+      if (Clock_t::now() > deadline)
         throw Failure("not ready after " + std::to_string(o_.start_timeout.count()) +
                       " s: " + list);
-      }
       notifier_.wait_for(std::chrono::milliseconds(50));
     }
   }
 
-  /// The recorded step after step k.
+  /// The recorded step after step k; s_.steps + 1 after the last one.
   std::int64_t next_recorded(std::int64_t k) const {
+    if (k >= s_.steps) return s_.steps + 1;
     return std::min(s_.steps, (k / s_.record_every + 1) * s_.record_every);
+  }
+
+  /// Realtime: queues `from` again as UAV i's record of step next_[i] (its sample did not come)
+  /// and moves on to the next recorded step; counted in held_steps.
+  void hold(topology::UavIndex i, const core::Sample& from) {
+    core::Sample h = from;
+    h.step = next_[i];
+    h.t = static_cast<double>(h.step) * s_.dt;
+    queues_[i].push_back(std::move(h));
+    next_[i] = next_recorded(next_[i]);
+    ++held_;
   }
 
   /// Takes one record message of UAV i into its queue; false when none was available.
@@ -227,14 +236,7 @@ class Monitor {
           throw Failure("UAV " + id + " sent step " + std::to_string(step) +
                         ", expected step " + std::to_string(next_[i]));
         // realtime: hold the previous sample over the gap
-        while (next_[i] < step && !queues_[i].empty()) {
-          core::Sample hold = queues_[i].back();
-          hold.step = next_[i];
-          hold.t = static_cast<double>(hold.step) * s_.dt;
-          queues_[i].push_back(hold);
-          next_[i] = next_recorded(next_[i]);
-          ++held_;
-        }
+        while (next_[i] < step && !queues_[i].empty()) hold(i, queues_[i].back());
         next_[i] = step;
       }
       if (!s_.recorded(step))
@@ -244,7 +246,7 @@ class Monitor {
       codec_.read(in_.values(), r, step, x);
       last_[i] = x;
       queues_[i].push_back(std::move(x));
-      next_[i] = step == s_.steps ? s_.steps + 1 : next_recorded(step);
+      next_[i] = next_recorded(step);
     }
     const std::int64_t span = in_.through() - through_[i];
     through_[i] = std::max(through_[i], in_.through());
@@ -278,7 +280,7 @@ class Monitor {
         writer.write(k, samples);
         info.last_step = k;
         for (auto& q : queues_) q.pop_front();
-        k = k == s_.steps ? s_.steps + 1 : next_recorded(k);
+        k = next_recorded(k);
         for (const auto& q : queues_) all = all && !q.empty();
       }
       if (Clock_t::now() >= next_print) {
@@ -297,12 +299,7 @@ class Monitor {
           if (o_.clock == Clock::kLockstep || next_[i] == 0)
             throw Failure("UAV " + s_.formation.uav(i).id + " is done but its samples from step " +
                           std::to_string(next_[i]) + " on never arrived");
-          core::Sample hold = last_[i];
-          hold.step = next_[i];
-          next_[i] = next_[i] == s_.steps ? s_.steps + 1 : next_recorded(next_[i]);
-          hold.t = static_cast<double>(hold.step) * s_.dt;
-          queues_[i].push_back(hold);
-          ++held_;
+          hold(i, last_[i]);
           last_progress_ = Clock_t::now();
         }
         if (Clock_t::now() - last_progress_ > o_.stall_timeout) {
