@@ -80,54 +80,45 @@ constexpr int kRealtimeSampleDepth = 4;
 // last status and the last commands.
 constexpr int kControlDepth = 4;
 
-/// Realtime samples to followers: newest wins (see above).
-template <class Qos>
-void realtime_samples(Qos& q) {
-  q.reliability().kind = BEST_EFFORT_RELIABILITY_QOS;
-  q.history().kind = KEEP_LAST_HISTORY_QOS;
-  q.history().depth = kRealtimeSampleDepth;
-}
+/// The two per-UAV data streams: every step for the followers, the recorded steps for the
+/// monitor. They differ in realtime only (see above).
+enum class Stream { kSamples, kRecords };
 
-DataWriterQos sample_writer_qos(Clock clock) {
-  DataWriterQos q = DATAWRITER_QOS_DEFAULT;
+/// What writers and readers of a stream share.
+template <class Qos>
+void stream_qos(Qos& q, Clock clock, Stream stream) {
   q.reliability().kind = RELIABLE_RELIABILITY_QOS;
-  q.reliability().max_blocking_time = Duration_t(0, 100'000'000);  // 100 ms, then retry
   q.durability().kind = VOLATILE_DURABILITY_QOS;
-  q.reliable_writer_qos().times.heartbeatPeriod = kHeartbeat;
   if (clock == Clock::kLockstep) {
     q.history().kind = KEEP_ALL_HISTORY_QOS;
     q.resource_limits().max_instances = 1;  // one UAV per topic
     q.resource_limits().max_samples = kLockstepLimit;
     q.resource_limits().max_samples_per_instance = kLockstepLimit;
     q.resource_limits().allocated_samples = 16;
+  } else if (stream == Stream::kSamples) {  // realtime samples: newest wins
+    q.reliability().kind = BEST_EFFORT_RELIABILITY_QOS;
+    q.history().kind = KEEP_LAST_HISTORY_QOS;
+    q.history().depth = kRealtimeSampleDepth;
   } else {
     q.history().kind = KEEP_LAST_HISTORY_QOS;
     q.history().depth = kRealtimeDepth;
   }
-  q.endpoint().history_memory_policy =
-      eprosima::fastrtps::rtps::DYNAMIC_REUSABLE_MEMORY_MODE;
-  q.publish_mode().kind = SYNCHRONOUS_PUBLISH_MODE;
+  q.endpoint().history_memory_policy = eprosima::fastrtps::rtps::DYNAMIC_REUSABLE_MEMORY_MODE;
   q.data_sharing().off();
+}
+
+DataWriterQos stream_writer_qos(Clock clock, Stream stream) {
+  DataWriterQos q = DATAWRITER_QOS_DEFAULT;
+  stream_qos(q, clock, stream);
+  q.reliability().max_blocking_time = Duration_t(0, 100'000'000);  // 100 ms, then retry
+  q.reliable_writer_qos().times.heartbeatPeriod = kHeartbeat;
+  q.publish_mode().kind = SYNCHRONOUS_PUBLISH_MODE;
   return q;
 }
 
-DataReaderQos sample_reader_qos(Clock clock) {
+DataReaderQos stream_reader_qos(Clock clock, Stream stream) {
   DataReaderQos q = DATAREADER_QOS_DEFAULT;
-  q.reliability().kind = RELIABLE_RELIABILITY_QOS;
-  q.durability().kind = VOLATILE_DURABILITY_QOS;
-  if (clock == Clock::kLockstep) {
-    q.history().kind = KEEP_ALL_HISTORY_QOS;
-    q.resource_limits().max_instances = 1;  // one UAV per topic
-    q.resource_limits().max_samples = kLockstepLimit;
-    q.resource_limits().max_samples_per_instance = kLockstepLimit;
-    q.resource_limits().allocated_samples = 16;
-  } else {
-    q.history().kind = KEEP_LAST_HISTORY_QOS;
-    q.history().depth = kRealtimeDepth;
-  }
-  q.endpoint().history_memory_policy =
-      eprosima::fastrtps::rtps::DYNAMIC_REUSABLE_MEMORY_MODE;
-  q.data_sharing().off();
+  stream_qos(q, clock, stream);
   return q;
 }
 
@@ -310,22 +301,18 @@ Qos with(void (*policy)(Qos&), Qos q) {
 }  // namespace
 
 DataWriter* Dds::sample_writer(const std::string& uav, Clock clock) {
-  DataWriterQos q = sample_writer_qos(clock);
-  if (clock == Clock::kRealtime) realtime_samples(q);
-  return writer(sample_topic(uav), "wingman::msg::UavSamples", q);
+  return writer(sample_topic(uav), "wingman::msg::UavSamples", stream_writer_qos(clock, Stream::kSamples));
 }
 DataReader* Dds::sample_reader(const std::string& uav, Clock clock, DataReaderListener* l) {
-  DataReaderQos q = sample_reader_qos(clock);
-  if (clock == Clock::kRealtime) realtime_samples(q);
-  return reader(sample_topic(uav), "wingman::msg::UavSamples", q, l);
+  return reader(sample_topic(uav), "wingman::msg::UavSamples", stream_reader_qos(clock, Stream::kSamples), l);
 }
 std::string record_topic(const std::string& uav) { return "wingman/record/" + uav; }
 
 DataWriter* Dds::record_writer(const std::string& uav, Clock clock) {
-  return writer(record_topic(uav), "wingman::msg::UavRecords", sample_writer_qos(clock));
+  return writer(record_topic(uav), "wingman::msg::UavRecords", stream_writer_qos(clock, Stream::kRecords));
 }
 DataReader* Dds::record_reader(const std::string& uav, Clock clock, DataReaderListener* l) {
-  return reader(record_topic(uav), "wingman::msg::UavRecords", sample_reader_qos(clock), l);
+  return reader(record_topic(uav), "wingman::msg::UavRecords", stream_reader_qos(clock, Stream::kRecords), l);
 }
 DataWriter* Dds::status_writer() {
   DataWriterQos q = with(status_qos<DataWriterQos>, DATAWRITER_QOS_DEFAULT);
