@@ -469,82 +469,80 @@ Scenario load_scenario(const std::string& path) {
 UavPlan plan_uav(const Scenario& s, topology::UavIndex i,
                  std::optional<core::ControllerKind> controller) {
   UavPlan plan;
-  {
-    const UavSpec& u = s.uavs.at(i);
-    plan.config.id = u.id;
-    plan.config.dt = s.dt;
-    const auto& frame = s.airframes.at(u.airframe);
-    const auto leader = s.formation.uav(i).leader;
-    for (std::size_t c = 0; c < frame.size(); ++c) {
-      core::ChannelConfig cc;
-      cc.A = u.A_true[c];
-      cc.B = u.B_true[c];
-      cc.x0 = u.x0[c];
-      cc.disturbance = u.disturbance[c];
-      if (!leader) {
-        cc.kind = core::ControllerKind::kLead;
-        cc.command = u.command[c];
-        plan.config.channels.push_back(std::move(cc));
-        continue;
-      }
-      const UavSpec& l = s.uavs[*leader];
-      const std::string where =
-          u.where + ": channel " + frame[c].name + " (tracking " + l.id + ")";
-      const ChannelDesignSpec& ds = u.design[c];
-      core::DesignWeights w{ds.lq_Q, ds.lq_R, ds.lyap_Q, ds.S, ds.Be};
-      ChannelPlan cp;
-      try {
-        cp.design = core::design_channel(frame[c], s.airframes.at(l.airframe)[c], w);
-      } catch (const std::exception& e) {
-        throw std::runtime_error(where + ": design failed: " + e.what());
-      }
-      try {
-        cp.truth = core::solve_matching(u.A_true[c], u.B_true[c], l.A_true[c], l.B_true[c],
-                                        cp.design.Ae, cp.design.Be, cp.design.S);
-      } catch (const std::exception& e) {
-        throw std::runtime_error(where + ": the simulated plant breaks the paper's assumptions: " +
-                                 e.what() + "; use matched uncertainty (input_gain, state_gain)");
-      }
-      const auto n = frame[c].n(), p = frame[c].p();
-      const auto& d = u.disturbance[c];
-      const auto& dm = l.disturbance[c];
-      const auto q = d.basis.size(), qm = dm.basis.size();
-      const auto width = core::regressor_size(n, p, q, qm);
-      // Theta* = [k1*^T k2* k3*^T k50* k5_b* k5m_b*], k50* = k2* dm0 - d0, k5_b* = -d_b,
-      // k5m_b* = k2* dm_b (eq. 10).
-      cp.theta_star = MatrixXd::Zero(p, width);
-      cp.theta_star.leftCols(n) = cp.truth.k1.transpose();
-      cp.theta_star.middleCols(n, p) = cp.truth.k2;
-      cp.theta_star.middleCols(n + p, n) = cp.truth.k3.transpose();
-      cp.theta_star.col(2 * n + p) = cp.truth.k2 * dm.offset - d.offset;
-      for (std::size_t b = 0; b < q; ++b)
-        cp.theta_star.col(2 * n + p + 1 + static_cast<Eigen::Index>(b)) = -d.coeff[b];
-      for (std::size_t b = 0; b < qm; ++b)
-        cp.theta_star.col(2 * n + p + 1 + static_cast<Eigen::Index>(q + b)) =
-            cp.truth.k2 * dm.coeff[b];
-
-      cc.kind = controller ? *controller : u.controller;
-      cc.G = cp.design.G;
-      cc.leader_basis = dm.basis;
-      cc.fixed_k5 = ds.fixed_k5;
-      cc.projection_bound = cc.kind == core::ControllerKind::kMrac ? ds.projection_bound : 0;
-      cc.theta0 = MatrixXd::Zero(p, width);
-      if (cc.kind == core::ControllerKind::kFixed || !ds.initial_gains_zero) {
-        cc.theta0.leftCols(n) = cp.design.nominal.k1.transpose();
-        cc.theta0.middleCols(n, p) = cp.design.nominal.k2;
-        cc.theta0.middleCols(n + p, n) = cp.design.nominal.k3.transpose();
-      }
-      if (cc.projection_bound > 0) {
-        if (cp.theta_star.norm() >= cc.projection_bound)
-          throw std::runtime_error(where + ": projection bound " + fmt(cc.projection_bound) +
-                                   " is below ||Theta*||_F = " + fmt(cp.theta_star.norm()) +
-                                   ": the ideal gains would lie outside; raise the bound");
-        if (cc.theta0.norm() > cc.projection_bound)
-          throw std::runtime_error(where + ": the initial gains lie outside the projection bound");
-      }
+  const UavSpec& u = s.uavs.at(i);
+  plan.config.id = u.id;
+  plan.config.dt = s.dt;
+  const auto& frame = s.airframes.at(u.airframe);
+  const auto leader = s.formation.uav(i).leader;
+  for (std::size_t c = 0; c < frame.size(); ++c) {
+    core::ChannelConfig cc;
+    cc.A = u.A_true[c];
+    cc.B = u.B_true[c];
+    cc.x0 = u.x0[c];
+    cc.disturbance = u.disturbance[c];
+    if (!leader) {
+      cc.kind = core::ControllerKind::kLead;
+      cc.command = u.command[c];
       plan.config.channels.push_back(std::move(cc));
-      plan.channels.push_back(std::move(cp));
+      continue;
     }
+    const UavSpec& l = s.uavs[*leader];
+    const std::string where =
+        u.where + ": channel " + frame[c].name + " (tracking " + l.id + ")";
+    const ChannelDesignSpec& ds = u.design[c];
+    core::DesignWeights w{ds.lq_Q, ds.lq_R, ds.lyap_Q, ds.S, ds.Be};
+    ChannelPlan cp;
+    try {
+      cp.design = core::design_channel(frame[c], s.airframes.at(l.airframe)[c], w);
+    } catch (const std::exception& e) {
+      throw std::runtime_error(where + ": design failed: " + e.what());
+    }
+    try {
+      cp.truth = core::solve_matching(u.A_true[c], u.B_true[c], l.A_true[c], l.B_true[c],
+                                      cp.design.Ae, cp.design.Be, cp.design.S);
+    } catch (const std::exception& e) {
+      throw std::runtime_error(where + ": the simulated plant breaks the paper's assumptions: " +
+                               e.what() + "; use matched uncertainty (input_gain, state_gain)");
+    }
+    const auto n = frame[c].n(), p = frame[c].p();
+    const auto& d = u.disturbance[c];
+    const auto& dm = l.disturbance[c];
+    const auto q = d.basis.size(), qm = dm.basis.size();
+    const auto width = core::regressor_size(n, p, q, qm);
+    // Theta* = [k1*^T k2* k3*^T k50* k5_b* k5m_b*], k50* = k2* dm0 - d0, k5_b* = -d_b,
+    // k5m_b* = k2* dm_b (eq. 10).
+    cp.theta_star = MatrixXd::Zero(p, width);
+    cp.theta_star.leftCols(n) = cp.truth.k1.transpose();
+    cp.theta_star.middleCols(n, p) = cp.truth.k2;
+    cp.theta_star.middleCols(n + p, n) = cp.truth.k3.transpose();
+    cp.theta_star.col(2 * n + p) = cp.truth.k2 * dm.offset - d.offset;
+    for (std::size_t b = 0; b < q; ++b)
+      cp.theta_star.col(2 * n + p + 1 + static_cast<Eigen::Index>(b)) = -d.coeff[b];
+    for (std::size_t b = 0; b < qm; ++b)
+      cp.theta_star.col(2 * n + p + 1 + static_cast<Eigen::Index>(q + b)) =
+          cp.truth.k2 * dm.coeff[b];
+
+    cc.kind = controller ? *controller : u.controller;
+    cc.G = cp.design.G;
+    cc.leader_basis = dm.basis;
+    cc.fixed_k5 = ds.fixed_k5;
+    cc.projection_bound = cc.kind == core::ControllerKind::kMrac ? ds.projection_bound : 0;
+    cc.theta0 = MatrixXd::Zero(p, width);
+    if (cc.kind == core::ControllerKind::kFixed || !ds.initial_gains_zero) {
+      cc.theta0.leftCols(n) = cp.design.nominal.k1.transpose();
+      cc.theta0.middleCols(n, p) = cp.design.nominal.k2;
+      cc.theta0.middleCols(n + p, n) = cp.design.nominal.k3.transpose();
+    }
+    if (cc.projection_bound > 0) {
+      if (cp.theta_star.norm() >= cc.projection_bound)
+        throw std::runtime_error(where + ": projection bound " + fmt(cc.projection_bound) +
+                                 " is below ||Theta*||_F = " + fmt(cp.theta_star.norm()) +
+                                 ": the ideal gains would lie outside; raise the bound");
+      if (cc.theta0.norm() > cc.projection_bound)
+        throw std::runtime_error(where + ": the initial gains lie outside the projection bound");
+    }
+    plan.config.channels.push_back(std::move(cc));
+    plan.channels.push_back(std::move(cp));
   }
   return plan;
 }
