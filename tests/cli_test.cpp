@@ -1,6 +1,8 @@
 // Tests of the `wingman` executable, run as a real child process: exit codes (0 valid, 2
 // invalid, never a signal), messages on stderr, drawings made by graphviz.
 #include <gtest/gtest.h>
+
+#include "test_support.h"
 #include <unistd.h>
 
 #include <algorithm>
@@ -25,12 +27,7 @@ ProcessResult run_wingman(std::vector<std::string> args, const std::string& inpu
   return r;
 }
 
-std::string read(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using wingman::testing::read;
 
 std::string replace_all(std::string s, const std::string& from, const std::string& to) {
   for (std::size_t at = 0; (at = s.find(from, at)) != std::string::npos; at += to.size())

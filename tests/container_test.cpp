@@ -15,6 +15,8 @@
 // --network host (host networking, shared IPC); the 7-UAV V runs with podman-compose from the
 // compose file generated with the default bridge network. Domains 50 and 51.
 #include <gtest/gtest.h>
+
+#include "test_support.h"
 #include <unistd.h>
 #include <yaml-cpp/yaml.h>
 
@@ -41,12 +43,7 @@ const std::string kWingman = WINGMAN_BIN;
 const std::string kBase = "localhost/bookworm-base";
 const std::string kImage = "localhost/wingman:ctest";
 
-std::string read(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using wingman::testing::read;
 
 std::string tail(const std::string& s, std::size_t n = 3000) {
   return s.size() <= n ? s : "..." + s.substr(s.size() - n);

@@ -2,6 +2,8 @@
 // the analytic steady error), Theorem 1 in numbers, convergence in dt, projection, determinism,
 // every multi-UAV scenario on every edge, and the bad-scenario corpus.
 #include <gtest/gtest.h>
+
+#include "test_support.h"
 #include <unistd.h>
 
 #include <algorithm>
@@ -26,12 +28,7 @@ const fs::path kSource = WINGMAN_SOURCE_DIR;
 
 scenario::Scenario paper() { return scenario::load_scenario((kSource / "scenarios/paper.yaml").string()); }
 
-std::string read(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using wingman::testing::read;
 
 /// Runs lead + one follower step by step, calling `each(k, lead sample, wing before its step)`.
 template <class F>

@@ -1,5 +1,5 @@
-// tests/test_support.h: helpers the process-level tests share (distributed, hosts): reading a
-// file whole, finding live processes by their arguments, and a bounded wait that always reaps.
+// tests/test_support.h: helpers the tests share: reading a file whole, finding live processes
+// by their arguments, and a bounded wait that always reaps.
 #pragma once
 
 #include <signal.h>

@@ -2,6 +2,8 @@
 // derived data on the examples, generated formations, hostile inputs and the bad-file corpus.
 #include <gtest/gtest.h>
 
+#include "test_support.h"
+
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
@@ -31,12 +33,7 @@ std::vector<std::string> problems_of(const std::string& text) {
   return {};
 }
 
-std::string read(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using wingman::testing::read;
 
 std::vector<std::string> ids(const Formation& f, const std::vector<UavIndex>& v) {
   std::vector<std::string> out;
