@@ -1,5 +1,6 @@
-# wingman_dds: DDS participant, topics and QoS (one place), IDL <-> core conversion.
-# wingman-agent (one UAV per process) and wingman-monitor, both on top of it.
+# wingman_dds: DDS participant, topics and QoS (one place), IDL <-> core conversion, options.
+# wingman_runtime: the agent, the monitor, the live view and the leader's samples (LeaderInput),
+# as a library; wingman-agent and wingman-monitor are mains that parse options and run it.
 find_package(spdlog REQUIRED)
 add_library(wingman_dds STATIC src/dds.cpp src/options.cpp)
 add_library(wingman::dds ALIAS wingman_dds)
@@ -7,10 +8,16 @@ target_include_directories(wingman_dds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/includ
 target_link_libraries(wingman_dds PUBLIC wingman::idl wingman::scenario CLI11::CLI11 spdlog::spdlog)
 wingman_warnings(wingman_dds)
 
+add_library(wingman_runtime STATIC src/runtime.cpp src/leader_input.cpp src/agent.cpp
+                                   src/monitor.cpp src/live_view.cpp)
+add_library(wingman::runtime ALIAS wingman_runtime)
+target_link_libraries(wingman_runtime PUBLIC wingman::dds wingman::sim PRIVATE wingman::util)
+wingman_warnings(wingman_runtime)
+
 add_executable(wingman-agent src/agent_main.cpp)
-target_link_libraries(wingman-agent PRIVATE wingman::dds wingman::sim)
+target_link_libraries(wingman-agent PRIVATE wingman::runtime)
 wingman_warnings(wingman-agent)
 
 add_executable(wingman-monitor src/monitor_main.cpp)
-target_link_libraries(wingman-monitor PRIVATE wingman::dds wingman::sim wingman::util)
+target_link_libraries(wingman-monitor PRIVATE wingman::runtime)
 wingman_warnings(wingman-monitor)

@@ -196,6 +196,18 @@ std::string summary_json(const scenario::Scenario& s, const RunInfo& info,
   return j.dump(2) + "\n";
 }
 
+std::string to_string(const Event& e) {
+  const std::string t = "t = " + number(e.t, 0) + " s: ";
+  const std::string why = e.cause.empty() ? "" : " (" + e.cause + ")";
+  if (e.kind == "lost") return t + e.uav + " lost" + why;
+  if (e.kind == "cut") return t + "link " + e.from + " -> " + e.uav + " cut" + why;
+  if (e.kind == "restored") return t + "link " + e.from + " -> " + e.uav + " restored" + why;
+  if (e.kind == "switch")
+    return t + e.uav + " switched from " + (e.from.empty() ? "-" : e.from) + " to " +
+           (e.to.empty() ? "none" : e.to) + why;
+  return t + e.kind + " " + e.uav + why;
+}
+
 std::string controller_name(const std::vector<scenario::UavPlan>& plans) {
   std::string name;
   for (const auto& p : plans) {

@@ -92,6 +92,20 @@ class TrajectoryWriter {
   std::FILE* g_ = nullptr;
 };
 
+/// Something that happened to the formation during a run (summary.json "events", the live view,
+/// the error figure). Kinds: "lost" (a UAV left the formation: `uav`), "cut" / "restored" (the
+/// link from -> uav), "switch" (uav re-parented from -> to: a scheduled switch or a failover).
+struct Event {
+  std::int64_t step = 0;  ///< the step at which it took effect
+  double t = 0;           ///< step * dt [s]
+  std::string kind;
+  std::string uav;
+  std::string from, to;   ///< empty when not applicable
+  std::string cause;      ///< why, for a switch: "scheduled", "lost", "cut", "silent", ...
+};
+/// "t = 20 s: slot switched from tail to left1 (lost)" and the like.
+std::string to_string(const Event& e);
+
 struct RunInfo {
   std::string controller;  ///< "mrac", "fixed" or "mixed"
   std::string mode;        ///< "inprocess", "lockstep", "realtime"

@@ -1,0 +1,347 @@
+#include "wingman/agents/monitor.h"
+
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <unistd.h>
+
+#include <algorithm>
+#include <deque>
+#include <filesystem>
+#include <iostream>
+
+#include "wingman/agents/dds.h"
+#include "wingman/agents/live_view.h"
+#include "wingman/agents/runtime.h"
+#include "wingman/sim/sim.h"
+#include "wingman/util/process.h"
+
+namespace wingman::agents {
+
+namespace {
+namespace fs = std::filesystem;
+using Clock_t = std::chrono::steady_clock;
+using eprosima::fastrtps::types::ReturnCode_t;
+const ReturnCode_t kOk = ReturnCode_t::RETCODE_OK;
+/// When this process started: "ready after" counts loading, DDS set-up and discovery.
+const Clock_t::time_point g_process_start = Clock_t::now();
+}  // namespace
+
+struct Monitor::Impl {
+  explicit Impl(const AgentOptions& o)
+      : o_(o), s_(scenario::load_scenario(o.scenario)), codec_(s_) {
+    plans_ = scenario::plan_formation(s_);  // refuse a design that cannot hold before starting
+    dir_ = o.out.empty() ? "out/" + s_.name : o.out;
+    view_ = std::make_unique<LiveView>(s_, !o.plain && ::isatty(STDOUT_FILENO),
+                                       o.clock == Clock::kLockstep ? "lockstep" : "realtime",
+                                       o.dds.run);
+    dds_ = std::make_unique<Dds>(o.dds, "wingman-monitor");
+    status_w_ = dds_->status_writer();
+    status_r_ = dds_->status_reader(&notifier_);
+    control_w_ = dds_->control_writer();
+    control_r_ = dds_->control_reader(&notifier_);
+    const auto n = s_.formation.size();
+    readers_.resize(n);
+    queues_.resize(n);
+    state_.assign(n, msg::AGENT_STARTING);
+    seen_.assign(n, false);
+    next_.assign(n, 0);
+    last_.resize(n);
+    through_.assign(n, -1);
+    last_outside_.assign(n, -1);
+    for (topology::UavIndex i = 0; i < n; ++i)
+      readers_[i] = dds_->record_reader(s_.formation.uav(i).id, o.clock, &notifier_);
+    if (o.clock == Clock::kLockstep)
+      for (topology::UavIndex i = 0; i < n; ++i) {
+        const std::string& id = s_.formation.uav(i).id;
+        credits_.emplace_back(dds_->consumed_writer(id), "monitor", id, s_.steps);
+      }
+  }
+
+  int run() {
+    const auto t0 = g_process_start;
+    publish_status(status_w_, "monitor", msg::AGENT_STARTING, -1);
+    sim::RunInfo info;
+    info.controller = sim::controller_name(plans_);
+    info.mode = o_.clock == Clock::kLockstep ? "lockstep" : "realtime";
+    info.steps = s_.steps;
+    fs::create_directories(dir_);
+    sim::TrajectoryWriter writer(s_, (fs::path(dir_) / "trajectory.csv").string());
+    sim::FormationTracker tracker(s_);
+    int code = 2;
+    try {
+      wait_for_agents();
+      publish_control(control_w_, msg::RUN_START);
+      publish_status(status_w_, "monitor", msg::AGENT_RUNNING, -1);
+      start_ = Clock_t::now();
+      view_->begin();
+      std::cout << s_.name << ": all " << s_.formation.size() << " UAVs ready after "
+                << std::chrono::duration<double>(start_ - t0).count() << " s; started ("
+                << info.mode << ", run " << o_.dds.run << ", domain " << o_.dds.domain << ")\n"
+                << std::flush;
+      follow(writer, tracker, info);
+      info.last_step = s_.steps;
+      wait_done(std::chrono::seconds(2));
+      code = tracker.all_converged() ? 0 : 1;
+    } catch (const std::exception& e) {
+      info.error = e.what();
+      publish_control(control_w_, msg::RUN_STOP, info.error);
+      std::cerr << "error: " << info.error << '\n';
+    }
+    info.wall_time_s = std::chrono::duration<double>(Clock_t::now() - t0).count();
+    try {
+      writer.finish();  // what was recorded so far is kept
+      util::write_file_atomic((fs::path(dir_) / "summary.json").string(),
+                              sim::summary_json(s_, info, tracker.tracking()));
+    } catch (const std::exception& e) {
+      std::cerr << "error: " << e.what() << '\n';
+      code = 2;
+    }
+    if (info.error.empty()) std::cout << sim::final_table(s_, info, tracker.tracking());
+    std::cout << "wrote " << dir_ << "/trajectory.csv, " << dir_ << "/summary.json\n" << std::flush;
+    publish_status(status_w_, "monitor", code == 2 ? msg::AGENT_FAILED : msg::AGENT_DONE, s_.steps,
+                   info.error);
+    control_w_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
+    return code;
+  }
+
+  void check_signal() {
+    if (stop_requested()) throw Failure("interrupted");
+  }
+
+  /// Reads statuses and control; throws on a failed agent, an unknown UAV, or a STOP.
+  void poll_status(bool running) {
+    msg::AgentStatus st;
+    dds::SampleInfo info;
+    while (status_r_->take_next_sample(&st, &info) == kOk) {
+      const std::string id = st.uav().to_string();
+      if (!info.valid_data || id == "monitor") continue;
+      const auto i = s_.formation.find(id);
+      if (!i)
+        throw Failure("UAV '" + id + "' takes part in run " + o_.dds.run +
+                      " but is not in the topology " + s_.topology_path);
+      seen_[*i] = true;
+      state_[*i] = st.state();
+      const std::string reason = st.reason().to_string();
+      const std::string stopped = "stopped: ";
+      if (st.state() == msg::AGENT_FAILED && reason.rfind(stopped, 0) == 0)
+        throw Failure(reason.substr(stopped.size()));  // it obeyed a STOP: report the cause
+      if (st.state() == msg::AGENT_FAILED)
+        throw Failure("UAV " + id + " failed" +
+                      (st.step() >= 0 ? " after step " + std::to_string(st.step()) : "") + ": " +
+                      st.reason().to_string());
+    }
+    msg::RunControl c;
+    while (control_r_->take_next_sample(&c, &info) == kOk)
+      if (info.valid_data && c.command() == msg::RUN_STOP && c.reason().size() > 0 &&
+          info.sample_identity.writer_guid() != control_w_->guid())
+        throw Failure(c.reason().to_string());
+    if (!running) return;
+    for (topology::UavIndex i = 0; i < readers_.size(); ++i) {
+      if (next_[i] > s_.steps) continue;
+      dds::LivelinessChangedStatus live;
+      readers_[i]->get_liveliness_changed_status(live);
+      if (live.not_alive_count > 0 && live.alive_count == 0)
+        throw Failure("UAV " + s_.formation.uav(i).id +
+                      " vanished after step " + std::to_string(through_[i]) +
+                      " (its DDS writer is no longer alive: the agent died or lost the network)");
+    }
+  }
+
+  /// After the last record: stay (at most `timeout`) until every agent has said DONE, so that
+  /// an agent's wait for its DONE to be acknowledged ends at once instead of waiting for the
+  /// monitor's participant to vanish (slow through a Discovery Server).
+  void wait_done(std::chrono::seconds timeout) {
+    const auto deadline = Clock_t::now() + timeout;
+    while (Clock_t::now() < deadline) {
+      poll_status(false);
+      if (std::all_of(state_.begin(), state_.end(), [](auto st) { return st == msg::AGENT_DONE; })) return;
+      notifier_.wait_for(std::chrono::milliseconds(20));
+    }
+  }
+
+  void wait_for_agents() {
+    const auto deadline = Clock_t::now() + o_.start_timeout;
+    auto next_report = Clock_t::now() + std::chrono::seconds(5);
+    for (;;) {
+      check_signal();
+      poll_status(false);
+      std::vector<std::string> missing;
+      for (topology::UavIndex i = 0; i < s_.formation.size(); ++i) {
+        dds::SubscriptionMatchedStatus m;
+        readers_[i]->get_subscription_matched_status(m);
+        if (state_[i] != msg::AGENT_READY || m.current_count < 1)
+          missing.push_back(s_.formation.uav(i).id + (seen_[i] ? " (" + to_string(state_[i]) + ")"
+                                                               : " (never appeared)"));
+      }
+      if (missing.empty()) return;
+      std::string list;
+      for (const auto& m : missing) list += (list.empty() ? "" : ", ") + m;
+      if (Clock_t::now() > next_report) {
+        std::cout << "waiting for " << missing.size() << " UAV(s): " << list << '\n' << std::flush;
+        next_report += std::chrono::seconds(5);
+      }
+      if (Clock_t::now() > deadline)
+        throw Failure("not ready after " + std::to_string(o_.start_timeout.count()) +
+                      " s: " + list);
+      notifier_.wait_for(std::chrono::milliseconds(50));
+    }
+  }
+
+  /// The recorded step after step k; s_.steps + 1 after the last one.
+  std::int64_t next_recorded(std::int64_t k) const {
+    if (k >= s_.steps) return s_.steps + 1;
+    return std::min(s_.steps, (k / s_.record_every + 1) * s_.record_every);
+  }
+
+  /// Realtime: queues `from` again as UAV i's record of step next_[i] (its sample did not come)
+  /// and moves on to the next recorded step; counted in held_steps.
+  void hold(topology::UavIndex i, const core::Sample& from) {
+    core::Sample h = from;
+    h.step = next_[i];
+    h.t = static_cast<double>(h.step) * s_.dt;
+    queues_[i].push_back(std::move(h));
+    next_[i] = next_recorded(next_[i]);
+    ++held_;
+  }
+
+  /// Takes one record message of UAV i into its queue; false when none was available.
+  bool take(topology::UavIndex i) {
+    dds::SampleInfo info;
+    if (readers_[i]->take_next_sample(&in_, &info) != kOk) return false;
+    if (!info.valid_data) return true;
+    const std::string& id = s_.formation.uav(i).id;
+    codec_.check("UAV " + id, in_.stride(), in_.values(), in_.steps().size());
+    for (std::size_t r = 0; r < in_.steps().size(); ++r) {
+      const std::int64_t step = in_.steps()[r];
+      if (step < next_[i]) continue;
+      if (step > next_[i]) {
+        if (o_.clock == Clock::kLockstep)
+          throw Failure("UAV " + id + " sent step " + std::to_string(step) +
+                        ", expected step " + std::to_string(next_[i]));
+        // realtime: hold the previous sample over the gap
+        while (next_[i] < step && !queues_[i].empty()) hold(i, queues_[i].back());
+        next_[i] = step;
+      }
+      if (!s_.recorded(step))
+        throw Failure("UAV " + id + " sent step " + std::to_string(step) +
+                      " as a record, but it is not a recorded step");
+      core::Sample x;
+      codec_.read(in_.values(), r, step, x);
+      last_[i] = x;
+      queues_[i].push_back(std::move(x));
+      next_[i] = next_recorded(step);
+    }
+    const std::int64_t span = in_.through() - through_[i];
+    through_[i] = std::max(through_[i], in_.through());
+    last_outside_[i] = in_.last_outside();
+    if (!credits_.empty() && span > 0) credits_[i].taken(through_[i], static_cast<std::size_t>(span));
+    last_progress_ = Clock_t::now();
+    return true;
+  }
+
+  /// What the live view shows of each UAV.
+  std::vector<LiveUav> live_uavs() const {
+    std::vector<LiveUav> v(s_.formation.size());
+    for (topology::UavIndex i = 0; i < v.size(); ++i) {
+      switch (state_[i]) {
+        case msg::AGENT_STARTING: v[i].state = LiveUav::State::kStarting; break;
+        case msg::AGENT_READY: v[i].state = LiveUav::State::kReady; break;
+        case msg::AGENT_RUNNING: v[i].state = LiveUav::State::kRunning; break;
+        case msg::AGENT_DONE: v[i].state = LiveUav::State::kDone; break;
+        case msg::AGENT_FAILED: v[i].state = LiveUav::State::kFailed; break;
+      }
+      for (Eigen::Index c = 0; c < last_[i].gain_norm.size(); ++c)
+        v[i].gain_norm = std::max(v[i].gain_norm, last_[i].gain_norm[c]);
+      v[i].leader = s_.formation.uav(i).leader;
+    }
+    return v;
+  }
+
+  void follow(sim::TrajectoryWriter& writer, sim::FormationTracker& tracker, sim::RunInfo& info) {
+    const auto n = s_.formation.size();
+    std::vector<const core::Sample*> samples(n);
+    last_progress_ = Clock_t::now();
+    const auto interval = view_->interval();
+    auto next_print = Clock_t::now() + interval;
+    std::int64_t k = 0;
+    while (k <= s_.steps) {
+      check_signal();
+      poll_status(true);
+      // Take only from the UAVs that hold the frontier back: the others stay in DDS, so their
+      // writers feel the back-pressure and memory stays bounded.
+      bool took = false;
+      for (topology::UavIndex i = 0; i < n; ++i)
+        if (queues_[i].empty()) took = take(i) || took;
+      bool all = true;
+      for (const auto& q : queues_) all = all && !q.empty();
+      // k runs over the recorded steps only: that is all the monitor receives.
+      while (all && k <= s_.steps) {
+        for (topology::UavIndex i = 0; i < n; ++i) samples[i] = &queues_[i].front();
+        tracker.observe_recorded(k, samples, last_outside_);
+        writer.write(k, samples);
+        info.last_step = k;
+        for (auto& q : queues_) q.pop_front();
+        k = next_recorded(k);
+        for (const auto& q : queues_) all = all && !q.empty();
+      }
+      if (Clock_t::now() >= next_print) {
+        view_->show(info.last_step + 1, tracker.tracking(), live_uavs(), events_);
+        next_print = Clock_t::now() + interval;
+      }
+      if (k > s_.steps) break;
+      if (!took && !all) {
+        // A UAV that is done but whose last samples never came: realtime holds its last sample
+        // to the end (and counts it); lockstep cannot lose data, so that is an error.
+        for (topology::UavIndex i = 0; i < n; ++i) {
+          if (!queues_[i].empty() || state_[i] != msg::AGENT_DONE || take(i)) continue;
+          if (o_.clock == Clock::kLockstep || next_[i] == 0)
+            throw Failure("UAV " + s_.formation.uav(i).id + " is done but its samples from step " +
+                          std::to_string(next_[i]) + " on never arrived");
+          hold(i, last_[i]);
+          last_progress_ = Clock_t::now();
+        }
+        if (Clock_t::now() - last_progress_ > o_.stall_timeout) {
+          std::string waiting;
+          for (topology::UavIndex i = 0; i < n; ++i)
+            if (queues_[i].empty()) waiting += (waiting.empty() ? "" : ", ") + s_.formation.uav(i).id;
+          throw Failure("no progress for " + std::to_string(o_.stall_timeout.count()) +
+                        " s; waiting for step " + std::to_string(k) + " of " + waiting);
+        }
+        notifier_.wait_for(std::chrono::milliseconds(20));
+      }
+    }
+    info.held_steps = held_;
+  }
+
+  AgentOptions o_;
+  scenario::Scenario s_;
+  SampleCodec codec_;
+  std::vector<scenario::UavPlan> plans_;
+  std::string dir_;
+  Notifier notifier_;
+  std::unique_ptr<Dds> dds_;
+  dds::DataWriter* status_w_ = nullptr;
+  dds::DataReader* status_r_ = nullptr;
+  dds::DataWriter* control_w_ = nullptr;
+  dds::DataReader* control_r_ = nullptr;
+  std::vector<CreditReporter> credits_;  ///< lockstep: per UAV
+  std::vector<dds::DataReader*> readers_;
+  std::vector<std::deque<core::Sample>> queues_;
+  std::vector<msg::AgentState> state_;
+  std::vector<bool> seen_;
+  std::vector<std::int64_t> next_;
+  std::vector<core::Sample> last_;  ///< newest sample of each UAV (realtime hold)
+  msg::UavRecords in_;
+  std::vector<std::int64_t> through_;       ///< per UAV: steps covered by its records so far
+  std::vector<std::int64_t> last_outside_;  ///< per follower: its own tracking (UavRecords)
+  Clock_t::time_point start_, last_progress_;
+  std::unique_ptr<LiveView> view_;
+  std::vector<sim::Event> events_;  ///< the run's events so far
+  std::int64_t held_ = 0;
+};
+
+
+Monitor::Monitor(const AgentOptions& o) : impl_(std::make_unique<Impl>(o)) {}
+Monitor::~Monitor() = default;
+int Monitor::run() { return impl_->run(); }
+
+}  // namespace wingman::agents
