@@ -44,6 +44,7 @@ struct Child {
   std::string name;  ///< UAV id, or "monitor"
   std::string log;
   bool running = true;
+  bool reported = false;  ///< its death was reported as a loss during the run
   int status = 0;
   rusage usage{};    ///< what wait4 reported when it was reaped
 };
@@ -227,7 +228,7 @@ int launch(agents::AgentOptions& o) {
     margs.insert(margs.end(), {"--out", dir, "--participant-id", std::to_string(next_id++)});
     if (o.plain) margs.push_back("--plain");
     monitor_pid = util::spawn(margs, "");
-    children[monitor_pid] = Child{"monitor", "", true, 0, {}};
+    children[monitor_pid] = Child{"monitor", "", true, false, 0, {}};
     order.push_back(monitor_pid);
     for (topology::UavIndex i : s.formation.topological_order()) {
       const std::string id = s.formation.uav(i).id;
@@ -238,7 +239,7 @@ int launch(agents::AgentOptions& o) {
       const std::string log = (logs / (id + ".log")).string();
       fs::remove(log, ec);
       const int pid = util::spawn(aargs, log);
-      children[pid] = Child{id, log, true, 0, {}};
+      children[pid] = Child{id, log, true, false, 0, {}};
       order.push_back(pid);
     }
   } catch (const std::exception& e) {
@@ -290,9 +291,14 @@ int launch(agents::AgentOptions& o) {
     }
     const bool ok = WIFEXITED(st) && WEXITSTATUS(st) == 0;
     if (!ok && failure.empty() && !g_interrupt) {
-      failure = "UAV " + it->second.name + ": agent " + util::describe_exit(st) + " (log: " +
-                it->second.log + ")";
-      agents::publish_control(stop, msg::RUN_STOP, failure);
+      // An agent that died is lost to the formation, not the end of the run: its followers fly
+      // on (failover, see sim/links.h); a failure it reported (FAILED) still ends the run at
+      // the monitor. The monitor counts it as an unplanned loss (exit code 3).
+      const std::string why = "agent " + util::describe_exit(st);
+      std::cerr << "warning: UAV " << it->second.name << ": " << why << " (log: " << it->second.log
+                << "); the formation flies on without it\n";
+      agents::publish_control(stop, msg::RUN_LOST, why, it->second.name);
+      it->second.reported = true;
     }
   }
 
@@ -334,7 +340,7 @@ int launch(agents::AgentOptions& o) {
   if (server) server->stop();
   for (const auto& [pid, c] : children)
     if (c.name != "monitor" && !(WIFEXITED(c.status) && WEXITSTATUS(c.status) == 0) &&
-        failure.empty() && !g_interrupt)
+        failure.empty() && !g_interrupt && !c.reported)
       std::cerr << "warning: UAV " << c.name << ": agent " << util::describe_exit(c.status)
                 << " (log: " << c.log << ")\n";
   if (monitor_pid <= 0) return 2;

@@ -278,9 +278,21 @@ TEST(Step, FollowerFirstStepIsTheLawAndSizesAreChecked) {
   // u = k1^T (x - xm) + k2 um + k3^T xm + k50
   EXPECT_DOUBLE_EQ(ws.u[0], 2.0 * 0.03 - 0.5);
   EXPECT_DOUBLE_EQ(ws.u[1], 0.05);
+  const Eigen::VectorXd u0 = ws.u;
   EXPECT_EQ(message_of([&] { w.step(5, &ls); }), "UAV wing: step 5 called, step 1 expected");
-  EXPECT_EQ(message_of([&] { w.step(1, &ls); }),
-            "UAV wing: leader sample of step 0 with 4 states does not fit step 1 with 4 states");
+  Sample future = ls;
+  future.step = 2;
+  EXPECT_EQ(message_of([&] { w.step(1, &future); }),
+            "UAV wing: leader sample of step 2 with 4 states does not fit step 1 with 4 states");
+  // No reference (stale or missing data): the input of the last step is held and the gains
+  // stay frozen; a held sample of an earlier step is used as it is.
+  const MatrixXd gains = w.gains(0);
+  const Sample& held = w.step(1, nullptr);
+  EXPECT_EQ(held.u, u0);
+  EXPECT_EQ(w.gains(0), gains);
+  const Sample& late = w.step(2, &ls);  // the leader's sample of step 0, two steps late
+  EXPECT_EQ(late.step, 2);
+  EXPECT_NE(w.gains(0), gains);  // adapting again
   ChannelConfig bad = f;
   bad.theta0 = MatrixXd::Zero(2, 3);
   EXPECT_EQ(message_of([&] { UavSim(UavConfig{"x", 1e-3, {bad}}); }),

@@ -124,12 +124,12 @@ TEST(Distributed, RealtimeConvergesOnPaper) {
   fs::remove_all(dir);
 }
 
-TEST(Distributed, KillingAnAgentGivesExitTwoNamingIt) {
+TEST(Distributed, KillingAnAgentIsALossTheRunSurvives) {
   const fs::path dir = temp_dir("kill");
   const fs::path out = dir / "launcher.out";
   const int launcher = wingman::util::spawn(
       {kWingman, "run", (kSource / "scenarios/tree15.yaml").string(), "--out",
-       (dir / "run").string(), "--domain", "44", "--run", run_id("kill"), "--stall-timeout", "20"},
+       (dir / "run").string(), "--domain", "44", "--run", run_id("kill"), "--stall-timeout", "60"},
       out.string());
   // Wait (bounded) until the run has recorded at least a second of sim time, then kill one agent.
   const bool progressed = wait_for_progress(out, 1.0, std::chrono::seconds(60));
@@ -140,18 +140,25 @@ TEST(Distributed, KillingAnAgentGivesExitTwoNamingIt) {
     FAIL() << "no progress, or not one agent b1 (" << victim.size() << "): " << read(out);
   }
   ::kill(victim[0], SIGKILL);
-  const auto done = wait_or_kill(launcher, std::chrono::seconds(90));
+  const auto done = wait_or_kill(launcher, std::chrono::seconds(120));
   ASSERT_TRUE(done) << "the launcher did not end: " << read(out);
   const int status = *done;
   EXPECT_TRUE(WIFEXITED(status));
-  EXPECT_EQ(WEXITSTATUS(status), 2) << read(out);
+  // The run completes; exit code 3: a UAV was lost without a plan.
+  EXPECT_EQ(WEXITSTATUS(status), 3) << read(out);
   const std::string text = read(out);
-  EXPECT_NE(text.find("error: UAV b1: agent killed by signal 9"), std::string::npos) << text;
-  // What was recorded so far is kept, and says it failed.
-  EXPECT_NE(read(dir / "run/summary.json").find("\"status\": \"failed\""), std::string::npos);
-  EXPECT_GT(read(dir / "run/trajectory.csv").size(), 100u);
-  // Nothing is left running.
-  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  EXPECT_NE(text.find("warning: UAV b1: agent killed by signal 9"), std::string::npos) << text;
+  const std::string js = read(dir / "run/summary.json");
+  EXPECT_NE(js.find("\"status\": \"completed\""), std::string::npos) << js;
+  EXPECT_NE(js.find("\"kind\": \"lost\",\n      \"uav\": \"b1\""), std::string::npos) << js;
+  EXPECT_NE(js.find("killed by signal 9"), std::string::npos) << js;
+  EXPECT_NE(js.find("\"unplanned_losses\": 1"), std::string::npos) << js;
+  // Every other UAV flew to the end: the last step has a row for each of the 14 others.
+  const std::string tr = read(dir / "run/trajectory.csv");
+  EXPECT_NE(tr.find("\n120,b11,"), std::string::npos);
+  EXPECT_NE(tr.find("\n120,b2,"), std::string::npos);
+  EXPECT_EQ(tr.find("\n120,b1,"), std::string::npos);
+  // Nothing is left running (the launcher reaped every child before it ended).
   EXPECT_TRUE(processes_with({"--run", run_id("kill")}).empty());
   fs::remove_all(dir);
 }

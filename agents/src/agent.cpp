@@ -4,6 +4,8 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <deque>
+#include <tuple>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -12,6 +14,7 @@
 #include "wingman/agents/dds.h"
 #include "wingman/agents/leader_input.h"
 #include "wingman/agents/runtime.h"
+#include "wingman/sim/links.h"
 #include "wingman/sim/sim.h"
 
 namespace wingman::agents {
@@ -34,8 +37,21 @@ struct Agent::Impl {
     index_ = *idx;
     uav_ = std::make_unique<core::UavSim>(scenario::plan_uav(s_, index_).config);
     const auto& tu = s_.formation.uav(index_);
+    flying_on_ = tu.leader;
     if (tu.leader) tracker_.emplace(s_.tolerance);
-    followers_ = static_cast<int>(tu.children.size());
+    sim::LinkModel::Mode mode;
+    if (o.clock == Clock::kRealtime) {
+      mode.observed = index_;
+      mode.grandparent_always = true;
+    }
+    model_ = std::make_unique<sim::LinkModel>(s_, mode);
+    // Our readers: every follower that may take samples from us (nominal, backup, switch,
+    // grandparent), and the monitor.
+    for (topology::UavIndex j = 0; j < s_.formation.size(); ++j) {
+      const auto& c = model_->candidates(j);
+      if (std::find(c.begin(), c.end(), index_) != c.end()) readers_.push_back(j);
+    }
+    followers_ = static_cast<int>(readers_.size());
     dds_ = std::make_unique<Dds>(o.dds, "wingman-agent " + o.uav);
     status_ = dds_->status_writer();
     control_ = dds_->control_reader(&notifier_);
@@ -47,12 +63,12 @@ struct Agent::Impl {
     out_.stride(codec_.stride());
     rec_.stride(codec_.stride());
     if (tu.leader)
-      leader_ = std::make_unique<LeaderInput>(*dds_, o_, s_, codec_, o.uav,
-                                              s_.formation.uav(*tu.leader).id, notifier_,
+      leader_ = std::make_unique<LeaderInput>(*dds_, o_, s_, codec_, index_,
+                                              model_->candidates(index_), notifier_,
                                               [this] { check_stop(); });
     if (o.clock == Clock::kLockstep) {
       consumed_r_ = dds_->consumed_reader(o.uav, &notifier_);
-      for (auto c : tu.children) consumed_[s_.formation.uav(c).id] = -1;
+      for (auto j : readers_) consumed_[s_.formation.uav(j).id] = -1;
       consumed_["monitor"] = -1;
       window_ = static_cast<std::int64_t>(kLockstepWindow * o.batch);
     }
@@ -63,8 +79,9 @@ struct Agent::Impl {
       publish_status(status_, o_.uav, msg::AGENT_STARTING, -1);
       wait_ready();
       publish_status(status_, o_.uav, msg::AGENT_READY, -1);
-      spdlog::info("ready: {} follower(s) and the monitor matched{}", followers_,
-                   leader_ ? ", leader " + leader_->leader() + " matched" : "");
+      spdlog::info("ready: {} reader(s) of our samples and the monitor matched{}", followers_,
+                   leader_ ? ", leaders matched: " + std::to_string(model_->candidates(index_).size())
+                           : "");
       wait_start();
       publish_status(status_, o_.uav, msg::AGENT_RUNNING, -1);
       const auto t0 = Clock_t::now();
@@ -73,6 +90,7 @@ struct Agent::Impl {
       else
         run_realtime();
       const double secs = std::chrono::duration<double>(Clock_t::now() - t0).count();
+      if (lost_) return leave(secs);
       // DONE only once every subscriber has our samples: DONE travels on another topic and can
       // overtake the last samples (seen between containers on a bridge network), and the monitor
       // takes DONE with samples missing as lost data.
@@ -108,6 +126,7 @@ struct Agent::Impl {
       if (!info.valid_data) continue;
       if (c.command() == msg::RUN_STOP) throw Failure("stopped: " + c.reason().to_string());
       if (c.command() == msg::RUN_START) started_ = true;
+      if (c.command() == msg::RUN_LOST) lost_notice(c.uav().to_string(), c.reason().to_string());
     }
   }
 
@@ -118,7 +137,8 @@ struct Agent::Impl {
       dds::PublicationMatchedStatus pub, rec;
       if (writer_) writer_->get_publication_matched_status(pub);
       records_w_->get_publication_matched_status(rec);
-      const bool leader_ok = !leader_ || leader_->matched();
+      const std::string unmatched = leader_ ? leader_->unmatched() : "";
+      const bool leader_ok = unmatched.empty();
       const bool followers_ok = pub.current_count >= followers_, monitor_ok = rec.current_count >= 1;
       if (followers_ok && monitor_ok && leader_ok) return;
       if (Clock_t::now() > deadline) {
@@ -126,7 +146,7 @@ struct Agent::Impl {
         if (!followers_ok)
           missing.push_back(fmt::format("{} of its {} followers", followers_ - pub.current_count, followers_));
         if (!monitor_ok) missing.push_back("the monitor");
-        if (!leader_ok) missing.push_back("its leader " + leader_->leader());
+        if (!leader_ok) missing.push_back("its leader(s) " + unmatched);
         std::string what;
         for (const auto& m : missing) what += (what.empty() ? "" : " and ") + m;
         throw Failure(fmt::format("timed out after {} s waiting for {}", o_.start_timeout.count(), what));
@@ -157,7 +177,8 @@ struct Agent::Impl {
       if (it != consumed_.end()) it->second = std::max(it->second, c.step());
     }
     std::int64_t m = std::numeric_limits<std::int64_t>::max();
-    for (const auto& [r, k] : consumed_) m = std::min(m, k);
+    for (const auto& [r, k] : consumed_)
+      if (!gone(r)) m = std::min(m, k);
     return m;
   }
 
@@ -173,7 +194,7 @@ struct Agent::Impl {
         if (Clock_t::now() > deadline) {
           std::string lagging;
           for (const auto& [r, k] : consumed_)
-            if (last - k > window_) lagging += (lagging.empty() ? "" : ", ") + r + " (step " + std::to_string(k) + ")";
+            if (!gone(r) && last - k > window_) lagging += (lagging.empty() ? "" : ", ") + r + " (step " + std::to_string(k) + ")";
           throw Failure(fmt::format("readers took no samples for {} s: {}", o_.stall_timeout.count(), lagging));
         }
         notifier_.wait_for(std::chrono::milliseconds(20));
@@ -181,6 +202,8 @@ struct Agent::Impl {
     }
     rec_.through(last);
     rec_.last_outside(tracker_ ? tracker_->last_outside() : -1);
+    rec_.leader(model_->leader(index_) ? s_.formation.uav(*model_->leader(index_)).id : "");
+    rec_.no_reference_steps(model_->held_steps(index_));
     write(writer_, out_, last);
     // Lockstep: every flush, for the credits. Realtime: the monitor is decimated, at most one
     // message per kRealtimeRecordPeriod of wall time (and the last step), however fast agents
@@ -189,10 +212,24 @@ struct Agent::Impl {
         o_.clock == Clock::kLockstep || last == s_.steps ||
         (!rec_.steps().empty() && Clock_t::now() - last_record_ >= kRealtimeRecordPeriod);
     if (records_due) {
+      // Our events up to the step after `last` (a "lost" one takes effect there), 16 a message.
+      rec_.events().clear();
+      while (!events_.empty() && rec_.events().size() < 16 && events_.front().step <= last + 1) {
+        const sim::Event& e = events_.front();
+        msg::LinkEvent m;
+        m.step(e.step);
+        m.kind(e.kind);
+        m.from(e.from);
+        m.to(e.to);
+        m.cause(e.cause.substr(0, 64));
+        rec_.events().push_back(m);
+        events_.pop_front();
+      }
       write(records_w_, rec_, last);
       last_record_ = Clock_t::now();
       rec_.steps().clear();
       rec_.values().clear();
+      rec_.events().clear();
     }
     last_step_ = last;
     out_.values().clear();
@@ -211,9 +248,10 @@ struct Agent::Impl {
     }
   }
 
-  /// After step k: the sample for the followers, the record for the monitor, our tracking.
-  void add(std::int64_t k, const core::Sample& x, const core::Sample* leader) {
-    if (tracker_) tracker_->observe(k, x.x, leader->x);
+  /// After step k: the sample for the followers, the record for the monitor, our tracking
+  /// (against `track`: the current leader's sample of step k, or what we hold of it).
+  void add(std::int64_t k, const core::Sample& x, const core::Sample* track) {
+    if (tracker_ && track) tracker_->observe(k, x.x, track->x);
     if (writer_) {
       if (out_.values().empty()) out_.first_step(k);
       codec_.append(x, out_.values());
@@ -225,36 +263,103 @@ struct Agent::Impl {
     through_ = k;
   }
 
+  /// Whether reader `r` (a UAV id, or "monitor") has left the formation: no credit from it is
+  /// waited for any more.
+  bool gone(const std::string& r) const {
+    if (r == "monitor") return false;
+    const auto j = s_.formation.find(r);
+    return j && model_->lost_at(*j) >= 0 && model_->lost_at(*j) <= std::max<std::int64_t>(through_ + 1, 0);
+  }
+
+  /// The launcher saw UAV `id` die without a plan.
+  void lost_notice(const std::string& id, const std::string& why) {
+    const auto j = s_.formation.find(id);
+    if (!j || *j == index_) return;
+    std::int64_t last = through_;  // what we know it computed: what we hold of it, else our step
+    if (leader_)
+      if (const core::Sample* x = leader_->newest(*j)) last = std::max(last, x->step);
+    spdlog::warn("UAV {} is lost ({}); flying on without it", id, why);
+    model_->lose(*j, last, why);
+    take_events();
+  }
+
+  /// The model's events that are ours, for the records.
+  void take_events() {
+    for (auto& e : model_->take_events())
+      if (e.uav == o_.uav) {
+        spdlog::info("{}", sim::to_string(e));
+        events_.push_back(std::move(e));
+      }
+  }
+
+  /// Step k of a follower: the leader the model chose (re-parenting the controller when it
+  /// changed), its sample for the law (null: none usable, hold) and for the tracking.
+  std::pair<const core::Sample*, const core::Sample*> inputs(std::int64_t k) {
+    for (;;) {
+      const topology::UavIndex l = *model_->leader(index_);
+      if (model_->leader(index_) != flying_on_) {
+        uav_->reparent(scenario::plan_uav_against(s_, index_, l).config);
+        flying_on_ = l;
+        spdlog::info("re-parented onto {} at step {}", s_.formation.uav(l).id, k);
+      }
+      if (o_.clock == Clock::kLockstep && !model_->lost(l)) {
+        leader_->poll(k);
+        if (!leader_->at(l, k)) {
+          flush();  // never wait for input while holding output others may need
+          leader_->wait(l, k, [&] { return model_->lost(l) || model_->leader(index_) != l; });
+          if (model_->lost(l) || model_->leader(index_) != l) continue;  // decided again
+        }
+      }
+      const auto j = model_->sample_step(index_);
+      const core::Sample* ref = j ? leader_->at(l, *j) : nullptr;
+      if (j && !ref && o_.clock == Clock::kLockstep)
+        throw Failure(fmt::format("internal: sample {} of UAV {} is not held", *j, s_.formation.uav(l).id));
+      const core::Sample* track = model_->lost(l) ? leader_->last_recorded(l)
+                                  : o_.clock == Clock::kLockstep ? leader_->at(l, k)
+                                  : ref ? ref : leader_->newest(l);
+      return {ref, track};
+    }
+  }
+
   void run_lockstep() {
     out_.values().reserve(o_.batch * codec_.stride());
+    const std::int64_t keep = s_.faults.stale_after + 1;
     for (std::int64_t k = 0; k <= s_.steps; ++k) {
-      const core::Sample* ls = nullptr;
-      if (leader_) {
-        if (!leader_->ready()) flush();  // never wait for input while holding output others need
-        ls = &leader_->at(k);
+      model_->advance(k);
+      take_events();
+      if (model_->lost(index_)) {
+        lost_ = true;
+        break;
       }
-      const core::Sample& x = uav_->step(k, ls);
-      add(k, x, ls);
-      if (leader_) leader_->pop();
-      if (static_cast<std::size_t>(through_ - last_step_) >= o_.batch) {
+      const core::Sample* ref = nullptr;
+      const core::Sample* track = nullptr;
+      if (leader_) {
+        std::tie(ref, track) = inputs(k);
+        if ((k & 63) == 0) leader_->trim(k - keep);
+      }
+      const core::Sample& x = uav_->step(k, ref);
+      add(k, x, track);
+      if (static_cast<std::size_t>(through_ - last_step_) >= o_.batch || events_.size() >= 16) {
         flush();
         check_stop();
       }
     }
     flush();
+    while (!events_.empty()) flush_events();
   }
 
   /// Realtime: steps in chunks of one publish period (1 / --publish-rate of wall time, at most
-  /// kMaxBatch steps). A chunk is computed once the wall clock reaches its last step, on the
-  /// newest leader sample held then (zero-order hold), and published at once: nothing is
-  /// computed ahead of its time, and an agent wakes once per period, not once per step.
+  /// kMaxBatch steps). A chunk is computed once the wall clock reaches its last step, on what
+  /// has arrived by then (the link model picks the sample; stale data: hold, see
+  /// sim/links.h), and published at once: nothing is computed ahead of its time, and an agent
+  /// wakes once per period, not once per step.
   void run_realtime() {
     const auto t0 = Clock_t::now();
     const double step_wall = s_.dt / o_.rate;  // wall seconds per step
     const auto every = static_cast<std::int64_t>(std::clamp(
         std::floor(1.0 / (o_.publish_rate * step_wall)), 1.0, static_cast<double>(kMaxBatch)));
-    core::Sample held;
-    for (std::int64_t k0 = 0; k0 <= s_.steps; k0 += every) {
+    const std::int64_t keep = s_.faults.stale_after + 1;
+    for (std::int64_t k0 = 0; k0 <= s_.steps && !lost_; k0 += every) {
       const std::int64_t k1 = std::min(s_.steps, k0 + every - 1);
       const auto target = t0 + std::chrono::duration_cast<Clock_t::duration>(
                                    std::chrono::duration<double>(static_cast<double>(k1) * step_wall));
@@ -264,16 +369,53 @@ struct Agent::Impl {
       }
       last_lag_ms_ = std::chrono::duration<double, std::milli>(Clock_t::now() - target).count();
       worst_lag_ms_ = std::max(worst_lag_ms_, last_lag_ms_);
-      if (leader_) held = leader_->newest(k0);
+      if (leader_) {
+        leader_->poll_realtime(*model_);
+        leader_->trim(k0 - keep);
+      }
       for (std::int64_t k = k0; k <= k1; ++k) {
-        held.step = k;
-        const core::Sample* ls = leader_ ? &held : nullptr;
-        const core::Sample& x = uav_->step(k, ls);
-        add(k, x, ls);
+        model_->advance(k);
+        take_events();
+        if (model_->lost(index_)) {
+          lost_ = true;
+          break;
+        }
+        const core::Sample* ref = nullptr;
+        const core::Sample* track = nullptr;
+        if (leader_) std::tie(ref, track) = inputs(k);
+        const core::Sample& x = uav_->step(k, ref);
+        add(k, x, track);
       }
       flush();
       check_stop();
     }
+    while (!events_.empty()) flush_events();
+  }
+
+  /// Sends the records that are left, with the events still pending.
+  void flush_events() {
+    last_record_ = {};
+    const std::int64_t last = through_;
+    last_step_ = through_ - 1;  // forces a record message (no new samples: none are sent)
+    through_ = last;
+    const auto before = events_.size();
+    auto* w = writer_;
+    writer_ = nullptr;
+    flush();
+    writer_ = w;
+    if (events_.size() == before) events_.clear();  // nothing could go out: do not spin
+  }
+
+  /// A planned loss (or orphaning): this UAV leaves at step through_ + 1. Its samples and
+  /// records so far are out; it credits all it took, says LOST, and ends with exit code 0.
+  int leave(double secs) {
+    if (leader_) leader_->finish();
+    for (auto* w : {writer_, records_w_})
+      if (w) w->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(10, 0));
+    publish_status(status_, o_.uav, msg::AGENT_LOST, through_, "left the formation");
+    status_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
+    spdlog::info("lost at step {} as planned, after {:.3f} s", through_ + 1, secs);
+    return 0;
   }
 
   AgentOptions o_;
@@ -289,7 +431,12 @@ struct Agent::Impl {
   dds::DataReader* control_ = nullptr;
   dds::DataWriter* writer_ = nullptr;     ///< samples, for our followers (null: none)
   dds::DataWriter* records_w_ = nullptr;  ///< records, for the monitor
-  std::unique_ptr<LeaderInput> leader_;   ///< followers: the leader's samples
+  std::unique_ptr<LeaderInput> leader_;   ///< followers: the samples of every possible leader
+  std::unique_ptr<sim::LinkModel> model_;  ///< who we follow, which sample, failover
+  std::optional<topology::UavIndex> flying_on_;  ///< the leader our controller is planned for
+  std::vector<topology::UavIndex> readers_;  ///< followers that may read our samples
+  std::deque<sim::Event> events_;          ///< ours, not yet sent with the records
+  bool lost_ = false;                      ///< we left the formation (planned)
   dds::DataReader* consumed_r_ = nullptr;
   std::map<std::string, std::int64_t> consumed_;  ///< lockstep: reader -> last step it took
   std::int64_t window_ = 0;

@@ -360,6 +360,12 @@ void CreditReporter::taken(std::int64_t through, std::size_t batch) {
   credited_ = through;
 }
 
+void CreditReporter::finish(std::int64_t through) {
+  if (!w_ || through <= credited_) return;
+  publish_consumed(w_, reader_, uav_, through);
+  credited_ = through;
+}
+
 // The IDL bounds `values` to 20480 doubles: a full batch of the largest airframe the scenario
 // loader accepts (kMaxChannels channels of kMaxStates states and kMaxInputs inputs) fits.
 static_assert(kMaxBatch * (1 + core::kMaxChannels * (core::kMaxStates + core::kMaxInputs + 1)) <= 20480,
@@ -417,11 +423,13 @@ void publish_status(dds::DataWriter* w, const std::string& uav, msg::AgentState 
   w->write(&s);
 }
 
-void publish_control(dds::DataWriter* w, msg::RunCommand c, const std::string& reason) {
+void publish_control(dds::DataWriter* w, msg::RunCommand c, const std::string& reason,
+                     const std::string& uav) {
   if (!w) return;
   msg::RunControl m;
   m.command(c);
   m.reason(reason.substr(0, 500));
+  m.uav(uav.substr(0, 32));
   w->write(&m);
 }
 
@@ -432,6 +440,7 @@ std::string to_string(msg::AgentState s) {
     case msg::AGENT_RUNNING: return "running";
     case msg::AGENT_DONE: return "done";
     case msg::AGENT_FAILED: return "failed";
+    case msg::AGENT_LOST: return "lost";
   }
   return "?";
 }

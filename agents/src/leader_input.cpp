@@ -3,6 +3,8 @@
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <spdlog/fmt/fmt.h>
 
+#include <algorithm>
+
 #include "wingman/agents/runtime.h"
 
 namespace wingman::agents {
@@ -12,91 +14,151 @@ using Clock_t = std::chrono::steady_clock;
 using eprosima::fastrtps::types::ReturnCode_t;
 }  // namespace
 
+struct LeaderInput::Source {
+  topology::UavIndex index = 0;
+  std::string id;
+  dds::DataReader* reader = nullptr;
+  std::unique_ptr<CreditReporter> credits;  ///< lockstep
+  std::deque<core::Sample> samples;         ///< steps increasing (lockstep: consecutive)
+  core::Sample recorded;                    ///< newest recorded step taken
+  bool has_recorded = false;
+  std::int64_t next = 0;                    ///< lockstep: the step its next message must start at
+  std::int64_t taken = -1;                  ///< newest step taken
+};
+
 LeaderInput::LeaderInput(Dds& dds, const AgentOptions& o, const scenario::Scenario& s,
-                         const SampleCodec& codec, std::string me, std::string leader,
-                         Notifier& notifier, std::function<void()> check_stop)
-    : o_(o), codec_(codec), leader_(std::move(leader)), notifier_(notifier),
-      check_stop_(std::move(check_stop)) {
-  reader_ = dds.sample_reader(leader_, o.clock, &notifier_);
-  if (o.clock == Clock::kLockstep)
-    credits_ = std::make_unique<CreditReporter>(dds.consumed_writer(leader_), std::move(me),
-                                                leader_, s.steps);
+                         const SampleCodec& codec, topology::UavIndex me,
+                         const std::vector<topology::UavIndex>& sources, Notifier& notifier,
+                         std::function<void()> check_stop)
+    : o_(o), s_(s), codec_(codec), me_(me), notifier_(notifier), check_stop_(std::move(check_stop)) {
+  for (auto c : sources) {
+    auto src = std::make_unique<Source>();
+    src->index = c;
+    src->id = s.formation.uav(c).id;
+    src->reader = dds.sample_reader(src->id, o.clock, &notifier_);
+    if (o.clock == Clock::kLockstep)
+      src->credits = std::make_unique<CreditReporter>(dds.consumed_writer(src->id),
+                                                      s.formation.uav(me).id, src->id, s.steps);
+    sources_.push_back(std::move(src));
+  }
 }
 
 LeaderInput::~LeaderInput() = default;
 
-bool LeaderInput::matched() const {
-  dds::SubscriptionMatchedStatus sub;
-  reader_->get_subscription_matched_status(sub);
-  return sub.current_count >= 1;
-}
-
-std::optional<std::size_t> LeaderInput::take_message() {
-  dds::SampleInfo info;
-  if (reader_->take_next_sample(&in_, &info) != ReturnCode_t::RETCODE_OK) return std::nullopt;
-  if (!info.valid_data) return 0;
-  return codec_.check("leader " + leader_, in_.stride(), in_.values());
-}
-
-bool LeaderInput::take() {
-  const auto n = take_message();
-  if (!n) return false;
-  if (*n == 0) return true;
-  if (in_.first_step() != next_step_)
-    throw Failure(fmt::format("leader {} sent step {}, expected step {}", leader_, in_.first_step(),
-                              next_step_));
-  for (std::size_t i = 0; i < *n; ++i) {
-    codec_.read(in_.values(), i, next_step_, queue_.emplace_back());
-    ++next_step_;
+std::string LeaderInput::unmatched() const {
+  std::string out;
+  for (const auto& src : sources_) {
+    dds::SubscriptionMatchedStatus sub;
+    src->reader->get_subscription_matched_status(sub);
+    if (sub.current_count < 1) out += (out.empty() ? "" : ", ") + src->id;
   }
-  if (credits_) credits_->taken(next_step_ - 1, *n);
+  return out;
+}
+
+LeaderInput::Source* LeaderInput::find(topology::UavIndex c) const {
+  for (const auto& src : sources_)
+    if (src->index == c) return src.get();
+  return nullptr;
+}
+
+bool LeaderInput::take(Source& src) {
+  dds::SampleInfo info;
+  if (src.reader->take_next_sample(&in_, &info) != ReturnCode_t::RETCODE_OK) return false;
+  if (!info.valid_data) return true;
+  const std::size_t n = codec_.check("UAV " + src.id, in_.stride(), in_.values());
+  if (n == 0) return true;
+  if (in_.first_step() != src.next)
+    throw Failure(fmt::format("UAV {} sent step {}, expected step {}", src.id, in_.first_step(),
+                              src.next));
+  for (std::size_t i = 0; i < n; ++i) {
+    core::Sample& x = src.samples.emplace_back();
+    codec_.read(in_.values(), i, src.next, x);
+    if (s_.recorded(src.next)) {
+      src.recorded = x;
+      src.has_recorded = true;
+    }
+    ++src.next;
+  }
+  src.taken = src.next - 1;
+  if (src.credits) src.credits->taken(src.taken, n);
   return true;
 }
 
-bool LeaderInput::take_latest() {
-  const auto n = take_message();
-  if (!n) return false;
-  if (*n == 0) return true;
-  const std::int64_t step = in_.first_step() + static_cast<std::int64_t>(*n - 1);
-  codec_.read(in_.values(), *n - 1, step, held_);
-  have_ = true;
-  next_step_ = step + 1;
+bool LeaderInput::take_any(Source& src, sim::LinkModel* model) {
+  dds::SampleInfo info;
+  if (src.reader->take_next_sample(&in_, &info) != ReturnCode_t::RETCODE_OK) return false;
+  if (!info.valid_data) return true;
+  const std::size_t n = codec_.check("UAV " + src.id, in_.stride(), in_.values());
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::int64_t step = in_.first_step() + static_cast<std::int64_t>(i);
+    if (step <= src.taken) continue;  // older than what we hold: newest wins
+    core::Sample& x = src.samples.emplace_back();
+    codec_.read(in_.values(), i, step, x);
+    if (s_.recorded(step)) {
+      src.recorded = x;
+      src.has_recorded = true;
+    }
+    src.taken = step;
+    if (model) model->arrived(me_, src.index, step);
+  }
   return true;
 }
 
-void LeaderInput::wait(std::int64_t k) {
+void LeaderInput::poll(std::int64_t k) {
+  for (auto& src : sources_)
+    while (src->taken < k && take(*src)) {
+    }
+}
+
+void LeaderInput::wait(topology::UavIndex c, std::int64_t k, const std::function<bool()>& moot) {
+  Source* src = find(c);
+  if (!src) throw Failure(fmt::format("internal: no subscription to UAV {}", s_.formation.uav(c).id));
   const auto deadline = Clock_t::now() + o_.stall_timeout;
-  while (o_.clock == Clock::kLockstep ? !take() : !take_latest()) {
+  for (;;) {
+    while (src->taken < k && take(*src)) {
+    }
+    if (src->taken >= k || moot()) return;
     check_stop_();
-    dds::LivelinessChangedStatus live;
-    reader_->get_liveliness_changed_status(live);
-    if (live.not_alive_count > 0 && live.alive_count == 0)
-      throw Failure("leader " + leader_ + " is gone (its DDS writer is no longer alive)");
+    if (moot()) return;
     if (Clock_t::now() > deadline)
-      throw Failure(fmt::format("no sample from leader {} for {} s (waiting for step {})", leader_,
+      throw Failure(fmt::format("no sample from UAV {} for {} s (waiting for step {})", src->id,
                                 o_.stall_timeout.count(), k));
     notifier_.wait_for(std::chrono::milliseconds(20));
   }
 }
 
-bool LeaderInput::ready() {
-  while (queue_.empty() && take()) {
-  }
-  return !queue_.empty();
+void LeaderInput::poll_realtime(sim::LinkModel& model) {
+  for (auto& src : sources_)
+    while (take_any(*src, &model)) {
+    }
 }
 
-const core::Sample& LeaderInput::at(std::int64_t k) {
-  while (queue_.empty()) wait(k);
-  return queue_.front();
+const core::Sample* LeaderInput::at(topology::UavIndex c, std::int64_t j) const {
+  const Source* src = find(c);
+  if (!src || src->samples.empty()) return nullptr;
+  auto it = std::lower_bound(src->samples.begin(), src->samples.end(), j,
+                             [](const core::Sample& x, std::int64_t step) { return x.step < step; });
+  return it != src->samples.end() && it->step == j ? &*it : nullptr;
 }
 
-void LeaderInput::pop() { queue_.pop_front(); }
+const core::Sample* LeaderInput::newest(topology::UavIndex c) const {
+  const Source* src = find(c);
+  return src && !src->samples.empty() ? &src->samples.back() : nullptr;
+}
 
-const core::Sample& LeaderInput::newest(std::int64_t k) {
-  while (take_latest()) {
-  }
-  if (!have_) wait(k);
-  return held_;
+const core::Sample* LeaderInput::last_recorded(topology::UavIndex c) const {
+  const Source* src = find(c);
+  return src && src->has_recorded ? &src->recorded : nullptr;
+}
+
+void LeaderInput::trim(std::int64_t from) {
+  for (auto& src : sources_)
+    while (src->samples.size() > 1 && src->samples.front().step < from) src->samples.pop_front();
+}
+
+void LeaderInput::finish() {
+  for (auto& src : sources_)
+    if (src->credits && src->taken >= 0) src->credits->finish(src->taken);
 }
 
 }  // namespace wingman::agents

@@ -11,6 +11,7 @@
 #include "wingman/agents/dds.h"
 #include "wingman/agents/live_view.h"
 #include "wingman/agents/runtime.h"
+#include "wingman/sim/links.h"
 #include "wingman/sim/sim.h"
 #include "wingman/util/process.h"
 
@@ -47,6 +48,11 @@ struct Monitor::Impl {
     last_.resize(n);
     through_.assign(n, -1);
     last_outside_.assign(n, -1);
+    lost_at_.assign(n, -1);
+    no_reference_.assign(n, 0);
+    leaders_.resize(n);
+    for (topology::UavIndex i = 0; i < n; ++i)
+      if (const auto l = s_.formation.uav(i).leader) leaders_[i].push_back({0, *l});
     for (topology::UavIndex i = 0; i < n; ++i)
       readers_[i] = dds_->record_reader(s_.formation.uav(i).id, o.clock, &notifier_);
     if (o.clock == Clock::kLockstep)
@@ -81,12 +87,14 @@ struct Monitor::Impl {
       info.last_step = s_.steps;
       wait_done(std::chrono::seconds(2));
       code = tracker.all_converged() ? 0 : 1;
+      if (unplanned_ > 0) code = 3;  // completed, but a UAV was lost without a plan
     } catch (const std::exception& e) {
       info.error = e.what();
       publish_control(control_w_, msg::RUN_STOP, info.error);
       std::cerr << "error: " << info.error << '\n';
     }
     info.wall_time_s = std::chrono::duration<double>(Clock_t::now() - t0).count();
+    fill_links(info);
     try {
       writer.finish();  // what was recorded so far is kept
       util::write_file_atomic((fs::path(dir_) / "summary.json").string(),
@@ -97,6 +105,10 @@ struct Monitor::Impl {
     }
     if (info.error.empty()) std::cout << sim::final_table(s_, info, tracker.tracking());
     std::cout << "wrote " << dir_ << "/trajectory.csv, " << dir_ << "/summary.json\n" << std::flush;
+    if (unplanned_ > 0)
+      std::cerr << "warning: " << unplanned_
+                << " UAV(s) lost without a plan; their followers flew on (see the events in "
+                << dir_ << "/summary.json)\n";
     publish_status(status_w_, "monitor", code == 2 ? msg::AGENT_FAILED : msg::AGENT_DONE, s_.steps,
                    info.error);
     control_w_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
@@ -130,10 +142,13 @@ struct Monitor::Impl {
                       st.reason().to_string());
     }
     msg::RunControl c;
-    while (control_r_->take_next_sample(&c, &info) == kOk)
-      if (info.valid_data && c.command() == msg::RUN_STOP && c.reason().size() > 0 &&
+    while (control_r_->take_next_sample(&c, &info) == kOk) {
+      if (!info.valid_data) continue;
+      if (c.command() == msg::RUN_LOST) lost_notice(c.uav().to_string(), c.reason().to_string());
+      if (c.command() == msg::RUN_STOP && c.reason().size() > 0 &&
           info.sample_identity.writer_guid() != control_w_->guid())
         throw Failure(c.reason().to_string());
+    }
     if (!running) return;
     for (topology::UavIndex i = 0; i < readers_.size(); ++i) {
       if (next_[i] > s_.steps) continue;
@@ -153,7 +168,10 @@ struct Monitor::Impl {
     const auto deadline = Clock_t::now() + timeout;
     while (Clock_t::now() < deadline) {
       poll_status(false);
-      if (std::all_of(state_.begin(), state_.end(), [](auto st) { return st == msg::AGENT_DONE; })) return;
+      bool all = true;
+      for (topology::UavIndex i = 0; i < state_.size(); ++i)
+        all = all && (state_[i] == msg::AGENT_DONE || lost_at_[i] >= 0);
+      if (all) return;
       notifier_.wait_for(std::chrono::milliseconds(20));
     }
   }
@@ -230,6 +248,25 @@ struct Monitor::Impl {
       queues_[i].push_back(std::move(x));
       next_[i] = next_recorded(step);
     }
+    for (const auto& m : in_.events()) {
+      sim::Event e;
+      e.step = m.step();
+      e.t = static_cast<double>(e.step) * s_.dt;
+      e.kind = m.kind().to_string();
+      e.uav = id;
+      e.from = m.from().to_string();
+      e.to = m.to().to_string();
+      e.cause = m.cause().to_string();
+      if (e.kind == "lost") lost_at_[i] = e.step;
+      if (e.kind == "switch") {
+        const auto to = s_.formation.find(e.to);
+        if (!to) throw Failure("UAV " + id + " reported a switch to an unknown UAV '" + e.to + "'");
+        leaders_[i].push_back({e.step, *to});
+      }
+      std::cout << "event: " << sim::to_string(e) << '\n' << std::flush;
+      events_.push_back(std::move(e));
+    }
+    no_reference_[i] = in_.no_reference_steps();
     const std::int64_t span = in_.through() - through_[i];
     through_[i] = std::max(through_[i], in_.through());
     last_outside_[i] = in_.last_outside();
@@ -248,17 +285,63 @@ struct Monitor::Impl {
         case msg::AGENT_RUNNING: v[i].state = LiveUav::State::kRunning; break;
         case msg::AGENT_DONE: v[i].state = LiveUav::State::kDone; break;
         case msg::AGENT_FAILED: v[i].state = LiveUav::State::kFailed; break;
+        case msg::AGENT_LOST: v[i].state = LiveUav::State::kLost; break;
       }
       for (Eigen::Index c = 0; c < last_[i].gain_norm.size(); ++c)
         v[i].gain_norm = std::max(v[i].gain_norm, last_[i].gain_norm[c]);
-      v[i].leader = s_.formation.uav(i).leader;
+      if (s_.formation.uav(i).leader) v[i].leader = leaders_[i].back().second;
+      if (lost_at_[i] >= 0) v[i].state = LiveUav::State::kLost;
     }
     return v;
   }
 
+  /// UAV i has left the formation by recorded step k.
+  bool absent(topology::UavIndex i, std::int64_t k) const { return lost_at_[i] >= 0 && k >= lost_at_[i]; }
+
+  /// Follower i's leader at step k (its nominal one, then its reported switches).
+  topology::UavIndex leader_at(topology::UavIndex i, std::int64_t k) const {
+    topology::UavIndex l = leaders_[i].front().second;
+    for (const auto& [step, to] : leaders_[i])
+      if (step <= k) l = to;
+    return l;
+  }
+
+  /// The launcher saw UAV `id` die without a plan: what it sent is all there will be.
+  void lost_notice(const std::string& id, const std::string& why) {
+    const auto i = s_.formation.find(id);
+    if (!i || lost_at_[*i] >= 0) return;
+    while (take(*i)) {
+    }
+    lost_at_[*i] = through_[*i] + 1;
+    ++unplanned_;
+    sim::Event e;
+    e.step = lost_at_[*i];
+    e.t = static_cast<double>(e.step) * s_.dt;
+    e.kind = "lost";
+    e.uav = id;
+    e.cause = why;
+    std::cout << "event: " << sim::to_string(e) << '\n' << std::flush;
+    events_.push_back(std::move(e));
+  }
+
+  /// The run's events, final leaders and losses, for summary.json and the final table (as
+  /// sim::fill_links does in-process).
+  void fill_links(sim::RunInfo& info) const {
+    info.events = events_;
+    sim::sort_events(s_, info.events);
+    info.unplanned_losses = unplanned_;
+    if (!s_.faults.configured && events_.empty() && unplanned_ == 0) return;
+    const auto n = s_.formation.size();
+    info.final_leader.assign(n, "");
+    info.lost_at = lost_at_;
+    info.no_reference_steps = no_reference_;
+    for (topology::UavIndex i = 0; i < n; ++i)
+      if (s_.formation.uav(i).leader) info.final_leader[i] = s_.formation.uav(leaders_[i].back().second).id;
+  }
+
   void follow(sim::TrajectoryWriter& writer, sim::FormationTracker& tracker, sim::RunInfo& info) {
     const auto n = s_.formation.size();
-    std::vector<const core::Sample*> samples(n);
+    std::vector<const core::Sample*> samples(n), refs(n, nullptr);
     last_progress_ = Clock_t::now();
     const auto interval = view_->interval();
     auto next_print = Clock_t::now() + interval;
@@ -270,18 +353,29 @@ struct Monitor::Impl {
       // writers feel the back-pressure and memory stays bounded.
       bool took = false;
       for (topology::UavIndex i = 0; i < n; ++i)
-        if (queues_[i].empty()) took = take(i) || took;
-      bool all = true;
-      for (const auto& q : queues_) all = all && !q.empty();
+        if (queues_[i].empty() && !absent(i, k)) took = take(i) || took;
+      auto complete = [&] {
+        for (topology::UavIndex i = 0; i < n; ++i)
+          if (queues_[i].empty() && !absent(i, k)) return false;
+        return true;
+      };
+      bool all = complete();
       // k runs over the recorded steps only: that is all the monitor receives.
       while (all && k <= s_.steps) {
-        for (topology::UavIndex i = 0; i < n; ++i) samples[i] = &queues_[i].front();
-        tracker.observe_recorded(k, samples, last_outside_);
+        for (topology::UavIndex i = 0; i < n; ++i)
+          samples[i] = absent(i, k) ? nullptr : &queues_[i].front();
+        for (topology::UavIndex i = 0; i < n; ++i) {
+          if (!s_.formation.uav(i).leader) continue;
+          const topology::UavIndex l = leader_at(i, k);
+          refs[i] = samples[l] ? samples[l] : &last_[l];  // a leader that left: its last record
+        }
+        tracker.observe_against(k, samples, refs, &last_outside_);
         writer.write(k, samples);
         info.last_step = k;
-        for (auto& q : queues_) q.pop_front();
+        for (topology::UavIndex i = 0; i < n; ++i)
+          if (samples[i]) queues_[i].pop_front();
         k = next_recorded(k);
-        for (const auto& q : queues_) all = all && !q.empty();
+        all = complete();
       }
       if (Clock_t::now() >= next_print) {
         view_->show(info.last_step + 1, tracker.tracking(), live_uavs(), events_);
@@ -292,7 +386,7 @@ struct Monitor::Impl {
         // A UAV that is done but whose last samples never came: realtime holds its last sample
         // to the end (and counts it); lockstep cannot lose data, so that is an error.
         for (topology::UavIndex i = 0; i < n; ++i) {
-          if (!queues_[i].empty() || state_[i] != msg::AGENT_DONE || take(i)) continue;
+          if (!queues_[i].empty() || absent(i, k) || state_[i] != msg::AGENT_DONE || take(i)) continue;
           if (o_.clock == Clock::kLockstep || next_[i] == 0)
             throw Failure("UAV " + s_.formation.uav(i).id + " is done but its samples from step " +
                           std::to_string(next_[i]) + " on never arrived");
@@ -302,7 +396,8 @@ struct Monitor::Impl {
         if (Clock_t::now() - last_progress_ > o_.stall_timeout) {
           std::string waiting;
           for (topology::UavIndex i = 0; i < n; ++i)
-            if (queues_[i].empty()) waiting += (waiting.empty() ? "" : ", ") + s_.formation.uav(i).id;
+            if (queues_[i].empty() && !absent(i, k))
+              waiting += (waiting.empty() ? "" : ", ") + s_.formation.uav(i).id;
           throw Failure("no progress for " + std::to_string(o_.stall_timeout.count()) +
                         " s; waiting for step " + std::to_string(k) + " of " + waiting);
         }
@@ -334,6 +429,11 @@ struct Monitor::Impl {
   std::vector<std::int64_t> through_;       ///< per UAV: steps covered by its records so far
   std::vector<std::int64_t> last_outside_;  ///< per follower: its own tracking (UavRecords)
   Clock_t::time_point start_, last_progress_;
+  std::vector<std::int64_t> lost_at_;      ///< per UAV: the step it left at (-1: flying)
+  std::vector<std::int64_t> no_reference_;  ///< per follower: steps without a usable sample
+  /// Per follower: (step, leader) from its nominal leader on, one entry per reported switch.
+  std::vector<std::vector<std::pair<std::int64_t, topology::UavIndex>>> leaders_;
+  std::size_t unplanned_ = 0;               ///< UAVs lost without a plan (launcher's notices)
   std::unique_ptr<LiveView> view_;
   std::vector<sim::Event> events_;  ///< the run's events so far
   std::int64_t held_ = 0;

@@ -35,6 +35,13 @@ class ChannelStepper {
   /// Writes x_k and u_k, advances to k + 1; returns ||Theta_k||_F.
   virtual double step(double t, double dt, const double* xm, const double* um, double* x_out,
                       double* u_out) = 0;
+  /// No reference this step: applies the input of the previous step (zero before the first),
+  /// integrates the plant, leaves the gains as they are. Writes x_k and u_k; returns ||Theta||_F.
+  virtual double hold(double t, double dt, double* x_out, double* u_out) = 0;
+  /// Takes the state and the gains that do not depend on the leader from `old` (a stepper of
+  /// the same sizes): k1, k2, k3, k50 and the own-disturbance terms k5_b; the leader's terms
+  /// k5m_b stay as this stepper was configured.
+  virtual void carry_from(const ChannelStepper& old) = 0;
   virtual VectorXd state() const = 0;
   virtual MatrixXd gains() const = 0;
 };
@@ -103,12 +110,41 @@ class ChannelStepperT final : public ChannelStepper {
       x_ = rk4(t, dt, u, st);
       return 0.0;
     }
+    const double norm = apply(t, dt, xm_p, um_p, u_out);
+    return norm;
+  }
+
+  double hold(double t, double dt, double* x_out, double* u_out) override {
+    Eigen::Map<VecN>(x_out, n_) = x_;
+    Eigen::Map<VecP>(u_out, p_) = u_last_;
+    Stages st;
+    x_ = rk4(t, dt, u_last_, st);
+    return kind_ == ControllerKind::kMrac ? gain_norm() : 0.0;
+  }
+
+  void carry_from(const ChannelStepper& old) override {
+    const auto* o = dynamic_cast<const ChannelStepperT*>(&old);
+    if (!o || o->n_ != n_ || o->p_ != p_ || o->kind_ != kind_)
+      throw std::invalid_argument("a re-parented channel must keep its sizes and controller");
+    x_ = o->x_;
+    u_last_ = o->u_last_;
+    K1t_ = o->K1t_;
+    K2_ = o->K2_;
+    K3t_ = o->K3t_;
+    const Eigen::Index own = 1 + static_cast<Eigen::Index>(own_basis_.size());
+    K5_.leftCols(own) = o->K5_.leftCols(own);
+  }
+
+ private:
+  /// The follower's law for step k (eq. 9 or 12) and the plant (and adaptive laws) over it.
+  double apply(double t, double dt, const double* xm_p, const double* um_p, double* u_out) {
     const VecN xm = Eigen::Map<const VecN>(xm_p, n_);
     const VecP um = Eigen::Map<const VecP>(um_p, p_);
     const VecN e = x_ - xm;
     if (kind_ == ControllerKind::kFixed) {  // eq. (9) with the nominal gains
       const VecP u = K1t_ * e + K2_ * um + K3t_ * xm + k5_fixed_.at(t);
       Eigen::Map<VecP>(u_out, p_) = u;
+      u_last_ = u;
       Stages st;
       x_ = rk4(t, dt, u, st);
       return 0.0;
@@ -118,6 +154,7 @@ class ChannelStepperT final : public ChannelStepper {
     phi(t, phi1.data());
     const VecP u = K1t_ * e + K2_ * um + K3t_ * xm + K5_ * phi1;
     Eigen::Map<VecP>(u_out, p_) = u;
+    u_last_ = u;
     const double norm = gain_norm();
     Stages st;
     const VecN x_next = rk4(t, dt, u, st);
@@ -148,6 +185,8 @@ class ChannelStepperT final : public ChannelStepper {
     return norm;
   }
 
+
+ public:
   VectorXd state() const override { return x_; }
 
   MatrixXd gains() const override {
@@ -192,6 +231,7 @@ class ChannelStepperT final : public ChannelStepper {
   MatNN A_;
   MatNP B_;
   VecN x_;
+  VecP u_last_ = VecP::Zero(p_);  ///< the input applied last (held when a step has no reference)
   VecSignal dist_, cmd_, k5_fixed_;
   MatPN G_, K1t_, K3t_;
   MatPP K2_;
@@ -285,9 +325,8 @@ const Sample& UavSim::step(std::int64_t k, const Sample* leader) {
   if (k != next_)
     throw std::invalid_argument("UAV " + id_ + ": step " + std::to_string(k) + " called, step " +
                                 std::to_string(next_) + " expected");
-  if (!lead_) {
-    if (!leader) throw std::invalid_argument("UAV " + id_ + ": a follower needs its leader's sample");
-    if (leader->step != k || leader->x.size() != nx_ || leader->u.size() != nu_)
+  if (!lead_ && leader) {
+    if (leader->step > k || leader->x.size() != nx_ || leader->u.size() != nu_)
       throw std::invalid_argument("UAV " + id_ + ": leader sample of step " +
                                   std::to_string(leader->step) + " with " +
                                   std::to_string(leader->x.size()) + " states does not fit step " +
@@ -302,7 +341,8 @@ const Sample& UavSim::step(std::int64_t k, const Sample* leader) {
     const double* xm = leader ? leader->x.data() + ox : nullptr;
     const double* um = leader ? leader->u.data() + ou : nullptr;
     sample_.gain_norm[static_cast<Eigen::Index>(c)] =
-        s->step(t, dt_, xm, um, sample_.x.data() + ox, sample_.u.data() + ou);
+        lead_ || leader ? s->step(t, dt_, xm, um, sample_.x.data() + ox, sample_.u.data() + ou)
+                        : s->hold(t, dt_, sample_.x.data() + ox, sample_.u.data() + ou);
     ox += channel_states_[c];
     ou += channel_inputs_[c];
   }
@@ -327,5 +367,14 @@ VectorXd UavSim::state() const {
 }
 
 MatrixXd UavSim::gains(std::size_t c) const { return steppers_.at(c)->gains(); }
+
+void UavSim::reparent(const UavConfig& config) {
+  if (lead_) throw std::invalid_argument("UAV " + id_ + ": the lead follows no one");
+  UavSim next(config);
+  if (next.lead_ || next.steppers_.size() != steppers_.size() || next.nx_ != nx_ || next.nu_ != nu_)
+    throw std::invalid_argument("UAV " + id_ + ": a new leader's plan must keep the channels");
+  for (std::size_t c = 0; c < steppers_.size(); ++c) next.steppers_[c]->carry_from(*steppers_[c]);
+  steppers_ = std::move(next.steppers_);
+}
 
 }  // namespace wingman::core

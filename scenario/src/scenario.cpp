@@ -266,6 +266,8 @@ MatrixXd read_gain_matrix(const Where& w, Eigen::Index p) {
 
 }  // namespace
 
+void read_faults(Scenario& s, const detail::Where& network, const detail::Where& events);
+
 Scenario load_scenario(const std::string& path) {
   Scenario s;
   s.path = path;
@@ -287,7 +289,7 @@ Scenario load_scenario(const std::string& path) {
   const Where top_w{&s.path, root, ""};
   if (!root || root.IsNull()) top_w.fail("the file is empty; expected a scenario (see scenarios/README.md)");
   MapReader top(top_w, {"name", "description", "topology", "time", "airframes", "defaults",
-                        "uavs", "tolerance", "reference"});
+                        "uavs", "tolerance", "reference", "network", "events"});
 
   s.name = top.has("name") ? detail::scalar(top.get("name")) : fs::path(path).stem().string();
   if (top.has("description")) detail::scalar(top.get("description"));
@@ -463,30 +465,40 @@ Scenario load_scenario(const std::string& path) {
     }
     s.reference = ref;
   }
+  read_faults(s, top.get("network"), top.get("events"));
   return s;
 }
 
 UavPlan plan_uav(const Scenario& s, topology::UavIndex i,
                  std::optional<core::ControllerKind> controller) {
+  const auto leader = s.formation.uav(i).leader;
+  return leader ? plan_uav_against(s, i, *leader, controller)
+                : plan_uav_against(s, i, i, controller);
+}
+
+UavPlan plan_uav_against(const Scenario& s, topology::UavIndex i, topology::UavIndex leader_index,
+                         std::optional<core::ControllerKind> controller) {
   UavPlan plan;
   const UavSpec& u = s.uavs.at(i);
   plan.config.id = u.id;
   plan.config.dt = s.dt;
   const auto& frame = s.airframes.at(u.airframe);
-  const auto leader = s.formation.uav(i).leader;
+  const bool follower = s.formation.uav(i).leader.has_value();
+  if (follower && leader_index >= s.formation.size())
+    throw std::out_of_range("plan_uav_against: no UAV " + std::to_string(leader_index));
   for (std::size_t c = 0; c < frame.size(); ++c) {
     core::ChannelConfig cc;
     cc.A = u.A_true[c];
     cc.B = u.B_true[c];
     cc.x0 = u.x0[c];
     cc.disturbance = u.disturbance[c];
-    if (!leader) {
+    if (!follower) {
       cc.kind = core::ControllerKind::kLead;
       cc.command = u.command[c];
       plan.config.channels.push_back(std::move(cc));
       continue;
     }
-    const UavSpec& l = s.uavs[*leader];
+    const UavSpec& l = s.uavs[leader_index];
     const std::string where =
         u.where + ": channel " + frame[c].name + " (tracking " + l.id + ")";
     const ChannelDesignSpec& ds = u.design[c];

@@ -3,18 +3,21 @@
 #include <charconv>
 #include <chrono>
 #include <cstdio>
+#include <deque>
 #include <memory>
 #include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
+#include "wingman/sim/links.h"
 #include "wingman/util/process.h"
 
 namespace wingman::sim {
 namespace fs = std::filesystem;
 
-FormationTracker::FormationTracker(const scenario::Scenario& s) : s_(s), tracking_(s.formation.size()) {}
+FormationTracker::FormationTracker(const scenario::Scenario& s)
+    : s_(s), tracking_(s.formation.size()), recorded_(s.formation.size()) {}
 
 bool within_tolerance(const core::VectorXd& e, const core::VectorXd& tolerance) {
   for (Eigen::Index j = 0; j < e.size(); ++j)
@@ -23,21 +26,39 @@ bool within_tolerance(const core::VectorXd& e, const core::VectorXd& tolerance) 
 }
 
 void FormationTracker::observe(std::int64_t k, const std::vector<const core::Sample*>& samples) {
-  update(k, samples, nullptr);
+  std::vector<const core::Sample*> refs(samples.size(), nullptr);
+  for (topology::UavIndex i = 0; i < s_.formation.size(); ++i)
+    if (const auto l = s_.formation.uav(i).leader) refs[i] = samples[*l];
+  observe_against(k, samples, refs, nullptr);
 }
 
 void FormationTracker::observe_recorded(std::int64_t k, const std::vector<const core::Sample*>& samples,
                                         const std::vector<std::int64_t>& last_outside) {
-  update(k, samples, &last_outside);
+  std::vector<const core::Sample*> refs(samples.size(), nullptr);
+  for (topology::UavIndex i = 0; i < s_.formation.size(); ++i)
+    if (const auto l = s_.formation.uav(i).leader) refs[i] = samples[*l];
+  observe_against(k, samples, refs, &last_outside);
 }
 
-void FormationTracker::update(std::int64_t k, const std::vector<const core::Sample*>& samples,
-                              const std::vector<std::int64_t>* last_outside) {
+void FormationTracker::observe_against(std::int64_t k, const std::vector<const core::Sample*>& samples,
+                                       const std::vector<const core::Sample*>& refs,
+                                       const std::vector<std::int64_t>* last_outside) {
   for (topology::UavIndex i = 0; i < s_.formation.size(); ++i) {
-    const auto leader = s_.formation.uav(i).leader;
-    if (!leader) continue;
+    if (!s_.formation.uav(i).leader) continue;
     Tracking& tr = tracking_[i];
-    tr.final_error = samples[i]->x - samples[*leader]->x;
+    if (!samples[i]) {
+      // It has left: its values are those of its last recorded step (all the monitor sees of
+      // it), with the tracking its agent computed over every step it flew.
+      if (tr.lost) continue;
+      const std::int64_t lo = last_outside ? (*last_outside)[i] : tr.last_outside;
+      tr = recorded_[i];
+      tr.last_outside = lo;
+      tr.converge_time.reset();
+      if (tr.converged) tr.converge_time = static_cast<double>(tr.last_outside + 1) * s_.dt;
+      tr.lost = true;
+      continue;
+    }
+    tr.final_error = samples[i]->x - refs[i]->x;
     tr.final_error_to_lead = samples[i]->x - samples[s_.formation.lead()]->x;
     const bool within = within_tolerance(tr.final_error, s_.tolerance);
     if (last_outside)
@@ -48,12 +69,13 @@ void FormationTracker::update(std::int64_t k, const std::vector<const core::Samp
     tr.converged = within;
     tr.converge_time.reset();
     if (within) tr.converge_time = static_cast<double>(tr.last_outside + 1) * s_.dt;
+    if (s_.recorded(k)) recorded_[i] = tr;
   }
 }
 
 bool FormationTracker::all_converged() const {
   for (topology::UavIndex i = 0; i < s_.formation.size(); ++i)
-    if (s_.formation.uav(i).leader && !tracking_[i].converged) return false;
+    if (s_.formation.uav(i).leader && !tracking_[i].lost && !tracking_[i].converged) return false;
   return true;
 }
 
@@ -119,6 +141,7 @@ void end_row(std::FILE* f, std::string& row) {
 void TrajectoryWriter::write(std::int64_t, const std::vector<const core::Sample*>& samples) {
   std::string row;
   for (topology::UavIndex i : s_.formation.topological_order()) {
+    if (!samples[i]) continue;  // it has left the formation
     const core::Sample& x = *samples[i];
     const std::string& id = s_.formation.uav(i).id;
     begin_row(row, x.t, id);
@@ -162,6 +185,20 @@ std::string summary_json(const scenario::Scenario& s, const RunInfo& info,
     j["last_step"] = info.last_step;
   }
   if (info.held_steps > 0) j["held_steps"] = info.held_steps;
+  ordered_json events = ordered_json::array();
+  for (const auto& e : info.events) {
+    ordered_json je;
+    je["t"] = e.t;
+    je["step"] = e.step;
+    je["kind"] = e.kind;
+    je["uav"] = e.uav;
+    je["from"] = e.from.empty() ? ordered_json(nullptr) : ordered_json(e.from);
+    je["to"] = e.to.empty() ? ordered_json(nullptr) : ordered_json(e.to);
+    je["cause"] = e.cause;
+    events.push_back(je);
+  }
+  j["events"] = events;
+  if (info.unplanned_losses > 0) j["unplanned_losses"] = info.unplanned_losses;
   bool all = true;
   ordered_json agents = ordered_json::array();
   for (topology::UavIndex i : s.formation.topological_order()) {
@@ -170,6 +207,16 @@ std::string summary_json(const scenario::Scenario& s, const RunInfo& info,
     a["id"] = u.id;
     a["leader"] = u.leader ? ordered_json(s.formation.uav(*u.leader).id) : ordered_json(nullptr);
     a["depth"] = u.depth;
+    if (u.leader)
+      a["final_leader"] = info.final_leader.empty() ? s.formation.uav(*u.leader).id
+                                                    : info.final_leader[i];
+    else
+      a["final_leader"] = nullptr;
+    const bool lost = !info.lost_at.empty() && info.lost_at[i] >= 0;
+    a["lost"] = lost;
+    if (lost) a["lost_at"] = static_cast<double>(info.lost_at[i]) * s.dt;
+    if (!info.no_reference_steps.empty() && info.no_reference_steps[i] > 0)
+      a["no_reference_steps"] = info.no_reference_steps[i];
     if (!u.leader) {
       a["final_error"] = nullptr;
       a["final_error_norm"] = nullptr;
@@ -187,7 +234,7 @@ std::string summary_json(const scenario::Scenario& s, const RunInfo& info,
           t.final_error_to_lead.size() ? t.final_error_to_lead.norm() : 0.0;
       a["converged"] = t.converged;
       a["converge_time"] = t.converge_time ? ordered_json(*t.converge_time) : ordered_json(nullptr);
-      all = all && t.converged;
+      all = all && (t.converged || lost);
     }
     agents.push_back(a);
   }
@@ -245,58 +292,137 @@ std::string final_table(const scenario::Scenario& s, const RunInfo& info,
   for (std::size_t k = 0; k < s.state_names.size(); ++k)
     os += pad(s.state_names[k] + " [" + display_unit(s.state_units[k]).first + "]", 12);
   os += pad("converged", 10) + "after [s]\n";
-  std::size_t followers = 0, ok = 0;
+  std::size_t followers = 0, ok = 0, lost = 0;
   for (topology::UavIndex i : s.formation.topological_order()) {
     const auto& u = s.formation.uav(i);
     if (!u.leader) continue;
     const auto& t = tracking[i];
-    ++followers;
-    ok += t.converged;
-    os += pad(u.id, 10) + pad(s.formation.uav(*u.leader).id, 10);
+    const bool gone = !info.lost_at.empty() && info.lost_at[i] >= 0;
+    lost += gone;
+    followers += !gone;
+    ok += !gone && t.converged;
+    const std::string leader =
+        info.final_leader.empty() ? s.formation.uav(*u.leader).id : info.final_leader[i];
+    os += pad(u.id, 10) + pad(leader, 10);
     for (std::size_t k = 0; k < s.state_names.size(); ++k)
       os += (t.final_error.size() ? number(t.final_error[static_cast<Eigen::Index>(k)] *
                                         display_unit(s.state_units[k]).second)
                                   : std::string("          -")) +
             " ";
-    os += pad(t.converged ? "yes" : "no", 10) +
-          (t.converge_time ? number(*t.converge_time, 0) : std::string("-")) + "\n";
+    os += pad(gone ? "lost" : t.converged ? "yes" : "no", 10) +
+          (gone ? "at " + number(static_cast<double>(info.lost_at[i]) * s.dt, 0)
+                : t.converge_time ? number(*t.converge_time, 0) : std::string("-")) +
+          "\n";
   }
   const bool all = ok == followers && info.error.empty();
   os += std::string(all ? "converged: " : "NOT converged: ") + std::to_string(ok) + " of " +
-        std::to_string(followers) + " followers within tolerance\n";
+        std::to_string(followers) + " followers within tolerance" +
+        (lost ? " (" + std::to_string(lost) + " lost)" : "") + "\n";
+  for (const auto& e : info.events) os += "event: " + to_string(e) + "\n";
   return os;
 }
+
+namespace {
+/// The controller kind of follower i's plan (the override `wingman sim --controller` applied).
+core::ControllerKind kind_of(const scenario::UavPlan& p) { return p.config.channels.front().kind; }
+
+/// Leaders before followers for the current leaders (a topological order of the tree the links
+/// form now; the model never lets them make a cycle). Lost UAVs keep their place.
+std::vector<topology::UavIndex> current_order(const scenario::Scenario& s, const LinkModel& m) {
+  const auto n = s.formation.size();
+  std::vector<std::vector<topology::UavIndex>> kids(n);
+  for (topology::UavIndex i : s.formation.topological_order())
+    if (const auto l = m.leader(i)) kids[*l].push_back(i);
+  std::vector<topology::UavIndex> order{s.formation.lead()};
+  for (std::size_t r = 0; r < order.size(); ++r)
+    for (auto c : kids[order[r]]) order.push_back(c);
+  return order;
+}
+}  // namespace
 
 SimResult run_inprocess(const scenario::Scenario& s, const std::vector<scenario::UavPlan>& plans,
                         const std::string& out_dir) {
   const auto start = std::chrono::steady_clock::now();
+  const auto n = plans.size();
   std::vector<core::UavSim> uavs;
-  uavs.reserve(plans.size());
+  uavs.reserve(n);
   for (const auto& p : plans) uavs.emplace_back(p.config);
-  std::vector<const core::Sample*> samples(plans.size(), nullptr);
+  std::vector<const core::Sample*> samples(n, nullptr), refs(n, nullptr);
   FormationTracker tracker(s);
   std::unique_ptr<TrajectoryWriter> writer;
   if (!out_dir.empty()) {
     fs::create_directories(out_dir);
     writer = std::make_unique<TrajectoryWriter>(s, (fs::path(out_dir) / "trajectory.csv").string());
   }
-  const auto& order = s.formation.topological_order();
+  LinkModel model(s);
+  std::vector<Event> events;
+  // With faults: each UAV's recent samples (a delayed or held sample is one of them) and its
+  // last recorded one (what its followers are tracked against once it has left).
+  const std::size_t keep = static_cast<std::size_t>(s.faults.stale_after) + 1;
+  std::vector<std::deque<core::Sample>> recent(model.active() ? n : 0);
+  std::vector<core::Sample> last_recorded(n);
+  std::vector<std::optional<topology::UavIndex>> flying_on(n);  ///< leader of each controller
+  for (topology::UavIndex i = 0; i < n; ++i) flying_on[i] = s.formation.uav(i).leader;
+  std::vector<topology::UavIndex> order = s.formation.topological_order();
   for (std::int64_t k = 0; k <= s.steps; ++k) {
+    model.advance(k);
+    const auto ev = model.take_events();
+    events.insert(events.end(), ev.begin(), ev.end());
+    if (!ev.empty()) order = current_order(s, model);
     for (topology::UavIndex i : order) {
-      const auto leader = s.formation.uav(i).leader;
-      samples[i] = &uavs[i].step(k, leader ? samples[*leader] : nullptr);
+      if (model.lost(i)) {
+        samples[i] = nullptr;
+        continue;
+      }
+      const auto leader = model.leader(i);
+      if (!leader) {
+        samples[i] = &uavs[i].step(k, nullptr);
+        continue;
+      }
+      if (leader != flying_on[i]) {
+        uavs[i].reparent(scenario::plan_uav_against(s, i, *leader, kind_of(plans[i])).config);
+        flying_on[i] = leader;
+      }
+      const core::Sample* ref = nullptr;
+      if (const auto j = model.sample_step(i)) {
+        if (*j == k) {
+          ref = samples[*leader];
+        } else {
+          const auto& r = recent[*leader];
+          const auto back = static_cast<std::size_t>(k - *j);  // 1 .. keep - 1 steps old
+          ref = back <= r.size() ? &r[r.size() - back] : nullptr;
+        }
+      }
+      samples[i] = &uavs[i].step(k, ref);
     }
-    tracker.observe(k, samples);
-    if (writer && writer->records(k)) writer->write(k, samples);
+    for (topology::UavIndex i = 0; i < n; ++i) {
+      const auto l = model.leader(i);
+      refs[i] = !l ? nullptr : samples[*l] ? samples[*l] : &last_recorded[*l];
+    }
+    tracker.observe_against(k, samples, refs, nullptr);
+    if (s.recorded(k)) {
+      if (writer) writer->write(k, samples);
+      for (topology::UavIndex i = 0; i < n; ++i)
+        if (samples[i]) last_recorded[i] = *samples[i];
+    }
+    if (!recent.empty())
+      for (topology::UavIndex i = 0; i < n; ++i) {
+        if (!samples[i]) continue;
+        auto& r = recent[i];
+        if (r.size() == keep) r.pop_front();
+        r.push_back(*samples[i]);
+      }
   }
   SimResult r;
   r.info.controller = controller_name(plans);
   r.info.mode = "inprocess";
   r.info.steps = s.steps;
   r.info.last_step = s.steps;
+  fill_links(s, model, events, r.info);
   r.tracking = tracker.tracking();
   r.converged = tracker.all_converged();
-  for (const auto* x : samples) r.final_samples.push_back(*x);
+  for (topology::UavIndex i = 0; i < n; ++i)
+    r.final_samples.push_back(samples[i] ? *samples[i] : last_recorded[i]);
   r.info.wall_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (writer) {
@@ -305,6 +431,22 @@ SimResult run_inprocess(const scenario::Scenario& s, const std::vector<scenario:
                             summary_json(s, r.info, r.tracking));
   }
   return r;
+}
+
+void fill_links(const scenario::Scenario& s, const LinkModel& m, std::vector<Event> events,
+                RunInfo& info) {
+  sort_events(s, events);
+  info.events = std::move(events);
+  if (!m.active()) return;
+  const auto n = s.formation.size();
+  info.final_leader.assign(n, "");
+  info.lost_at.assign(n, -1);
+  info.no_reference_steps.assign(n, 0);
+  for (topology::UavIndex i = 0; i < n; ++i) {
+    if (const auto l = m.leader(i)) info.final_leader[i] = s.formation.uav(*l).id;
+    info.lost_at[i] = m.lost_at(i);
+    info.no_reference_steps[i] = m.held_steps(i);
+  }
 }
 
 }  // namespace wingman::sim

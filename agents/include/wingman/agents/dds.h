@@ -144,6 +144,8 @@ class CreditReporter {
       : w_(w), reader_(std::move(reader)), uav_(std::move(uav)), last_step_(last_step) {}
   /// The reader has taken every step up to `through`; the message it took held `batch` steps.
   void taken(std::int64_t through, std::size_t batch);
+  /// The reader leaves (a lost UAV): credits everything it took, at once.
+  void finish(std::int64_t through);
 
  private:
   dds::DataWriter* w_;
@@ -184,7 +186,9 @@ std::string consumed_topic(const std::string& uav);
 /// Publishes an AgentStatus (best effort: logs nothing, never throws).
 void publish_status(dds::DataWriter* w, const std::string& uav, msg::AgentState state,
                     std::int64_t step, const std::string& reason = "");
-void publish_control(dds::DataWriter* w, msg::RunCommand c, const std::string& reason = "");
+/// RUN_LOST names the UAV in `uav`.
+void publish_control(dds::DataWriter* w, msg::RunCommand c, const std::string& reason = "",
+                     const std::string& uav = "");
 /// Reports that `reader` has taken `uav`'s samples up to and including `step`.
 void publish_consumed(dds::DataWriter* w, const std::string& reader, const std::string& uav,
                       std::int64_t step);

@@ -1,69 +1,76 @@
 // wingman/agents/leader_input.h: the one place of an agent that owns "my leader's samples".
 //
-// It reads the leader's sample topic, checks each message's layout, and hands the agent the
-// sample its step function uses: in lockstep the leader's sample of exactly that step (waiting
-// for it, bounded by --stall-timeout, and reporting credits); in realtime the newest sample held
-// (zero-order hold).
+// A follower subscribes to every UAV it may ever take samples from (sim::LinkModel::candidates:
+// its nominal leader, its backups, the targets of its scheduled switches, a grandparent) and
+// keeps each one's recent samples. Which of them it flies on, and which step's sample, is the
+// link model's decision (the same rule `wingman sim` applies); this class only holds the data:
+// in lockstep every step of every source in order (taking no more than it needs, reporting
+// credits), in realtime whatever arrives (reported to the model as arrivals). Every message's
+// layout is checked before any value is used.
 #pragma once
 
 #include <cstdint>
 #include <deque>
 #include <functional>
 #include <memory>
-#include <optional>
 #include <string>
+#include <vector>
 
 #include "wingman/agents/dds.h"
 #include "wingman/agents/options.h"
+#include "wingman/sim/links.h"
 
 namespace wingman::agents {
 
 class LeaderInput {
  public:
-  /// Subscribes to `leader`'s samples (and, in lockstep, opens its credit topic).
-  /// `check_stop` throws Failure when the run must end (a signal, a STOP); it is called in every
-  /// wait.
+  /// Subscribes to each of `sources` (and, in lockstep, opens their credit topics). `check_stop`
+  /// throws Failure when the run must end; it is called in every wait, and may report a lost
+  /// UAV to the model (after which a wait for it gives up).
   LeaderInput(Dds& dds, const AgentOptions& o, const scenario::Scenario& s,
-              const SampleCodec& codec, std::string me, std::string leader, Notifier& notifier,
+              const SampleCodec& codec, topology::UavIndex me,
+              const std::vector<topology::UavIndex>& sources, Notifier& notifier,
               std::function<void()> check_stop);
   ~LeaderInput();
   LeaderInput(const LeaderInput&) = delete;
   LeaderInput& operator=(const LeaderInput&) = delete;
 
-  const std::string& leader() const { return leader_; }
-  /// Whether the leader's writer is matched.
-  bool matched() const;
+  /// The ids of the sources whose writers are not matched yet ("" when all are).
+  std::string unmatched() const;
 
-  /// Lockstep: whether the sample of the next step is here (takes what DDS holds, never waits).
-  bool ready();
-  /// Lockstep: the leader's sample of step k, waiting for it (Failure after --stall-timeout of
-  /// silence or when the leader is gone). Steps are asked for in order; pop() after use.
-  const core::Sample& at(std::int64_t k);
-  void pop();
+  /// Lockstep: takes what DDS holds of every source, up to (at least) step k; never waits.
+  void poll(std::int64_t k);
+  /// Lockstep: waits until source c's sample of step k is here, or `moot()` says it is no longer
+  /// needed. Failure after --stall-timeout without a sample.
+  void wait(topology::UavIndex c, std::int64_t k, const std::function<bool()>& moot);
+  /// Realtime: takes every message DDS holds of every source and reports each step to `model`.
+  void poll_realtime(sim::LinkModel& model);
 
-  /// Realtime: takes every message DDS holds, newest wins (gaps allowed), and returns the newest
-  /// sample held; waits (bounded) only when none has come yet. The sample's step is the one it
-  /// was published for.
-  const core::Sample& newest(std::int64_t k);
+  /// The sample of step j of source c, or null when it is not held.
+  const core::Sample* at(topology::UavIndex c, std::int64_t j) const;
+  /// Source c's newest sample held (null: none), and its newest recorded one (what a follower is
+  /// tracked against once c has left).
+  const core::Sample* newest(topology::UavIndex c) const;
+  const core::Sample* last_recorded(topology::UavIndex c) const;
+  /// Forgets samples of steps before `from` (the last recorded one of each source stays).
+  void trim(std::int64_t from);
+  /// Before this agent leaves: credits everything taken, so that no producer waits for it.
+  void finish();
 
  private:
-  std::optional<std::size_t> take_message();
-  bool take();
-  bool take_latest();
-  void wait(std::int64_t k);
+  struct Source;
+  Source* find(topology::UavIndex c) const;
+  bool take(Source& src);
+  bool take_any(Source& src, sim::LinkModel* model);
 
   const AgentOptions& o_;
+  const scenario::Scenario& s_;
   const SampleCodec& codec_;
-  std::string leader_;
+  topology::UavIndex me_;
   Notifier& notifier_;
   std::function<void()> check_stop_;
-  dds::DataReader* reader_ = nullptr;
-  std::unique_ptr<CreditReporter> credits_;  ///< lockstep: to the leader
+  std::vector<std::unique_ptr<Source>> sources_;
   msg::UavSamples in_;
-  std::deque<core::Sample> queue_;
-  std::int64_t next_step_ = 0;
-  core::Sample held_;
-  bool have_ = false;
 };
 
 }  // namespace wingman::agents

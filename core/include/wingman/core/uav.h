@@ -88,12 +88,22 @@ class UavSim {
   UavSim(UavSim&&) noexcept;
   UavSim& operator=(UavSim&&) noexcept;
 
-  /// Step k: reads the nominal leader's sample of step k (nullptr for the lead; for a follower
-  /// it must hold leader.step == k and matching sizes, else std::invalid_argument), returns
-  /// this UAV's sample of step k and advances the state to step k + 1. Steps must be called
-  /// in order 0, 1, 2, ... Throws std::runtime_error when x_k or u_k is not finite (the closed
-  /// loop diverged).
+  /// Step k: reads the leader's sample (nullptr for the lead), returns this UAV's sample of
+  /// step k and advances the state to step k + 1. Steps must be called in order 0, 1, 2, ...
+  /// A follower's `leader` is normally the leader's sample of step k; a held or delayed one
+  /// (leader.step < k) is used as it is (zero-order hold); leader.step > k or sizes that do not
+  /// fit throw std::invalid_argument. A follower with `leader` null has no reference this step:
+  /// it holds its previous input (zero before the first step) and freezes adaptation (the safe
+  /// action for stale or missing data). Throws std::runtime_error when x_k or u_k is not finite
+  /// (the closed loop diverged).
   const Sample& step(std::int64_t k, const Sample* leader);
+
+  /// Re-parents a follower onto a new leader: `config` is its plan against that leader
+  /// (scenario::plan_uav with the leader given). The state, the last input and the gains that do
+  /// not depend on the leader (k1, k2, k3, k50 and the own-disturbance terms k5_b) carry over;
+  /// the terms of the new leader's disturbance basis (k5m_b) start from `config`'s initial
+  /// gains. Throws std::invalid_argument for the lead or a plan of other sizes.
+  void reparent(const UavConfig& config);
 
   const std::string& id() const { return id_; }
   double dt() const { return dt_; }

@@ -19,6 +19,7 @@
 #include "wingman/core/model.h"
 #include "wingman/core/signal.h"
 #include "wingman/core/uav.h"
+#include "wingman/scenario/faults.h"
 #include "wingman/topology/formation.h"
 
 namespace wingman::scenario {
@@ -71,6 +72,7 @@ struct Scenario {
   std::vector<std::string> channel_names, state_names, state_units, input_names, input_units;
   VectorXd tolerance;         ///< per stacked state [SI]
   std::optional<Reference> reference;
+  Faults faults;              ///< network model and timed events (none: a perfect network)
 };
 
 /// Reads, validates and resolves a scenario file and its topology. Throws std::invalid_argument
@@ -99,6 +101,17 @@ std::vector<UavPlan> plan_formation(const Scenario& s,
 /// only its own controller. Throws like plan_formation; std::out_of_range for a bad index.
 UavPlan plan_uav(const Scenario& s, topology::UavIndex i,
                  std::optional<core::ControllerKind> controller = {});
+/// The plan of follower `i` against `leader` (any UAV it may switch to: a backup, a scheduled
+/// switch's target, a grandparent): what the follower's controller becomes after a switch.
+UavPlan plan_uav_against(const Scenario& s, topology::UavIndex i, topology::UavIndex leader,
+                         std::optional<core::ControllerKind> controller = {});
+/// The UAVs follower `i` may ever take samples from, in priority order: its nominal leader,
+/// its backups in file order, the targets of its scheduled switches, and, with the policy
+/// grandparent, what those may follow in turn (faults configured), or at least its nominal
+/// grandparent (`grandparent_always`: realtime, where an agent may die unplanned). Empty for
+/// the lead.
+std::vector<topology::UavIndex> leader_candidates(const Scenario& s, topology::UavIndex i,
+                                                  bool grandparent_always = false);
 
 /// "mrac" / "fixed" / "lead".
 std::string to_string(core::ControllerKind k);

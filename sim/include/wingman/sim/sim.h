@@ -24,6 +24,7 @@ struct Tracking {
   std::optional<double> converge_time;  ///< time after which the error stays within [s]
   std::int64_t last_outside = -1;  ///< last step with some |error_i| > tolerance_i
   core::VectorXd final_error_to_lead;  ///< follower minus the lead at the last step [SI]
+  bool lost = false;  ///< it left the formation (its values are those of its last step)
 };
 
 /// Whether every |e_i| <= tolerance_i (the formation-keeping test of the scenario).
@@ -57,14 +58,22 @@ class FormationTracker {
   /// After the last step, the result equals observe() fed every step.
   void observe_recorded(std::int64_t k, const std::vector<const core::Sample*>& samples,
                         const std::vector<std::int64_t>& last_outside);
+  /// The general form, for formations whose links change: per UAV its sample of step k
+  /// (nullptr: it has left the formation, its tracking keeps its last values and it is marked
+  /// lost) and per follower the sample it is tracked against: its current leader's of step k,
+  /// or, when that leader has left, the leader's last recorded one. `last_outside` as in
+  /// observe_recorded, or null to compute it here.
+  void observe_against(std::int64_t k, const std::vector<const core::Sample*>& samples,
+                       const std::vector<const core::Sample*>& refs,
+                       const std::vector<std::int64_t>* last_outside);
   const std::vector<Tracking>& tracking() const { return tracking_; }
+  /// Every follower still in the formation is within tolerance.
   bool all_converged() const;
 
  private:
-  void update(std::int64_t k, const std::vector<const core::Sample*>& samples,
-              const std::vector<std::int64_t>* last_outside);
   const scenario::Scenario& s_;
   std::vector<Tracking> tracking_;
+  std::vector<Tracking> recorded_;  ///< as of each UAV's last recorded step
 };
 
 /// trajectory.csv: header `t,uav,<states...>,<inputs...>`, one row per UAV per recorded step
@@ -114,6 +123,15 @@ struct RunInfo {
   std::string error;            ///< non-empty: the run failed (summary "status": "failed")
   std::int64_t last_step = -1;  ///< last step every UAV completed (-1: none); = steps when done
   std::int64_t held_steps = 0;  ///< realtime: steps the monitor filled by holding a sample
+  std::vector<Event> events;     ///< in sort_events order
+  /// Per UAV (formation index): the leader it ended on (empty: the lead). Empty vector: every
+  /// follower ended on its nominal leader.
+  std::vector<std::string> final_leader;
+  /// Per UAV: the step from which it was lost (-1: it flew to the end). Empty: none lost.
+  std::vector<std::int64_t> lost_at;
+  /// Per UAV: steps it flew with no reference (stale data or none yet). Empty: none.
+  std::vector<std::int64_t> no_reference_steps;
+  std::size_t unplanned_losses = 0;  ///< UAVs lost without a plan (killed), absorbed by failover
 };
 
 /// The paper's display unit for an SI unit and the factor from SI (rad -> deg, rad/s -> deg/s;

@@ -1,0 +1,279 @@
+#include "wingman/sim/links.h"
+
+#include <algorithm>
+
+namespace wingman::sim {
+
+namespace {
+std::uint64_t splitmix(std::uint64_t x) {
+  x += 0x9e3779b97f4a7c15ull;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ull;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebull;
+  return x ^ (x >> 31);
+}
+std::uint64_t fnv1a(const std::string& s, std::uint64_t h = 0xcbf29ce484222325ull) {
+  for (char c : s) h = (h ^ static_cast<unsigned char>(c)) * 0x100000001b3ull;
+  return h;
+}
+int kind_rank(const std::string& k) {
+  if (k == "lost") return 0;
+  if (k == "cut") return 1;
+  if (k == "restored") return 2;
+  return 3;
+}
+}  // namespace
+
+bool dropped(std::uint64_t seed, const std::string& from, const std::string& to, std::int64_t k,
+             double loss) {
+  if (!(loss > 0)) return false;
+  const std::uint64_t h =
+      splitmix(splitmix(seed ^ fnv1a(to, fnv1a(from + "->"))) ^ static_cast<std::uint64_t>(k));
+  return static_cast<double>(h >> 11) * 0x1.0p-53 < loss;
+}
+
+void sort_events(const scenario::Scenario& s, std::vector<Event>& events) {
+  std::vector<std::size_t> rank(s.formation.size());
+  const auto& order = s.formation.topological_order();
+  for (std::size_t r = 0; r < order.size(); ++r) rank[order[r]] = r;
+  auto uav_rank = [&](const Event& e) {
+    const auto i = s.formation.find(e.uav);
+    return i ? rank[*i] : order.size();
+  };
+  std::stable_sort(events.begin(), events.end(), [&](const Event& a, const Event& b) {
+    if (a.step != b.step) return a.step < b.step;
+    if (kind_rank(a.kind) != kind_rank(b.kind)) return kind_rank(a.kind) < kind_rank(b.kind);
+    return uav_rank(a) < uav_rank(b);
+  });
+}
+
+LinkModel::LinkModel(const scenario::Scenario& s) : LinkModel(s, Mode()) {}
+
+LinkModel::LinkModel(const scenario::Scenario& s, Mode mode)
+    : s_(s), mode_(mode), active_(s.faults.configured) {
+  const auto n = s.formation.size();
+  cand_.resize(n);
+  links_.resize(n);
+  leader_.resize(n);
+  designated_.resize(n);
+  lost_at_.assign(n, -1);
+  held_.assign(n, 0);
+  lost_cause_.resize(n);
+  scheduled_.assign(n, false);
+  for (topology::UavIndex i = 0; i < n; ++i) {
+    leader_[i] = designated_[i] = s.formation.uav(i).leader;
+    cand_[i] = scenario::leader_candidates(s, i, mode.grandparent_always);
+    for (auto c : cand_[i]) links_[i].push_back(Link{c, s.faults.link(c, i), false, -1, {}});
+  }
+}
+
+LinkModel::Link* LinkModel::link(topology::UavIndex i, topology::UavIndex c) {
+  for (auto& l : links_[i])
+    if (l.from == c) return &l;
+  return nullptr;
+}
+
+bool LinkModel::live(topology::UavIndex, const Link& l) const {
+  if (lost(l.from)) return false;
+  const std::int64_t age = k_ - l.newest;  // newest -1: as if silent since before step 0
+  return age <= s_.faults.leader_timeout;
+}
+
+bool LinkModel::follows(topology::UavIndex c, topology::UavIndex i) const {
+  std::optional<topology::UavIndex> x = c;
+  for (std::size_t hops = 0; x && hops <= s_.formation.size(); ++hops, x = leader_[*x])
+    if (*x == i) return true;
+  return false;
+}
+
+void LinkModel::arrived(topology::UavIndex i, topology::UavIndex c, std::int64_t j) {
+  if (Link* l = link(i, c)) l->pending.push_back(j);
+}
+
+void LinkModel::lose(topology::UavIndex i, std::int64_t last_step, const std::string& cause) {
+  if (lost_at_[i] >= 0 && lost_at_[i] <= last_step + 1) return;
+  if (!active_ && k_ >= 0)  // until now every sample came on time: the links are up to date
+    for (auto& ls : links_)
+      for (auto& l : ls) l.newest = std::max<std::int64_t>(-1, k_ - l.spec.delay);
+  active_ = true;
+  lost_at_[i] = last_step + 1;
+  lost_cause_[i] = cause;
+  Event e;
+  e.step = last_step + 1;
+  e.t = static_cast<double>(e.step) * s_.dt;
+  e.kind = "lost";
+  e.uav = s_.formation.uav(i).id;
+  e.cause = cause;
+  events_.push_back(e);
+  if (k_ >= 0) choose_all();
+}
+
+std::vector<Event> LinkModel::take_events() {
+  std::vector<Event> out;
+  out.swap(events_);
+  return out;
+}
+
+void LinkModel::choose_all() {
+  for (topology::UavIndex i : s_.formation.topological_order()) {
+    if (!leader_[i] || lost(i)) continue;
+    if (mode_.observed && i != *mode_.observed) {
+      if (designated_[i] && !lost(*designated_[i])) leader_[i] = designated_[i];
+      continue;
+    }
+    choose(i, events_);
+  }
+}
+
+std::optional<std::int64_t> LinkModel::sample_step(topology::UavIndex i) const {
+  if (!leader_[i]) return std::nullopt;
+  if (!active_) return k_;
+  if (lost(i)) return std::nullopt;
+  for (const auto& l : links_[i]) {
+    if (l.from != *leader_[i]) continue;
+    if (l.newest < 0 || k_ - l.newest > s_.faults.stale_after) return std::nullopt;
+    return l.newest;
+  }
+  return std::nullopt;
+}
+
+void LinkModel::choose(topology::UavIndex i, std::vector<Event>& out) {
+  const auto& u = s_.formation.uav(i);
+  std::vector<topology::UavIndex> priority;
+  auto add = [&](std::optional<topology::UavIndex> c) {
+    if (c && std::find(priority.begin(), priority.end(), *c) == priority.end()) priority.push_back(*c);
+  };
+  add(designated_[i]);
+  add(u.leader);
+  for (auto b : u.backups) add(b);
+  std::optional<topology::UavIndex> best;
+  for (auto c : priority) {
+    const Link* l = link(i, c);
+    if (l && live(i, *l) && !follows(c, i)) {
+      best = c;
+      break;
+    }
+  }
+  if (!best) {
+    switch (s_.faults.no_leader) {
+      case scenario::NoLeaderPolicy::kGrandparent:
+        // Up the chain of the designated leader (its leader as it was when it was lost).
+        for (auto g = leader_[*designated_[i]]; g; g = leader_[*g]) {
+          const Link* l = link(i, *g);
+          if (l && live(i, *l) && !follows(*g, i)) {
+            best = g;
+            break;
+          }
+          if (*g == s_.formation.lead()) break;
+        }
+        break;
+      case scenario::NoLeaderPolicy::kHold:
+        break;
+      case scenario::NoLeaderPolicy::kEnd: {
+        const Link* cur = link(i, *leader_[i]);
+        if (cur && live(i, *cur)) break;  // the current one (a grandparent) still flies
+        lost_at_[i] = k_;
+        Event e;
+        e.step = k_;
+        e.t = static_cast<double>(k_) * s_.dt;
+        e.kind = "lost";
+        e.uav = u.id;
+        e.cause = "orphaned";
+        out.push_back(e);
+        return;
+      }
+    }
+  }
+  const bool scheduled = scheduled_[i];
+  scheduled_[i] = false;
+  if (!best || best == leader_[i]) return;
+  const topology::UavIndex from = *leader_[i];
+  const Link* old = link(i, from);
+  Event e;
+  e.step = k_;
+  e.t = static_cast<double>(k_) * s_.dt;
+  e.kind = "switch";
+  e.uav = u.id;
+  e.from = s_.formation.uav(from).id;
+  e.to = s_.formation.uav(*best).id;
+  if (lost(from))
+    e.cause = lost_cause_[from].empty() ? "lost" : "lost: " + lost_cause_[from];
+  else if (old && old->cut)
+    e.cause = "cut";
+  else if (old && !live(i, *old))
+    e.cause = "silent";
+  else if (scheduled)
+    e.cause = "scheduled";
+  else
+    e.cause = "restored";
+  leader_[i] = best;
+  out.push_back(e);
+}
+
+void LinkModel::advance(std::int64_t k) {
+  k_ = k;
+  if (!active_) return;
+  const auto& evs = s_.faults.events;
+  auto mk = [&](const char* kind, topology::UavIndex uav, std::string from) {
+    Event e;
+    e.step = k;
+    e.t = static_cast<double>(k) * s_.dt;
+    e.kind = kind;
+    e.uav = s_.formation.uav(uav).id;
+    e.from = std::move(from);
+    e.cause = "scheduled";
+    events_.push_back(e);
+  };
+  for (; next_event_ < evs.size() && evs[next_event_].step <= k; ++next_event_) {
+    const auto& ev = evs[next_event_];
+    switch (ev.kind) {
+      case scenario::FaultEvent::Kind::kLost:
+        if (lost_at_[ev.uav] < 0 || lost_at_[ev.uav] > k) {
+          lost_at_[ev.uav] = k;
+          lost_cause_[ev.uav] = "";
+          mk("lost", ev.uav, "");
+        }
+        break;
+      case scenario::FaultEvent::Kind::kCut:
+      case scenario::FaultEvent::Kind::kRestore:
+        if (Link* l = link(ev.uav, ev.other)) l->cut = ev.kind == scenario::FaultEvent::Kind::kCut;
+        mk(ev.kind == scenario::FaultEvent::Kind::kCut ? "cut" : "restored", ev.uav,
+           s_.formation.uav(ev.other).id);
+        break;
+      case scenario::FaultEvent::Kind::kSwitch:
+        designated_[ev.uav] = ev.other;
+        scheduled_[ev.uav] = true;
+        break;
+    }
+  }
+  const std::uint64_t seed = s_.faults.seed;
+  for (topology::UavIndex i = 0; i < links_.size(); ++i) {
+    if (lost(i)) continue;
+    const std::string& to = s_.formation.uav(i).id;
+    for (auto& l : links_[i]) {
+      const std::string& from = s_.formation.uav(l.from).id;
+      auto usable = [&](std::int64_t j) {
+        return j >= 0 && !(lost_at_[l.from] >= 0 && j >= lost_at_[l.from]) && !l.cut &&
+               !dropped(seed, from, to, j, l.spec.loss);
+      };
+      if (mode_.observed) {
+        auto& p = l.pending;
+        for (auto it = p.begin(); it != p.end();) {
+          if (*it + l.spec.delay <= k) {
+            if (*it > l.newest && usable(*it)) l.newest = *it;
+            it = p.erase(it);
+          } else {
+            ++it;
+          }
+        }
+      } else {
+        const std::int64_t j = k - l.spec.delay;
+        if (usable(j)) l.newest = j;
+      }
+    }
+  }
+  choose_all();
+  for (topology::UavIndex i = 0; i < links_.size(); ++i)
+    if (leader_[i] && !lost(i) && !sample_step(i)) ++held_[i];
+}
+
+}  // namespace wingman::sim
