@@ -148,21 +148,48 @@ std::vector<std::string> make_plots(const std::string& dir_text) {
   }
 
   // (c) tracking-error norm of every follower, log scale: the convergence picture
+  // The run's events (summary.json "events"): switches change whom a follower is measured
+  // against; every event is marked on the error figure.
+  const nlohmann::json events = summary.value("events", nlohmann::json::array());
+  auto leader_at = [&](const std::string& f, double t) {
+    std::string l = s.formation.uav(*s.formation.uav(*s.formation.find(f)).leader).id;
+    for (const auto& e : events)
+      if (e.at("kind") == "switch" && e.at("uav") == f && e.at("t").get<double>() <= t + 1e-12 &&
+          e.at("to").is_string())
+        l = e.at("to").get<std::string>();
+    return l;
+  };
   auto error_file = [&](const Run& r, topology::UavIndex i, const std::string& suffix) {
-    const std::string f = s.formation.uav(i).id, l = s.formation.uav(*s.formation.uav(i).leader).id;
+    const std::string f = s.formation.uav(i).id;
     const auto& fr = r.traj.at(f);
-    const auto& lr = r.traj.at(l);
     std::ofstream out(data / (f + "_error" + suffix + ".tsv"));
-    for (std::size_t k = 0; k < fr.size() && k < lr.size(); ++k) {
+    for (std::size_t k = 0; k < fr.size(); ++k) {  // rows of one step share their index
+      const auto& lr = r.traj.at(leader_at(f, fr[k][0]));
+      if (lr.empty()) break;
+      const auto& lk = lr[std::min(k, lr.size() - 1)];  // a leader that left: its last row
       double e2 = 0;
-      for (std::size_t j = 1; j <= ns; ++j) e2 += (fr[k][j] - lr[k][j]) * (fr[k][j] - lr[k][j]);
+      for (std::size_t j = 1; j <= ns; ++j) e2 += (fr[k][j] - lk[j]) * (fr[k][j] - lk[j]);
       out << fr[k][0] << '\t' << std::max(std::sqrt(e2), 1e-300) << '\n';
     }
   };
   figures.push_back("plots/error");
   gp << "set output " << q(plots / "error.EXT") << "\nset logscale y\nset format y '10^{%L}'\n"
      << "set title \"" << s.name << ": tracking error of every follower against its leader ("
-     << controller << ")\"\nset xlabel 't [s]'\nset ylabel '||x - x_m|| (SI: m/s, rad, rad/s)'\nplot ";
+     << controller << ")\"\nset xlabel 't [s]'\nset ylabel '||x - x_m|| (SI: m/s, rad, rad/s)'\n";
+  int mark = 0;
+  for (const auto& e : events) {
+    const double t = e.at("t").get<double>();
+    std::string what = e.at("uav").get<std::string>() + " " + e.at("kind").get<std::string>();
+    if (e.at("kind") == "switch" && e.at("to").is_string()) what += " to " + e.at("to").get<std::string>();
+    if ((e.at("kind") == "cut" || e.at("kind") == "restored") && e.at("from").is_string())
+      what = e.at("from").get<std::string>() + " -> " + e.at("uav").get<std::string>() + " " +
+             e.at("kind").get<std::string>();
+    ++mark;
+    gp << "set arrow from " << t << ", graph 0 to " << t << ", graph 1 nohead dt 2 lc rgb '#888888'\n"
+       << "set label " << mark << " \"" << what << "\" at " << t << ", graph " << 0.98 - 0.04 * (mark % 6)
+       << " left offset 0.5,0 font ',8' tc rgb '#555555'\n";
+  }
+  gp << "plot ";
   for (std::size_t n = 0; n < followers.size(); ++n) {
     const auto i = followers[n];
     error_file(run, i, "");
@@ -174,7 +201,7 @@ std::vector<std::string> make_plots(const std::string& dir_text) {
          << s.formation.uav(i).id << " fixed'";
     }
   }
-  gp << "\nunset logscale y\nset format y '%g'\nunset title\n";
+  gp << "\nunset logscale y\nset format y '%g'\nunset title\nunset arrow\nunset label\n";
 
   // (d) adaptive gain norms
   figures.push_back("plots/gains");

@@ -215,3 +215,98 @@ TEST(Distributed, CtrlCStopsEveryProcessAndKeepsTheRecords) {
   EXPECT_TRUE(processes_with({"--run", run_id("sigint")}).empty());
   fs::remove_all(dir);
 }
+
+namespace {
+/// summary.json without the lines that differ between modes (wall time, mode, status).
+std::string comparable_summary(const std::string& js) {
+  std::istringstream in(js);
+  std::string line, out;
+  while (std::getline(in, line))
+    if (line.find("\"wall_time_s\"") == std::string::npos && line.find("\"mode\"") == std::string::npos &&
+        line.find("\"status\"") == std::string::npos)
+      out += line + "\n";
+  return out;
+}
+}  // namespace
+
+// Every shipped fault scenario: delays, seeded losses, a scheduled loss with failover, switches
+// and a cut link act identically in one process and across processes (lockstep).
+TEST(Faults, ShippedFaultScenariosAreByteIdenticalToSim) {
+  for (const char* name : {"backup9_lost", "chain5_delay", "tree15_loss", "v7_switch"}) {
+    SCOPED_TRACE(name);
+    const fs::path dir = temp_dir(std::string("faults_") + name);
+    const std::string scenario = std::string("scenarios/") + name + ".yaml";
+    ProcessResult r = run_wingman({"run", (kSource / scenario).string(), "--out", (dir / "run").string(),
+                                   "--domain", "160", "--run", run_id(name)},
+                                  std::chrono::seconds(300));
+    EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
+    EXPECT_TRUE(read(dir / "run/trajectory.csv") == sim_trajectory(scenario, dir)) << "trajectories differ";
+    const std::string js = read(dir / "run/summary.json");
+    EXPECT_EQ(comparable_summary(js), comparable_summary(read(dir / "sim/summary.json")));
+    EXPECT_NE(js.find("\"events\": ["), std::string::npos);
+    EXPECT_TRUE(processes_with({"--run", run_id(name)}).empty());
+    fs::remove_all(dir);
+  }
+}
+
+// A scheduled loss really ends that UAV's agent process, with exit code 0 (it left as planned).
+TEST(Faults, ScheduledLossEndsTheAgentProcess) {
+  const fs::path dir = temp_dir("planned");
+  ProcessResult r = run_wingman({"run", (kSource / "scenarios/backup9_lost.yaml").string(), "--out",
+                                 (dir / "run").string(), "--domain", "161", "--run", run_id("planned")},
+                                std::chrono::seconds(300));
+  EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
+  const std::string procs = read(dir / "run/processes.csv");
+  EXPECT_NE(procs.find("\ntail,exited with code 0,"), std::string::npos) << procs;
+  const std::string log = read(dir / "run/logs/tail.log");
+  EXPECT_NE(log.find("lost at step 20000 as planned"), std::string::npos) << log;
+  EXPECT_EQ(log.find("done: "), std::string::npos) << log;  // it did not fly to the end
+  EXPECT_NE(read(dir / "run/logs/slot.log").find("re-parented onto left1 at step 20000"), std::string::npos);
+  fs::remove_all(dir);
+}
+
+// Realtime: kill -9 a random non-lead agent of the 15-UAV tree in mid-run. The run completes
+// (exit code 3: a UAV lost without a plan), the victim's followers re-parent onto its leader
+// (policy grandparent), and the events are in summary.json.
+TEST(Faults, KillingARandomAgentInRealtimeReparentsItsFollowers) {
+  const fs::path dir = temp_dir("rtkill");
+  const fs::path out = dir / "launcher.out";
+  const std::vector<std::string> inner = {"a", "b", "a1", "a2", "b1", "b2"};
+  std::srand(static_cast<unsigned>(::getpid()));
+  const std::string victim = inner[static_cast<std::size_t>(std::rand()) % inner.size()];
+  const std::string parent = victim.size() == 1 ? "lead" : victim.substr(0, 1);
+  const int launcher = wingman::util::spawn(
+      {kWingman, "run", (kSource / "scenarios/tree15.yaml").string(), "--out", (dir / "run").string(),
+       "--domain", "162", "--run", run_id("rtkill"), "--clock", "realtime", "--rate", "8"},
+      out.string());
+  const bool progressed = wait_for_progress(out, 20.0, std::chrono::seconds(120));
+  const std::vector<int> pids = processes_with({"--run", run_id("rtkill"), "--uav", victim});
+  if (!progressed || pids.size() != 1u) {
+    ::kill(launcher, SIGTERM);
+    wait_or_kill(launcher, std::chrono::seconds(30));
+    FAIL() << "no progress, or not one agent " << victim << " (" << pids.size() << "): " << read(out);
+  }
+  ::kill(pids[0], SIGKILL);
+  const auto done = wait_or_kill(launcher, std::chrono::seconds(120));
+  ASSERT_TRUE(done) << "the launcher did not end: " << read(out);
+  EXPECT_TRUE(WIFEXITED(*done));
+  EXPECT_EQ(WEXITSTATUS(*done), 3) << read(out);
+  const std::string js = read(dir / "run/summary.json");
+  EXPECT_NE(js.find("\"status\": \"completed\""), std::string::npos) << js;
+  EXPECT_NE(js.find("\"unplanned_losses\": 1"), std::string::npos) << js;
+  EXPECT_NE(js.find("\"kind\": \"lost\",\n      \"uav\": \"" + victim + "\""), std::string::npos) << js;
+  for (const char* tail : {"1", "2"}) {
+    const std::string child = victim + tail;
+    EXPECT_NE(js.find("\"kind\": \"switch\",\n      \"uav\": \"" + child + "\",\n      \"from\": \"" +
+                      victim + "\",\n      \"to\": \"" + parent + "\""),
+              std::string::npos)
+        << child << "\n" << js;
+    EXPECT_NE(js.find("\"id\": \"" + child + "\",\n      \"leader\": \"" + victim +
+                      "\",\n      \"depth\": " + std::to_string(victim.size() + 1) +
+                      ",\n      \"final_leader\": \"" + parent + "\""),
+              std::string::npos)
+        << child << "\n" << js;
+  }
+  EXPECT_TRUE(processes_with({"--run", run_id("rtkill")}).empty());
+  fs::remove_all(dir);
+}

@@ -15,6 +15,7 @@
 
 #include "wingman/core/linalg.h"
 #include "wingman/scenario/scenario.h"
+#include "wingman/sim/links.h"
 #include "wingman/sim/sim.h"
 
 namespace fs = std::filesystem;
@@ -297,4 +298,125 @@ TEST(Plan, EachUavsOwnPlanFliesLikeTheFormationsPlan) {
       ASSERT_TRUE(sa[i].x == sb[i].x && sa[i].u == sb[i].u) << s.formation.uav(i).id << " step " << k;
     }
   EXPECT_THROW(scenario::plan_uav(s, s.formation.size()), std::out_of_range);
+}
+
+namespace {
+/// The paper pair with `extra` appended (a network: or events: section), in a temporary file.
+scenario::Scenario paper_with(const std::string& extra, const std::string& name) {
+  std::string text = read(kSource / "scenarios/paper.yaml");
+  const std::string from = "topology: ../topology/paper.dot";
+  text.replace(text.find(from), from.size(), "topology: " + (kSource / "topology/paper.dot").string());
+  const fs::path p = fs::temp_directory_path() / ("wingman-" + name + "-" + std::to_string(::getpid()) + ".yaml");
+  std::ofstream(p) << text << "\n" << extra << "\n";
+  auto s = scenario::load_scenario(p.string());
+  fs::remove(p);
+  return s;
+}
+}  // namespace
+
+// The rule of sim/links.h, checked by hand on the paper pair: at step k the wing flies on the
+// newest sample of the lead of a step j <= k - delay that the seeded loss did not drop, adapting
+// while k - j <= stale_after and with adaptation frozen beyond; before the first, holding its input.
+TEST(Faults, DelayedAndLostSamplesFollowTheHoldRule) {
+  struct Case {
+    const char* network;
+    std::int64_t delay;
+    double loss;
+    std::uint64_t seed;
+  };
+  const auto clean = sim::run_inprocess(paper(), scenario::plan_formation(paper()), "");
+  for (const Case& c : {Case{"network: {delay: 7 ms}", 7, 0, 1},
+                        Case{"network: {loss: 0.3, seed: 11}", 0, 0.3, 11},
+                        Case{"network: {delay: 3 steps, loss: 0.8, seed: 5, stale_after: 4 ms}", 3, 0.8, 5}}) {
+    SCOPED_TRACE(c.network);
+    const auto s = paper_with(c.network, "rule");
+    const auto plans = scenario::plan_formation(s);
+    const auto r = sim::run_inprocess(s, plans, "");
+    const auto li = *s.formation.find("lead"), wi = *s.formation.find("wing");
+    core::UavSim lead(plans[li].config), wing(plans[wi].config);
+    std::vector<core::Sample> lead_samples;
+    std::int64_t newest = -1, dropped = 0, no_reference = 0;
+    core::Sample last;
+    for (std::int64_t k = 0; k <= s.steps; ++k) {
+      lead_samples.push_back(lead.step(k, nullptr));
+      const std::int64_t j = k - c.delay;
+      if (j >= 0) {
+        if (sim::dropped(c.seed, "lead", "wing", j, c.loss))
+          ++dropped;
+        else
+          newest = j;
+      }
+      const bool fresh = newest >= 0 && k - newest <= s.faults.stale_after;
+      no_reference += !fresh;
+      last = wing.step(k, newest >= 0 ? &lead_samples[static_cast<std::size_t>(newest)] : nullptr, fresh);
+    }
+    EXPECT_EQ(r.final_samples[wi].x, last.x);
+    EXPECT_EQ(r.final_samples[wi].u, last.u);
+    EXPECT_EQ(r.info.no_reference_steps.at(wi), no_reference);
+    if (c.loss > 0) {
+      EXPECT_NEAR(static_cast<double>(dropped) / static_cast<double>(s.steps), c.loss, 0.01);
+    }
+    EXPECT_NE(r.final_samples[wi].x, clean.final_samples[wi].x);  // the network changed something
+  }
+}
+
+// A scheduled loss: the lost UAV's rows end, its follower switches to its first live backup
+// (priority: nominal, then backups in file order) and re-converges; the events are recorded.
+TEST(Faults, LostLeaderFailsOverToTheFirstBackup) {
+  const auto s = scenario::load_scenario((kSource / "scenarios/backup9_lost.yaml").string());
+  const fs::path out = fs::temp_directory_path() / ("wingman-failover-" + std::to_string(::getpid()));
+  const auto r = sim::run_inprocess(s, scenario::plan_formation(s), out.string());
+  const auto slot = *s.formation.find("slot"), tail = *s.formation.find("tail");
+  EXPECT_EQ(r.info.final_leader.at(slot), "left1");
+  EXPECT_EQ(r.info.lost_at.at(tail), 20000);
+  ASSERT_EQ(r.info.events.size(), 2u);
+  EXPECT_EQ(sim::to_string(r.info.events[0]), "t = 20 s: tail lost (scheduled)");
+  EXPECT_EQ(sim::to_string(r.info.events[1]), "t = 20 s: slot switched from tail to left1 (lost)");
+  EXPECT_TRUE(r.tracking[slot].converged);
+  EXPECT_GT(*r.tracking[slot].converge_time, 20.0);  // it converged again, after the switch
+  const std::string tr = read(out / "trajectory.csv");
+  // 9001 recorded steps over 90 s for the 8 others, 2000 (before 20 s) for tail.
+  EXPECT_EQ(std::count(tr.begin(), tr.end(), '\n') - 1, 8 * 9001 + 2000);
+  EXPECT_EQ(tr.find("\n20,tail,"), std::string::npos);
+  const std::string js = read(out / "summary.json");
+  EXPECT_NE(js.find("\"final_leader\": \"left1\""), std::string::npos);
+  EXPECT_NE(js.find("\"kind\": \"switch\""), std::string::npos);
+  fs::remove_all(out);
+}
+
+// Policies without a live backup: grandparent (default), hold, end.
+TEST(Faults, NoLiveBackupAppliesTheScenariosPolicy) {
+  const std::string lost = "events:\n  - {at: 5 s, lost: a}\n";
+  auto tree = [&](const std::string& policy) {
+    std::string text = read(kSource / "scenarios/tree15.yaml");
+    const std::string from = "topology: ../topology/tree15.dot";
+    text.replace(text.find(from), from.size(), "topology: " + (kSource / "topology/tree15.dot").string());
+    text.replace(text.find("duration: 120 s"), 15, "duration: 10 s");
+    const fs::path p = fs::temp_directory_path() / ("wingman-policy-" + std::to_string(::getpid()) + ".yaml");
+    std::ofstream(p) << text << "\n" << lost << "network: {no_leader: " << policy << "}\n";
+    auto s = scenario::load_scenario(p.string());
+    fs::remove(p);
+    return s;
+  };
+  {
+    const auto s = tree("grandparent");
+    const auto r = sim::run_inprocess(s, scenario::plan_formation(s), "");
+    EXPECT_EQ(r.info.final_leader.at(*s.formation.find("a1")), "lead");
+    EXPECT_EQ(r.info.final_leader.at(*s.formation.find("a11")), "a1");
+  }
+  {
+    const auto s = tree("hold");
+    const auto r = sim::run_inprocess(s, scenario::plan_formation(s), "");
+    const auto a1 = *s.formation.find("a1");
+    EXPECT_EQ(r.info.final_leader.at(a1), "a");
+    EXPECT_EQ(r.info.no_reference_steps.at(a1), 10000 - 5000 + 1 - s.faults.stale_after);
+  }
+  {
+    const auto s = tree("end");
+    const auto r = sim::run_inprocess(s, scenario::plan_formation(s), "");
+    for (const char* id : {"a", "a1", "a2"}) EXPECT_GE(r.info.lost_at.at(*s.formation.find(id)), 5000) << id;
+    // a's followers end; theirs in turn fall back on... nothing above a1 is live: they end too.
+    EXPECT_GE(r.info.lost_at.at(*s.formation.find("a11")), 5000);
+    EXPECT_EQ(r.info.lost_at.at(*s.formation.find("b1")), -1);
+  }
 }

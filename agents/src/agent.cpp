@@ -337,7 +337,7 @@ struct Agent::Impl {
         std::tie(ref, track) = inputs(k);
         if ((k & 63) == 0) leader_->trim(k - keep);
       }
-      const core::Sample& x = uav_->step(k, ref);
+      const core::Sample& x = uav_->step(k, ref, !leader_ || model_->fresh(index_));
       add(k, x, track);
       if (static_cast<std::size_t>(through_ - last_step_) >= o_.batch || events_.size() >= 16) {
         flush();
@@ -383,7 +383,7 @@ struct Agent::Impl {
         const core::Sample* ref = nullptr;
         const core::Sample* track = nullptr;
         if (leader_) std::tie(ref, track) = inputs(k);
-        const core::Sample& x = uav_->step(k, ref);
+        const core::Sample& x = uav_->step(k, ref, !leader_ || model_->fresh(index_));
         add(k, x, track);
       }
       flush();

@@ -33,8 +33,9 @@ class ChannelStepper {
  public:
   virtual ~ChannelStepper() = default;
   /// Writes x_k and u_k, advances to k + 1; returns ||Theta_k||_F.
+  /// `adapt` false: the law with the gains as they are, no adaptation over the step.
   virtual double step(double t, double dt, const double* xm, const double* um, double* x_out,
-                      double* u_out) = 0;
+                      double* u_out, bool adapt) = 0;
   /// No reference this step: applies the input of the previous step (zero before the first),
   /// integrates the plant, leaves the gains as they are. Writes x_k and u_k; returns ||Theta||_F.
   virtual double hold(double t, double dt, double* x_out, double* u_out) = 0;
@@ -101,7 +102,7 @@ class ChannelStepperT final : public ChannelStepper {
   }
 
   double step(double t, double dt, const double* xm_p, const double* um_p, double* x_out,
-              double* u_out) override {
+              double* u_out, bool adapt) override {
     Eigen::Map<VecN>(x_out, n_) = x_;
     if (kind_ == ControllerKind::kLead) {
       const VecP u = cmd_.at(t);
@@ -110,7 +111,7 @@ class ChannelStepperT final : public ChannelStepper {
       x_ = rk4(t, dt, u, st);
       return 0.0;
     }
-    const double norm = apply(t, dt, xm_p, um_p, u_out);
+    const double norm = apply(t, dt, xm_p, um_p, u_out, adapt);
     return norm;
   }
 
@@ -137,7 +138,8 @@ class ChannelStepperT final : public ChannelStepper {
 
  private:
   /// The follower's law for step k (eq. 9 or 12) and the plant (and adaptive laws) over it.
-  double apply(double t, double dt, const double* xm_p, const double* um_p, double* u_out) {
+  double apply(double t, double dt, const double* xm_p, const double* um_p, double* u_out,
+               bool adapt) {
     const VecN xm = Eigen::Map<const VecN>(xm_p, n_);
     const VecP um = Eigen::Map<const VecP>(um_p, p_);
     const VecN e = x_ - xm;
@@ -158,6 +160,10 @@ class ChannelStepperT final : public ChannelStepper {
     const double norm = gain_norm();
     Stages st;
     const VecN x_next = rk4(t, dt, u, st);
+    if (!adapt) {
+      x_ = x_next;
+      return norm;
+    }
     // The same RK4 stages for Theta' = g w^T, g = G e (eq. 13-18), xm and um held.
     const VecN e2 = st.x2 - xm, e3 = st.x3 - xm, e4 = st.x4 - xm;
     const VecP g1 = G_ * e, g2 = G_ * e2, g3 = G_ * e3, g4 = G_ * e4;
@@ -321,7 +327,7 @@ UavSim::~UavSim() = default;
 UavSim::UavSim(UavSim&&) noexcept = default;
 UavSim& UavSim::operator=(UavSim&&) noexcept = default;
 
-const Sample& UavSim::step(std::int64_t k, const Sample* leader) {
+const Sample& UavSim::step(std::int64_t k, const Sample* leader, bool adapt) {
   if (k != next_)
     throw std::invalid_argument("UAV " + id_ + ": step " + std::to_string(k) + " called, step " +
                                 std::to_string(next_) + " expected");
@@ -341,7 +347,7 @@ const Sample& UavSim::step(std::int64_t k, const Sample* leader) {
     const double* xm = leader ? leader->x.data() + ox : nullptr;
     const double* um = leader ? leader->u.data() + ou : nullptr;
     sample_.gain_norm[static_cast<Eigen::Index>(c)] =
-        lead_ || leader ? s->step(t, dt_, xm, um, sample_.x.data() + ox, sample_.u.data() + ou)
+        lead_ || leader ? s->step(t, dt_, xm, um, sample_.x.data() + ox, sample_.u.data() + ou, adapt)
                         : s->hold(t, dt_, sample_.x.data() + ox, sample_.u.data() + ou);
     ox += channel_states_[c];
     ou += channel_inputs_[c];

@@ -14,6 +14,13 @@ using detail::Where;
 
 namespace {
 
+std::string num(double v) {
+  std::ostringstream o;
+  o.precision(6);
+  o << v;
+  return o.str();
+}
+
 /// A time given as "N steps" or as a duration ("20 ms"), as a whole number of steps >= 0.
 std::int64_t steps_of(const Where& w, double dt, const char* what) {
   const std::string text = detail::scalar(w);
@@ -30,7 +37,7 @@ std::int64_t steps_of(const Where& w, double dt, const char* what) {
   if (!(t >= 0) || !(k < 1e9)) w.fail(std::string("expected ") + what + " >= 0 s");
   if (std::fabs(k - std::round(k)) > 1e-6 * std::max(1.0, k))
     w.fail(std::string("expected ") + what + " that is a whole number of steps dt = " +
-           std::to_string(dt * 1e3) + " ms (e.g. 20 ms or 5 steps)");
+           num(dt * 1e3) + " ms (e.g. 20 ms or 5 steps)");
   return std::llround(k);
 }
 
@@ -127,7 +134,7 @@ void read_faults(Scenario& s, const Where& network, const Where& events) {
       const double t = detail::quantity(at, "s");
       const double kk = t / s.dt;
       if (!(t > 0 && t <= s.duration))
-        at.fail("expected a time within the run, in (0, " + std::to_string(s.duration) + "] s");
+        at.fail("expected a time within the run, in (0, " + num(s.duration) + "] s");
       if (std::fabs(kk - std::round(kk)) > 1e-6 * std::max(1.0, kk))
         at.fail("expected a time that is a whole number of steps dt");
       ev.step = std::llround(kk);

@@ -94,6 +94,9 @@ void LinkModel::lose(topology::UavIndex i, std::int64_t last_step, const std::st
   if (!active_ && k_ >= 0)  // until now every sample came on time: the links are up to date
     for (auto& ls : links_)
       for (auto& l : ls) l.newest = std::max<std::int64_t>(-1, k_ - l.spec.delay);
+  for (auto& ls : links_)  // nothing after its last step will come
+    for (auto& l : ls)
+      if (l.from == i) l.newest = std::min(l.newest, last_step);
   active_ = true;
   lost_at_[i] = last_step + 1;
   lost_cause_[i] = cause;
@@ -130,10 +133,15 @@ std::optional<std::int64_t> LinkModel::sample_step(topology::UavIndex i) const {
   if (lost(i)) return std::nullopt;
   for (const auto& l : links_[i]) {
     if (l.from != *leader_[i]) continue;
-    if (l.newest < 0 || k_ - l.newest > s_.faults.stale_after) return std::nullopt;
+    if (l.newest < 0) return std::nullopt;
     return l.newest;
   }
   return std::nullopt;
+}
+
+bool LinkModel::fresh(topology::UavIndex i) const {
+  const auto j = sample_step(i);
+  return j && (!active_ || k_ - *j <= s_.faults.stale_after);
 }
 
 void LinkModel::choose(topology::UavIndex i, std::vector<Event>& out) {
@@ -273,7 +281,7 @@ void LinkModel::advance(std::int64_t k) {
   }
   choose_all();
   for (topology::UavIndex i = 0; i < links_.size(); ++i)
-    if (leader_[i] && !lost(i) && !sample_step(i)) ++held_[i];
+    if (leader_[i] && !lost(i) && !fresh(i)) ++held_[i];
 }
 
 }  // namespace wingman::sim

@@ -393,7 +393,7 @@ SimResult run_inprocess(const scenario::Scenario& s, const std::vector<scenario:
           ref = back <= r.size() ? &r[r.size() - back] : nullptr;
         }
       }
-      samples[i] = &uavs[i].step(k, ref);
+      samples[i] = &uavs[i].step(k, ref, model.fresh(i));
     }
     for (topology::UavIndex i = 0; i < n; ++i) {
       const auto l = model.leader(i);

@@ -93,10 +93,11 @@ class UavSim {
   /// A follower's `leader` is normally the leader's sample of step k; a held or delayed one
   /// (leader.step < k) is used as it is (zero-order hold); leader.step > k or sizes that do not
   /// fit throw std::invalid_argument. A follower with `leader` null has no reference this step:
-  /// it holds its previous input (zero before the first step) and freezes adaptation (the safe
-  /// action for stale or missing data). Throws std::runtime_error when x_k or u_k is not finite
-  /// (the closed loop diverged).
-  const Sample& step(std::int64_t k, const Sample* leader);
+  /// it holds its previous input (zero before the first step) and does not adapt (no data yet).
+  /// `adapt` false (stale data): the law runs on `leader` with the gains as they are, without
+  /// adaptation over the step, so the loop stays closed while no fresh error is learnt from.
+  /// Throws std::runtime_error when x_k or u_k is not finite (the closed loop diverged).
+  const Sample& step(std::int64_t k, const Sample* leader, bool adapt = true);
 
   /// Re-parents a follower onto a new leader: `config` is its plan against that leader
   /// (scenario::plan_uav with the leader given). The state, the last input and the gains that do

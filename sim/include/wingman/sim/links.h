@@ -5,9 +5,10 @@
 // step j + delay(c, i) on, unless the link is cut at step j or the seeded loss drops it
 // (`dropped`). A follower then flies, at step k:
 //   - on the newest usable sample of its current leader (zero-order hold: a lost or late sample
-//     leaves the previous one in use), while its age k - j is at most stale_after;
-//   - with no reference (core::UavSim::step with no leader: it holds its input and freezes
-//     adaptation) while the newest is older than that, or before the first sample arrives;
+//     leaves the previous one in use), adapting while its age k - j is at most stale_after;
+//   - on that sample with adaptation frozen (core::UavSim::step with adapt false: the loop stays
+//     closed, no error is learnt from stale data) while it is older than that;
+//   - with no reference (it holds its input, zero at first) before its first sample arrives;
 //   - its leader is lost once the newest is older than leader_timeout (or the launcher reports it
 //     dead): it switches to the first live UAV of its priority list (its designated leader, the
 //     nominal one, its backups in file order) that does not follow it; without one, the
@@ -71,12 +72,14 @@ class LinkModel {
   std::int64_t planned_end(topology::UavIndex i) const { return lost_at_[i]; }
   /// Current leader of follower i (empty for the lead).
   std::optional<topology::UavIndex> leader(topology::UavIndex i) const { return leader_[i]; }
-  /// The step of its current leader's sample that follower i uses now; empty: no reference
-  /// (stale, or none yet): it holds its input and freezes adaptation.
+  /// The step of its current leader's sample that follower i uses now; empty: none has come
+  /// (it holds its input).
   std::optional<std::int64_t> sample_step(topology::UavIndex i) const;
+  /// Whether that sample is fresh (at most stale_after steps old): it may adapt.
+  bool fresh(topology::UavIndex i) const;
   /// What follower i may take samples from (subscriptions), in priority order.
   const std::vector<topology::UavIndex>& candidates(topology::UavIndex i) const { return cand_[i]; }
-  /// Steps at which follower i had no reference (stale or none yet), so far.
+  /// Steps at which follower i had no fresh sample (stale, or none yet), so far.
   std::int64_t held_steps(topology::UavIndex i) const { return held_[i]; }
   /// Whether anything can ever change (faults configured, or a loss reported).
   bool active() const { return active_; }

@@ -1,0 +1,4 @@
+topology: ../../../topology/paper.dot
+time: {dt: 1 ms, duration: 10 s}
+uavs: {"*": {}}
+network: {loss: 1.5}
