@@ -2,10 +2,12 @@
 # wingman_runtime: the agent, the monitor, the live view and the leader's samples (LeaderInput),
 # as a library; wingman-agent and wingman-monitor are mains that parse options and run it.
 find_package(spdlog REQUIRED)
-add_library(wingman_dds STATIC src/dds.cpp src/options.cpp)
+find_package(OpenSSL 3 REQUIRED)
+add_library(wingman_dds STATIC src/dds.cpp src/boundary.cpp src/security.cpp src/options.cpp)
 add_library(wingman::dds ALIAS wingman_dds)
 target_include_directories(wingman_dds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(wingman_dds PUBLIC wingman::idl wingman::scenario CLI11::CLI11 spdlog::spdlog)
+target_link_libraries(wingman_dds PUBLIC wingman::idl wingman::scenario CLI11::CLI11 spdlog::spdlog
+                                  PRIVATE OpenSSL::Crypto wingman::util)
 wingman_warnings(wingman_dds)
 
 add_library(wingman_runtime STATIC src/runtime.cpp src/leader_input.cpp src/agent.cpp

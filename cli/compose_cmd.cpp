@@ -29,6 +29,7 @@
 
 #include "errors.h"
 #include "wingman/agents/options.h"
+#include "wingman/agents/security.h"
 #include "wingman/scenario/scenario.h"
 #include "wingman/util/process.h"
 
@@ -40,6 +41,7 @@ namespace {
 constexpr int kOk = 0, kInvalid = 2;
 const fs::path kFormationDir = "/formation";  ///< inputs inside the container
 const fs::path kRecordsDir = "/records";      ///< the monitor's output inside the container
+const fs::path kSecurityDir = "/security";    ///< --security: this container's files only
 
 struct ComposeOptions {
   agents::AgentOptions agent;  ///< scenario, domain, run, clock, transport, timeouts, out
@@ -115,7 +117,26 @@ std::string compose_text(const ComposeOptions& o, const scenario::Scenario& s) {
   const std::vector<std::string> inputs = {
       scenario_host.string() + ":" + scenario_in.string() + ":ro",
       topology_host.string() + ":" + topology_in.string() + ":ro"};
-  const auto args = agents::common_args(o.agent, scenario_in.string());
+  // Security: each container mounts the CA, governance and its own identity folder only, at
+  // /security, read-only; no container sees another's key or the CA's key.
+  agents::AgentOptions in_container = o.agent;
+  const bool secure = !o.agent.dds.security_dir.empty();
+  const fs::path security_host = secure ? fs::absolute(o.agent.dds.security_dir).lexically_normal() : fs::path();
+  if (secure) {
+    check_mount_path(security_host, "--security");
+    in_container.dds.security_dir = kSecurityDir.string();
+  }
+  const auto security_volumes = [&](const std::string& identity) {
+    std::vector<std::string> v;
+    if (!secure) return v;
+    const auto f = agents::security::files(security_host.string(), identity);
+    agents::security::check(f);  // refuse a bad folder now, not in every container
+    for (const auto& file : {std::string("ca.pem"), std::string("governance.p7s")})
+      v.push_back((security_host / file).string() + ":" + (kSecurityDir / file).string() + ":ro");
+    v.push_back((security_host / identity).string() + ":" + (kSecurityDir / identity).string() + ":ro");
+    return v;
+  };
+  const auto args = agents::common_args(in_container, scenario_in.string());
   const bool host = o.network == "host";
 
   std::ostringstream y;
@@ -162,6 +183,7 @@ std::string compose_text(const ComposeOptions& o, const scenario::Scenario& s) {
   monitor.insert(monitor.end(), {"--out", kRecordsDir.string(), "--plain"});
   auto monitor_volumes = inputs;
   monitor_volumes.push_back(records_host.string() + ":" + kRecordsDir.string());
+  for (const auto& v : security_volumes("monitor")) monitor_volumes.push_back(v);
   service("monitor", monitor, monitor_volumes);
 
   std::set<std::string> names = {"monitor"};
@@ -174,7 +196,9 @@ std::string compose_text(const ComposeOptions& o, const scenario::Scenario& s) {
     std::vector<std::string> agent = {"wingman-agent"};
     agent.insert(agent.end(), args.begin(), args.end());
     agent.insert(agent.end(), {"--uav", id});
-    service(name, agent, inputs);
+    auto volumes = inputs;
+    for (const auto& v : security_volumes(agents::security::uav_identity(id))) volumes.push_back(v);
+    service(name, agent, volumes);
   }
   return y.str();
 }
@@ -236,6 +260,10 @@ void add_compose_command(CLI::App& app, int& exit_code) {
   c->add_option("--discovery-server", o->agent.dds.discovery_server,
                  "HOST:PORT of a Fast DDS Discovery Server every service uses (default: simple "
                  "discovery over multicast)");
+  c->add_option("--security", o->agent.dds.security_dir,
+                "DDS-Security folder (wingman security init); each container mounts only the CA, "
+                "governance and its own identity")
+      ->check(CLI::ExistingDirectory);
   c->add_option("--transport", o->agent.dds.transport,
                 "default (shared memory + UDP; with --network host the containers share IPC) or udp")
       ->check(CLI::IsMember({"default", "udp"}))->capture_default_str();

@@ -8,6 +8,7 @@
 #include "compose_cmd.h"
 #include "plot_cmd.h"
 #include "run_cmd.h"
+#include "security_cmd.h"
 #include "sim_cmd.h"
 #include "topology_cmd.h"
 
@@ -20,6 +21,7 @@ int main(int argc, char** argv) {
   wingman::cli::add_run_command(app, exit_code);
   wingman::cli::add_plot_command(app, exit_code);
   wingman::cli::add_compose_command(app, exit_code);
+  wingman::cli::add_security_command(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -23,6 +23,7 @@
 
 #include "wingman/agents/dds.h"
 #include "wingman/agents/options.h"
+#include "wingman/agents/security.h"
 #include "wingman/scenario/scenario.h"
 #include "errors.h"
 #include "plot_cmd.h"
@@ -156,14 +157,28 @@ int launch(agents::AgentOptions& o) {
     // Simple discovery costs O(N^2) (every participant meets every other): 18 s for 50 UAVs
     // against 8.6 s through a server, and 100 UAVs did not get ready within 120 s. A server costs
     // about 0.8 s more for the paper pair. So: a server of our own above 20 UAVs.
+    // With security: simple discovery (Fast DDS 2.9 cannot secure a Discovery Server).
     if (o.dds.discovery_server.empty())
-      o.dds.discovery_server = s.formation.size() > kOwnServerAbove ? "auto" : "none";
+      o.dds.discovery_server =
+          s.formation.size() > kOwnServerAbove && o.dds.security_dir.empty() ? "auto" : "none";
     if (o.dds.discovery_server == "none") o.dds.discovery_server.clear();
     if (o.dds.discovery_server == "auto") {
       auto_server = true;
       o.dds.discovery_server.clear();
     }
     agents::finish_options(o);
+    if (auto_server) agents::check_dds_options([&] {
+      auto d = o.dds;
+      d.discovery_server = "auto";
+      return d;
+    }());
+    if (!o.dds.security_dir.empty()) {  // every identity checked before anything starts
+      agents::security::check(agents::security::files(o.dds.security_dir, "launcher"));
+      agents::security::check(agents::security::files(o.dds.security_dir, "monitor"));
+      for (topology::UavIndex i = 0; i < s.formation.size(); ++i)
+        agents::security::check(agents::security::files(
+            o.dds.security_dir, agents::security::uav_identity(s.formation.uav(i).id)));
+    }
   } catch (const std::exception& e) {
     print_error(e);
     return 2;
@@ -200,6 +215,7 @@ int launch(agents::AgentOptions& o) {
     }
     agents::DdsOptions mine = o.dds;
     mine.participant_id = 0;
+    mine.identity = "launcher";
     dds = std::make_unique<agents::Dds>(mine, "wingman-run");
     stop = dds->control_writer();
   } catch (const std::exception& e) {
@@ -382,6 +398,10 @@ void add_run_command(CLI::App& app, int& exit_code) {
          "--start-timeout", [o](int v) { o->start_timeout = std::chrono::seconds(v); },
          "fail when not every agent is ready after this many seconds (default 120)")
       ->check(CLI::Range(1, 86400));
+  run->add_option("--security", o->dds.security_dir,
+                  "DDS-Security folder (wingman security init): every process authenticates with "
+                  "its own identity; implies simple discovery")
+      ->check(CLI::ExistingDirectory);
   run->add_option("--log-level", o->log_level, "agents' log level (trace..off)");
   run->add_flag("--plain", o->plain, "plain progress lines even on a terminal");
   auto plots = std::make_shared<bool>(false);

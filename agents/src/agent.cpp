@@ -9,6 +9,7 @@
 #include <map>
 #include <thread>
 
+#include "wingman/agents/boundary.h"
 #include "wingman/agents/dds.h"
 #include "wingman/agents/leader_input.h"
 #include "wingman/agents/runtime.h"
@@ -37,7 +38,7 @@ struct Agent::Impl {
     if (tu.leader) tracker_.emplace(s_.tolerance);
     followers_ = static_cast<int>(tu.children.size());
     dds_ = std::make_unique<Dds>(o.dds, "wingman-agent " + o.uav);
-    status_ = dds_->status_writer();
+    status_ = dds_->status_writer(o.uav);
     control_ = dds_->control_reader(&notifier_);
     // Every step for our followers (none for a leaf); the recorded steps for the monitor.
     if (followers_ > 0) writer_ = dds_->sample_writer(o.uav, o.clock);
@@ -49,11 +50,11 @@ struct Agent::Impl {
     if (tu.leader)
       leader_ = std::make_unique<LeaderInput>(*dds_, o_, s_, codec_, o.uav,
                                               s_.formation.uav(*tu.leader).id, notifier_,
-                                              [this] { check_stop(); });
+                                              [this] { check_stop(); }, boundary_);
     if (o.clock == Clock::kLockstep) {
-      consumed_r_ = dds_->consumed_reader(o.uav, &notifier_);
       for (auto c : tu.children) consumed_[s_.formation.uav(c).id] = -1;
-      consumed_["monitor"] = -1;
+      consumed_[kMonitorReader] = -1;
+      for (const auto& [r, k] : consumed_) consumed_r_.emplace_back(r, dds_->consumed_reader(o.uav, r, &notifier_));
       window_ = static_cast<std::int64_t>(kLockstepWindow * o.batch);
     }
   }
@@ -81,6 +82,7 @@ struct Agent::Impl {
           spdlog::warn("not every subscriber acknowledged the last samples within 10 s");
       publish_status(status_, o_.uav, msg::AGENT_DONE, s_.steps);
       status_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
+      if (boundary_.dropped() > 0) spdlog::warn("{}", boundary_.summary());
       spdlog::info("done: {} steps in {:.3f} s ({:.1f}x real time){}", s_.steps + 1, secs,
                    s_.duration / std::max(secs, 1e-9),
                    o_.clock == Clock::kRealtime
@@ -91,6 +93,7 @@ struct Agent::Impl {
     } catch (const std::exception& e) {
       const std::string why = e.what();
       spdlog::error("{}", why);
+      if (boundary_.dropped() > 0) spdlog::warn("{}", boundary_.summary());
       publish_status(status_, o_.uav, msg::AGENT_FAILED, last_step_, why);
       for (auto* w : {writer_, records_w_})
         if (w) w->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(1, 0));
@@ -106,6 +109,10 @@ struct Agent::Impl {
     dds::SampleInfo info;
     while (control_->take_next_sample(&c, &info) == kOk) {
       if (!info.valid_data) continue;
+      if (const Verdict v = check_control(c)) {
+        boundary_.reject("wingman/control", info, v);
+        continue;
+      }
       if (c.command() == msg::RUN_STOP) throw Failure("stopped: " + c.reason().to_string());
       if (c.command() == msg::RUN_START) started_ = true;
     }
@@ -151,11 +158,18 @@ struct Agent::Impl {
   std::int64_t slowest_reader() {
     msg::Consumed c;
     dds::SampleInfo info;
-    while (consumed_r_->take_next_sample(&c, &info) == kOk) {
-      if (!info.valid_data || c.uav().to_string() != o_.uav) continue;
-      auto it = consumed_.find(c.reader().to_string());
-      if (it != consumed_.end()) it->second = std::max(it->second, c.step());
-    }
+    for (const auto& [r, reader] : consumed_r_)
+      while (reader->take_next_sample(&c, &info) == kOk) {
+        if (!info.valid_data) continue;
+        const std::string topic = consumed_topic(o_.uav, r);
+        Verdict v = check_consumed(c, r, o_.uav, s_.steps);
+        if (v || !boundary_.from_writer(topic, info)) {
+          if (v) boundary_.reject(topic, info, v);
+          continue;
+        }
+        boundary_.accept(topic, info);
+        consumed_[r] = std::max(consumed_[r], c.step());
+      }
     std::int64_t m = std::numeric_limits<std::int64_t>::max();
     for (const auto& [r, k] : consumed_) m = std::min(m, k);
     return m;
@@ -167,7 +181,7 @@ struct Agent::Impl {
     if (through_ == last_step_) return;  // nothing new
     const std::int64_t last = through_;
     const auto deadline = Clock_t::now() + o_.stall_timeout;
-    if (consumed_r_) {
+    if (!consumed_r_.empty()) {
       while (last - slowest_reader() > window_) {
         check_stop();
         if (Clock_t::now() > deadline) {
@@ -289,8 +303,10 @@ struct Agent::Impl {
   dds::DataReader* control_ = nullptr;
   dds::DataWriter* writer_ = nullptr;     ///< samples, for our followers (null: none)
   dds::DataWriter* records_w_ = nullptr;  ///< records, for the monitor
+  Boundary boundary_;                     ///< what this agent drops of what it takes
   std::unique_ptr<LeaderInput> leader_;   ///< followers: the leader's samples
-  dds::DataReader* consumed_r_ = nullptr;
+  /// lockstep: credit readers, one per reader of our samples
+  std::vector<std::pair<std::string, dds::DataReader*>> consumed_r_;
   std::map<std::string, std::int64_t> consumed_;  ///< lockstep: reader -> last step it took
   std::int64_t window_ = 0;
   msg::UavSamples out_;

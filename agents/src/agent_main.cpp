@@ -8,6 +8,7 @@
 #include "wingman/agents/agent.h"
 #include "wingman/agents/options.h"
 #include "wingman/agents/runtime.h"
+#include "wingman/agents/security.h"
 
 int main(int argc, char** argv) {
   using namespace wingman::agents;
@@ -24,6 +25,7 @@ int main(int argc, char** argv) {
   stop_on_signals();
   try {
     finish_options(o);
+    o.dds.identity = security::uav_identity(o.uav);  // used with --security
     Agent a(o);
     return a.run();
   } catch (const std::exception& e) {

@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <stdexcept>
 
+#include "wingman/agents/security.h"
 #include "wingman/topology/formation.h"
 
 namespace wingman::agents {
@@ -167,6 +168,14 @@ void control_qos(Qos& q) {
 DomainParticipantQos participant_qos(const DdsOptions& o, const std::string& name) {
   DomainParticipantQos q = PARTICIPANT_QOS_DEFAULT;
   q.name(name);
+  check_dds_options(o);
+  if (!o.security_dir.empty()) {
+    // Checked by us first: a bad file is then an error naming it, never a Fast DDS abort.
+    if (o.identity.empty()) throw std::logic_error("DdsOptions::identity is empty with security on");
+    const security::Files f = security::files(o.security_dir, o.identity);
+    security::check(f);
+    for (const auto& [k, v] : security::properties(f)) q.properties().properties().emplace_back(k, v);
+  }
   // Participant lease: infinite, so peers never run a lease check on us. Fast DDS 2.9.1 (as
   // Debian builds it, assertions on) races a remote participant's lease check against its
   // removal: with 51 processes on two cores, a monitor aborted in
@@ -205,6 +214,15 @@ DomainParticipantQos participant_qos(const DdsOptions& o, const std::string& nam
 }
 
 }  // namespace
+
+void check_dds_options(const DdsOptions& o) {
+  if (!o.security_dir.empty() && !o.discovery_server.empty())
+    throw std::invalid_argument(
+        "--security with --discovery-server " + o.discovery_server +
+        ": Fast DDS 2.9 cannot secure a Discovery Server (its support starts in 2.10); use simple "
+        "discovery (no --discovery-server; `wingman run --discovery-server none`), which works "
+        "with security, or static peers");
+}
 
 ServerAddress parse_server_address(const std::string& text, const std::string& what) {
   const auto colon = text.rfind(':');
@@ -314,13 +332,16 @@ DataWriter* Dds::record_writer(const std::string& uav, Clock clock) {
 DataReader* Dds::record_reader(const std::string& uav, Clock clock, DataReaderListener* l) {
   return reader(record_topic(uav), "wingman::msg::UavRecords", stream_reader_qos(clock, Stream::kRecords), l);
 }
-DataWriter* Dds::status_writer() {
+std::string status_topic(const std::string& uav) {
+  return uav.empty() ? "wingman/status" : "wingman/status/" + uav;
+}
+DataWriter* Dds::status_writer(const std::string& uav) {
   DataWriterQos q = with(status_qos<DataWriterQos>, DATAWRITER_QOS_DEFAULT);
   fast_heartbeat(q);
-  return writer("wingman/status", "wingman::msg::AgentStatus", q);
+  return writer(status_topic(uav), "wingman::msg::AgentStatus", q);
 }
-DataReader* Dds::status_reader(DataReaderListener* l) {
-  return reader("wingman/status", "wingman::msg::AgentStatus",
+DataReader* Dds::status_reader(const std::string& uav, DataReaderListener* l) {
+  return reader(status_topic(uav), "wingman::msg::AgentStatus",
                 with(status_qos<DataReaderQos>, DATAREADER_QOS_DEFAULT), l);
 }
 DataWriter* Dds::control_writer() {
@@ -331,14 +352,17 @@ DataReader* Dds::control_reader(DataReaderListener* l) {
   return reader("wingman/control", "wingman::msg::RunControl",
                 with(control_qos<DataReaderQos>, DATAREADER_QOS_DEFAULT), l);
 }
-std::string consumed_topic(const std::string& uav) { return "wingman/consumed/" + uav; }
+std::string consumed_topic(const std::string& uav, const std::string& reader) {
+  return "wingman/consumed/" + uav + (reader == kMonitorReader ? "" : "/" + reader);
+}
 
-DataWriter* Dds::consumed_writer(const std::string& uav) {
-  return writer(consumed_topic(uav), "wingman::msg::Consumed",
+DataWriter* Dds::consumed_writer(const std::string& uav, const std::string& who) {
+  return writer(consumed_topic(uav, who), "wingman::msg::Consumed",
                 with(consumed_qos<DataWriterQos>, DATAWRITER_QOS_DEFAULT));
 }
-DataReader* Dds::consumed_reader(const std::string& uav, DataReaderListener* l) {
-  return reader(consumed_topic(uav), "wingman::msg::Consumed",
+DataReader* Dds::consumed_reader(const std::string& uav, const std::string& who,
+                                 DataReaderListener* l) {
+  return reader(consumed_topic(uav, who), "wingman::msg::Consumed",
                 with(consumed_qos<DataReaderQos>, DATAREADER_QOS_DEFAULT), l);
 }
 

@@ -14,13 +14,14 @@ using eprosima::fastrtps::types::ReturnCode_t;
 
 LeaderInput::LeaderInput(Dds& dds, const AgentOptions& o, const scenario::Scenario& s,
                          const SampleCodec& codec, std::string me, std::string leader,
-                         Notifier& notifier, std::function<void()> check_stop)
+                         Notifier& notifier, std::function<void()> check_stop, Boundary& boundary)
     : o_(o), codec_(codec), leader_(std::move(leader)), notifier_(notifier),
-      check_stop_(std::move(check_stop)) {
+      check_stop_(std::move(check_stop)), boundary_(boundary), expect_{&codec, s.dt, s.steps},
+      topic_(sample_topic(leader_)) {
   reader_ = dds.sample_reader(leader_, o.clock, &notifier_);
   if (o.clock == Clock::kLockstep)
-    credits_ = std::make_unique<CreditReporter>(dds.consumed_writer(leader_), std::move(me),
-                                                leader_, s.steps);
+    credits_ = std::make_unique<CreditReporter>(dds.consumed_writer(leader_, me), me, leader_,
+                                                s.steps);
 }
 
 LeaderInput::~LeaderInput() = default;
@@ -31,11 +32,36 @@ bool LeaderInput::matched() const {
   return sub.current_count >= 1;
 }
 
+Verdict LeaderInput::check_sequence(std::size_t n) const {
+  const std::int64_t first = in_.first_step(), last = first + static_cast<std::int64_t>(n) - 1;
+  const auto where = [&] {
+    return "steps " + std::to_string(first) + ".." + std::to_string(last) + ", expected " +
+           (o_.clock == Clock::kLockstep ? "" : "from ") + "step " + std::to_string(next_step_);
+  };
+  if (o_.clock == Clock::kLockstep ? first != next_step_ : first < next_step_)
+    return {first < next_step_ ? "going back" : "sequence", where()};
+  if (o_.clock == Clock::kRealtime && last > own_ + kMaxAhead)
+    return {"too far ahead", where() + ", at most " + std::to_string(kMaxAhead) +
+                                 " steps past this UAV's step " + std::to_string(own_)};
+  return {};
+}
+
 std::optional<std::size_t> LeaderInput::take_message() {
   dds::SampleInfo info;
-  if (reader_->take_next_sample(&in_, &info) != ReturnCode_t::RETCODE_OK) return std::nullopt;
-  if (!info.valid_data) return 0;
-  return codec_.check("leader " + leader_, in_.stride(), in_.values());
+  for (;;) {  // bad messages are dropped here: the next one is tried
+    if (reader_->take_next_sample(&in_, &info) != ReturnCode_t::RETCODE_OK) return std::nullopt;
+    if (!info.valid_data) return 0;
+    boundary_.check_matched(topic_, reader_);
+    Verdict v = check_samples(in_, leader_, expect_);
+    if (!v && !boundary_.from_writer(topic_, info)) continue;
+    if (!v) v = check_sequence(in_.values().size() / in_.stride());
+    if (v) {
+      boundary_.reject(topic_, info, v);
+      continue;
+    }
+    boundary_.accept(topic_, info);
+    return in_.values().size() / in_.stride();
+  }
 }
 
 bool LeaderInput::take() {
@@ -93,6 +119,7 @@ const core::Sample& LeaderInput::at(std::int64_t k) {
 void LeaderInput::pop() { queue_.pop_front(); }
 
 const core::Sample& LeaderInput::newest(std::int64_t k) {
+  own_ = k;
   while (take_latest()) {
   }
   if (!have_) wait(k);

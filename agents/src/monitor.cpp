@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <iostream>
 
+#include "wingman/agents/boundary.h"
 #include "wingman/agents/dds.h"
 #include "wingman/agents/live_view.h"
 #include "wingman/agents/runtime.h"
@@ -34,8 +35,7 @@ struct Monitor::Impl {
                                        o.clock == Clock::kLockstep ? "lockstep" : "realtime",
                                        o.dds.run);
     dds_ = std::make_unique<Dds>(o.dds, "wingman-monitor");
-    status_w_ = dds_->status_writer();
-    status_r_ = dds_->status_reader(&notifier_);
+    status_w_ = dds_->status_writer("");
     control_w_ = dds_->control_writer();
     control_r_ = dds_->control_reader(&notifier_);
     const auto n = s_.formation.size();
@@ -47,12 +47,14 @@ struct Monitor::Impl {
     last_.resize(n);
     through_.assign(n, -1);
     last_outside_.assign(n, -1);
-    for (topology::UavIndex i = 0; i < n; ++i)
+    for (topology::UavIndex i = 0; i < n; ++i) {
       readers_[i] = dds_->record_reader(s_.formation.uav(i).id, o.clock, &notifier_);
+      status_r_.push_back(dds_->status_reader(s_.formation.uav(i).id, &notifier_));
+    }
     if (o.clock == Clock::kLockstep)
       for (topology::UavIndex i = 0; i < n; ++i) {
         const std::string& id = s_.formation.uav(i).id;
-        credits_.emplace_back(dds_->consumed_writer(id), "monitor", id, s_.steps);
+        credits_.emplace_back(dds_->consumed_writer(id, kMonitorReader), kMonitorReader, id, s_.steps);
       }
   }
 
@@ -96,6 +98,7 @@ struct Monitor::Impl {
       code = 2;
     }
     if (info.error.empty()) std::cout << sim::final_table(s_, info, tracker.tracking());
+    if (boundary_.dropped() > 0) std::cerr << "warning: " << boundary_.summary() << '\n';
     std::cout << "wrote " << dir_ << "/trajectory.csv, " << dir_ << "/summary.json\n" << std::flush;
     publish_status(status_w_, "monitor", code == 2 ? msg::AGENT_FAILED : msg::AGENT_DONE, s_.steps,
                    info.error);
@@ -107,31 +110,36 @@ struct Monitor::Impl {
     if (stop_requested()) throw Failure("interrupted");
   }
 
-  /// Reads statuses and control; throws on a failed agent, an unknown UAV, or a STOP.
+  /// Reads statuses and control; throws on a failed agent or a STOP.
   void poll_status(bool running) {
     msg::AgentStatus st;
     dds::SampleInfo info;
-    while (status_r_->take_next_sample(&st, &info) == kOk) {
-      const std::string id = st.uav().to_string();
-      if (!info.valid_data || id == "monitor") continue;
-      const auto i = s_.formation.find(id);
-      if (!i)
-        throw Failure("UAV '" + id + "' takes part in run " + o_.dds.run +
-                      " but is not in the topology " + s_.topology_path);
-      seen_[*i] = true;
-      state_[*i] = st.state();
-      const std::string reason = st.reason().to_string();
-      const std::string stopped = "stopped: ";
-      if (st.state() == msg::AGENT_FAILED && reason.rfind(stopped, 0) == 0)
-        throw Failure(reason.substr(stopped.size()));  // it obeyed a STOP: report the cause
-      if (st.state() == msg::AGENT_FAILED)
-        throw Failure("UAV " + id + " failed" +
-                      (st.step() >= 0 ? " after step " + std::to_string(st.step()) : "") + ": " +
-                      st.reason().to_string());
+    for (topology::UavIndex i = 0; i < status_r_.size(); ++i) {
+      const std::string& id = s_.formation.uav(i).id;
+      const std::string topic = status_topic(id);
+      while (status_r_[i]->take_next_sample(&st, &info) == kOk) {
+        if (!info.valid_data) continue;
+        const Verdict v = check_status(st, id, s_.steps);
+        if (v || !boundary_.from_writer(topic, info)) {
+          if (v) boundary_.reject(topic, info, v);
+          continue;
+        }
+        boundary_.accept(topic, info);
+        seen_[i] = true;
+        state_[i] = st.state();
+        const std::string reason = st.reason().to_string();
+        const std::string stopped = "stopped: ";
+        if (st.state() == msg::AGENT_FAILED && reason.rfind(stopped, 0) == 0)
+          throw Failure(reason.substr(stopped.size()));  // it obeyed a STOP: report the cause
+        if (st.state() == msg::AGENT_FAILED)
+          throw Failure("UAV " + id + " failed" +
+                        (st.step() >= 0 ? " after step " + std::to_string(st.step()) : "") + ": " +
+                        reason);
+      }
     }
     msg::RunControl c;
     while (control_r_->take_next_sample(&c, &info) == kOk)
-      if (info.valid_data && c.command() == msg::RUN_STOP && c.reason().size() > 0 &&
+      if (info.valid_data && !check_control(c) && c.command() == msg::RUN_STOP && c.reason().size() > 0 &&
           info.sample_identity.writer_guid() != control_w_->guid())
         throw Failure(c.reason().to_string());
     if (!running) return;
@@ -209,7 +217,23 @@ struct Monitor::Impl {
     if (readers_[i]->take_next_sample(&in_, &info) != kOk) return false;
     if (!info.valid_data) return true;
     const std::string& id = s_.formation.uav(i).id;
-    codec_.check("UAV " + id, in_.stride(), in_.values(), in_.steps().size());
+    const std::string topic = record_topic(id);
+    boundary_.check_matched(topic, readers_[i]);
+    Verdict v = check_records(in_, id, {&codec_, s_.dt, s_.steps}, s_.record_every);
+    if (!v && !boundary_.from_writer(topic, info)) return true;
+    // Lockstep loses nothing: the first recorded step is the next one expected, and `through`
+    // never goes back. Realtime may skip (held over) or repeat (skipped below).
+    if (!v && o_.clock == Clock::kLockstep &&
+        ((!in_.steps().empty() && in_.steps().front() != next_[i]) || in_.through() < through_[i]))
+      v = {"sequence", "records of steps from " +
+                           (in_.steps().empty() ? std::string("(none)") : std::to_string(in_.steps().front())) +
+                           " through " + std::to_string(in_.through()) + ", expected step " +
+                           std::to_string(next_[i]) + " next"};
+    if (v) {
+      boundary_.reject(topic, info, v);
+      return true;
+    }
+    boundary_.accept(topic, info);
     for (std::size_t r = 0; r < in_.steps().size(); ++r) {
       const std::int64_t step = in_.steps()[r];
       if (step < next_[i]) continue;
@@ -320,7 +344,8 @@ struct Monitor::Impl {
   Notifier notifier_;
   std::unique_ptr<Dds> dds_;
   dds::DataWriter* status_w_ = nullptr;
-  dds::DataReader* status_r_ = nullptr;
+  std::vector<dds::DataReader*> status_r_;  ///< per UAV: wingman/status/<uav>
+  Boundary boundary_;                      ///< what the monitor drops of what it takes
   dds::DataWriter* control_w_ = nullptr;
   dds::DataReader* control_r_ = nullptr;
   std::vector<CreditReporter> credits_;  ///< lockstep: per UAV

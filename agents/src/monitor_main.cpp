@@ -26,6 +26,7 @@ int main(int argc, char** argv) {
   stop_on_signals();
   try {
     finish_options(o);
+    o.dds.identity = "monitor";  // used with --security
     Monitor m(o);
     return m.run();
   } catch (const wingman::topology::TopologyError& e) {

@@ -34,6 +34,10 @@ void add_common_options(CLI::App& app, AgentOptions& o) {
   app.add_option("--discovery-server", o.dds.discovery_server,
                  "HOST:PORT of a Fast DDS Discovery Server (fastdds discovery -i 0 ...); "
                  "default: simple discovery over multicast");
+  app.add_option("--security", o.dds.security_dir,
+                 "DDS-Security folder (wingman security init): authenticate, check permissions and "
+                 "protect traffic; this process uses its own identity in it")
+      ->check(CLI::ExistingDirectory);
   app.add_option("--participant-id", o.dds.participant_id,
                  "RTPS participant id, 0..119 (default: the first free one)")
       ->check(CLI::Range(-1, 119));
@@ -62,6 +66,7 @@ void add_monitor_options(CLI::App& app, AgentOptions& o) {
 
 void finish_options(AgentOptions& o) {
   if (!o.dds.discovery_server.empty()) parse_server_address(o.dds.discovery_server, "--discovery-server");
+  check_dds_options(o.dds);
   if (o.dds.run.empty()) o.dds.run = std::filesystem::path(o.scenario).stem().string();
   for (char c : o.dds.run)
     if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.'))
@@ -79,6 +84,7 @@ std::vector<std::string> common_args(const AgentOptions& o, const std::string& s
     a.insert(a.end(), {"--rate", std::to_string(o.rate), "--publish-rate", std::to_string(o.publish_rate)});
   if (!o.dds.discovery_server.empty()) a.insert(a.end(), {"--discovery-server", o.dds.discovery_server});
   if (!o.log_level.empty()) a.insert(a.end(), {"--log-level", o.log_level});
+  if (!o.dds.security_dir.empty()) a.insert(a.end(), {"--security", o.dds.security_dir});
   return a;
 }
 

@@ -8,11 +8,16 @@
 //                                       nominal leader's)
 //   wingman/record/<uav>   UavRecords   that UAV's recorded steps and its own tracking: written by
 //                                       its agent, read by the monitor
-//   wingman/status         AgentStatus  keyed by uav; every agent, and the monitor as "monitor"
+//   wingman/status/<uav>   AgentStatus  that UAV's state (key uav, the topic's UAV): written by its
+//                                       agent, read by the monitor
+//   wingman/status         AgentStatus  the monitor's own state (key "monitor")
 //   wingman/control        RunControl   START / STOP from the monitor and the launcher
-//   wingman/consumed/<uav> Consumed     lockstep credits: how far each reader (its followers,
-//                                       the monitor) has taken that UAV's samples; read by that
-//                                       UAV's agent only, so credits cost O(readers), not O(N^2)
+//   wingman/consumed/<uav>           Consumed  lockstep credits for that UAV's samples, from the
+//   wingman/consumed/<uav>/<reader>            monitor and from each follower <reader>; read by
+//                                              that UAV's agent only (O(readers), not O(N^2))
+// One writer per topic, except control: every topic but control has exactly one process that may
+// write it, so DDS-Security permissions (security.h) can say who, and a reader can tell a second
+// writer (boundary.h).
 #pragma once
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
@@ -55,7 +60,15 @@ struct DdsOptions {
   /// RTPS participant id (its UDP ports are 7410 + 250 * domain + 2 * id and the next one);
   /// -1: Fast DDS picks the first free one. The launcher numbers its processes 0, 1, 2, ...
   int participant_id = -1;
+  /// DDS-Security (security.h): the security folder (empty: no security) and this process's
+  /// identity in it ("uav/<id>", "monitor", "launcher").
+  std::string security_dir;
+  std::string identity;
 };
+
+/// Refuses options Fast DDS 2.9 cannot combine (a Discovery Server with security). Throws
+/// std::invalid_argument saying why and what works instead.
+void check_dds_options(const DdsOptions& o);
 
 /// An IPv4 address and UDP port.
 struct ServerAddress {
@@ -100,13 +113,16 @@ class Dds {
   /// The record topic (same QoS as samples): what the monitor reads.
   dds::DataWriter* record_writer(const std::string& uav, Clock clock);
   dds::DataReader* record_reader(const std::string& uav, Clock clock, dds::DataReaderListener* l);
-  dds::DataWriter* status_writer();
-  dds::DataReader* status_reader(dds::DataReaderListener* l);
+  /// `uav`'s status topic (wingman/status/<uav>); empty `uav`: the monitor's (wingman/status).
+  dds::DataWriter* status_writer(const std::string& uav);
+  dds::DataReader* status_reader(const std::string& uav, dds::DataReaderListener* l);
   dds::DataWriter* control_writer();
   dds::DataReader* control_reader(dds::DataReaderListener* l);
-  /// Credits for `uav`'s samples: written by its readers, read by its agent only.
-  dds::DataWriter* consumed_writer(const std::string& uav);
-  dds::DataReader* consumed_reader(const std::string& uav, dds::DataReaderListener* l);
+  /// Credits of `reader` (a follower's id, or kMonitorReader) for `uav`'s samples: written by
+  /// that reader, read by `uav`'s agent only.
+  dds::DataWriter* consumed_writer(const std::string& uav, const std::string& who);
+  dds::DataReader* consumed_reader(const std::string& uav, const std::string& who,
+                                   dds::DataReaderListener* l);
 
   const DdsOptions& options() const { return options_; }
 
@@ -178,8 +194,13 @@ class SampleCodec {
 std::string sample_topic(const std::string& uav);
 /// "wingman/record/<uav>".
 std::string record_topic(const std::string& uav);
-/// "wingman/consumed/<uav>".
-std::string consumed_topic(const std::string& uav);
+/// The monitor's name as a credit reader (the Consumed key `reader`).
+inline const std::string kMonitorReader = "monitor";
+/// "wingman/consumed/<uav>" for the monitor's credits, "wingman/consumed/<uav>/<reader>" for a
+/// follower's.
+std::string consumed_topic(const std::string& uav, const std::string& reader);
+/// "wingman/status/<uav>"; "wingman/status" (the monitor's) for an empty `uav`.
+std::string status_topic(const std::string& uav);
 
 /// Publishes an AgentStatus (best effort: logs nothing, never throws).
 void publish_status(dds::DataWriter* w, const std::string& uav, msg::AgentState state,

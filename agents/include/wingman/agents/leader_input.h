@@ -1,6 +1,7 @@
 // wingman/agents/leader_input.h: the one place of an agent that owns "my leader's samples".
 //
-// It reads the leader's sample topic, checks each message's layout, and hands the agent the
+// It reads the leader's sample topic, checks each message at the boundary (boundary.h: a bad
+// one is dropped and counted, never an error), and hands the agent the
 // sample its step function uses: in lockstep the leader's sample of exactly that step (waiting
 // for it, bounded by --stall-timeout, and reporting credits); in realtime the newest sample held
 // (zero-order hold).
@@ -13,6 +14,7 @@
 #include <optional>
 #include <string>
 
+#include "wingman/agents/boundary.h"
 #include "wingman/agents/dds.h"
 #include "wingman/agents/options.h"
 
@@ -25,7 +27,7 @@ class LeaderInput {
   /// wait.
   LeaderInput(Dds& dds, const AgentOptions& o, const scenario::Scenario& s,
               const SampleCodec& codec, std::string me, std::string leader, Notifier& notifier,
-              std::function<void()> check_stop);
+              std::function<void()> check_stop, Boundary& boundary);
   ~LeaderInput();
   LeaderInput(const LeaderInput&) = delete;
   LeaderInput& operator=(const LeaderInput&) = delete;
@@ -51,12 +53,19 @@ class LeaderInput {
   bool take();
   bool take_latest();
   void wait(std::int64_t k);
+  /// Whether the message just taken is in place: lockstep, exactly the next step; realtime, not
+  /// going back and at most kMaxAhead past step k.
+  Verdict check_sequence(std::size_t n) const;
 
   const AgentOptions& o_;
   const SampleCodec& codec_;
   std::string leader_;
   Notifier& notifier_;
   std::function<void()> check_stop_;
+  Boundary& boundary_;
+  Expect expect_;
+  std::string topic_;
+  std::int64_t own_ = 0;  ///< realtime: the reader's own step (for kMaxAhead)
   dds::DataReader* reader_ = nullptr;
   std::unique_ptr<CreditReporter> credits_;  ///< lockstep: to the leader
   msg::UavSamples in_;
