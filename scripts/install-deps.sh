@@ -12,6 +12,8 @@ packages=(
   libyaml-cpp-dev nlohmann-json3-dev
   # DDS (Fast DDS 2.9 and its IDL compiler), logging
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools libspdlog-dev
+  # DDS-Security: OpenSSL 3 (the library Fast DDS links; the tool checks our files in the tests)
+  libssl-dev openssl
   # tests, benchmarks, fuzzing (clang's libFuzzer runtime)
   libgtest-dev libgmock-dev libbenchmark-dev clang libclang-rt-14-dev
   # drawing topologies, figures; bc for bench/formation.sh

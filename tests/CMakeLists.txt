@@ -73,3 +73,19 @@ target_compile_definitions(hosts_test PRIVATE
 add_dependencies(hosts_test wingman wingman-agent wingman-monitor)
 wingman_warnings(hosts_test)
 gtest_discover_tests(hosts_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 180 RUN_SERIAL TRUE)
+
+# Security and the boundary: `wingman security init`, secure runs, and wingman_rogue, a hostile
+# participant (tests/rogue.cpp) that forges, garbles and impersonates. Own domains 70-74; needs
+# the openssl tool (scripts/install-deps.sh) and fails, never skips, without it.
+add_executable(wingman_rogue rogue.cpp)
+target_link_libraries(wingman_rogue PRIVATE wingman::dds)
+wingman_warnings(wingman_rogue)
+add_executable(security_test security_test.cpp)
+target_link_libraries(security_test PRIVATE wingman::util GTest::gtest_main)
+target_compile_definitions(security_test PRIVATE
+  WINGMAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  WINGMAN_BIN="$<TARGET_FILE:wingman>"
+  WINGMAN_ROGUE="$<TARGET_FILE:wingman_rogue>")
+add_dependencies(security_test wingman wingman-agent wingman-monitor wingman_rogue)
+wingman_warnings(security_test)
+gtest_discover_tests(security_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)

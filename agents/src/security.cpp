@@ -119,6 +119,9 @@ std::string verify_cert(X509* ca, X509* cert) {
   std::string why = X509_verify_cert_error_string(e);
   if (e == X509_V_ERR_CERT_HAS_EXPIRED) why += " on " + time_text(X509_get0_notAfter(cert));
   if (e == X509_V_ERR_CERT_NOT_YET_VALID) why += " (valid from " + time_text(X509_get0_notBefore(cert)) + ")";
+  if (e == X509_V_ERR_CERT_SIGNATURE_FAILURE || e == X509_V_ERR_UNABLE_TO_GET_ISSUER_CERT_LOCALLY ||
+      e == X509_V_ERR_UNABLE_TO_GET_ISSUER_CERT)
+    why = "not issued by this CA (" + why + "; another formation's CA?)";
   ERR_clear_error();
   return why;
 }

@@ -1,0 +1,189 @@
+// wingman_rogue: a hostile participant for the security tests, written with Fast DDS through
+// wingman's own DDS layer (the same topics, types and QoS as a real agent, so that only what it
+// sends differs). Every mode ends on its own (bounded waits) and prints what it saw on stdout:
+//
+//   wingman_rogue --domain D --run R [--security DIR --identity ID] MODE ...
+//   forge UAV SECONDS       plausible forged samples (in sequence from step 0) on UAV's sample
+//                           topic for SECONDS or until SIGTERM; prints "participant <guid>" and, at the end,
+//                           "matched <most readers matched at once>"
+//   garbage UAV SCENARIO    waits (<= 60 s) for a reader of UAV's samples, then sends one of each:
+//                           NaN, 1e300, out of sequence, before step 0, wrong stride, wrong
+//                           size, wrong time (a wrong key: see impersonate); waits for their acknowledgment; prints "sent N"
+//   impersonate A B         with A's identity: tries a writer on B's sample and status topics
+//                           (prints "refused"/"created" for each), then writes a FAILED status for
+//                           B on A's own status topic and waits (<= 60 s) until it is acknowledged
+//                           by a reader; prints "delivered"
+//   expire DIR IDENTITY     issues IDENTITY's certificate again, expired a day ago
+// garbage and impersonate then stay (matched) until SIGTERM, at most 120 s.
+// Exit code 0 when the mode ran (what happened is in the output), 2 on bad usage or set-up.
+#include <csignal>
+#include <chrono>
+#include <cmath>
+#include <functional>
+#include <iostream>
+#include <limits>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "wingman/agents/boundary.h"
+#include "wingman/agents/dds.h"
+#include "wingman/agents/security.h"
+
+namespace msg = wingman::msg;
+namespace fdds = eprosima::fastdds::dds;
+namespace security = wingman::agents::security;
+using namespace wingman::agents;
+using Clock_t = std::chrono::steady_clock;
+
+namespace {
+
+volatile std::sig_atomic_t g_stop = 0;
+void on_term(int) { g_stop = 1; }
+
+/// After its work a rogue stays (its writer matched) until SIGTERM, at most 120 s.
+void linger() {
+  const auto end = Clock_t::now() + std::chrono::seconds(120);
+  while (!g_stop && Clock_t::now() < end) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+}
+
+std::uint16_t kStride = 16;  // doubles per step; garbage: the scenario's
+
+int matched(fdds::DataWriter* w) {
+  fdds::PublicationMatchedStatus st;
+  w->get_publication_matched_status(st);
+  return st.current_count;
+}
+
+msg::UavSamples samples(const std::string& uav, std::int64_t first, std::size_t n, double dt, double v) {
+  msg::UavSamples m;
+  m.uav(uav);
+  m.first_step(first);
+  m.stride(kStride);
+  for (std::size_t i = 0; i < n; ++i) {
+    m.values().push_back(static_cast<double>(first + static_cast<std::int64_t>(i)) * dt);
+    for (int j = 1; j < kStride; ++j) m.values().push_back(v);
+  }
+  return m;
+}
+
+bool wait_matched(fdds::DataWriter* w, std::chrono::seconds timeout) {
+  const auto end = Clock_t::now() + timeout;
+  while (matched(w) < 1) {
+    if (Clock_t::now() > end) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return true;
+}
+
+int forge(Dds& d, const std::string& uav, double seconds) {
+  fdds::DataWriter* w = d.sample_writer(uav, Clock::kLockstep);
+  std::cout << "participant " << participant_of(w->guid()) << std::endl;
+  int most = 0;
+  const auto end = Clock_t::now() + std::chrono::duration_cast<Clock_t::duration>(std::chrono::duration<double>(seconds));
+  std::int64_t k = 0;
+  while (Clock_t::now() < end && !g_stop) {
+    most = std::max(most, matched(w));
+    msg::UavSamples m = samples(uav, k, 16, 0.001, 0.5);  // plausible: small, finite, in sequence
+    w->write(&m);
+    k += 16;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  std::cout << "matched " << most << std::endl;
+  return 0;
+}
+
+int garbage(Dds& d, const std::string& uav, double dt) {
+  fdds::DataWriter* w = d.sample_writer(uav, Clock::kLockstep);
+  std::cout << "participant " << participant_of(w->guid()) << std::endl;
+  if (!wait_matched(w, std::chrono::seconds(60))) {
+    std::cout << "never matched" << std::endl;
+    return 2;
+  }
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  std::vector<msg::UavSamples> bad;
+  bad.push_back(samples(uav, 0, 4, dt, nan));        // NaN
+  bad.push_back(samples(uav, 0, 4, dt, 1e300));      // huge
+  bad.push_back(samples(uav, 5000, 4, dt, 0.5));     // far out of sequence
+  bad.push_back(samples(uav, -3, 4, dt, 0.5));       // going back (before step 0)
+  auto stride = samples(uav, 0, 4, dt, 0.5);
+  stride.stride(3);                                   // wrong stride
+  bad.push_back(stride);
+  auto size = samples(uav, 0, 4, dt, 0.5);
+  size.values().pop_back();                           // not whole steps
+  bad.push_back(size);
+  auto time = samples(uav, 0, 4, dt, 0.5);
+  time.values()[0] = 7.0;                             // t of step 0 is not 0
+  bad.push_back(time);
+  for (auto& m : bad) w->write(&m);
+  const bool acked = w->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(30, 0)) ==
+                     eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
+  std::cout << "sent " << bad.size() << (acked ? " acknowledged" : " unacknowledged") << std::endl;
+  linger();
+  return 0;
+}
+
+int impersonate(Dds& d, const std::string& me, const std::string& victim) {
+  for (const auto& [what, make] :
+       std::vector<std::pair<std::string, std::function<void()>>>{
+           {sample_topic(victim), [&] { d.sample_writer(victim, Clock::kLockstep); }},
+           {status_topic(victim), [&] { d.status_writer(victim); }}}) {
+    try {
+      make();
+      std::cout << "writer on " << what << ": created" << std::endl;
+    } catch (const std::exception&) {
+      std::cout << "writer on " << what << ": refused" << std::endl;
+    }
+  }
+  fdds::DataWriter* w = d.status_writer(me);  // our own topic: allowed
+  std::cout << "participant " << participant_of(w->guid()) << std::endl;
+  if (!wait_matched(w, std::chrono::seconds(60))) {
+    std::cout << "never matched" << std::endl;
+    return 2;
+  }
+  publish_status(w, victim, msg::AGENT_FAILED, 3, "forged by " + me);
+  const bool acked = w->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(30, 0)) ==
+                     eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
+  std::cout << (acked ? "delivered" : "unacknowledged") << std::endl;
+  linger();
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::signal(SIGTERM, on_term);
+  std::signal(SIGINT, on_term);
+  std::vector<std::string> a(argv + 1, argv + argc);
+  DdsOptions o;
+  o.run = "rogue";
+  std::vector<std::string> rest;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    if (a[i] == "--domain" && i + 1 < a.size()) o.domain = std::stoi(a[++i]);
+    else if (a[i] == "--run" && i + 1 < a.size()) o.run = a[++i];
+    else if (a[i] == "--security" && i + 1 < a.size()) o.security_dir = a[++i];
+    else if (a[i] == "--identity" && i + 1 < a.size()) o.identity = a[++i];
+    else rest.push_back(a[i]);
+  }
+  try {
+    if (rest.size() == 3 && rest[0] == "expire") {
+      security::reissue_certificate(rest[1], rest[2], -2 * 86400, -86400);
+      std::cout << "expired " << rest[2] << std::endl;
+      return 0;
+    }
+    Dds d(o, "rogue");
+    if (rest.size() == 3 && rest[0] == "forge") return forge(d, rest[1], std::stod(rest[2]));
+    if (rest.size() == 3 && rest[0] == "garbage") {
+      const auto s = wingman::scenario::load_scenario(rest[2]);
+      kStride = SampleCodec(s).stride();
+      return garbage(d, rest[1], s.dt);
+    }
+    if (rest.size() == 3 && rest[0] == "impersonate") return impersonate(d, rest[1], rest[2]);
+  } catch (const std::exception& e) {
+    std::cerr << "rogue: " << e.what() << std::endl;
+    return 2;
+  }
+  std::cerr << "usage: wingman_rogue [--domain D] [--run R] [--security DIR --identity ID] "
+               "forge UAV SECONDS | garbage UAV SCENARIO | impersonate A B | expire DIR IDENTITY\n";
+  return 2;
+}

@@ -1,0 +1,349 @@
+// Security and the boundary: `wingman security init`, secure runs, and a hostile participant
+// (tests/rogue.cpp, Fast DDS through wingman's own DDS layer) that forges, garbles and
+// impersonates. Real processes over real DDS, each test on its own domain (70-75); every wait is
+// bounded, every child reaped. The OpenSSL command-line tool checks the generated files
+// independently of wingman's own checks (scripts/install-deps.sh installs it; without it the
+// test fails, never skips).
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <string>
+#include <thread>
+
+#include "test_support.h"
+#include "wingman/util/process.h"
+
+namespace fs = std::filesystem;
+using wingman::testing::processes_with;
+using wingman::testing::read;
+using wingman::testing::wait_or_kill;
+using wingman::util::ProcessResult;
+using Clock_t = std::chrono::steady_clock;
+
+namespace {
+
+const fs::path kSource = WINGMAN_SOURCE_DIR;
+const fs::path kBin = fs::path(WINGMAN_BIN).parent_path();
+const std::string kWingman = WINGMAN_BIN;
+const std::string kRogue = WINGMAN_ROGUE;
+const std::string kPaper = (kSource / "scenarios/paper.yaml").string();
+
+std::string run_id(const std::string& name) { return "s-" + name + "-" + std::to_string(::getpid()); }
+
+fs::path temp_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("wingman_security_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+ProcessResult run(const std::vector<std::string>& argv, std::chrono::seconds timeout = std::chrono::seconds(120)) {
+  ProcessResult r = wingman::util::run_process(argv, "", timeout);
+  EXPECT_FALSE(r.timed_out) << argv[0] << " timed out";
+  return r;
+}
+
+ProcessResult wingman_cmd(std::vector<std::string> args, std::chrono::seconds timeout = std::chrono::seconds(120)) {
+  args.insert(args.begin(), kWingman);
+  return run(args, timeout);
+}
+
+void init(const fs::path& dir, const std::string& input = kPaper, const std::string& protection = "encrypt") {
+  ProcessResult r = wingman_cmd({"security", "init", input, "-o", dir.string(), "--protection", protection});
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+}
+
+std::string sim_trajectory(const fs::path& dir) {
+  ProcessResult r = wingman_cmd({"sim", kPaper, "--out", (dir / "sim").string()});
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  return read(dir / "sim/trajectory.csv");
+}
+
+/// Waits (bounded) until `file` contains `what`.
+bool wait_for_text(const fs::path& file, const std::string& what, std::chrono::seconds timeout) {
+  const auto end = Clock_t::now() + timeout;
+  while (read(file).find(what) == std::string::npos) {
+    if (Clock_t::now() > end) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  return true;
+}
+
+/// The participant GUID a rogue printed ("participant <guid>").
+std::string participant(const fs::path& out) {
+  std::smatch m;
+  const std::string text = read(out);
+  return std::regex_search(text, m, std::regex("participant ([0-9a-f.]+)")) ? m[1].str() : "";
+}
+
+/// SIGTERM, then reaped (bounded).
+void stop(int pid) {
+  ::kill(pid, SIGTERM);
+  wait_or_kill(pid, std::chrono::seconds(30));
+}
+
+bool exited_with(const std::optional<int>& st, int code) {
+  return st && WIFEXITED(*st) && WEXITSTATUS(*st) == code;
+}
+
+}  // namespace
+
+// ---- wingman security init -------------------------------------------------------------------
+
+TEST(SecurityInit, WritesFilesOpenSslVerifiesAndKeepsKeysAcrossATopologyEdit) {
+  const fs::path dir = temp_dir("init"), sec = dir / "sec";
+  init(sec);
+  for (const char* id : {"uav/lead", "uav/wing", "monitor", "launcher"}) {
+    const fs::path p = sec / id;
+    ProcessResult v = run({"openssl", "verify", "-CAfile", (sec / "ca.pem").string(), (p / "cert.pem").string()});
+    EXPECT_EQ(v.exit_code, 0) << id << ": " << v.out << v.err;
+    ProcessResult s = run({"openssl", "smime", "-verify", "-text", "-in", (p / "permissions.p7s").string(),
+                           "-CAfile", (sec / "ca.pem").string(), "-out", (dir / "out.xml").string()});
+    EXPECT_EQ(s.exit_code, 0) << id << ": " << s.err;
+    std::string signed_text = read(dir / "out.xml");  // S/MIME text travels with CRLF line ends
+    signed_text.erase(std::remove(signed_text.begin(), signed_text.end(), '\r'), signed_text.end());
+    EXPECT_EQ(signed_text, read(p / "permissions.xml")) << id;
+    ProcessResult k = run({"openssl", "pkey", "-in", (p / "key.pem").string(), "-noout", "-text"});
+    EXPECT_NE(k.out.find("prime256v1"), std::string::npos) << id << ": " << k.out;
+    EXPECT_EQ(fs::status(p / "key.pem").permissions() & fs::perms::all,
+              fs::perms::owner_read | fs::perms::owner_write);
+  }
+  EXPECT_EQ(run({"openssl", "smime", "-verify", "-text", "-in", (sec / "governance.p7s").string(), "-CAfile",
+                 (sec / "ca.pem").string(), "-out", "/dev/null"})
+                .exit_code,
+            0);
+  EXPECT_NE(read(sec / "governance.xml").find("<data_protection_kind>ENCRYPT</data_protection_kind>"),
+            std::string::npos);
+  // The wing publishes only its own topics and its credits to its leader; reads its leader.
+  const std::string wing = read(sec / "uav/wing/permissions.xml");
+  EXPECT_NE(wing.find("<topic>wingman/sample/wing</topic>"), std::string::npos);
+  EXPECT_NE(wing.find("<topic>wingman/consumed/lead/wing</topic>"), std::string::npos);
+  EXPECT_EQ(wing.find("wingman/record/lead"), std::string::npos);
+  EXPECT_EQ(wing.find("wingman/status/lead"), std::string::npos);
+  EXPECT_EQ(wing.find("<topic>wingman/*"), std::string::npos);
+
+  // A topology edit: a third UAV behind the wing. Same keys, new permissions.
+  const std::string lead_key = read(sec / "uav/lead/key.pem"), wing_key = read(sec / "uav/wing/key.pem");
+  const std::string ca = read(sec / "ca.pem");
+  { std::ofstream(dir / "three.dot") << "digraph three {\n  lead -> wing;\n  wing -> tail;\n}\n"; }
+  init(sec, (dir / "three.dot").string(), "sign");
+  EXPECT_EQ(read(sec / "uav/lead/key.pem"), lead_key);
+  EXPECT_EQ(read(sec / "uav/wing/key.pem"), wing_key);
+  EXPECT_EQ(read(sec / "ca.pem"), ca);
+  EXPECT_TRUE(fs::exists(sec / "uav/tail/key.pem"));
+  EXPECT_NE(read(sec / "uav/wing/permissions.xml").find("<topic>wingman/consumed/wing/tail</topic>"),
+            std::string::npos);
+  EXPECT_NE(read(sec / "governance.xml").find("<data_protection_kind>SIGN</data_protection_kind>"),
+            std::string::npos);
+  // Back to the pair: the tail's identity goes.
+  ProcessResult back = wingman_cmd({"security", "init", kPaper, "-o", sec.string()});
+  EXPECT_EQ(back.exit_code, 0) << back.err;
+  EXPECT_NE(back.out.find("removed " + sec.string() + "/uav/tail"), std::string::npos) << back.out;
+  EXPECT_FALSE(fs::exists(sec / "uav/tail"));
+  EXPECT_EQ(read(sec / "uav/wing/key.pem"), wing_key);
+  fs::remove_all(dir);
+}
+
+TEST(SecurityInit, RefusesABadTopologyWithExitTwo) {
+  const fs::path dir = temp_dir("initbad");
+  { std::ofstream(dir / "bad.dot") << "digraph bad {\n  a -> b;\n  b -> a;\n}\n"; }
+  ProcessResult r = wingman_cmd({"security", "init", (dir / "bad.dot").string(), "-o", (dir / "sec").string()});
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  EXPECT_NE(r.err.find("bad.dot"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "sec"));
+  fs::remove_all(dir);
+}
+
+// ---- secure runs ------------------------------------------------------------------------------
+
+// A participant without credentials forging plausible samples on the lead's topic, in the run's
+// partition, all through a secure run: never matched, and the run is exactly `wingman sim`'s.
+TEST(Security, AStrangerIsNotMatchedAndTheSecureRunIsByteIdenticalToSim) {
+  const fs::path dir = temp_dir("stranger"), sec = dir / "sec";
+  init(sec);
+  const std::string rid = run_id("stranger");
+  const fs::path rogue_out = dir / "rogue.out";
+  const int rogue = wingman::util::spawn({kRogue, "--domain", "70", "--run", rid, "forge", "lead", "300"},
+                                         rogue_out.string());
+  ASSERT_TRUE(wait_for_text(rogue_out, "participant ", std::chrono::seconds(30))) << read(rogue_out);
+  ProcessResult r = wingman_cmd({"run", kPaper, "--out", (dir / "run").string(), "--domain", "70", "--run", rid,
+                                 "--security", sec.string()});
+  stop(rogue);
+  EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
+  EXPECT_TRUE(read(dir / "run/trajectory.csv") == sim_trajectory(dir)) << "trajectories differ";
+  EXPECT_NE(read(rogue_out).find("matched 0"), std::string::npos) << read(rogue_out);
+  EXPECT_EQ(read(dir / "run/logs/wing.log").find("dropped"), std::string::npos);  // nothing even reached it
+  EXPECT_TRUE(processes_with({"--run", rid}).empty());
+  fs::remove_all(dir);
+}
+
+// A process holding the wing's identity: no writer on the lead's sample or status topic, and a
+// status for the lead written on its own status topic is dropped by the monitor, which names it.
+TEST(Security, ACredentialedUavCannotImpersonateAnother) {
+  const fs::path dir = temp_dir("impersonate"), sec = dir / "sec";
+  init(sec);
+  const std::string rid = run_id("imp");
+  const std::vector<std::string> common = {"--scenario", kPaper, "--domain", "71", "--run", rid, "--security",
+                                           sec.string(), "--start-timeout", "60", "--stall-timeout", "60"};
+  auto with = [&](std::vector<std::string> v, const std::vector<std::string>& more) {
+    v.insert(v.end(), common.begin(), common.end());
+    v.insert(v.end(), more.begin(), more.end());
+    return v;
+  };
+  const int monitor = wingman::util::spawn(
+      with({(kBin / "wingman-monitor").string()}, {"--out", (dir / "run").string(), "--plain"}),
+      (dir / "monitor.out").string());
+  const fs::path rogue_out = dir / "rogue.out";
+  const int rogue = wingman::util::spawn({kRogue, "--domain", "71", "--run", rid, "--security", sec.string(),
+                                          "--identity", "uav/wing", "impersonate", "wing", "lead"},
+                                         rogue_out.string());
+  // The forged status is in the monitor's hands before any agent starts.
+  const bool delivered = wait_for_text(rogue_out, "delivered", std::chrono::seconds(90));
+  std::vector<int> agents;
+  if (delivered)
+    for (const char* uav : {"lead", "wing"})
+      agents.push_back(wingman::util::spawn(with({(kBin / "wingman-agent").string()}, {"--uav", uav}),
+                                            (dir / (std::string(uav) + ".log")).string()));
+  const auto st = wait_or_kill(monitor, std::chrono::seconds(120));
+  stop(rogue);
+  for (int pid : agents) wait_or_kill(pid, std::chrono::seconds(30));
+  const std::string text = read(rogue_out), mon = read(dir / "monitor.out");
+  ASSERT_TRUE(delivered) << text << mon;
+  EXPECT_NE(text.find("writer on wingman/sample/lead: refused"), std::string::npos) << text;
+  EXPECT_NE(text.find("writer on wingman/status/lead: refused"), std::string::npos) << text;
+  EXPECT_TRUE(exited_with(st, 0)) << mon;
+  EXPECT_NE(mon.find("dropped a message on wingman/status/wing from participant " + participant(rogue_out)),
+            std::string::npos)
+      << mon;
+  EXPECT_NE(mon.find("status of 'lead' on wing's topic"), std::string::npos) << mon;
+  EXPECT_EQ(mon.find("UAV lead failed"), std::string::npos) << mon;
+  EXPECT_TRUE(read(dir / "run/trajectory.csv") == sim_trajectory(dir)) << "trajectories differ";
+  fs::remove_all(dir);
+}
+
+// Without security, a stranger on the lead's topic sends NaN, 1e300, out-of-sequence, wrong-stride,
+// wrong-size and wrong-time samples: each is dropped and counted, the stranger is named, nothing
+// is taken for a divergence, and the run is exactly `wingman sim`'s.
+TEST(Boundary, AStrangersBadSamplesAreDroppedCountedAndNamed) {
+  const fs::path dir = temp_dir("garbage");
+  const std::string rid = run_id("garbage");
+  const std::vector<std::string> common = {"--scenario", kPaper, "--domain", "72", "--run", rid,
+                                           "--start-timeout", "60", "--stall-timeout", "60"};
+  auto with = [&](std::vector<std::string> v, const std::vector<std::string>& more) {
+    v.insert(v.end(), common.begin(), common.end());
+    v.insert(v.end(), more.begin(), more.end());
+    return v;
+  };
+  const int monitor = wingman::util::spawn(
+      with({(kBin / "wingman-monitor").string()}, {"--out", (dir / "run").string(), "--plain"}),
+      (dir / "monitor.out").string());
+  const fs::path wing_log = dir / "wing.log";
+  const int wing = wingman::util::spawn(with({(kBin / "wingman-agent").string()}, {"--uav", "wing"}), wing_log.string());
+  const fs::path rogue_out = dir / "rogue.out";
+  const int rogue = wingman::util::spawn({kRogue, "--domain", "72", "--run", rid, "garbage", "lead", kPaper},
+                                         rogue_out.string());
+  // Every bad message is in the wing's reader before the lead sends its first sample.
+  const bool sent = wait_for_text(rogue_out, "sent 7 acknowledged", std::chrono::seconds(90));
+  int lead = -1;
+  if (sent) lead = wingman::util::spawn(with({(kBin / "wingman-agent").string()}, {"--uav", "lead"}),
+                                        (dir / "lead.log").string());
+  const auto st = wait_or_kill(monitor, std::chrono::seconds(120));
+  stop(rogue);
+  const auto wst = wait_or_kill(wing, std::chrono::seconds(30));
+  if (lead > 0) wait_or_kill(lead, std::chrono::seconds(30));
+  const std::string log = read(wing_log), guid = participant(rogue_out);
+  ASSERT_TRUE(sent) << read(rogue_out) << log;
+  EXPECT_TRUE(exited_with(st, 0)) << read(dir / "monitor.out") << log;
+  EXPECT_TRUE(exited_with(wst, 0)) << log;
+  ASSERT_FALSE(guid.empty());
+  EXPECT_NE(log.find("dropped 7 message(s) at the boundary"), std::string::npos) << log;
+  for (const char* kind : {"non-finite", "out of range", "sequence", "step range", "stride", "size", "time"})
+    EXPECT_NE(log.find(std::string("from participant ") + guid + ": " + kind + ":"), std::string::npos)
+        << kind << "\n" << log;
+  EXPECT_NE(log.find("2 writers matched on wingman/sample/lead"), std::string::npos) << log;
+  EXPECT_EQ(log.find("diverged"), std::string::npos) << log;
+  EXPECT_TRUE(read(dir / "run/trajectory.csv") == sim_trajectory(dir)) << "trajectories differ";
+  fs::remove_all(dir);
+}
+
+// ---- bad security folders fail at start-up, naming the file ----------------------------------
+
+TEST(Security, BadFilesFailAtStartUpNamingTheFile) {
+  const fs::path dir = temp_dir("badfiles"), good = dir / "good";
+  init(good);
+  init(dir / "other");
+  auto copy = [&](const std::string& name) {
+    const fs::path d = dir / name;
+    fs::copy(good, d, fs::copy_options::recursive);
+    return d;
+  };
+  struct Case {
+    std::string name, file, why;
+  };
+  std::vector<Case> cases;
+  {  // a permissions file edited after signing (the wing grants itself the lead's topics)
+    const fs::path d = copy("tampered");
+    std::string p = read(d / "uav/wing/permissions.p7s");
+    p.replace(p.find("<topic>wingman/sample/wing</topic>"), 34, "<topic>wingman/sample/*</topic>   ");
+    std::ofstream(d / "uav/wing/permissions.p7s", std::ios::binary) << p;
+    cases.push_back({"tampered", "uav/wing/permissions.p7s", "its signature does not verify against"});
+  }
+  {  // an expired certificate
+    const fs::path d = copy("expired");
+    ProcessResult e = run({kRogue, "expire", d.string(), "uav/lead"});
+    ASSERT_EQ(e.exit_code, 0) << e.err;
+    cases.push_back({"expired", "uav/lead/cert.pem", "certificate has expired"});
+  }
+  {  // another formation's CA
+    const fs::path d = copy("wrongca");
+    fs::copy_file(dir / "other/ca.pem", d / "ca.pem", fs::copy_options::overwrite_existing);
+    cases.push_back({"wrongca", "launcher/cert.pem", "not issued by this CA"});
+  }
+  {  // a missing key
+    const fs::path d = copy("missing");
+    fs::remove(d / "monitor/key.pem");
+    cases.push_back({"missing", "monitor/key.pem", "missing"});
+  }
+  for (const Case& c : cases) {
+    const std::string rid = run_id("bad-" + c.name);
+    ProcessResult r = wingman_cmd({"run", kPaper, "--out", (dir / ("run-" + c.name)).string(), "--domain", "73",
+                                   "--run", rid, "--security", (dir / c.name).string()},
+                                  std::chrono::seconds(60));
+    EXPECT_EQ(r.exit_code, 2) << c.name << ": " << r.out << r.err;
+    EXPECT_NE(r.err.find((dir / c.name / c.file).string() + ": "), std::string::npos) << c.name << ": " << r.err;
+    EXPECT_NE(r.err.find(c.why), std::string::npos) << c.name << ": " << r.err;
+    EXPECT_FALSE(fs::exists(dir / ("run-" + c.name) / "logs")) << c.name << ": something started";
+    EXPECT_TRUE(processes_with({"--run", rid}).empty());
+  }
+  // An agent started by hand checks its own files the same way, before any DDS entity exists.
+  ProcessResult a = run({(kBin / "wingman-agent").string(), "--scenario", kPaper, "--uav", "lead", "--domain",
+                         "73", "--security", (dir / "expired").string(), "--start-timeout", "5"});
+  EXPECT_EQ(a.exit_code, 2);
+  EXPECT_NE(a.err.find("uav/lead/cert.pem: certificate has expired"), std::string::npos) << a.err;
+  EXPECT_EQ(a.term_signal, 0);
+  fs::remove_all(dir);
+}
+
+TEST(Security, ADiscoveryServerWithSecurityIsRefusedSayingWhatWorks) {
+  const fs::path dir = temp_dir("ds"), sec = dir / "sec";
+  init(sec);
+  for (const std::string server : {"auto", "127.0.0.1:11811"}) {
+    ProcessResult r = wingman_cmd({"run", kPaper, "--out", (dir / "run").string(), "--domain", "74", "--security",
+                                   sec.string(), "--discovery-server", server});
+    EXPECT_EQ(r.exit_code, 2) << r.out << r.err;
+    EXPECT_NE(r.err.find("Fast DDS 2.9 cannot secure a Discovery Server"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("simple discovery"), std::string::npos) << r.err;
+  }
+  ProcessResult m = run({(kBin / "wingman-monitor").string(), "--scenario", kPaper, "--domain", "74", "--security",
+                         sec.string(), "--discovery-server", "127.0.0.1:11811", "--out", (dir / "m").string()});
+  EXPECT_EQ(m.exit_code, 2);
+  EXPECT_NE(m.err.find("cannot secure a Discovery Server"), std::string::npos) << m.err;
+  fs::remove_all(dir);
+}
