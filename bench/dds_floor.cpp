@@ -111,8 +111,12 @@ int main(int argc, char** argv) {
   app.add_option("--batches", batches, "throughput messages")->check(CLI::Range(10, 1000000))->capture_default_str();
   app.add_option("--steps", steps, "steps per throughput message")->check(CLI::Range(std::size_t{1}, std::size_t{1280}))->capture_default_str();
   app.add_option("--run", o.run, "run id (default: unique)");
+  app.add_option("--security", o.security_dir,
+                 "DDS-Security folder for the formation lead -> ping, lead -> pong, ping <-> pong as "
+                 "backups (bench/formation.sh makes it); the processes are uav/ping and uav/pong");
   app.add_flag("--echo", is_echo, "internal: be the echo process");
   CLI11_PARSE(app, argc, argv);
+  o.identity = is_echo ? "uav/pong" : "uav/ping";
   if (o.run.empty()) o.run = "floor-" + std::to_string(::getpid());
   try {
     if (is_echo) return echo(o, round_trips, batches);
@@ -120,7 +124,8 @@ int main(int argc, char** argv) {
     const std::string self = std::filesystem::read_symlink("/proc/self/exe").string();
     const int child = util::spawn({self, "--echo", "--domain", std::to_string(o.domain), "--transport",
                                    o.transport, "--run", o.run, "--round-trips",
-                                   std::to_string(round_trips), "--batches", std::to_string(batches)},
+                                   std::to_string(round_trips), "--batches", std::to_string(batches),
+                                   "--security", o.security_dir},
                                   "");
     int rc = 0;
     try {

@@ -15,8 +15,14 @@
 #     the last step's lag (a growing lag would show there), the samples the monitor had to hold,
 #     and the CPU time of agents and monitor.
 #
+#  4. security: the paper pair, tree15 and a generated 50-UAV tree in lockstep with simple
+#     discovery, without --security and with protection none / sign / encrypt (wingman security
+#     init); the floor's one-way latency and throughput under each protection; a realtime paper
+#     run at 100 Hz without and with encryption (worst step lag, convergence).
+#
 # Usage: bench/formation.sh [BUILD_DIR]       (default build; DDS domain $DOMAIN, default 60)
-# Environment: SIZES="50 100" (generated trees), SKIP_LOCKSTEP=1, SKIP_REALTIME=1.
+# Environment: SIZES="50 100" (generated trees), SKIP_LOCKSTEP=1, SKIP_REALTIME=1,
+# SKIP_SECURITY=1, ONLY_SECURITY=1 (sections 1-3 skipped).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 bin=${1:-$root/build}/bin
@@ -28,10 +34,12 @@ for tool in wingman wingman-agent wingman-monitor wingman_dds_floor; do
   [ -x "$bin/$tool" ] || { echo "error: $bin/$tool not found (./build.sh build)" >&2; exit 2; }
 done
 
+if [ "${ONLY_SECURITY:-0}" != 1 ]; then
 echo "## Floor (wingman_dds_floor, 2 processes)"
 "$bin/wingman_dds_floor" --domain "$domain"
 "$bin/wingman_dds_floor" --domain "$domain" --transport udp
 echo
+fi
 
 # Scenarios, 60 s each. A generated tree: every follower starts off its leader, has its own
 # (scaled) input effectiveness and a disturbance it must reject.
@@ -69,12 +77,12 @@ EOF
 }
 cases="paper tree15"
 for n in $sizes; do tree "$n" "1 ms"; cases="$cases tree$n"; done
-[ "${SKIP_LOCKSTEP:-0}" = 1 ] && cases=""
+[ "${SKIP_LOCKSTEP:-0}" = 1 ] || [ "${ONLY_SECURITY:-0}" = 1 ] && cases=""
 
 now() { date +%s.%N; }
 calc() { echo "$1" | bc -l; }
 [ -n "$cases" ] && echo "## Lockstep, 60 s at dt = 1 ms"
-printf '%-8s %4s %9s %9s %10s %10s %10s %10s %9s %9s %7s  %s\n' case UAVs "sim [s]" "run [s]" \
+[ -n "$cases" ] && printf '%-8s %4s %9s %9s %10s %10s %10s %10s %9s %9s %7s  %s\n' case UAVs "sim [s]" "run [s]" \
   "first [s]" "steady x" "agent CPU" "agent max" "agent MB" "mon CPU" ratio trajectory
 for c in $cases; do
   # exit code 1 (not converged within 60 s) is fine here; 2 is not
@@ -101,7 +109,68 @@ done
  seconds per wall second after START; agent CPU: mean user+sys per agent [s], agent max: the
  largest; agent MB: the largest peak RSS of an agent; mon CPU: the monitor's user+sys [s])"
 
-[ "${SKIP_REALTIME:-0}" = 1 ] && exit 0
+# ---- 4. security -----------------------------------------------------------------------------
+security() {
+  [ -f "$tmp/tree50.yaml" ] || tree 50 "1 ms"
+  echo
+  echo "## Security: lockstep, 60 s at dt = 1 ms, simple discovery (--discovery-server none)"
+  printf '%-8s %-8s %9s %10s %10s %10s %9s  %s\n' case security "run [s]" "first [s]" "steady x" \
+    "agent CPU" "mon CPU" trajectory
+  for c in paper tree15 tree50; do
+    "$bin/wingman" sim "$tmp/$c.yaml" --out "$tmp/$c-ssim" > /dev/null || [ $? -eq 1 ]
+    for p in off none sign encrypt; do
+      args=(--discovery-server none)
+      if [ "$p" != off ]; then
+        "$bin/wingman" security init "$tmp/$c.yaml" -o "$tmp/sec-$c-$p" --protection "$p" > /dev/null
+        args+=(--security "$tmp/sec-$c-$p")
+      fi
+      out="$tmp/$c-sec-$p"
+      t0=$(now)
+      "$bin/wingman" run "$tmp/$c.yaml" --out "$out" --domain "$domain" --plain "${args[@]}" > "$out.txt" 2>&1 ||
+        [ $? -eq 1 ] || { echo "$c $p: wingman run failed: $(grep -m1 '^error' "$out.txt")"; continue; }
+      t1=$(now)
+      first=$(sed -n 's/.*ready after \([0-9.e-]*\) s.*/\1/p' "$out.txt")
+      y=$(sed -n 's/.* simulated in \([0-9.e-]*\) s wall.*/\1/p' "$out.txt")
+      read -r cpu mon < <(awk -F, 'NR > 1 && $1 == "monitor" { mon = $3 + $4; next }
+        NR > 1 { n++; sum += $3 + $4 } END { printf "%.3f %.3f\n", sum / n, mon }' "$out/processes.csv")
+      same=$(cmp -s "$tmp/$c-ssim/trajectory.csv" "$out/trajectory.csv" && echo identical || echo DIFFERENT)
+      printf '%-8s %-8s %9.3f %10.3f %10.1f %10.3f %9.3f  %s\n' "$c" "$p" "$(calc "$t1 - $t0")" "$first" \
+        "$(calc "60 / ($y - $first)")" "$cpu" "$mon" "$same"
+    done
+  done
+  echo "(security off: no --security; none: authentication and access control, no message"
+  echo " protection; sign: AES-GMAC on discovery, metadata and payload; encrypt: AES-GCM on the same)"
+
+  echo
+  echo "## Security: the floor (wingman_dds_floor) under each protection"
+  printf 'digraph floor {\n  lead -> ping [role=nominal];\n  lead -> pong [role=nominal];\n  ping -> pong [role=backup];\n  pong -> ping [role=backup];\n}\n' \
+    > "$tmp/floor.dot"
+  echo "off:"
+  "$bin/wingman_dds_floor" --domain "$domain" --round-trips 1000 --batches 1000
+  for p in none sign encrypt; do
+    "$bin/wingman" security init "$tmp/floor.dot" -o "$tmp/sec-floor-$p" --protection "$p" > /dev/null
+    echo "$p:"
+    "$bin/wingman_dds_floor" --domain "$domain" --round-trips 1000 --batches 1000 --security "$tmp/sec-floor-$p"
+  done
+
+  echo
+  echo "## Security: realtime, paper pair, 100 Hz publishing (dt = 1 ms, rate 1), 30 s"
+  sed -e "s/duration: [0-9]* s/duration: 30 s/" "$tmp/paper.yaml" > "$tmp/paper-rt.yaml"
+  for p in off encrypt; do
+    args=()
+    [ "$p" = off ] || args=(--security "$tmp/sec-paper-$p")
+    out="$tmp/paper-rt-$p"
+    "$bin/wingman" run "$tmp/paper-rt.yaml" --out "$out" --domain "$domain" --plain --clock realtime \
+      --publish-rate 100 "${args[@]}" > "$out.txt" 2>&1 || true
+    read -r worst last < <(sed -n 's/.*worst lag \([0-9.]*\) ms, last step.s lag \([0-9.]*\) ms.*/\1 \2/p' \
+      "$out"/logs/*.log | awk '{ if ($1 > w) w = $1; if ($2 > l) l = $2 } END { printf "%.3f %.3f\n", w, l }')
+    printf '%-8s worst step lag %s ms, last step %s ms; %s\n' "$p" "$worst" "$last" \
+      "$(grep -m1 -E 'converged:|^error' "$out.txt" || echo '?')"
+  done
+}
+[ "${SKIP_SECURITY:-0}" = 1 ] || security
+
+[ "${SKIP_REALTIME:-0}" = 1 ] || [ "${ONLY_SECURITY:-0}" = 1 ] && exit 0
 echo
 echo "## Realtime, 100 Hz publishing (dt = 1 ms, rate 1), 100-UAV tree, 30 s"
 tree 100 "1 ms" -rt "30 s" "10 ms"

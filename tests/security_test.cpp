@@ -140,7 +140,7 @@ TEST(SecurityInit, WritesFilesOpenSslVerifiesAndKeepsKeysAcrossATopologyEdit) {
   EXPECT_TRUE(fs::exists(sec / "uav/tail/key.pem"));
   EXPECT_NE(read(sec / "uav/wing/permissions.xml").find("<topic>wingman/consumed/wing/tail</topic>"),
             std::string::npos);
-  EXPECT_NE(read(sec / "governance.xml").find("<data_protection_kind>SIGN</data_protection_kind>"),
+  EXPECT_NE(read(sec / "governance.xml").find("<metadata_protection_kind>SIGN</metadata_protection_kind>"),
             std::string::npos);
   // Back to the pair: the tail's identity goes.
   ProcessResult back = wingman_cmd({"security", "init", kPaper, "-o", sec.string()});
@@ -181,6 +181,25 @@ TEST(Security, AStrangerIsNotMatchedAndTheSecureRunIsByteIdenticalToSim) {
   EXPECT_NE(read(rogue_out).find("matched 0"), std::string::npos) << read(rogue_out);
   EXPECT_EQ(read(dir / "run/logs/wing.log").find("dropped"), std::string::npos);  // nothing even reached it
   EXPECT_TRUE(processes_with({"--run", rid}).empty());
+  fs::remove_all(dir);
+}
+
+// Every protection level flies the same formation exactly (payload SIGN, broken in Fast DDS
+// 2.9.1, is not used: see security.h).
+TEST(Security, EveryProtectionGivesTheSimulatorsTrajectory) {
+  const fs::path dir = temp_dir("protections");
+  const std::string ref = sim_trajectory(dir);
+  for (const std::string p : {"none", "sign"}) {
+    const fs::path sec = dir / ("sec-" + p);
+    init(sec, kPaper, p);
+    const std::string rid = run_id("prot-" + p);
+    ProcessResult r = wingman_cmd({"run", kPaper, "--out", (dir / p).string(), "--domain", "75", "--run", rid,
+                                   "--security", sec.string(), "--stall-timeout", "20", "--start-timeout", "60"});
+    EXPECT_EQ(r.exit_code, 0) << p << ": " << r.out << r.err;
+    EXPECT_TRUE(read(dir / p / "trajectory.csv") == ref) << p << ": trajectories differ";
+    EXPECT_EQ(r.out.find("SECURITY"), std::string::npos) << p << ": " << r.out;
+    EXPECT_TRUE(processes_with({"--run", rid}).empty());
+  }
   fs::remove_all(dir);
 }
 
@@ -270,6 +289,32 @@ TEST(Boundary, AStrangersBadSamplesAreDroppedCountedAndNamed) {
   EXPECT_NE(log.find("2 writers matched on wingman/sample/lead"), std::string::npos) << log;
   EXPECT_EQ(log.find("diverged"), std::string::npos) << log;
   EXPECT_TRUE(read(dir / "run/trajectory.csv") == sim_trajectory(dir)) << "trajectories differ";
+  fs::remove_all(dir);
+}
+
+// In a compose file each container mounts the CA, governance and its own identity only.
+TEST(Security, ComposeMountsOnlyEachContainersOwnIdentity) {
+  const fs::path dir = temp_dir("compose"), sec = dir / "sec";
+  init(sec);
+  ProcessResult r = wingman_cmd({"compose", kPaper, "-o", (dir / "c.yml").string(), "--out", (dir / "rec").string(),
+                                 "--security", sec.string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string y = read(dir / "c.yml");
+  auto service = [&](const std::string& name) {
+    const auto a = y.find("  " + name + ":\n");
+    const auto b = y.find("\n  uav-", a + 1), c = y.find("\n  monitor:", a + 1);
+    return y.substr(a, std::min(b, c) - a);
+  };
+  const std::string wing = service("uav-wing"), lead = service("uav-lead"), monitor = service("monitor");
+  EXPECT_NE(wing.find(sec.string() + "/uav/wing:/security/uav/wing:ro"), std::string::npos) << wing;
+  EXPECT_NE(wing.find(sec.string() + "/ca.pem:/security/ca.pem:ro"), std::string::npos) << wing;
+  EXPECT_NE(wing.find("\"--security\", \"/security\""), std::string::npos) << wing;
+  EXPECT_EQ(wing.find("uav/lead"), std::string::npos) << wing;
+  EXPECT_EQ(lead.find("uav/wing"), std::string::npos) << lead;
+  EXPECT_NE(monitor.find(sec.string() + "/monitor:/security/monitor:ro"), std::string::npos) << monitor;
+  EXPECT_EQ(monitor.find("/uav/"), std::string::npos) << monitor;
+  EXPECT_EQ(y.find("private"), std::string::npos);
+  EXPECT_EQ(y.find("launcher"), std::string::npos);
   fs::remove_all(dir);
 }
 

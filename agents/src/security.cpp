@@ -260,6 +260,11 @@ const char* kDomains = "<domains><id_range><min>0</min><max>232</max></id_range>
 
 std::string governance_xml(Protection p) {
   const std::string k = kind_of(p);
+  // Payload SIGN fails in Fast DDS 2.9.1: every sample is refused by its reader ("Error decoding
+  // encoded payload", decode_serialized_payload; measured). `sign` therefore signs each
+  // submessage (metadata protection, which covers the serialized payload it carries) and leaves
+  // the payload itself unprotected; `encrypt` encrypts both.
+  const std::string data = p == Protection::kSign ? "NONE" : k;
   return std::string(
              "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
              "<!-- wingman security init: the formation's governance (protection ") +
@@ -283,7 +288,7 @@ std::string governance_xml(Protection p) {
          "          <enable_read_access_control>true</enable_read_access_control>\n"
          "          <enable_write_access_control>true</enable_write_access_control>\n"
          "          <metadata_protection_kind>" + k + "</metadata_protection_kind>\n"
-         "          <data_protection_kind>" + k + "</data_protection_kind>\n"
+         "          <data_protection_kind>" + data + "</data_protection_kind>\n"
          "        </topic_rule>\n"
          "      </topic_access_rules>\n"
          "    </domain_rule>\n"

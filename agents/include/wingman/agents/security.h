@@ -26,8 +26,10 @@
 namespace wingman::agents::security {
 
 /// What governance asks of the traffic. kNone: authentication and access control only (a
-/// stranger is not matched; messages carry no MAC); kSign: discovery, metadata and payload
-/// signed (AES-GMAC); kEncrypt: the same encrypted (AES-GCM). Default: encrypt.
+/// stranger is not matched; messages carry no MAC); kSign: discovery, liveliness and every
+/// submessage (with the payload it carries) signed, AES-GMAC (payload SIGN itself fails in Fast
+/// DDS 2.9.1); kEncrypt: discovery, liveliness, submessages and payloads encrypted, AES-GCM.
+/// Default: encrypt.
 enum class Protection { kNone, kSign, kEncrypt };
 
 /// "none" | "sign" | "encrypt"; throws std::invalid_argument otherwise.
