@@ -11,6 +11,7 @@
 #include <map>
 #include <thread>
 
+#include "wingman/agents/boundary.h"
 #include "wingman/agents/dds.h"
 #include "wingman/agents/leader_input.h"
 #include "wingman/agents/runtime.h"
@@ -53,7 +54,7 @@ struct Agent::Impl {
     }
     followers_ = static_cast<int>(readers_.size());
     dds_ = std::make_unique<Dds>(o.dds, "wingman-agent " + o.uav);
-    status_ = dds_->status_writer();
+    status_ = dds_->status_writer(o.uav);
     control_ = dds_->control_reader(&notifier_);
     // Every step for our followers (none for a leaf); the recorded steps for the monitor.
     if (followers_ > 0) writer_ = dds_->sample_writer(o.uav, o.clock);
@@ -65,11 +66,14 @@ struct Agent::Impl {
     if (tu.leader)
       leader_ = std::make_unique<LeaderInput>(*dds_, o_, s_, codec_, index_,
                                               model_->candidates(index_), notifier_,
-                                              [this] { check_stop(); });
+                                              [this] { check_stop(); }, boundary_);
     if (o.clock == Clock::kLockstep) {
-      consumed_r_ = dds_->consumed_reader(o.uav, &notifier_);
+      // One credit topic per reader of our samples: every candidate follower (nominal, backup,
+      // switch target, grandparent) and the monitor.
       for (auto j : readers_) consumed_[s_.formation.uav(j).id] = -1;
-      consumed_["monitor"] = -1;
+      consumed_[kMonitorReader] = -1;
+      for (const auto& [r, k] : consumed_)
+        consumed_r_.emplace_back(r, dds_->consumed_reader(o.uav, r, &notifier_));
       window_ = static_cast<std::int64_t>(kLockstepWindow * o.batch);
     }
   }
@@ -99,6 +103,7 @@ struct Agent::Impl {
           spdlog::warn("not every subscriber acknowledged the last samples within 10 s");
       publish_status(status_, o_.uav, msg::AGENT_DONE, s_.steps);
       status_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
+      if (boundary_.dropped() > 0) spdlog::warn("{}", boundary_.summary());
       spdlog::info("done: {} steps in {:.3f} s ({:.1f}x real time){}", s_.steps + 1, secs,
                    s_.duration / std::max(secs, 1e-9),
                    o_.clock == Clock::kRealtime
@@ -109,6 +114,7 @@ struct Agent::Impl {
     } catch (const std::exception& e) {
       const std::string why = e.what();
       spdlog::error("{}", why);
+      if (boundary_.dropped() > 0) spdlog::warn("{}", boundary_.summary());
       publish_status(status_, o_.uav, msg::AGENT_FAILED, last_step_, why);
       for (auto* w : {writer_, records_w_})
         if (w) w->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(1, 0));
@@ -124,6 +130,10 @@ struct Agent::Impl {
     dds::SampleInfo info;
     while (control_->take_next_sample(&c, &info) == kOk) {
       if (!info.valid_data) continue;
+      if (const Verdict v = check_control(c, s_.formation)) {
+        boundary_.reject("wingman/control", info, v);
+        continue;
+      }
       if (c.command() == msg::RUN_STOP) throw Failure("stopped: " + c.reason().to_string());
       if (c.command() == msg::RUN_START) started_ = true;
       if (c.command() == msg::RUN_LOST) lost_notice(c.uav().to_string(), c.reason().to_string());
@@ -171,11 +181,18 @@ struct Agent::Impl {
   std::int64_t slowest_reader() {
     msg::Consumed c;
     dds::SampleInfo info;
-    while (consumed_r_->take_next_sample(&c, &info) == kOk) {
-      if (!info.valid_data || c.uav().to_string() != o_.uav) continue;
-      auto it = consumed_.find(c.reader().to_string());
-      if (it != consumed_.end()) it->second = std::max(it->second, c.step());
-    }
+    for (const auto& [r, reader] : consumed_r_)
+      while (reader->take_next_sample(&c, &info) == kOk) {
+        if (!info.valid_data) continue;
+        const std::string topic = consumed_topic(o_.uav, r);
+        Verdict v = check_consumed(c, r, o_.uav, s_.steps);
+        if (v || !boundary_.from_writer(topic, info)) {
+          if (v) boundary_.reject(topic, info, v);
+          continue;
+        }
+        boundary_.accept(topic, info);
+        consumed_[r] = std::max(consumed_[r], c.step());
+      }
     std::int64_t m = std::numeric_limits<std::int64_t>::max();
     for (const auto& [r, k] : consumed_)
       if (!gone(r)) m = std::min(m, k);
@@ -188,7 +205,7 @@ struct Agent::Impl {
     if (through_ == last_step_) return;  // nothing new
     const std::int64_t last = through_;
     const auto deadline = Clock_t::now() + o_.stall_timeout;
-    if (consumed_r_) {
+    if (!consumed_r_.empty()) {
       while (last - slowest_reader() > window_) {
         check_stop();
         if (Clock_t::now() > deadline) {
@@ -370,7 +387,7 @@ struct Agent::Impl {
       last_lag_ms_ = std::chrono::duration<double, std::milli>(Clock_t::now() - target).count();
       worst_lag_ms_ = std::max(worst_lag_ms_, last_lag_ms_);
       if (leader_) {
-        leader_->poll_realtime(*model_);
+        leader_->poll_realtime(*model_, k1);
         leader_->trim(k0 - keep);
       }
       for (std::int64_t k = k0; k <= k1; ++k) {
@@ -431,13 +448,15 @@ struct Agent::Impl {
   dds::DataReader* control_ = nullptr;
   dds::DataWriter* writer_ = nullptr;     ///< samples, for our followers (null: none)
   dds::DataWriter* records_w_ = nullptr;  ///< records, for the monitor
+  Boundary boundary_;                     ///< what this agent drops of what it takes
   std::unique_ptr<LeaderInput> leader_;   ///< followers: the samples of every possible leader
   std::unique_ptr<sim::LinkModel> model_;  ///< who we follow, which sample, failover
   std::optional<topology::UavIndex> flying_on_;  ///< the leader our controller is planned for
   std::vector<topology::UavIndex> readers_;  ///< followers that may read our samples
   std::deque<sim::Event> events_;          ///< ours, not yet sent with the records
   bool lost_ = false;                      ///< we left the formation (planned)
-  dds::DataReader* consumed_r_ = nullptr;
+  /// lockstep: credit readers, one per reader of our samples (wingman/consumed/<us>/<reader>)
+  std::vector<std::pair<std::string, dds::DataReader*>> consumed_r_;
   std::map<std::string, std::int64_t> consumed_;  ///< lockstep: reader -> last step it took
   std::int64_t window_ = 0;
   msg::UavSamples out_;

@@ -5,17 +5,20 @@
 // keeps each one's recent samples. Which of them it flies on, and which step's sample, is the
 // link model's decision (the same rule `wingman sim` applies); this class only holds the data:
 // in lockstep every step of every source in order (taking no more than it needs, reporting
-// credits), in realtime whatever arrives (reported to the model as arrivals). Every message's
-// layout is checked before any value is used.
+// credits to each source on its own topic wingman/consumed/<source>/<me>), in realtime whatever
+// arrives (reported to the model as arrivals). Every message is checked at the boundary
+// (boundary.h) before any value is used: a bad one is dropped and counted, never an error.
 #pragma once
 
 #include <cstdint>
 #include <deque>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "wingman/agents/boundary.h"
 #include "wingman/agents/dds.h"
 #include "wingman/agents/options.h"
 #include "wingman/sim/links.h"
@@ -30,7 +33,7 @@ class LeaderInput {
   LeaderInput(Dds& dds, const AgentOptions& o, const scenario::Scenario& s,
               const SampleCodec& codec, topology::UavIndex me,
               const std::vector<topology::UavIndex>& sources, Notifier& notifier,
-              std::function<void()> check_stop);
+              std::function<void()> check_stop, Boundary& boundary);
   ~LeaderInput();
   LeaderInput(const LeaderInput&) = delete;
   LeaderInput& operator=(const LeaderInput&) = delete;
@@ -44,7 +47,8 @@ class LeaderInput {
   /// needed. Failure after --stall-timeout without a sample.
   void wait(topology::UavIndex c, std::int64_t k, const std::function<bool()>& moot);
   /// Realtime: takes every message DDS holds of every source and reports each step to `model`.
-  void poll_realtime(sim::LinkModel& model);
+  /// `own` is this UAV's step (a sample more than kMaxAhead beyond it is dropped).
+  void poll_realtime(sim::LinkModel& model, std::int64_t own);
 
   /// The sample of step j of source c, or null when it is not held.
   const core::Sample* at(topology::UavIndex c, std::int64_t j) const;
@@ -60,6 +64,12 @@ class LeaderInput {
  private:
   struct Source;
   Source* find(topology::UavIndex c) const;
+  /// The next message of `src` that passes the boundary (content, writer, sequence): its
+  /// number of steps, 0 for an invalid-data notice, empty when DDS holds nothing more.
+  std::optional<std::size_t> take_message(Source& src);
+  /// Whether the message just taken is in place: lockstep, exactly the next step; realtime, not
+  /// going back and at most kMaxAhead past this UAV's step.
+  Verdict check_sequence(const Source& src, std::size_t n) const;
   bool take(Source& src);
   bool take_any(Source& src, sim::LinkModel* model);
 
@@ -69,6 +79,9 @@ class LeaderInput {
   topology::UavIndex me_;
   Notifier& notifier_;
   std::function<void()> check_stop_;
+  Boundary& boundary_;
+  Expect expect_;
+  std::int64_t own_ = 0;  ///< realtime: the reader's own step (for kMaxAhead)
   std::vector<std::unique_ptr<Source>> sources_;
   msg::UavSamples in_;
 };
