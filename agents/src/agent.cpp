@@ -300,6 +300,13 @@ struct Agent::Impl {
     take_events();
   }
 
+  /// Where trimming the held samples may start: `from`, or earlier to keep the sample the model
+  /// has us fly on (a held sample outlives stale_after while a link is cut).
+  std::int64_t trim_from(std::int64_t from) const {
+    const auto j = model_->sample_step(index_);
+    return j ? std::min(from, *j) : from;
+  }
+
   /// The model's events that are ours, for the records.
   void take_events() {
     for (auto& e : model_->take_events())
@@ -350,12 +357,11 @@ struct Agent::Impl {
       }
       const core::Sample* ref = nullptr;
       const core::Sample* track = nullptr;
-      if (leader_) {
-        std::tie(ref, track) = inputs(k);
-        if ((k & 63) == 0) leader_->trim(k - keep);
-      }
+      if (leader_) std::tie(ref, track) = inputs(k);
       const core::Sample& x = uav_->step(k, ref, !leader_ || model_->fresh(index_));
       add(k, x, track);
+      // After the step (ref and track point into what trim frees), and never the sample in use.
+      if (leader_ && (k & 63) == 0) leader_->trim(trim_from(k - keep));
       if (static_cast<std::size_t>(through_ - last_step_) >= o_.batch || events_.size() >= 16) {
         flush();
         check_stop();
@@ -388,7 +394,7 @@ struct Agent::Impl {
       worst_lag_ms_ = std::max(worst_lag_ms_, last_lag_ms_);
       if (leader_) {
         leader_->poll_realtime(*model_, k1);
-        leader_->trim(k0 - keep);
+        leader_->trim(trim_from(k0 - keep));
       }
       for (std::int64_t k = k0; k <= k1; ++k) {
         model_->advance(k);
