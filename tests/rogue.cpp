@@ -13,8 +13,13 @@
 //                           (prints "refused"/"created" for each), then writes a FAILED status for
 //                           B on A's own status topic and waits (<= 60 s) until it is acknowledged
 //                           by a reader; prints "delivered"
+//   lost UAV SCENARIO       waits (<= 60 s) for two control readers and a reader of UAV's records,
+//                           then sends on control a RUN_LOST naming a UAV that is not in the
+//                           topology and an unknown command, and on UAV's record topic records
+//                           with an unknown event kind, a switch to an unknown UAV and an
+//                           unknown leader; waits for their acknowledgment; prints "sent N"
 //   expire DIR IDENTITY     issues IDENTITY's certificate again, expired a day ago
-// garbage and impersonate then stay (matched) until SIGTERM, at most 120 s.
+// garbage, lost and impersonate then stay (matched) until SIGTERM, at most 120 s.
 // Exit code 0 when the mode ran (what happened is in the output), 2 on bad usage or set-up.
 #include <csignal>
 #include <chrono>
@@ -123,6 +128,50 @@ int garbage(Dds& d, const std::string& uav, double dt) {
   return 0;
 }
 
+int lost(Dds& d, const std::string& uav) {
+  fdds::DataWriter* c = d.control_writer();
+  fdds::DataWriter* r = d.record_writer(uav, Clock::kLockstep);
+  std::cout << "participant " << participant_of(c->guid()) << std::endl;
+  const auto end = Clock_t::now() + std::chrono::seconds(60);
+  while (matched(c) < 2 || matched(r) < 1) {
+    if (Clock_t::now() > end) {
+      std::cout << "never matched" << std::endl;
+      return 2;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  publish_control(c, msg::RUN_LOST, "forged", "ghost");  // not in the topology
+  msg::RunControl bad_cmd;
+  bad_cmd.command(static_cast<msg::RunCommand>(9));      // no such command
+  c->write(&bad_cmd);
+  auto records = [&](const std::string& kind, const std::string& to, const std::string& leader) {
+    msg::UavRecords m;
+    m.uav(uav);
+    m.stride(kStride);
+    m.through(-1);
+    m.last_outside(-1);
+    m.leader(leader);
+    if (!kind.empty()) {
+      msg::LinkEvent e;
+      e.step(0);
+      e.kind(kind);
+      e.to(to);
+      e.cause("forged");
+      m.events().push_back(e);
+    }
+    r->write(&m);
+  };
+  records("bogus", "", "");       // an unknown kind of event
+  records("switch", "ghost", "");  // a switch to a UAV that is not in the topology
+  records("", "", "ghost");        // flying on a UAV that is not in the topology
+  const auto ok = eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
+  const bool acked = c->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(30, 0)) == ok &&
+                     r->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(30, 0)) == ok;
+  std::cout << "sent 5" << (acked ? " acknowledged" : " unacknowledged") << std::endl;
+  linger();
+  return 0;
+}
+
 int impersonate(Dds& d, const std::string& me, const std::string& victim) {
   for (const auto& [what, make] :
        std::vector<std::pair<std::string, std::function<void()>>>{
@@ -178,12 +227,16 @@ int main(int argc, char** argv) {
       kStride = SampleCodec(s).stride();
       return garbage(d, rest[1], s.dt);
     }
+    if (rest.size() == 3 && rest[0] == "lost") {
+      kStride = SampleCodec(wingman::scenario::load_scenario(rest[2])).stride();
+      return lost(d, rest[1]);
+    }
     if (rest.size() == 3 && rest[0] == "impersonate") return impersonate(d, rest[1], rest[2]);
   } catch (const std::exception& e) {
     std::cerr << "rogue: " << e.what() << std::endl;
     return 2;
   }
   std::cerr << "usage: wingman_rogue [--domain D] [--run R] [--security DIR --identity ID] "
-               "forge UAV SECONDS | garbage UAV SCENARIO | impersonate A B | expire DIR IDENTITY\n";
+               "forge UAV SECONDS | garbage UAV SCENARIO | lost UAV SCENARIO | impersonate A B | expire DIR IDENTITY\n";
   return 2;
 }

@@ -151,6 +151,43 @@ TEST(SecurityInit, WritesFilesOpenSslVerifiesAndKeepsKeysAcrossATopologyEdit) {
   fs::remove_all(dir);
 }
 
+// Permissions follow every leader a follower may take samples from (sim::LinkModel's
+// candidates): backups, scheduled switch targets and the nominal grandparent (realtime falls
+// back on it when an agent dies), each with its credit topic, and each such leader may read the
+// credits of every one of those readers.
+TEST(SecurityInit, PermissionsCoverEveryCandidateLeader) {
+  const fs::path dir = temp_dir("candidates");
+  auto has = [](const std::string& perms, const std::string& topic) {
+    return perms.find("<topic>" + topic + "</topic>") != std::string::npos;
+  };
+  // A chain: the tail may fall back on the lead (grandparent).
+  { std::ofstream(dir / "three.dot") << "digraph three {\n  lead -> wing;\n  wing -> tail;\n}\n"; }
+  init(dir / "chain", (dir / "three.dot").string(), "none");
+  const std::string tail = read(dir / "chain/uav/tail/permissions.xml");
+  const std::string lead = read(dir / "chain/uav/lead/permissions.xml");
+  EXPECT_TRUE(has(tail, "wingman/sample/wing") && has(tail, "wingman/sample/lead")) << tail;
+  EXPECT_TRUE(has(tail, "wingman/consumed/wing/tail") && has(tail, "wingman/consumed/lead/tail")) << tail;
+  EXPECT_TRUE(has(lead, "wingman/consumed/lead/wing") && has(lead, "wingman/consumed/lead/tail")) << lead;
+  EXPECT_FALSE(has(lead, "wingman/sample/tail")) << lead;
+  // Backups (backup9): slot reads tail, left1, right1.
+  init(dir / "backup9", (kSource / "scenarios/backup9_lost.yaml").string(), "none");
+  const std::string slot = read(dir / "backup9/uav/slot/permissions.xml");
+  for (const char* l : {"tail", "left1", "right1"}) {
+    EXPECT_TRUE(has(slot, std::string("wingman/sample/") + l)) << l << "\n" << slot;
+    EXPECT_TRUE(has(slot, std::string("wingman/consumed/") + l + "/slot")) << l << "\n" << slot;
+    EXPECT_TRUE(has(read(dir / "backup9/uav" / l / "permissions.xml"), std::string("wingman/consumed/") + l + "/slot"))
+        << l;
+  }
+  // A scheduled switch (v7_switch: left3 -> right2 at 30 s), a target that is no backup.
+  init(dir / "v7", (kSource / "scenarios/v7_switch.yaml").string(), "none");
+  const std::string left3 = read(dir / "v7/uav/left3/permissions.xml");
+  EXPECT_TRUE(has(left3, "wingman/sample/right2") && has(left3, "wingman/consumed/right2/left3")) << left3;
+  EXPECT_TRUE(has(read(dir / "v7/uav/right2/permissions.xml"), "wingman/consumed/right2/left3"));
+  // The launcher may publish control (START, STOP, and RUN_LOST when an agent dies).
+  EXPECT_TRUE(has(read(dir / "v7/launcher/permissions.xml"), "wingman/control"));
+  fs::remove_all(dir);
+}
+
 TEST(SecurityInit, RefusesABadTopologyWithExitTwo) {
   const fs::path dir = temp_dir("initbad");
   { std::ofstream(dir / "bad.dot") << "digraph bad {\n  a -> b;\n  b -> a;\n}\n"; }
@@ -288,6 +325,81 @@ TEST(Boundary, AStrangersBadSamplesAreDroppedCountedAndNamed) {
         << kind << "\n" << log;
   EXPECT_NE(log.find("2 writers matched on wingman/sample/lead"), std::string::npos) << log;
   EXPECT_EQ(log.find("diverged"), std::string::npos) << log;
+  EXPECT_TRUE(read(dir / "run/trajectory.csv") == sim_trajectory(dir)) << "trajectories differ";
+  fs::remove_all(dir);
+}
+
+// The fault scenarios fly secure exactly as in one process: a follower subscribes to (and
+// credits) every candidate leader, the lost UAV leaves, its followers re-parent (backup9), a
+// scheduled switch to a UAV that is no backup works (v7_switch).
+TEST(Security, FaultScenariosFlySecureLikeSim) {
+  for (const char* name : {"backup9_lost", "v7_switch"}) {
+    SCOPED_TRACE(name);
+    const fs::path dir = temp_dir(std::string("faults_") + name), sec = dir / "sec";
+    const std::string scenario = (kSource / "scenarios" / (std::string(name) + ".yaml")).string();
+    init(sec, scenario, "encrypt");
+    const std::string rid = run_id(std::string("f") + name);
+    ProcessResult r = wingman_cmd({"run", scenario, "--out", (dir / "run").string(), "--domain", "76", "--run", rid,
+                                   "--security", sec.string(), "--start-timeout", "90", "--stall-timeout", "60"},
+                                  std::chrono::seconds(300));
+    EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
+    ProcessResult s = wingman_cmd({"sim", scenario, "--out", (dir / "sim").string()});
+    EXPECT_EQ(s.exit_code, 0) << s.err;
+    EXPECT_TRUE(read(dir / "run/trajectory.csv") == read(dir / "sim/trajectory.csv")) << "trajectories differ";
+    EXPECT_NE(read(dir / "run/summary.json").find("\"events\": ["), std::string::npos);
+    EXPECT_EQ(r.err.find("dropped"), std::string::npos) << r.err;  // the monitor's boundary
+    for (const auto& e : fs::directory_iterator(dir / "run/logs"))  // every agent's
+      EXPECT_EQ(read(e.path()).find("dropped a message"), std::string::npos) << e.path();
+    EXPECT_TRUE(processes_with({"--run", rid}).empty());
+    fs::remove_all(dir);
+  }
+}
+
+// Without security, a stranger on control sends a RUN_LOST naming a UAV that is not in the
+// topology and an unknown command, and on the wing's record topic records with an unknown event
+// kind, a switch to an unknown UAV and an unknown leader: the agents and the monitor drop them,
+// name the stranger, and the run is exactly `wingman sim`'s.
+TEST(Boundary, AStrangersLostNoticesAndEventsAreDroppedAndNamed) {
+  const fs::path dir = temp_dir("lost");
+  const std::string rid = run_id("lost");
+  const std::vector<std::string> common = {"--scenario", kPaper, "--domain", "77", "--run", rid,
+                                           "--start-timeout", "60", "--stall-timeout", "60"};
+  auto with = [&](std::vector<std::string> v, const std::vector<std::string>& more) {
+    v.insert(v.end(), common.begin(), common.end());
+    v.insert(v.end(), more.begin(), more.end());
+    return v;
+  };
+  const fs::path mon_out = dir / "monitor.out";
+  const int monitor = wingman::util::spawn(
+      with({(kBin / "wingman-monitor").string()}, {"--out", (dir / "run").string(), "--plain"}), mon_out.string());
+  const fs::path wing_log = dir / "wing.log";
+  const int wing = wingman::util::spawn(with({(kBin / "wingman-agent").string()}, {"--uav", "wing"}), wing_log.string());
+  const fs::path rogue_out = dir / "rogue.out";
+  const int rogue = wingman::util::spawn({kRogue, "--domain", "77", "--run", rid, "lost", "wing", kPaper},
+                                         rogue_out.string());
+  const bool sent = wait_for_text(rogue_out, "sent 5 acknowledged", std::chrono::seconds(90));
+  int lead = -1;
+  if (sent) lead = wingman::util::spawn(with({(kBin / "wingman-agent").string()}, {"--uav", "lead"}),
+                                        (dir / "lead.log").string());
+  const auto st = wait_or_kill(monitor, std::chrono::seconds(120));
+  stop(rogue);
+  const auto wst = wait_or_kill(wing, std::chrono::seconds(30));
+  if (lead > 0) wait_or_kill(lead, std::chrono::seconds(30));
+  const std::string log = read(wing_log), mon = read(mon_out), guid = participant(rogue_out);
+  ASSERT_TRUE(sent) << read(rogue_out) << mon << log;
+  ASSERT_FALSE(guid.empty());
+  EXPECT_TRUE(exited_with(st, 0)) << mon << log;
+  EXPECT_TRUE(exited_with(wst, 0)) << log;
+  const std::string from = "dropped a message on wingman/control from participant " + guid + ": ";
+  for (const std::string* text : {&log, &mon}) {
+    EXPECT_NE(text->find(from + "unknown UAV: RUN_LOST of 'ghost'"), std::string::npos) << *text;
+    EXPECT_NE(text->find(from + "enum: command 9"), std::string::npos) << *text;
+  }
+  const std::string rec = "dropped a message on wingman/record/wing from participant " + guid + ": ";
+  EXPECT_NE(mon.find(rec + "event: unknown kind 'bogus'"), std::string::npos) << mon;
+  EXPECT_NE(mon.find(rec + "unknown UAV"), std::string::npos) << mon;
+  EXPECT_EQ(mon.find("event: "), std::string::npos) << mon;  // no event, no loss was taken
+  EXPECT_EQ(mon.find("lost without a plan"), std::string::npos) << mon;
   EXPECT_TRUE(read(dir / "run/trajectory.csv") == sim_trajectory(dir)) << "trajectories differ";
   fs::remove_all(dir);
 }
