@@ -275,11 +275,18 @@ TEST(Faults, KillingARandomAgentInRealtimeReparentsItsFollowers) {
   std::srand(static_cast<unsigned>(::getpid()));
   const std::string victim = inner[static_cast<std::size_t>(std::rand()) % inner.size()];
   const std::string parent = victim.size() == 1 ? "lead" : victim.substr(0, 1);
+  // tree15 for 30 s of sim time, paced like the realtime paper test (rate 2, 400 Hz).
+  std::string text = read(kSource / "scenarios/tree15.yaml");
+  const std::string from = "topology: ../topology/tree15.dot";
+  text.replace(text.find(from), from.size(), "topology: " + (kSource / "topology/tree15.dot").string());
+  text.replace(text.find("duration: 120 s"), 15, "duration: 30 s");
+  const fs::path scenario = dir / "tree15_30s.yaml";
+  std::ofstream(scenario) << text;
   const int launcher = wingman::util::spawn(
-      {kWingman, "run", (kSource / "scenarios/tree15.yaml").string(), "--out", (dir / "run").string(),
-       "--domain", "162", "--run", run_id("rtkill"), "--clock", "realtime", "--rate", "8"},
+      {kWingman, "run", scenario.string(), "--out", (dir / "run").string(), "--domain", "162",
+       "--run", run_id("rtkill"), "--clock", "realtime", "--rate", "2", "--publish-rate", "400"},
       out.string());
-  const bool progressed = wait_for_progress(out, 20.0, std::chrono::seconds(120));
+  const bool progressed = wait_for_progress(out, 5.0, std::chrono::seconds(120));
   const std::vector<int> pids = processes_with({"--run", run_id("rtkill"), "--uav", victim});
   if (!progressed || pids.size() != 1u) {
     ::kill(launcher, SIGTERM);
