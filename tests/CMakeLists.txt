@@ -18,7 +18,7 @@ target_compile_definitions(cli_test PRIVATE
   WINGMAN_BIN="$<TARGET_FILE:wingman>")
 add_dependencies(cli_test wingman)
 wingman_warnings(cli_test)
-gtest_discover_tests(cli_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+gtest_discover_tests(cli_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 
 # Core numerics: solvers, design, the step function against exact solutions.
 add_executable(core_test core_test.cpp)

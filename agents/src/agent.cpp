@@ -311,9 +311,19 @@ struct Agent::Impl {
         }
       }
       const auto j = model_->sample_step(index_);
-      const core::Sample* ref = j ? leader_->at(l, *j) : nullptr;
-      if (j && !ref && o_.clock == Clock::kLockstep)
-        throw Failure(fmt::format("internal: sample {} of UAV {} is not held", *j, s_.formation.uav(l).id));
+      const core::Sample* ref = nullptr;
+      if (j && in_use_key_ == std::make_pair(l, *j)) {
+        ref = &in_use_;  // kept while in use (it may be older than what the buffers keep)
+      } else if (j) {
+        ref = leader_->at(l, *j);
+        if (!ref && o_.clock == Clock::kLockstep)
+          throw Failure(fmt::format("internal: sample {} of UAV {} is not held", *j, s_.formation.uav(l).id));
+        if (ref) {
+          in_use_ = *ref;
+          in_use_key_ = {l, *j};
+          ref = &in_use_;
+        }
+      }
       const core::Sample* track = model_->lost(l) ? leader_->last_recorded(l)
                                   : o_.clock == Clock::kLockstep ? leader_->at(l, k)
                                   : ref ? ref : leader_->newest(l);
@@ -323,7 +333,7 @@ struct Agent::Impl {
 
   void run_lockstep() {
     out_.values().reserve(o_.batch * codec_.stride());
-    const std::int64_t keep = s_.faults.stale_after + 1;
+    const std::int64_t keep = keep_steps();
     for (std::int64_t k = 0; k <= s_.steps; ++k) {
       model_->advance(k);
       take_events();
@@ -358,7 +368,7 @@ struct Agent::Impl {
     const double step_wall = s_.dt / o_.rate;  // wall seconds per step
     const auto every = static_cast<std::int64_t>(std::clamp(
         std::floor(1.0 / (o_.publish_rate * step_wall)), 1.0, static_cast<double>(kMaxBatch)));
-    const std::int64_t keep = s_.faults.stale_after + 1;
+    const std::int64_t keep = keep_steps();
     for (std::int64_t k0 = 0; k0 <= s_.steps && !lost_; k0 += every) {
       const std::int64_t k1 = std::min(s_.steps, k0 + every - 1);
       const auto target = t0 + std::chrono::duration_cast<Clock_t::duration>(
@@ -390,6 +400,14 @@ struct Agent::Impl {
       check_stop();
     }
     while (!events_.empty()) flush_events();
+  }
+
+  /// How far back the sample buffers reach: a reference changes only to a sample at most the
+  /// largest delay plus the leader timeout old.
+  std::int64_t keep_steps() const {
+    std::int64_t d = s_.faults.defaults.delay;
+    for (const auto& [l, spec] : s_.faults.links) d = std::max(d, spec.delay);
+    return s_.faults.leader_timeout + d + 2;
   }
 
   /// Sends the records that are left, with the events still pending.
@@ -437,6 +455,8 @@ struct Agent::Impl {
   std::vector<topology::UavIndex> readers_;  ///< followers that may read our samples
   std::deque<sim::Event> events_;          ///< ours, not yet sent with the records
   bool lost_ = false;                      ///< we left the formation (planned)
+  core::Sample in_use_;                    ///< the leader's sample the law runs on
+  std::pair<topology::UavIndex, std::int64_t> in_use_key_{0, -1};  ///< (leader, step) of it
   dds::DataReader* consumed_r_ = nullptr;
   std::map<std::string, std::int64_t> consumed_;  ///< lockstep: reader -> last step it took
   std::int64_t window_ = 0;

@@ -49,7 +49,7 @@ void sort_events(const scenario::Scenario& s, std::vector<Event>& events) {
 LinkModel::LinkModel(const scenario::Scenario& s) : LinkModel(s, Mode()) {}
 
 LinkModel::LinkModel(const scenario::Scenario& s, Mode mode)
-    : s_(s), mode_(mode), active_(s.faults.configured) {
+    : s_(s), mode_(mode), active_(s.faults.configured || mode.observed.has_value()) {
   const auto n = s.formation.size();
   cand_.resize(n);
   links_.resize(n);

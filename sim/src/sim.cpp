@@ -358,7 +358,13 @@ SimResult run_inprocess(const scenario::Scenario& s, const std::vector<scenario:
   std::vector<Event> events;
   // With faults: each UAV's recent samples (a delayed or held sample is one of them) and its
   // last recorded one (what its followers are tracked against once it has left).
-  const std::size_t keep = static_cast<std::size_t>(s.faults.stale_after) + 1;
+  // A follower's reference changes only to a sample at most max delay + leader timeout old (a
+  // new arrival, or the newest of a live leader it switches to); it is kept while in use.
+  std::int64_t max_delay = s.faults.defaults.delay;
+  for (const auto& [l, spec] : s.faults.links) max_delay = std::max(max_delay, spec.delay);
+  const std::size_t keep = static_cast<std::size_t>(s.faults.leader_timeout + max_delay) + 2;
+  std::vector<core::Sample> in_use(n);
+  std::vector<std::pair<std::int64_t, std::int64_t>> in_use_key(n, {-1, -1});  ///< (leader, step)
   std::vector<std::deque<core::Sample>> recent(model.active() ? n : 0);
   std::vector<core::Sample> last_recorded(n);
   std::vector<std::optional<topology::UavIndex>> flying_on(n);  ///< leader of each controller
@@ -385,12 +391,20 @@ SimResult run_inprocess(const scenario::Scenario& s, const std::vector<scenario:
       }
       const core::Sample* ref = nullptr;
       if (const auto j = model.sample_step(i)) {
+        const std::pair<std::int64_t, std::int64_t> key{static_cast<std::int64_t>(*leader), *j};
         if (*j == k) {
           ref = samples[*leader];
+        } else if (in_use_key[i] == key) {
+          ref = &in_use[i];
         } else {
           const auto& r = recent[*leader];
-          const auto back = static_cast<std::size_t>(k - *j);  // 1 .. keep - 1 steps old
-          ref = back <= r.size() ? &r[r.size() - back] : nullptr;
+          const auto back = static_cast<std::size_t>(k - *j);
+          if (back > r.size())
+            throw std::logic_error("internal: sample " + std::to_string(*j) + " of " +
+                                   s.formation.uav(*leader).id + " is no longer held");
+          in_use[i] = r[r.size() - back];
+          in_use_key[i] = key;
+          ref = &in_use[i];
         }
       }
       samples[i] = &uavs[i].step(k, ref, model.fresh(i));
