@@ -186,6 +186,21 @@ int write_compose(ComposeOptions& o) {
     s = scenario::load_scenario(o.agent.scenario);
     scenario::plan_formation(s);  // a formation that cannot be designed would fail in every container
     agents::finish_options(o.agent);
+    if (o.agent.dds.discovery == agents::Discovery::kStatic) {
+      if (o.network == "bridge" && o.agent.dds.hosts.empty())
+        throw std::invalid_argument(
+            "--discovery static on the bridge network needs --hosts (every container's address); "
+            "use --network host, or simple discovery");
+      // The map travels inline: a @FILE would not be inside the containers.
+      std::string inline_hosts;
+      for (const auto& [name, e] : agents::parse_hosts(o.agent.dds.hosts))
+        inline_hosts += (inline_hosts.empty() ? "" : ",") + name + "=" + e.ip +
+                        (e.participant_id >= 0 ? ":" + std::to_string(e.participant_id) : "");
+      o.agent.dds.hosts = inline_hosts;
+      // Refuse here what every container would: an unknown name, a missing peer, a clash.
+      agents::for_participant(o.agent.dds, s.formation, "monitor");
+      for (const auto& u : s.formation.uavs()) agents::for_participant(o.agent.dds, s.formation, u.id);
+    }
     if (o.agent.out.empty()) o.agent.out = "out/" + s.name;
     text = compose_text(o, s);
   } catch (const std::exception& e) {
@@ -233,6 +248,19 @@ void add_compose_command(CLI::App& app, int& exit_code) {
                 "bridge (the project's own network; docker compose and podman-compose) or host "
                 "(across hosts; not with podman-compose 1.0.3)")
       ->check(CLI::IsMember({"bridge", "host"}))->capture_default_str();
+  c->add_option_function<std::string>(
+         "--discovery",
+         [o](const std::string& v) {
+           o->agent.dds.discovery = v == "static"   ? agents::Discovery::kStatic
+                                    : v == "server" ? agents::Discovery::kServer
+                                                    : agents::Discovery::kSimple;
+         },
+         "simple (default: multicast on the network), static (unicast from the topology; with "
+         "--network host, or --hosts) or server (--discovery-server)")
+      ->check(CLI::IsMember({"simple", "static", "server"}));
+  c->add_option("--hosts", o->agent.dds.hosts,
+                "static discovery: NAME=HOST[:ID],... or @FILE (see wingman-agent --help); "
+                "default: all on 127.0.0.1 (--network host)");
   c->add_option("--discovery-server", o->agent.dds.discovery_server,
                  "HOST:PORT of a Fast DDS Discovery Server every service uses (default: simple "
                  "discovery over multicast)");

@@ -34,9 +34,6 @@ using Clock_t = std::chrono::steady_clock;
 
 namespace {
 
-/// `wingman run` starts its own Discovery Server for formations of more UAVs than this.
-constexpr std::size_t kOwnServerAbove = 20;
-
 volatile std::sig_atomic_t g_interrupt = 0;
 void on_signal(int) { g_interrupt = 1; }
 
@@ -148,22 +145,35 @@ class LocalDiscoveryServer {
 };
 
 /// Runs the formation; fills in o.out (the records' folder) and o.dds.run when they were empty.
-int launch(agents::AgentOptions& o) {
+int launch(agents::AgentOptions& o, bool discovery_given) {
   scenario::Scenario s;
   bool auto_server = false;
   try {  // refuse a bad scenario before anything starts
     s = scenario::load_scenario(o.scenario);
     scenario::plan_formation(s);
-    // Simple discovery costs O(N^2) (every participant meets every other): 18 s for 50 UAVs
-    // against 8.6 s through a server, and 100 UAVs did not get ready within 120 s. A server costs
-    // about 0.8 s more for the paper pair. So: a server of our own above 20 UAVs.
-    if (o.dds.discovery_server.empty())
-      o.dds.discovery_server = s.formation.size() > kOwnServerAbove ? "auto" : "none";
-    if (o.dds.discovery_server == "none") o.dds.discovery_server.clear();
-    if (o.dds.discovery_server == "auto") {
-      auto_server = true;
+    // Static discovery (from the topology) by default: each agent meets only its leader, its
+    // followers and the monitor, by unicast. Simple discovery costs O(N^2) (every participant
+    // meets every other: 18 s for 50 UAVs, and 100 UAVs did not get ready within 120 s); a
+    // Discovery Server is one central process that every participant talks to (BENCHMARKS.md).
+    using agents::Discovery;
+    if (o.dds.discovery_server == "none") {  // the old spelling of --discovery simple
+      if (discovery_given && o.dds.discovery != Discovery::kSimple)
+        throw std::invalid_argument("--discovery-server none means --discovery simple");
+      o.dds.discovery = Discovery::kSimple;
       o.dds.discovery_server.clear();
+    } else if (!o.dds.discovery_server.empty()) {
+      if (discovery_given && o.dds.discovery != Discovery::kServer)
+        throw std::invalid_argument("--discovery " + agents::to_string(o.dds.discovery) +
+                                    " and --discovery-server exclude each other");
+      o.dds.discovery = Discovery::kServer;
+      if (o.dds.discovery_server == "auto") {
+        auto_server = true;
+        o.dds.discovery_server.clear();
+      }
+    } else if (o.dds.discovery == Discovery::kServer) {
+      auto_server = true;
     }
+    if (o.dds.discovery == Discovery::kStatic) agents::for_participant(o.dds, s.formation, "launcher");
     agents::finish_options(o);
   } catch (const std::exception& e) {
     print_error(e);
@@ -201,7 +211,8 @@ int launch(agents::AgentOptions& o) {
     }
     agents::DdsOptions mine = o.dds;
     mine.participant_id = 0;
-    dds = std::make_unique<agents::Dds>(mine, "wingman-run");
+    dds = std::make_unique<agents::Dds>(agents::for_participant(mine, s.formation, "launcher"),
+                                        "wingman-run");
     stop = dds->control_writer();
   } catch (const std::exception& e) {
     std::cerr << "error: " << e.what() << '\n';
@@ -235,7 +246,7 @@ int launch(agents::AgentOptions& o) {
       std::vector<std::string> aargs = {agent};
       aargs.insert(aargs.end(), args.begin(), args.end());
       aargs.insert(aargs.end(), {"--uav", id});
-      if (next_id < 120) aargs.insert(aargs.end(), {"--participant-id", std::to_string(next_id++)});
+      aargs.insert(aargs.end(), {"--participant-id", std::to_string(next_id++)});
       const std::string log = (logs / (id + ".log")).string();
       fs::remove(log, ec);
       const int pid = util::spawn(aargs, log);
@@ -376,10 +387,23 @@ void add_run_command(CLI::App& app, int& exit_code) {
       ->check(CLI::Range(std::size_t{1}, agents::kMaxBatch))->capture_default_str();
   run->add_option("--transport", o->dds.transport, "default (shared memory + UDP) or udp")
       ->check(CLI::IsMember({"default", "udp"}))->capture_default_str();
+  auto discovery_given = std::make_shared<bool>(false);
+  o->dds.discovery = agents::Discovery::kStatic;
+  run->add_option_function<std::string>(
+         "--discovery",
+         [o, discovery_given](const std::string& v) {
+           *discovery_given = true;
+           o->dds.discovery = v == "simple"   ? agents::Discovery::kSimple
+                              : v == "server" ? agents::Discovery::kServer
+                                              : agents::Discovery::kStatic;
+         },
+         "static (default: every process meets by unicast only the participants the topology "
+         "says it must), simple (SPDP over multicast, every one meets every other) or server "
+         "(a Fast DDS Discovery Server: --discovery-server, default auto)")
+      ->check(CLI::IsMember({"static", "simple", "server"}));
   run->add_option("--discovery-server", o->dds.discovery_server,
-                  "auto: start a Fast DDS Discovery Server for this run on 127.0.0.1; none: simple "
-                  "discovery over multicast; HOST:PORT: use that server (id 0). Default: auto for "
-                  "more than 20 UAVs, else none");
+                  "auto: start a Fast DDS Discovery Server for this run on 127.0.0.1; HOST:PORT: "
+                  "use that server (id 0); none: the same as --discovery simple");
   run->add_option_function<int>(
          "--stall-timeout", [o](int v) { o->stall_timeout = std::chrono::seconds(v); },
          "fail after this many seconds without progress (default 30)")
@@ -392,8 +416,8 @@ void add_run_command(CLI::App& app, int& exit_code) {
   run->add_flag("--plain", o->plain, "plain progress lines even on a terminal");
   auto plots = std::make_shared<bool>(false);
   run->add_flag("--plots", *plots, "also write figures (wingman plot) in OUT/plots");
-  run->callback([o, plots, &exit_code] {
-    exit_code = launch(*o);
+  run->callback([o, plots, discovery_given, &exit_code] {
+    exit_code = launch(*o, *discovery_given);
     if (*plots && (exit_code == 0 || exit_code == 1)) {
       const std::string dir = o->out;
       try {

@@ -360,6 +360,74 @@ TEST(Hosts, V7AcrossNamespacesWithDiscoveryServerWithoutMulticastIsByteIdentical
   fs::remove_all(dir);
 }
 
+/// The host map of spread_v7: the monitor (id 1) in namespace 0, UAV k in namespace k % 3, ids
+/// counted per namespace from 2 (ports are per host, so every host can start at 2).
+std::string v7_hosts(const Network& net, const std::string& leave_out = "") {
+  std::string map = "monitor=" + net.ip(0) + ":1";
+  int next[3] = {2, 2, 2};
+  for (std::size_t k = 0; k < kV7.size(); ++k) {
+    const int h = static_cast<int>(k % 3);
+    if (kV7[k] != leave_out)
+      map += "," + kV7[k] + "=" + net.ip(h) + ":" + std::to_string(next[h]);
+    ++next[h];
+  }
+  return map;
+}
+
+// Discovery from the topology across namespaces whose bridge drops multicast: every process gets
+// the same host map and meets by unicast only its leader, its followers and the monitor (the
+// monitor meets all 7). No server, no multicast.
+TEST(Hosts, V7AcrossNamespacesWithStaticDiscoveryWithoutMulticastIsByteIdenticalToSim) {
+  const fs::path dir = temp_dir("static");
+  std::vector<std::string> names;
+  {
+    std::string error;
+    auto net = make_network("t", 3, 59, /*forward_multicast=*/false, error);
+    ASSERT_TRUE(net) << error;
+    names = net->names();
+    Children kids;
+    const Spread s = spread_v7(*net, kids, dir, "59", tag("hosts-static"),
+                               {"--transport", "udp", "--discovery", "static", "--hosts", v7_hosts(*net)});
+    expect_identical_and_crossed(s, dir);
+    // Each agent met only its peers: left2's log names its one leader and one follower.
+    EXPECT_NE(read(dir / "left2.log").find("ready: 1 follower(s) and the monitor matched, leader left1 matched"),
+              std::string::npos) << read(dir / "left2.log");
+  }
+  expect_gone(names);
+  EXPECT_TRUE(processes_with({"--run", tag("hosts-static")}).empty());
+  fs::remove_all(dir);
+}
+
+// A host map without one UAV: that UAV's peers (its leader, its follower, the monitor) and the
+// UAV itself refuse to start, naming it (the others give up after --start-timeout).
+TEST(Hosts, StaticDiscoveryWithAUavMissingFromTheMapFailsNamingIt) {
+  const fs::path dir = temp_dir("missing");
+  std::vector<std::string> names;
+  {
+    std::string error;
+    auto net = make_network("m", 3, 60, /*forward_multicast=*/false, error);
+    ASSERT_TRUE(net) << error;
+    names = net->names();
+    Children kids;
+    const Spread s = spread_v7(*net, kids, dir, "60", tag("hosts-missing"),
+                               {"--transport", "udp", "--discovery", "static", "--hosts",
+                                v7_hosts(*net, "left2"), "--start-timeout", "3"});
+    EXPECT_EQ(s.monitor_exit, "exited with code 2") << s.monitor_out;
+    EXPECT_NE(s.monitor_out.find("UAV left2 is missing from the host map (a peer of monitor)"),
+              std::string::npos) << s.monitor_out;
+    for (const std::string u : {"left1", "left3"}) {
+      EXPECT_EQ(s.agent_exit.at(u), "exited with code 2") << u;
+      EXPECT_NE(read(dir / (u + ".log")).find("UAV left2 is missing from the host map (a peer of " + u + ")"),
+                std::string::npos) << read(dir / (u + ".log"));
+    }
+    EXPECT_NE(read(dir / "left2.log").find("UAV left2 is missing from the host map:"),
+              std::string::npos) << read(dir / "left2.log");
+  }
+  expect_gone(names);
+  EXPECT_TRUE(processes_with({"--run", tag("hosts-missing")}).empty());
+  fs::remove_all(dir);
+}
+
 // `wingman run --discovery-server auto` on this host: the launcher starts its own server on
 // 127.0.0.1, the paper pair is byte-identical to sim, and no server is left afterwards.
 TEST(Hosts, LauncherDiscoveryServerAutoIsByteIdenticalAndLeavesNoServer) {

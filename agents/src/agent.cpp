@@ -52,7 +52,12 @@ struct Agent::Impl {
       if (std::find(c.begin(), c.end(), index_) != c.end()) readers_.push_back(j);
     }
     followers_ = static_cast<int>(readers_.size());
-    dds_ = std::make_unique<Dds>(o.dds, "wingman-agent " + o.uav);
+    // Static discovery meets exactly these: whom we may read from and who may read from us.
+    std::vector<std::string> peers;
+    for (auto j : model_->candidates(index_)) peers.push_back(s_.formation.uav(j).id);
+    for (auto j : readers_) peers.push_back(s_.formation.uav(j).id);
+    dds_ = std::make_unique<Dds>(for_participant(o.dds, s_.formation, o.uav, peers),
+                                 "wingman-agent " + o.uav);
     status_ = dds_->status_writer();
     control_ = dds_->control_reader(&notifier_);
     // Every step for our followers (none for a leaf); the recorded steps for the monitor.

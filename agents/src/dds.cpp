@@ -11,6 +11,8 @@
 #include <arpa/inet.h>
 
 #include <algorithm>
+#include <fstream>
+#include <sstream>
 #include <stdexcept>
 
 #include "wingman/topology/formation.h"
@@ -164,6 +166,21 @@ void control_qos(Qos& q) {
   q.history().depth = kControlDepth;
 }
 
+/// The metatraffic (discovery) unicast port of participant `id` in `domain` under RTPS's
+/// default mapping (port base 7400, domain gain 250, participant gain 2, offset 10); its data
+/// port is the next one. Ids above 119 run into the next domain's block (README, "Ports").
+/// Throws std::invalid_argument naming `who` when the port would pass 65535 (Fast DDS would
+/// exit the process).
+std::uint32_t discovery_port(int domain, int id, const std::string& who) {
+  const long port = 7410L + 250L * domain + 2L * id;
+  if (id < 0 || port + 1 > 65535)
+    throw std::invalid_argument("participant id " + std::to_string(id) + " of " + who +
+                                " on domain " + std::to_string(domain) + " needs UDP port " +
+                                std::to_string(port + 1) +
+                                ": expected ids with 7411 + 250 * domain + 2 * id <= 65535");
+  return static_cast<std::uint32_t>(port);
+}
+
 DomainParticipantQos participant_qos(const DdsOptions& o, const std::string& name) {
   DomainParticipantQos q = PARTICIPANT_QOS_DEFAULT;
   q.name(name);
@@ -178,7 +195,29 @@ DomainParticipantQos participant_qos(const DdsOptions& o, const std::string& nam
   q.wire_protocol().builtin.discovery_config.leaseDuration = eprosima::fastrtps::c_TimeInfinite;
   q.wire_protocol().builtin.discovery_config.leaseDuration_announcementperiod = Duration_t(5, 0);
   q.wire_protocol().participant_id = o.participant_id;
-  if (!o.discovery_server.empty()) {
+  if (o.discovery == Discovery::kStatic) {
+    // Discovery from the topology: announcements (SPDP) go by unicast to the peers' metatraffic
+    // ports only, and nothing listens on multicast (a non-empty metatraffic unicast list and an
+    // empty multicast one keep Fast DDS from adding its default multicast locators). A peer that
+    // starts later is met when its own announcements, which list us, arrive: Fast DDS answers a
+    // newly discovered participant at once. No one relays discovery data: an agent meets O(its
+    // degree) participants, exchanges endpoints with those only, and only the monitor meets N.
+    if (!o.discovery_server.empty())
+      throw std::invalid_argument("static discovery and --discovery-server exclude each other");
+    auto& b = q.wire_protocol().builtin;
+    b.metatrafficMulticastLocatorList.clear();
+    eprosima::fastrtps::rtps::Locator_t any;  // UDPv4, every interface, port from the id
+    any.kind = LOCATOR_KIND_UDPv4;
+    b.metatrafficUnicastLocatorList.push_back(any);
+    for (const Peer& p : o.peers) {
+      eprosima::fastrtps::rtps::Locator_t loc;
+      eprosima::fastrtps::rtps::IPLocator::setIPv4(loc, p.ip);
+      loc.port = discovery_port(o.domain, p.participant_id, p.name);
+      b.initialPeersList.push_back(loc);
+    }
+  } else if (o.discovery == Discovery::kServer && o.discovery_server.empty()) {
+    throw std::invalid_argument("--discovery server needs --discovery-server HOST:PORT");
+  } else if (!o.discovery_server.empty()) {
     // Discovery Server (v2 in Fast DDS 2.9): the server relays to a client only the discovery
     // data of participants with which it shares a topic (a writer and a reader of it), so an
     // agent meets its leader, its followers, the monitor and the launcher: O(N) discovery
@@ -206,6 +245,23 @@ DomainParticipantQos participant_qos(const DdsOptions& o, const std::string& nam
 
 }  // namespace
 
+/// HOST (an IPv4 address or a name resolved to one) as a dotted quad; `bad` makes the error.
+template <class Bad>
+std::string resolve_ipv4(const std::string& host, const Bad& bad) {
+  in_addr v4{};
+  if (::inet_pton(AF_INET, host.c_str(), &v4) == 1) return host;
+  addrinfo hints{};
+  hints.ai_family = AF_INET;
+  hints.ai_socktype = SOCK_DGRAM;
+  addrinfo* res = nullptr;
+  const int rc = ::getaddrinfo(host.c_str(), nullptr, &hints, &res);
+  if (rc != 0 || !res) throw bad("cannot resolve " + host + " to an IPv4 address (" + ::gai_strerror(rc) + ")");
+  char buf[INET_ADDRSTRLEN] = {};
+  ::inet_ntop(AF_INET, &reinterpret_cast<sockaddr_in*>(res->ai_addr)->sin_addr, buf, sizeof buf);
+  ::freeaddrinfo(res);
+  return buf;
+}
+
 ServerAddress parse_server_address(const std::string& text, const std::string& what) {
   const auto colon = text.rfind(':');
   const auto bad = [&](const std::string& why) {
@@ -219,27 +275,150 @@ ServerAddress parse_server_address(const std::string& text, const std::string& w
     throw bad("the port must be a number in 1..65535");
   ServerAddress a;
   a.port = static_cast<std::uint16_t>(std::stoi(port));
-  in_addr v4{};
-  if (::inet_pton(AF_INET, host.c_str(), &v4) == 1) {
-    a.ip = host;
-    return a;
-  }
-  addrinfo hints{};
-  hints.ai_family = AF_INET;
-  hints.ai_socktype = SOCK_DGRAM;
-  addrinfo* res = nullptr;
-  const int rc = ::getaddrinfo(host.c_str(), nullptr, &hints, &res);
-  if (rc != 0 || !res) throw bad("cannot resolve " + host + " to an IPv4 address (" + ::gai_strerror(rc) + ")");
-  char buf[INET_ADDRSTRLEN] = {};
-  ::inet_ntop(AF_INET, &reinterpret_cast<sockaddr_in*>(res->ai_addr)->sin_addr, buf, sizeof buf);
-  ::freeaddrinfo(res);
-  a.ip = buf;
+  a.ip = resolve_ipv4(host, bad);
   return a;
+}
+
+std::string to_string(Discovery d) {
+  switch (d) {
+    case Discovery::kSimple: return "simple";
+    case Discovery::kServer: return "server";
+    case Discovery::kStatic: return "static";
+  }
+  return "?";
+}
+
+int default_participant_id(const topology::Formation& f, const std::string& name) {
+  if (name == "launcher") return 0;
+  if (name == "monitor") return 1;
+  const auto i = f.find(name);
+  if (!i)
+    throw std::invalid_argument("'" + name + "' is no UAV of the topology " + f.name() +
+                                " (nor monitor or launcher)");
+  const auto& order = f.topological_order();
+  return 2 + static_cast<int>(std::find(order.begin(), order.end(), *i) - order.begin());
+}
+
+std::map<std::string, HostEntry> parse_hosts(const std::string& text) {
+  std::string items = text;
+  std::string where = "--hosts";
+  if (!text.empty() && text[0] == '@') {
+    where = "--hosts file " + text.substr(1);
+    std::ifstream in(text.substr(1));
+    if (!in) throw std::invalid_argument("--hosts " + text + ": cannot read " + text.substr(1));
+    items.clear();
+    for (std::string line; std::getline(in, line);) items += line.substr(0, line.find('#')) + "\n";
+  }
+  for (char& c : items)
+    if (c == ',' || c == '\n' || c == '\t' || c == '\r') c = ' ';
+  std::map<std::string, HostEntry> map;
+  std::istringstream words(items);
+  for (std::string item; words >> item;) {
+    const auto bad = [&](const std::string& why) {
+      return std::invalid_argument(where + ": '" + item + "': " + why);
+    };
+    const auto eq = item.find('=');
+    if (eq == std::string::npos || eq == 0 || eq + 1 == item.size())
+      throw bad("expected NAME=HOST or NAME=HOST:ID (NAME a UAV id, monitor or launcher)");
+    const std::string name = item.substr(0, eq);
+    std::string host = item.substr(eq + 1);
+    HostEntry e;
+    const auto colon = host.rfind(':');
+    if (colon != std::string::npos) {
+      const std::string id = host.substr(colon + 1);
+      if (id.empty() || id.size() > 5 || id.find_first_not_of("0123456789") != std::string::npos)
+        throw bad("the participant id after ':' must be a number 0..32000");
+      e.participant_id = std::stoi(id);
+      host = host.substr(0, colon);
+      if (host.empty()) throw bad("expected a host before ':'");
+    }
+    e.ip = resolve_ipv4(host, bad);
+    if (!map.emplace(name, e).second) throw bad(name + " is given twice");
+  }
+  return map;
+}
+
+void resolve_static_discovery(DdsOptions& o, const topology::Formation& f, const std::string& self,
+                              const std::vector<std::string>& also) {
+  const auto map = parse_hosts(o.hosts);
+  for (const auto& [name, e] : map) default_participant_id(f, name);  // every name known
+  // Where a participant is; `must`: missing from a given map is an error (else: no peer).
+  const auto locate = [&](const std::string& name, bool must) -> std::optional<Peer> {
+    Peer p{name, "127.0.0.1", default_participant_id(f, name)};
+    if (!map.empty()) {
+      const auto it = map.find(name);
+      if (it == map.end()) {
+        if (!must) return std::nullopt;
+        const std::string what = name == "monitor" ? "the monitor" : "UAV " + name;
+        throw std::invalid_argument(
+            "--hosts: " + what + " is missing from the host map" +
+            (name == self ? "" : " (a peer of " + self + ")") +
+            ": expected an item " + name + "=HOST[:ID] for every UAV and the monitor");
+      }
+      p.ip = it->second.ip;
+      if (it->second.participant_id >= 0) p.participant_id = it->second.participant_id;
+    }
+    discovery_port(o.domain, p.participant_id, name);
+    return p;
+  };
+  // Two participants on one host and id would share their ports.
+  std::map<std::pair<std::string, int>, std::string> ports;
+  for (const std::string& name : [&] {
+         std::vector<std::string> all = {"launcher", "monitor"};
+         for (const auto& u : f.uavs()) all.push_back(u.id);
+         return all;
+       }()) {
+    const auto p = locate(name, false);
+    if (!p) continue;
+    const auto [it, fresh] = ports.emplace(std::make_pair(p->ip, p->participant_id), name);
+    if (!fresh)
+      throw std::invalid_argument("--hosts: " + it->second + " and " + name +
+                                  " have the same host and participant id (" + p->ip + ":" +
+                                  std::to_string(p->participant_id) + "): they would share ports");
+  }
+  const int mine = locate(self, true)->participant_id;
+  if (o.participant_id >= 0 && o.participant_id != mine)
+    throw std::invalid_argument("--participant-id " + std::to_string(o.participant_id) + " of " +
+                                self + " contradicts static discovery, which gives it id " +
+                                std::to_string(mine));
+  o.participant_id = mine;
+  std::vector<std::string> names;
+  if (self == "launcher") {
+    names = {"monitor"};
+  } else if (self == "monitor") {
+    names.push_back("launcher");
+    for (const auto& u : f.uavs()) names.push_back(u.id);
+  } else {
+    default_participant_id(f, self);
+    const topology::UavIndex me = *f.find(self);
+    const auto& u = f.uav(me);
+    names.push_back("monitor");
+    if (u.leader) names.push_back(f.uav(*u.leader).id);
+    for (auto b : u.backups) names.push_back(f.uav(b).id);
+    for (auto c : u.children) names.push_back(f.uav(c).id);
+    for (topology::UavIndex j = 0; j < f.size(); ++j)  // the UAVs we are a backup leader of
+      for (auto b : f.uav(j).backups)
+        if (b == me) names.push_back(f.uav(j).id);
+    names.insert(names.end(), also.begin(), also.end());
+  }
+  o.peers.clear();
+  for (const auto& n : names) {
+    if (std::any_of(o.peers.begin(), o.peers.end(), [&](const Peer& p) { return p.name == n; }))
+      continue;
+    if (auto p = locate(n, n != "launcher")) o.peers.push_back(*p);
+  }
+}
+
+DdsOptions for_participant(DdsOptions o, const topology::Formation& f, const std::string& self,
+                           const std::vector<std::string>& also) {
+  if (o.discovery == Discovery::kStatic) resolve_static_discovery(o, f, self, also);
+  return o;
 }
 
 Dds::Dds(const DdsOptions& options, const std::string& name) : options_(options) {
   if (options.domain < 0 || options.domain > 232)
     throw std::invalid_argument("--domain " + std::to_string(options.domain) + ": expected 0..232");
+  if (options.participant_id >= 0) discovery_port(options.domain, options.participant_id, name);
   auto* factory = DomainParticipantFactory::get_instance();
   participant_ = factory->create_participant(static_cast<DomainId_t>(options.domain),
                                               participant_qos(options, name));

@@ -34,7 +34,7 @@ struct Monitor::Impl {
     view_ = std::make_unique<LiveView>(s_, !o.plain && ::isatty(STDOUT_FILENO),
                                        o.clock == Clock::kLockstep ? "lockstep" : "realtime",
                                        o.dds.run);
-    dds_ = std::make_unique<Dds>(o.dds, "wingman-monitor");
+    dds_ = std::make_unique<Dds>(for_participant(o.dds, s_.formation, "monitor"), "wingman-monitor");
     status_w_ = dds_->status_writer();
     status_r_ = dds_->status_reader(&notifier_);
     control_w_ = dds_->control_writer();

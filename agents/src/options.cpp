@@ -31,12 +31,27 @@ void add_common_options(CLI::App& app, AgentOptions& o) {
   app.add_option("--transport", o.dds.transport, "default (shared memory + UDP) or udp")
       ->check(CLI::IsMember({"default", "udp"}))
       ->capture_default_str();
+  app.add_option_function<std::string>(
+         "--discovery",
+         [&o](const std::string& v) {
+           o.dds.discovery = v == "static"   ? Discovery::kStatic
+                             : v == "server" ? Discovery::kServer
+                                             : Discovery::kSimple;
+         },
+         "simple (default: SPDP over multicast), static (unicast to the participants the topology "
+         "says this one must meet, no multicast; see --hosts) or server (--discovery-server)")
+      ->check(CLI::IsMember({"simple", "static", "server"}));
+  app.add_option("--hosts", o.dds.hosts,
+                 "static discovery: where every participant is, NAME=HOST[:ID],... (NAME a UAV, "
+                 "monitor or launcher; ID its participant id, default 0 launcher, 1 monitor, 2 + k "
+                 "the k-th UAV in topological order) or @FILE; default: all on 127.0.0.1");
   app.add_option("--discovery-server", o.dds.discovery_server,
                  "HOST:PORT of a Fast DDS Discovery Server (fastdds discovery -i 0 ...); "
-                 "default: simple discovery over multicast");
+                 "implies --discovery server");
   app.add_option("--participant-id", o.dds.participant_id,
-                 "RTPS participant id, 0..119 (default: the first free one)")
-      ->check(CLI::Range(-1, 119));
+                 "RTPS participant id (default: the first free one; with static discovery, the "
+                 "host map's)")
+      ->check(CLI::Range(-1, 32000));
   app.add_option_function<int>(
          "--stall-timeout", [&o](int s) { o.stall_timeout = std::chrono::seconds(s); },
          "fail after this many seconds without progress (default 30)")
@@ -61,7 +76,17 @@ void add_monitor_options(CLI::App& app, AgentOptions& o) {
 }
 
 void finish_options(AgentOptions& o) {
-  if (!o.dds.discovery_server.empty()) parse_server_address(o.dds.discovery_server, "--discovery-server");
+  if (!o.dds.discovery_server.empty()) {
+    if (o.dds.discovery == Discovery::kStatic)
+      throw std::invalid_argument("--discovery static and --discovery-server exclude each other");
+    parse_server_address(o.dds.discovery_server, "--discovery-server");
+    o.dds.discovery = Discovery::kServer;
+  }
+  if (!o.dds.hosts.empty()) {
+    if (o.dds.discovery != Discovery::kStatic)
+      throw std::invalid_argument("--hosts is for --discovery static only");
+    parse_hosts(o.dds.hosts);  // refuse a bad map before anything starts
+  }
   if (o.dds.run.empty()) o.dds.run = std::filesystem::path(o.scenario).stem().string();
   for (char c : o.dds.run)
     if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.'))
@@ -78,6 +103,8 @@ std::vector<std::string> common_args(const AgentOptions& o, const std::string& s
   if (o.clock == Clock::kRealtime)
     a.insert(a.end(), {"--rate", std::to_string(o.rate), "--publish-rate", std::to_string(o.publish_rate)});
   if (!o.dds.discovery_server.empty()) a.insert(a.end(), {"--discovery-server", o.dds.discovery_server});
+  if (o.dds.discovery == Discovery::kStatic) a.insert(a.end(), {"--discovery", "static"});
+  if (!o.dds.hosts.empty()) a.insert(a.end(), {"--hosts", o.dds.hosts});
   if (!o.log_level.empty()) a.insert(a.end(), {"--log-level", o.log_level});
   return a;
 }

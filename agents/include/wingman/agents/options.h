@@ -25,7 +25,8 @@ struct AgentOptions {
   bool plain = false;       ///< monitor: line-per-interval output even on a terminal
 };
 
-/// --scenario, --domain, --run, --clock, --rate, --batch, --transport, --stall-timeout,
+/// --scenario, --domain, --run, --clock, --rate, --batch, --transport, --discovery, --hosts,
+/// --discovery-server, --participant-id, --stall-timeout,
 /// --start-timeout, --log-level (and --uav for the agent, --out/--plain for the monitor).
 void add_common_options(CLI::App& app, AgentOptions& o);
 void add_agent_options(CLI::App& app, AgentOptions& o);
