@@ -276,8 +276,9 @@ void add_compose_command(CLI::App& app, int& exit_code) {
       ->check(CLI::IsMember({"lockstep", "realtime"}));
   c->add_option("--rate", o->agent.rate, "realtime: sim seconds per wall second")
       ->check(CLI::PositiveNumber)->capture_default_str();
-  c->add_option("--batch", o->agent.batch, "lockstep: steps per DDS message")
-      ->check(CLI::Range(std::size_t{1}, agents::kMaxBatch))->capture_default_str();
+  c->add_option("--batch", o->agent.batch, "lockstep: steps per DDS message (default 0: as many as one message holds, e.g. "
+      "1462 for the Silver Fox recorded every 10 steps)")
+      ->check(CLI::Range(std::size_t{0}, agents::kMaxValues))->capture_default_str();
   c->add_option_function<int>(
          "--stall-timeout", [o](int v) { o->agent.stall_timeout = std::chrono::seconds(v); },
          "fail after this many seconds without progress (default 30)")

@@ -7,6 +7,8 @@
 
 #include <arpa/inet.h>
 #include <netinet/in.h>
+#include <fcntl.h>
+#include <sys/file.h>
 #include <sys/resource.h>
 #include <sys/socket.h>
 #include <sys/wait.h>
@@ -144,10 +146,71 @@ class LocalDiscoveryServer {
   int pid_ = -1;
 };
 
+/// Static discovery: a block of `count` participant ids, from a multiple of kIdChunk, that no
+/// other `wingman run` on this host and domain holds (a lock file per chunk of ids, held by
+/// flock for the launcher's lifetime, so a run that dies frees it) and whose UDP ports are free
+/// now (nothing else, e.g. processes started by hand, listens on them). Keeps the lock files'
+/// descriptors open in `locks`. Throws std::runtime_error when no block fits the port range.
+constexpr int kIdChunk = 16;
+
+bool udp_port_free(int port) {
+  const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
+  if (fd < 0) return false;
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_ANY);
+  a.sin_port = htons(static_cast<std::uint16_t>(port));
+  const bool ok = ::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0;
+  ::close(fd);
+  return ok;
+}
+
+int claim_id_base(int domain, int count, std::vector<int>& locks) {
+  const int chunks = (count + kIdChunk - 1) / kIdChunk;
+  const fs::path dir = fs::temp_directory_path() / "wingman-participant-ids";
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  for (int first = 0;; ++first) {
+    const int base = first * kIdChunk;
+    if (7411 + 250 * domain + 2 * (base + count - 1) > 65535)
+      throw std::runtime_error("no free block of " + std::to_string(count) +
+                               " participant ids on domain " + std::to_string(domain) +
+                               " (other runs hold them, or the ports pass 65535)");
+    std::vector<int> held;
+    bool ok = true;
+    for (int c = first; ok && c < first + chunks; ++c) {
+      const fs::path f = dir / ("domain" + std::to_string(domain) + "-chunk" + std::to_string(c) + ".lock");
+      const int fd = ::open(f.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0666);
+      if (fd < 0 || ::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+        if (fd >= 0) ::close(fd);
+        ok = false;
+        break;
+      }
+      held.push_back(fd);
+    }
+    for (int id = base; ok && id < base + count; ++id) {
+      const int port = 7410 + 250 * domain + 2 * id;
+      ok = udp_port_free(port) && udp_port_free(port + 1);
+    }
+    if (ok) {
+      locks.insert(locks.end(), held.begin(), held.end());
+      return base;
+    }
+    for (int fd : held) ::close(fd);
+  }
+}
+
 /// Runs the formation; fills in o.out (the records' folder) and o.dds.run when they were empty.
 int launch(agents::AgentOptions& o, bool discovery_given) {
   scenario::Scenario s;
   bool auto_server = false;
+  std::vector<int> id_locks;  ///< static discovery: the claimed chunks of ids (closed at exit)
+  struct CloseAll {
+    std::vector<int>& fds;
+    ~CloseAll() {
+      for (int fd : fds) ::close(fd);
+    }
+  } close_locks{id_locks};
   try {  // refuse a bad scenario before anything starts
     s = scenario::load_scenario(o.scenario);
     scenario::plan_formation(s);
@@ -173,8 +236,11 @@ int launch(agents::AgentOptions& o, bool discovery_given) {
     } else if (o.dds.discovery == Discovery::kServer) {
       auto_server = true;
     }
-    if (o.dds.discovery == Discovery::kStatic) agents::for_participant(o.dds, s.formation, "launcher");
     agents::finish_options(o);
+    if (o.dds.discovery == Discovery::kStatic) {
+      o.dds.id_base = claim_id_base(o.dds.domain, static_cast<int>(s.formation.size()) + 2, id_locks);
+      agents::for_participant(o.dds, s.formation, "launcher");  // every port fits
+    }
   } catch (const std::exception& e) {
     print_error(e);
     return 2;
@@ -210,7 +276,7 @@ int launch(agents::AgentOptions& o, bool discovery_given) {
       o.dds.discovery_server = server->address();
     }
     agents::DdsOptions mine = o.dds;
-    mine.participant_id = 0;
+    mine.participant_id = o.dds.id_base;
     dds = std::make_unique<agents::Dds>(agents::for_participant(mine, s.formation, "launcher"),
                                         "wingman-run");
     stop = dds->control_writer();
@@ -235,7 +301,7 @@ int launch(agents::AgentOptions& o, bool discovery_given) {
     margs.insert(margs.end(), args.begin(), args.end());
     // Distinct RTPS participant ids: 0 the launcher, 1 the monitor, 2... the agents (no probing
     // for free ports at start-up).
-    int next_id = 1;
+    int next_id = o.dds.id_base + 1;
     margs.insert(margs.end(), {"--out", dir, "--participant-id", std::to_string(next_id++)});
     if (o.plain) margs.push_back("--plain");
     monitor_pid = util::spawn(margs, "");
@@ -383,8 +449,9 @@ void add_run_command(CLI::App& app, int& exit_code) {
       ->check(CLI::PositiveNumber)->capture_default_str();
   run->add_option("--publish-rate", o->publish_rate, "realtime: messages per wall second of each agent [Hz]")
       ->check(CLI::Range(1.0, 10000.0))->capture_default_str();
-  run->add_option("--batch", o->batch, "lockstep: steps per DDS message")
-      ->check(CLI::Range(std::size_t{1}, agents::kMaxBatch))->capture_default_str();
+  run->add_option("--batch", o->batch, "lockstep: steps per DDS message (default 0: as many as one message holds, e.g. "
+      "1462 for the Silver Fox recorded every 10 steps)")
+      ->check(CLI::Range(std::size_t{0}, agents::kMaxValues))->capture_default_str();
   run->add_option("--transport", o->dds.transport, "default (shared memory + UDP) or udp")
       ->check(CLI::IsMember({"default", "udp"}))->capture_default_str();
   auto discovery_given = std::make_shared<bool>(false);

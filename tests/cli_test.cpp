@@ -376,3 +376,65 @@ TEST(Cli, RunRefusesABadDiscoveryServerAddress) {
     EXPECT_FALSE(fs::exists(out)) << c.address;
   }
 }
+
+// Static discovery with a host map: a UAV or the monitor missing from the map is refused at once
+// by every process that must meet it, naming it; so are a bad item, an unknown name, two
+// participants on one host and id, and a port beyond 65535. No DDS participant is created.
+TEST(Cli, StaticDiscoveryRefusesABadHostMapNamingWhatIsWrong) {
+  const std::string bin = fs::path(WINGMAN_BIN).parent_path().string();
+  const std::string paper = (kSource / "scenarios/paper.yaml").string();
+  const auto agent = [&](const std::string& uav, const std::vector<std::string>& extra) {
+    std::vector<std::string> argv = {bin + "/wingman-agent", "--scenario", paper, "--uav", uav,
+                                     "--domain", "49", "--discovery", "static", "--start-timeout", "5"};
+    argv.insert(argv.end(), extra.begin(), extra.end());
+    return wingman::util::run_process(argv, "", std::chrono::seconds(30));
+  };
+  struct Case {
+    std::string who, hosts, expected;
+  };
+  for (const Case& c : {
+           Case{"lead", "monitor=127.0.0.1:1,lead=127.0.0.1:2",
+                "UAV wing is missing from the host map (a peer of lead)"},
+           Case{"wing", "monitor=127.0.0.1:1,lead=127.0.0.1:2",
+                "UAV wing is missing from the host map: expected an item wing=HOST[:ID]"},
+           Case{"wing", "lead=127.0.0.1:2,wing=127.0.0.1:3",
+                "the monitor is missing from the host map (a peer of wing)"},
+           Case{"monitor", "monitor=127.0.0.1:1,lead=127.0.0.1:2",
+                "UAV wing is missing from the host map (a peer of monitor)"},
+           Case{"wing", "monitor=127.0.0.1:1,lead=127.0.0.1:2,wing=127.0.0.1:2",
+                "lead and wing have the same host and participant id (127.0.0.1:2)"},
+           Case{"wing", "monitor=127.0.0.1:1,lead=127.0.0.1,wing=127.0.0.1,tail=127.0.0.1",
+                "'tail' is no UAV of the topology"},
+           Case{"wing", "monitor=127.0.0.1:1,lead",
+                "--hosts: 'lead': expected NAME=HOST or NAME=HOST:ID"},
+           Case{"wing", "monitor=127.0.0.1:1,lead=127.0.0.1:x,wing=127.0.0.1",
+                "--hosts: 'lead=127.0.0.1:x': the participant id after ':' must be a number"},
+           Case{"wing", "monitor=no-such-host.invalid,lead=127.0.0.1,wing=127.0.0.1",
+                "cannot resolve no-such-host.invalid"},
+           Case{"wing", "monitor=127.0.0.1:1,lead=127.0.0.1:2,wing=127.0.0.1:30000",
+                "participant id 30000 of wing on domain 49 needs UDP port 79661"},
+       }) {
+    ProcessResult r = c.who == "monitor"
+                          ? wingman::util::run_process(
+                                {bin + "/wingman-monitor", "--scenario", paper, "--domain", "49",
+                                 "--discovery", "static", "--hosts", c.hosts, "--out",
+                                 (fs::temp_directory_path() / ("wingman_cli_hosts_" + std::to_string(::getpid()))).string()},
+                                "", std::chrono::seconds(30))
+                          : agent(c.who, {"--hosts", c.hosts});
+    EXPECT_FALSE(r.timed_out) << c.hosts;
+    EXPECT_EQ(r.exit_code, 2) << c.who << " " << c.hosts << ": " << r.out << r.err;
+    EXPECT_NE((r.out + r.err).find(c.expected), std::string::npos)
+        << c.who << " " << c.hosts << ": " << r.out << r.err;
+  }
+  fs::remove_all(fs::temp_directory_path() / ("wingman_cli_hosts_" + std::to_string(::getpid())));
+  // --hosts without static discovery, and static discovery with a Discovery Server.
+  ProcessResult r = wingman::util::run_process(
+      {bin + "/wingman-agent", "--scenario", paper, "--uav", "wing", "--hosts", "monitor=127.0.0.1"},
+      "", std::chrono::seconds(30));
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--hosts is for --discovery static only"), std::string::npos) << r.err;
+  r = run_wingman({"run", paper, "--discovery", "static", "--discovery-server", "127.0.0.1:11811"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--discovery static and --discovery-server exclude each other"),
+            std::string::npos) << r.err;
+}

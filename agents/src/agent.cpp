@@ -2,6 +2,7 @@
 
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <spdlog/spdlog.h>
+#include <sys/resource.h>
 
 #include <algorithm>
 #include <deque>
@@ -23,6 +24,14 @@ namespace {
 using Clock_t = std::chrono::steady_clock;
 using eprosima::fastrtps::types::ReturnCode_t;
 const ReturnCode_t kOk = ReturnCode_t::RETCODE_OK;
+
+/// CPU time of this process so far (user + system) [s].
+double cpu_seconds() {
+  rusage ru{};
+  ::getrusage(RUSAGE_SELF, &ru);
+  const auto s = [](const timeval& t) { return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec); };
+  return s(ru.ru_utime) + s(ru.ru_stime);
+}
 
 /// Realtime: the shortest wall time between two record messages to the monitor.
 constexpr std::chrono::milliseconds kRealtimeRecordPeriod{100};
@@ -52,6 +61,10 @@ struct Agent::Impl {
       if (std::find(c.begin(), c.end(), index_) != c.end()) readers_.push_back(j);
     }
     followers_ = static_cast<int>(readers_.size());
+    batch_ = o.batch ? o.batch : codec_.max_batch(s_.record_every);
+    if (batch_ > codec_.max_batch(s_.record_every))
+      throw std::invalid_argument(fmt::format("--batch {}: at most {} steps of this scenario fit one message",
+                                              o.batch, codec_.max_batch(s_.record_every)));
     // Static discovery meets exactly these: whom we may read from and who may read from us.
     std::vector<std::string> peers;
     for (auto j : model_->candidates(index_)) peers.push_back(s_.formation.uav(j).id);
@@ -75,7 +88,7 @@ struct Agent::Impl {
       consumed_r_ = dds_->consumed_reader(o.uav, &notifier_);
       for (auto j : readers_) consumed_[s_.formation.uav(j).id] = -1;
       consumed_["monitor"] = -1;
-      window_ = static_cast<std::int64_t>(kLockstepWindow * o.batch);
+      window_ = static_cast<std::int64_t>(kLockstepWindow * batch_);
     }
   }
 
@@ -84,9 +97,11 @@ struct Agent::Impl {
       publish_status(status_, o_.uav, msg::AGENT_STARTING, -1);
       wait_ready();
       publish_status(status_, o_.uav, msg::AGENT_READY, -1);
-      spdlog::info("ready: {} reader(s) of our samples and the monitor matched{}", followers_,
+      spdlog::info("ready: {} reader(s) of our samples and the monitor matched{} (CPU {:.3f} s)",
+                   followers_,
                    leader_ ? ", leaders matched: " + std::to_string(model_->candidates(index_).size())
-                           : "");
+                           : "",
+                   cpu_seconds());
       wait_start();
       publish_status(status_, o_.uav, msg::AGENT_RUNNING, -1);
       const auto t0 = Clock_t::now();
@@ -104,8 +119,8 @@ struct Agent::Impl {
           spdlog::warn("not every subscriber acknowledged the last samples within 10 s");
       publish_status(status_, o_.uav, msg::AGENT_DONE, s_.steps);
       status_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
-      spdlog::info("done: {} steps in {:.3f} s ({:.1f}x real time){}", s_.steps + 1, secs,
-                   s_.duration / std::max(secs, 1e-9),
+      spdlog::info("done: {} steps in {:.3f} s ({:.1f}x real time, CPU {:.3f} s){}", s_.steps + 1,
+                   secs, s_.duration / std::max(secs, 1e-9), cpu_seconds(),
                    o_.clock == Clock::kRealtime
                        ? fmt::format(", worst lag {:.3f} ms, last step's lag {:.3f} ms",
                                      worst_lag_ms_, last_lag_ms_)
@@ -327,7 +342,7 @@ struct Agent::Impl {
   }
 
   void run_lockstep() {
-    out_.values().reserve(o_.batch * codec_.stride());
+    out_.values().reserve(batch_ * codec_.stride());
     const std::int64_t keep = s_.faults.stale_after + 1;
     for (std::int64_t k = 0; k <= s_.steps; ++k) {
       model_->advance(k);
@@ -344,7 +359,7 @@ struct Agent::Impl {
       }
       const core::Sample& x = uav_->step(k, ref);
       add(k, x, track);
-      if (static_cast<std::size_t>(through_ - last_step_) >= o_.batch || events_.size() >= 16) {
+      if (static_cast<std::size_t>(through_ - last_step_) >= batch_ || events_.size() >= 16) {
         flush();
         check_stop();
       }
@@ -445,6 +460,7 @@ struct Agent::Impl {
   dds::DataReader* consumed_r_ = nullptr;
   std::map<std::string, std::int64_t> consumed_;  ///< lockstep: reader -> last step it took
   std::int64_t window_ = 0;
+  std::size_t batch_ = 0;  ///< lockstep: steps per message
   msg::UavSamples out_;
   msg::UavRecords rec_;
   std::int64_t through_ = -1;  ///< last step computed

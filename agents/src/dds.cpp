@@ -344,7 +344,7 @@ void resolve_static_discovery(DdsOptions& o, const topology::Formation& f, const
   for (const auto& [name, e] : map) default_participant_id(f, name);  // every name known
   // Where a participant is; `must`: missing from a given map is an error (else: no peer).
   const auto locate = [&](const std::string& name, bool must) -> std::optional<Peer> {
-    Peer p{name, "127.0.0.1", default_participant_id(f, name)};
+    Peer p{name, "127.0.0.1", o.id_base + default_participant_id(f, name)};
     if (!map.empty()) {
       const auto it = map.find(name);
       if (it == map.end()) {
@@ -547,7 +547,7 @@ void CreditReporter::finish(std::int64_t through) {
 
 // The IDL bounds `values` to 20480 doubles: a full batch of the largest airframe the scenario
 // loader accepts (kMaxChannels channels of kMaxStates states and kMaxInputs inputs) fits.
-static_assert(kMaxBatch * (1 + core::kMaxChannels * (core::kMaxStates + core::kMaxInputs + 1)) <= 20480,
+static_assert(kMaxBatch * (1 + core::kMaxChannels * (core::kMaxStates + core::kMaxInputs + 1)) <= kMaxValues,
               "a full batch must fit UavSamples::values");
 
 SampleCodec::SampleCodec(const scenario::Scenario& s) {
@@ -557,6 +557,11 @@ SampleCodec::SampleCodec(const scenario::Scenario& s) {
     ++nc_;
   }
   stride_ = static_cast<std::uint16_t>(1 + nx_ + nu_ + nc_);
+}
+
+std::size_t SampleCodec::max_batch(std::int64_t record_every) const {
+  const auto by_records = (kMaxRecordSteps - 1) * static_cast<std::size_t>(std::max<std::int64_t>(record_every, 1));
+  return std::max<std::size_t>(1, std::min(kMaxValues / stride_, by_records));
 }
 
 void SampleCodec::append(const core::Sample& in, std::vector<double>& v) const {

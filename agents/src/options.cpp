@@ -25,8 +25,9 @@ void add_common_options(CLI::App& app, AgentOptions& o) {
                  "chunks of one period")
       ->check(CLI::Range(1.0, 10000.0))
       ->capture_default_str();
-  app.add_option("--batch", o.batch, "lockstep: steps per DDS message")
-      ->check(CLI::Range(std::size_t{1}, kMaxBatch))
+  app.add_option("--batch", o.batch, "lockstep: steps per DDS message (default 0: as many as one message holds, e.g. "
+      "1462 for the Silver Fox recorded every 10 steps)")
+      ->check(CLI::Range(std::size_t{0}, kMaxValues))
       ->capture_default_str();
   app.add_option("--transport", o.dds.transport, "default (shared memory + UDP) or udp")
       ->check(CLI::IsMember({"default", "udp"}))
@@ -45,6 +46,10 @@ void add_common_options(CLI::App& app, AgentOptions& o) {
                  "static discovery: where every participant is, NAME=HOST[:ID],... (NAME a UAV, "
                  "monitor or launcher; ID its participant id, default 0 launcher, 1 monitor, 2 + k "
                  "the k-th UAV in topological order) or @FILE; default: all on 127.0.0.1");
+  app.add_option("--id-base", o.dds.id_base,
+                 "static discovery: added to the default participant ids (wingman run picks a "
+                 "free block per run)")
+      ->check(CLI::Range(0, 30000));
   app.add_option("--discovery-server", o.dds.discovery_server,
                  "HOST:PORT of a Fast DDS Discovery Server (fastdds discovery -i 0 ...); "
                  "implies --discovery server");
@@ -103,7 +108,8 @@ std::vector<std::string> common_args(const AgentOptions& o, const std::string& s
   if (o.clock == Clock::kRealtime)
     a.insert(a.end(), {"--rate", std::to_string(o.rate), "--publish-rate", std::to_string(o.publish_rate)});
   if (!o.dds.discovery_server.empty()) a.insert(a.end(), {"--discovery-server", o.dds.discovery_server});
-  if (o.dds.discovery == Discovery::kStatic) a.insert(a.end(), {"--discovery", "static"});
+  if (o.dds.discovery == Discovery::kStatic)
+    a.insert(a.end(), {"--discovery", "static", "--id-base", std::to_string(o.dds.id_base)});
   if (!o.dds.hosts.empty()) a.insert(a.end(), {"--hosts", o.dds.hosts});
   if (!o.log_level.empty()) a.insert(a.end(), {"--log-level", o.log_level});
   return a;

@@ -80,6 +80,9 @@ struct DdsOptions {
   /// or more a line, `#` starts a comment). Empty: every process on this host (127.0.0.1) with
   /// the launcher's numbering.
   std::string hosts;
+  /// kStatic: added to the launcher's numbering (default_participant_id), so that several runs
+  /// on one host and domain use disjoint ids: `wingman run` claims a free block of ids.
+  int id_base = 0;
   /// kStatic: the participants to meet (resolve_static_discovery fills it from the topology).
   std::vector<Peer> peers;
   /// RTPS participant id (its UDP ports are 7410 + 250 * domain + 2 * id and the next one);
@@ -189,7 +192,13 @@ class Dds {
   std::map<std::string, dds::Topic*> topics_;
 };
 
-/// Samples per UavSamples message in lockstep (batching changes no value).
+/// Doubles one UavSamples or UavRecords message holds (the IDL bound of `values`).
+inline constexpr std::size_t kMaxValues = 20480;
+/// Recorded steps one UavRecords message holds (the IDL bound of `steps`).
+inline constexpr std::size_t kMaxRecordSteps = 256;
+/// Steps per message that fit for every airframe the scenario loader accepts (realtime chunks
+/// are at most this long). Lockstep batches default to SampleCodec::max_batch, which is larger
+/// for smaller airframes (batching changes no value).
 inline constexpr std::size_t kMaxBatch = 256;
 /// Lockstep credit window, in messages: a UAV's agent publishes the message ending at step k
 /// only when every reader of its samples has reported (wingman/consumed) taking step
@@ -226,6 +235,10 @@ class SampleCodec {
   explicit SampleCodec(const scenario::Scenario& s);
   /// Doubles per step: 1 + n_x + n_u + channels.
   std::uint16_t stride() const { return stride_; }
+  /// The most steps one message can carry when every `record_every`-th step is recorded: as
+  /// many as kMaxValues holds, and at most kMaxRecordSteps - 1 recorded steps among them (the
+  /// last step is recorded too). 1462 for the Silver Fox at a 10-step record interval.
+  std::size_t max_batch(std::int64_t record_every) const;
   /// Appends one step's block to `values`.
   void append(const core::Sample& in, std::vector<double>& values) const;
   /// Reads block `i` of `values` as step `step`. Throws std::invalid_argument when the block
