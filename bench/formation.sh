@@ -4,24 +4,28 @@
 #  1. the floor: Fast DDS one-way latency and throughput between two processes for wingman's
 #     sample type, on wingman's own DDS layer (wingman_dds_floor), shared memory and UDP;
 #  2. `wingman sim` and `wingman run` (lockstep, 60 s at dt = 1 ms) on the paper pair, the 15-UAV
-#     tree of scenarios/ and generated 50- and 100-UAV binary trees (`wingman topology generate`
+#     tree of scenarios/ and generated 50-, 100- and 200-UAV binary trees (`wingman topology generate`
 #     plus a templated scenario whose "*" entry stands for every follower): wall time (start-up
 #     included), time to first step (the monitor's "ready after": process start, discovery, START
 #     barrier), steady-state sim seconds per wall second (after START), CPU time and peak memory
 #     per agent and of the monitor (the launcher's processes.csv, from wait4), distributed /
-#     in-process ratio, and whether trajectory.csv is byte-identical to the simulator's;
+#     in-process ratio, and whether trajectory.csv is byte-identical to the simulator's; then
+#     the CPU per agent against N (least squares over the trees: the slope is what grows with N);
 #  3. realtime at 100 Hz (every agent publishes 100 messages per wall second; dt = 1 ms, rate 1)
-#     with the 100-UAV tree for 30 s: the worst lag of any agent's step behind wall-clock time,
-#     the last step's lag (a growing lag would show there), the samples the monitor had to hold,
-#     and the CPU time of agents and monitor.
+#     with the 100-UAV tree for 30 s: the distribution of the lag of every chunk behind
+#     wall-clock time (each agent's p50 and p99; the worst), the last step's lag (a growing lag
+#     would show there), the samples the monitor had to hold, and the CPU time of agents and
+#     monitor.
 #
 # Usage: bench/formation.sh [BUILD_DIR]       (default build; DDS domain $DOMAIN, default 60)
-# Environment: SIZES="50 100" (generated trees), SKIP_LOCKSTEP=1, SKIP_REALTIME=1.
+# Environment: SIZES="50 100 200" (generated trees), SKIP_LOCKSTEP=1, SKIP_REALTIME=1,
+#   RUN_ARGS="..." (added to every `wingman run`, e.g. "--discovery server").
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 bin=${1:-$root/build}/bin
 domain=${DOMAIN:-60}
-sizes=${SIZES:-"50 100"}
+sizes=${SIZES:-"50 100 200"}
+run_args=${RUN_ARGS:-}
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 for tool in wingman wingman-agent wingman-monitor wingman_dds_floor; do
@@ -81,7 +85,8 @@ for c in $cases; do
   t0=$(now); "$bin/wingman" sim "$tmp/$c.yaml" --out "$tmp/$c-sim" > "$tmp/$c-sim.txt" || [ $? -eq 1 ]; t1=$(now)
   wall_sim=$(calc "$t1 - $t0")
   t0=$(now)
-  "$bin/wingman" run "$tmp/$c.yaml" --out "$tmp/$c-run" --domain "$domain" --plain > "$tmp/$c-run.txt" 2>&1 ||
+  # shellcheck disable=SC2086
+  "$bin/wingman" run "$tmp/$c.yaml" --out "$tmp/$c-run" --domain "$domain" --plain $run_args > "$tmp/$c-run.txt" 2>&1 ||
     [ $? -eq 1 ] || { echo "error: wingman run $c failed:" >&2; tail -5 "$tmp/$c-run.txt" >&2; exit 2; }
   t1=$(now)
   wall_run=$(calc "$t1 - $t0")
@@ -93,6 +98,7 @@ for c in $cases; do
     NR > 1 { n++; c = $3 + $4; sum += c; if (c > max) max = c; if ($5 > rss) rss = $5 }
     END { printf "%d %.3f %.3f %.1f %.3f\n", n, sum / n, max, rss / 1024, mon }' "$tmp/$c-run/processes.csv")
   same=$(cmp -s "$tmp/$c-sim/trajectory.csv" "$tmp/$c-run/trajectory.csv" && echo identical || echo DIFFERENT)
+  [ "$c" != paper ] && echo "$n $cpu" >> "$tmp/slope.txt"
   printf '%-8s %4d %9.3f %9.3f %10.3f %10.1f %10.3f %10.3f %9.1f %9.3f %7.1f  %s\n' "$c" "$n" \
     "$wall_sim" "$wall_run" "$first" "$steady" "$cpu" "$cpumax" "$rss" "$mon" \
     "$(calc "$wall_run / $wall_sim")" "$same"
@@ -100,6 +106,12 @@ done
 [ -n "$cases" ] && echo "(sim/run: wall time with start-up; first: time to the first step; steady x: sim
  seconds per wall second after START; agent CPU: mean user+sys per agent [s], agent max: the
  largest; agent MB: the largest peak RSS of an agent; mon CPU: the monitor's user+sys [s])"
+if [ -s "$tmp/slope.txt" ]; then  # agent CPU = a + b N, least squares over the trees
+  awk '{ n++; sx += $1; sy += $2; sxx += $1 * $1; sxy += $1 * $2; x[n] = $1; y[n] = $2 }
+    END { b = (n * sxy - sx * sy) / (n * sxx - sx * sx); a = (sy - b * sx) / n;
+          printf "CPU per agent against N (trees): %.4f s + %.5f s x N, i.e. %+.1f ms per 100 more UAVs;", a, b, 100000 * b;
+          printf " largest tree / tree15: %.2f\n", y[n] / y[1] }' "$tmp/slope.txt"
+fi
 
 [ "${SKIP_REALTIME:-0}" = 1 ] && exit 0
 echo
@@ -107,7 +119,8 @@ echo "## Realtime, 100 Hz publishing (dt = 1 ms, rate 1), 100-UAV tree, 30 s"
 tree 100 "1 ms" -rt "30 s" "10 ms"
 t0=$(now)
 rc=0
-"$bin/wingman" run "$tmp/tree100-rt.yaml" --out "$tmp/rt" --domain "$domain" --plain --clock realtime --publish-rate 100 \
+# shellcheck disable=SC2086
+"$bin/wingman" run "$tmp/tree100-rt.yaml" --out "$tmp/rt" --domain "$domain" --plain --clock realtime --publish-rate 100 $run_args \
   > "$tmp/rt.txt" 2>&1 || rc=$?
 if [ "$rc" -eq 2 ]; then  # a result, not a failure of this command: say what happened
   echo "realtime run FAILED (does not keep up): $(grep -m1 '^error:' "$tmp/rt.txt" || tail -1 "$tmp/rt.txt")"
@@ -118,6 +131,16 @@ fi
 t1=$(now)
 read -r worst last < <(sed -n 's/.*worst lag \([0-9.]*\) ms, last step.s lag \([0-9.]*\) ms.*/\1 \2/p' \
   "$tmp"/rt/logs/*.log | awk '{ if ($1 > w) w = $1; if ($2 > l) l = $2 } END { printf "%.3f %.3f\n", w, l }')
+# Each agent's p50 and p99 of its chunks' lags: the median agent, the worst agent, and how many
+# agents stay under one publish period (10 ms) at p99.
+sed -n 's/.*lag p50 \([0-9.]*\) ms, p99 \([0-9.]*\) ms over \([0-9]*\) chunks.*/\1 \2 \3/p' "$tmp"/rt/logs/*.log \
+  > "$tmp/lags.txt"
+if [ -s "$tmp/lags.txt" ]; then
+  p50=$(sort -k1 -g "$tmp/lags.txt" | awk '{ v[NR] = $1 } END { print v[int((NR + 1) / 2)] }')
+  sort -k2 -g "$tmp/lags.txt" | awk -v p50="$p50" '{ v[NR] = $2; if ($2 < 10) under++ }
+    END { printf "lag behind the wall clock, per agent over its chunks: p50 median %s ms, p99 median %.3f ms, p99 worst %.3f ms; p99 under one period (10 ms): %d of %d agents\n",
+                 p50, v[int((NR + 1) / 2)], v[NR], under, NR }'
+fi
 held=$(sed -n 's/.*"held_steps": \([0-9]*\).*/\1/p' "$tmp/rt/summary.json")
 printf 'wall %.2f s (30 s simulated, after %s s to first step); worst step lag of any agent %s ms;\n' \
   "$(calc "$t1 - $t0")" "$(sed -n 's/.*ready after \([0-9.e-]*\) s.*/\1/p' "$tmp/rt.txt")" "$worst"

@@ -122,8 +122,10 @@ struct Agent::Impl {
       spdlog::info("done: {} steps in {:.3f} s ({:.1f}x real time, CPU {:.3f} s){}", s_.steps + 1,
                    secs, s_.duration / std::max(secs, 1e-9), cpu_seconds(),
                    o_.clock == Clock::kRealtime
-                       ? fmt::format(", worst lag {:.3f} ms, last step's lag {:.3f} ms",
-                                     worst_lag_ms_, last_lag_ms_)
+                       ? fmt::format(", worst lag {:.3f} ms, last step's lag {:.3f} ms, lag p50 "
+                                     "{:.3f} ms, p99 {:.3f} ms over {} chunks",
+                                     worst_lag_ms_, last_lag_ms_, lag_quantile(0.5),
+                                     lag_quantile(0.99), lags_ms_.size())
                        : "");
       return 0;
     } catch (const std::exception& e) {
@@ -389,6 +391,7 @@ struct Agent::Impl {
       }
       last_lag_ms_ = std::chrono::duration<double, std::milli>(Clock_t::now() - target).count();
       worst_lag_ms_ = std::max(worst_lag_ms_, last_lag_ms_);
+      lags_ms_.push_back(static_cast<float>(last_lag_ms_));
       if (leader_) {
         leader_->poll_realtime(*model_);
         leader_->trim(k0 - keep);
@@ -468,6 +471,15 @@ struct Agent::Impl {
   bool started_ = false;
   double worst_lag_ms_ = 0;  ///< realtime: latest start of a chunk behind its wall-clock time
   double last_lag_ms_ = 0;   ///< realtime: that of the last chunk (a growing lag shows here)
+  std::vector<float> lags_ms_;  ///< realtime: every chunk's lag, for the distribution
+  /// Realtime: the q-quantile of the chunks' lags [ms] (0 before the first).
+  double lag_quantile(double q) {
+    if (lags_ms_.empty()) return 0;
+    auto v = lags_ms_;
+    const auto i = static_cast<std::size_t>(q * static_cast<double>(v.size() - 1));
+    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(i), v.end());
+    return v[i];
+  }
   Clock_t::time_point last_record_{};  ///< realtime: when records last went to the monitor
 };
 
