@@ -209,6 +209,13 @@ DomainParticipantQos participant_qos(const DdsOptions& o, const std::string& nam
     eprosima::fastrtps::rtps::Locator_t any;  // UDPv4, every interface, port from the id
     any.kind = LOCATOR_KIND_UDPv4;
     b.metatrafficUnicastLocatorList.push_back(any);
+    // A lost announcement (a peer not up yet, a socket buffer full under load) is repaired by
+    // the next periodic one: every second here, not every 5 s (seen: paper pairs ready after
+    // 6.9 s instead of 1 s on a loaded host). Unicast to a handful of peers, so cheap; the first
+    // second sends ten.
+    b.discovery_config.leaseDuration_announcementperiod = Duration_t(1, 0);
+    b.discovery_config.initial_announcements.count = 10;
+    b.discovery_config.initial_announcements.period = Duration_t(0, 100'000'000);
     for (const Peer& p : o.peers) {
       eprosima::fastrtps::rtps::Locator_t loc;
       eprosima::fastrtps::rtps::IPLocator::setIPv4(loc, p.ip);
