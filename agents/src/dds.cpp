@@ -201,7 +201,7 @@ DomainParticipantQos participant_qos(const DdsOptions& o, const std::string& nam
     // empty multicast one keep Fast DDS from adding its default multicast locators). A peer that
     // starts later is met when its own announcements, which list us, arrive: Fast DDS answers a
     // newly discovered participant at once. No one relays discovery data: an agent meets O(its
-    // degree) participants, exchanges endpoints with those only, and only the monitor meets N.
+    // degree) participants, exchanges endpoints with those only, and only the monitor and the launcher meet N.
     if (!o.discovery_server.empty())
       throw std::invalid_argument("static discovery and --discovery-server exclude each other");
     auto& b = q.wire_protocol().builtin;
@@ -391,7 +391,10 @@ void resolve_static_discovery(DdsOptions& o, const topology::Formation& f, const
   o.participant_id = mine;
   std::vector<std::string> names;
   if (self == "launcher") {
-    names = {"monitor"};
+    // The launcher's control messages (STOP, and RUN_LOST when an agent dies, which the agents
+    // act on) go to every agent: it meets N too, with its one writer.
+    names.push_back("monitor");
+    for (const auto& u : f.uavs()) names.push_back(u.id);
   } else if (self == "monitor") {
     names.push_back("launcher");
     for (const auto& u : f.uavs()) names.push_back(u.id);
@@ -400,6 +403,7 @@ void resolve_static_discovery(DdsOptions& o, const topology::Formation& f, const
     const topology::UavIndex me = *f.find(self);
     const auto& u = f.uav(me);
     names.push_back("monitor");
+    names.push_back("launcher");
     if (u.leader) names.push_back(f.uav(*u.leader).id);
     for (auto b : u.backups) names.push_back(f.uav(b).id);
     for (auto c : u.children) names.push_back(f.uav(c).id);

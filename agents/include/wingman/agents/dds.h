@@ -53,8 +53,9 @@ enum class Discovery {
   /// A Fast DDS Discovery Server (DdsOptions::discovery_server): one central process.
   kServer,
   /// Discovery from the topology: unicast announcements to exactly the participants this one
-  /// must meet (DdsOptions::peers: leader, backups, followers, the monitor; the monitor meets
-  /// every UAV and the launcher), at the ports their participant ids give; no multicast at all.
+  /// must meet (DdsOptions::peers: leader, backups, followers, the monitor, the launcher; the
+  /// monitor and the launcher meet every UAV), at the ports their participant ids give; no
+  /// multicast at all.
   kStatic,
 };
 
@@ -110,8 +111,10 @@ std::map<std::string, HostEntry> parse_hosts(const std::string& text);
 
 /// Static discovery for participant `self` (a UAV id, "monitor" or "launcher") of formation `f`:
 /// sets o.peers to the participants it must meet (a UAV: its leader, backup leaders, followers,
-/// the UAVs it is a backup leader of, and the monitor; the monitor: every UAV and the launcher;
-/// the launcher: the monitor) and o.participant_id to its own id, from o.hosts (or this host and
+/// the UAVs it is a backup leader of, the monitor and the launcher; the monitor: every UAV and
+/// the launcher;
+/// the launcher, which every agent also meets for its control messages: the monitor and every UAV)
+/// and o.participant_id to its own id, from o.hosts (or this host and
 /// the launcher's numbering when o.hosts is empty). A launcher missing from the map is no peer
 /// (runs started by hand have none). Throws std::invalid_argument naming a UAV or the monitor
 /// missing from the map, a name the topology does not know, two participants on one port, an
