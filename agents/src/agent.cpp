@@ -2,6 +2,7 @@
 
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <spdlog/spdlog.h>
+#include <sys/resource.h>
 
 #include <algorithm>
 #include <deque>
@@ -23,6 +24,14 @@ namespace {
 using Clock_t = std::chrono::steady_clock;
 using eprosima::fastrtps::types::ReturnCode_t;
 const ReturnCode_t kOk = ReturnCode_t::RETCODE_OK;
+
+/// CPU time of this process so far (user + system) [s].
+double cpu_seconds() {
+  rusage ru{};
+  ::getrusage(RUSAGE_SELF, &ru);
+  const auto s = [](const timeval& t) { return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec); };
+  return s(ru.ru_utime) + s(ru.ru_stime);
+}
 
 /// Realtime: the shortest wall time between two record messages to the monitor.
 constexpr std::chrono::milliseconds kRealtimeRecordPeriod{100};
@@ -52,7 +61,16 @@ struct Agent::Impl {
       if (std::find(c.begin(), c.end(), index_) != c.end()) readers_.push_back(j);
     }
     followers_ = static_cast<int>(readers_.size());
-    dds_ = std::make_unique<Dds>(o.dds, "wingman-agent " + o.uav);
+    batch_ = o.batch ? o.batch : codec_.max_batch(s_.record_every);
+    if (batch_ > codec_.max_batch(s_.record_every))
+      throw std::invalid_argument(fmt::format("--batch {}: at most {} steps of this scenario fit one message",
+                                              o.batch, codec_.max_batch(s_.record_every)));
+    // Static discovery meets exactly these: whom we may read from and who may read from us.
+    std::vector<std::string> peers;
+    for (auto j : model_->candidates(index_)) peers.push_back(s_.formation.uav(j).id);
+    for (auto j : readers_) peers.push_back(s_.formation.uav(j).id);
+    dds_ = std::make_unique<Dds>(for_participant(o.dds, s_.formation, o.uav, peers),
+                                 "wingman-agent " + o.uav);
     status_ = dds_->status_writer();
     control_ = dds_->control_reader(&notifier_);
     // Every step for our followers (none for a leaf); the recorded steps for the monitor.
@@ -70,7 +88,7 @@ struct Agent::Impl {
       consumed_r_ = dds_->consumed_reader(o.uav, &notifier_);
       for (auto j : readers_) consumed_[s_.formation.uav(j).id] = -1;
       consumed_["monitor"] = -1;
-      window_ = static_cast<std::int64_t>(kLockstepWindow * o.batch);
+      window_ = static_cast<std::int64_t>(kLockstepWindow * batch_);
     }
   }
 
@@ -79,9 +97,11 @@ struct Agent::Impl {
       publish_status(status_, o_.uav, msg::AGENT_STARTING, -1);
       wait_ready();
       publish_status(status_, o_.uav, msg::AGENT_READY, -1);
-      spdlog::info("ready: {} reader(s) of our samples and the monitor matched{}", followers_,
+      spdlog::info("ready: {} reader(s) of our samples and the monitor matched{} (CPU {:.3f} s)",
+                   followers_,
                    leader_ ? ", leaders matched: " + std::to_string(model_->candidates(index_).size())
-                           : "");
+                           : "",
+                   cpu_seconds());
       wait_start();
       publish_status(status_, o_.uav, msg::AGENT_RUNNING, -1);
       const auto t0 = Clock_t::now();
@@ -99,11 +119,13 @@ struct Agent::Impl {
           spdlog::warn("not every subscriber acknowledged the last samples within 10 s");
       publish_status(status_, o_.uav, msg::AGENT_DONE, s_.steps);
       status_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
-      spdlog::info("done: {} steps in {:.3f} s ({:.1f}x real time){}", s_.steps + 1, secs,
-                   s_.duration / std::max(secs, 1e-9),
+      spdlog::info("done: {} steps in {:.3f} s ({:.1f}x real time, CPU {:.3f} s){}", s_.steps + 1,
+                   secs, s_.duration / std::max(secs, 1e-9), cpu_seconds(),
                    o_.clock == Clock::kRealtime
-                       ? fmt::format(", worst lag {:.3f} ms, last step's lag {:.3f} ms",
-                                     worst_lag_ms_, last_lag_ms_)
+                       ? fmt::format(", worst lag {:.3f} ms, last step's lag {:.3f} ms, lag p50 "
+                                     "{:.3f} ms, p99 {:.3f} ms over {} chunks",
+                                     worst_lag_ms_, last_lag_ms_, lag_quantile(0.5),
+                                     lag_quantile(0.99), lags_ms_.size())
                        : "");
       return 0;
     } catch (const std::exception& e) {
@@ -332,7 +354,7 @@ struct Agent::Impl {
   }
 
   void run_lockstep() {
-    out_.values().reserve(o_.batch * codec_.stride());
+    out_.values().reserve(batch_ * codec_.stride());
     const std::int64_t keep = keep_steps();
     for (std::int64_t k = 0; k <= s_.steps; ++k) {
       model_->advance(k);
@@ -349,7 +371,7 @@ struct Agent::Impl {
       }
       const core::Sample& x = uav_->step(k, ref, !leader_ || model_->fresh(index_));
       add(k, x, track);
-      if (static_cast<std::size_t>(through_ - last_step_) >= o_.batch || events_.size() >= 16) {
+      if (static_cast<std::size_t>(through_ - last_step_) >= batch_ || events_.size() >= 16) {
         flush();
         check_stop();
       }
@@ -379,6 +401,7 @@ struct Agent::Impl {
       }
       last_lag_ms_ = std::chrono::duration<double, std::milli>(Clock_t::now() - target).count();
       worst_lag_ms_ = std::max(worst_lag_ms_, last_lag_ms_);
+      lags_ms_.push_back(static_cast<float>(last_lag_ms_));
       if (leader_) {
         leader_->poll_realtime(*model_);
         leader_->trim(k0 - keep);
@@ -460,6 +483,7 @@ struct Agent::Impl {
   dds::DataReader* consumed_r_ = nullptr;
   std::map<std::string, std::int64_t> consumed_;  ///< lockstep: reader -> last step it took
   std::int64_t window_ = 0;
+  std::size_t batch_ = 0;  ///< lockstep: steps per message
   msg::UavSamples out_;
   msg::UavRecords rec_;
   std::int64_t through_ = -1;  ///< last step computed
@@ -467,6 +491,15 @@ struct Agent::Impl {
   bool started_ = false;
   double worst_lag_ms_ = 0;  ///< realtime: latest start of a chunk behind its wall-clock time
   double last_lag_ms_ = 0;   ///< realtime: that of the last chunk (a growing lag shows here)
+  std::vector<float> lags_ms_;  ///< realtime: every chunk's lag, for the distribution
+  /// Realtime: the q-quantile of the chunks' lags [ms] (0 before the first).
+  double lag_quantile(double q) {
+    if (lags_ms_.empty()) return 0;
+    auto v = lags_ms_;
+    const auto i = static_cast<std::size_t>(q * static_cast<double>(v.size() - 1));
+    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(i), v.end());
+    return v[i];
+  }
   Clock_t::time_point last_record_{};  ///< realtime: when records last went to the monitor
 };
 

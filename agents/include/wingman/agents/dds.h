@@ -36,6 +36,7 @@
 
 #include "wingman/core/uav.h"
 #include "wingman/scenario/scenario.h"
+#include "wingman/topology/formation.h"
 #include "wingmanPubSubTypes.h"
 
 namespace wingman::agents {
@@ -44,18 +45,88 @@ namespace dds = eprosima::fastdds::dds;
 
 enum class Clock { kLockstep, kRealtime };
 
+/// How a participant finds the others (README, "Discovery").
+enum class Discovery {
+  /// SPDP over multicast (239.255.0.1, port 7400 + 250 D): every participant of the domain meets
+  /// every other, O(N^2) for the formation.
+  kSimple,
+  /// A Fast DDS Discovery Server (DdsOptions::discovery_server): one central process.
+  kServer,
+  /// Discovery from the topology: unicast announcements to exactly the participants this one
+  /// must meet (DdsOptions::peers: leader, backups, followers, the monitor, the launcher; the
+  /// monitor and the launcher meet every UAV), at the ports their participant ids give; no
+  /// multicast at all.
+  kStatic,
+};
+
+/// A participant to meet by unicast (static discovery).
+struct Peer {
+  std::string name;        ///< UAV id, "monitor" or "launcher"
+  std::string ip;          ///< its IPv4 address
+  int participant_id = 0;  ///< it listens on 7410 + 250 D + 2 id (discovery) and the next port
+};
+
 struct DdsOptions {
   int domain = 0;             ///< DDS domain id (0..232)
   std::string run;            ///< run id: the partition "wingman/<run>"
   std::string transport = "default";  ///< "default" (shared memory + UDPv4) or "udp" (UDPv4 only)
-  /// Empty: simple discovery (SPDP multicast, every participant meets every other). Otherwise
-  /// "HOST:PORT" of a Fast DDS Discovery Server with server id 0 (`fastdds discovery -i 0`):
-  /// this participant is its CLIENT and learns only of the participants it shares a topic with.
+  Discovery discovery = Discovery::kSimple;
+  /// kServer: "HOST:PORT" of a Fast DDS Discovery Server with server id 0 (`fastdds discovery
+  /// -i 0`): this participant is its CLIENT and learns only of the participants it shares a topic
+  /// with.
   std::string discovery_server;
+  /// kStatic: where every participant of the run is, as `NAME=HOST[:ID]` items (NAME a UAV id,
+  /// `monitor` or `launcher`; ID its participant id, default the launcher's numbering, see
+  /// default_participant_id) separated by commas or white space, or `@FILE` holding them (one
+  /// or more a line, `#` starts a comment). Empty: every process on this host (127.0.0.1) with
+  /// the launcher's numbering.
+  std::string hosts;
+  /// kStatic: added to the launcher's numbering (default_participant_id), so that several runs
+  /// on one host and domain use disjoint ids: `wingman run` claims a free block of ids.
+  int id_base = 0;
+  /// kStatic: the participants to meet (resolve_static_discovery fills it from the topology).
+  std::vector<Peer> peers;
   /// RTPS participant id (its UDP ports are 7410 + 250 * domain + 2 * id and the next one);
   /// -1: Fast DDS picks the first free one. The launcher numbers its processes 0, 1, 2, ...
   int participant_id = -1;
 };
+
+/// "simple", "server", "static".
+std::string to_string(Discovery d);
+
+/// The launcher's numbering of a run's participants, which static discovery assumes when the
+/// host map gives no id: 0 the launcher, 1 the monitor, 2 + k the UAV at position k of the
+/// topological order. Throws std::invalid_argument for a name that is none of these.
+int default_participant_id(const topology::Formation& f, const std::string& name);
+
+/// Where each participant of a run is: its IPv4 address and participant id.
+struct HostEntry {
+  std::string ip;
+  int participant_id = -1;  ///< -1: default_participant_id
+};
+
+/// Parses a DdsOptions::hosts map (empty text: an empty map). Throws std::invalid_argument
+/// naming the bad item and what was expected.
+std::map<std::string, HostEntry> parse_hosts(const std::string& text);
+
+/// Static discovery for participant `self` (a UAV id, "monitor" or "launcher") of formation `f`:
+/// sets o.peers to the participants it must meet (a UAV: its leader, backup leaders, followers,
+/// the UAVs it is a backup leader of, the monitor and the launcher; the monitor: every UAV and
+/// the launcher;
+/// the launcher, which every agent also meets for its control messages: the monitor and every UAV)
+/// and o.participant_id to its own id, from o.hosts (or this host and
+/// the launcher's numbering when o.hosts is empty). A launcher missing from the map is no peer
+/// (runs started by hand have none). Throws std::invalid_argument naming a UAV or the monitor
+/// missing from the map, a name the topology does not know, two participants on one port, an
+/// --participant-id that contradicts the map, or a port beyond 65535.
+/// `also`: further UAVs it must meet (an agent: every UAV it may take samples from and every
+/// UAV that may take samples from it, scenario::leader_candidates, beyond the topology's links).
+void resolve_static_discovery(DdsOptions& o, const topology::Formation& f, const std::string& self,
+                              const std::vector<std::string>& also = {});
+
+/// `o` ready for participant `self`: with static discovery resolved, otherwise `o` unchanged.
+DdsOptions for_participant(DdsOptions o, const topology::Formation& f, const std::string& self,
+                           const std::vector<std::string>& also = {});
 
 /// An IPv4 address and UDP port.
 struct ServerAddress {
@@ -124,7 +195,13 @@ class Dds {
   std::map<std::string, dds::Topic*> topics_;
 };
 
-/// Samples per UavSamples message in lockstep (batching changes no value).
+/// Doubles one UavSamples or UavRecords message holds (the IDL bound of `values`).
+inline constexpr std::size_t kMaxValues = 20480;
+/// Recorded steps one UavRecords message holds (the IDL bound of `steps`).
+inline constexpr std::size_t kMaxRecordSteps = 256;
+/// Steps per message that fit for every airframe the scenario loader accepts (realtime chunks
+/// are at most this long). Lockstep batches default to SampleCodec::max_batch, which is larger
+/// for smaller airframes (batching changes no value).
 inline constexpr std::size_t kMaxBatch = 256;
 /// Lockstep credit window, in messages: a UAV's agent publishes the message ending at step k
 /// only when every reader of its samples has reported (wingman/consumed) taking step
@@ -161,6 +238,10 @@ class SampleCodec {
   explicit SampleCodec(const scenario::Scenario& s);
   /// Doubles per step: 1 + n_x + n_u + channels.
   std::uint16_t stride() const { return stride_; }
+  /// The most steps one message can carry when every `record_every`-th step is recorded: as
+  /// many as kMaxValues holds, and at most kMaxRecordSteps - 1 recorded steps among them (the
+  /// last step is recorded too). 1462 for the Silver Fox at a 10-step record interval.
+  std::size_t max_batch(std::int64_t record_every) const;
   /// Appends one step's block to `values`.
   void append(const core::Sample& in, std::vector<double>& values) const;
   /// Reads block `i` of `values` as step `step`. Throws std::invalid_argument when the block
