@@ -390,7 +390,7 @@ TEST(Hosts, V7AcrossNamespacesWithStaticDiscoveryWithoutMulticastIsByteIdentical
                                {"--transport", "udp", "--discovery", "static", "--hosts", v7_hosts(*net)});
     expect_identical_and_crossed(s, dir);
     // Each agent met only its peers: left2's log names its one leader and one follower.
-    EXPECT_NE(read(dir / "left2.log").find("ready: 1 follower(s) and the monitor matched, leader left1 matched"),
+    EXPECT_NE(read(dir / "left2.log").find("ready: 1 reader(s) of our samples and the monitor matched, leaders matched: 1"),
               std::string::npos) << read(dir / "left2.log");
   }
   expect_gone(names);
