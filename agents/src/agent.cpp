@@ -206,55 +206,68 @@ struct Agent::Impl {
 
   /// Publishes the pending steps: in lockstep once every reader is within the credit window,
   /// waiting (bounded by the stall timeout) while one lags.
-  void flush() {
-    if (through_ == last_step_) return;  // nothing new
-    const std::int64_t last = through_;
-    const auto deadline = Clock_t::now() + o_.stall_timeout;
-    if (consumed_r_) {
-      while (last - slowest_reader() > window_) {
-        check_stop();
-        if (Clock_t::now() > deadline) {
-          std::string lagging;
-          for (const auto& [r, k] : consumed_)
-            if (!gone(r) && last - k > window_) lagging += (lagging.empty() ? "" : ", ") + r + " (step " + std::to_string(k) + ")";
-          throw Failure(fmt::format("readers took no samples for {} s: {}", o_.stall_timeout.count(), lagging));
+  void flush(bool final = false) {
+    if (through_ != last_step_) {
+      const std::int64_t last = through_;
+      const auto deadline = Clock_t::now() + o_.stall_timeout;
+      if (consumed_r_) {
+        while (last - slowest_reader() > window_) {
+          check_stop();
+          if (Clock_t::now() > deadline) {
+            std::string lagging;
+            for (const auto& [r, k] : consumed_)
+              if (!gone(r) && last - k > window_) lagging += (lagging.empty() ? "" : ", ") + r + " (step " + std::to_string(k) + ")";
+            throw Failure(fmt::format("readers took no samples for {} s: {}", o_.stall_timeout.count(), lagging));
+          }
+          notifier_.wait_for(std::chrono::milliseconds(20));
         }
-        notifier_.wait_for(std::chrono::milliseconds(20));
       }
+      write(writer_, out_, last);
+      out_.values().clear();
+      last_step_ = last;
+    } else if (!final) {
+      return;  // nothing new
     }
-    rec_.through(last);
-    rec_.last_outside(tracker_ ? tracker_->last_outside() : -1);
-    rec_.leader(model_->leader(index_) ? s_.formation.uav(*model_->leader(index_)).id : "");
-    rec_.no_reference_steps(model_->held_steps(index_));
-    write(writer_, out_, last);
     // Lockstep: every flush, for the credits. Realtime: the monitor is decimated, at most one
     // message per kRealtimeRecordPeriod of wall time (and the last step), however fast agents
-    // publish to their followers; the records it holds are all there, only later.
+    // publish to their followers; the records it holds are all there, only later. The final
+    // flush sends whatever records and events are left.
     const bool records_due =
-        o_.clock == Clock::kLockstep || last == s_.steps ||
-        (!rec_.steps().empty() && Clock_t::now() - last_record_ >= kRealtimeRecordPeriod);
-    if (records_due) {
-      // Our events up to the step after `last` (a "lost" one takes effect there), 16 a message.
-      rec_.events().clear();
-      while (!events_.empty() && rec_.events().size() < 16 && events_.front().step <= last + 1) {
-        const sim::Event& e = events_.front();
-        msg::LinkEvent m;
-        m.step(e.step);
-        m.kind(e.kind);
-        m.from(e.from);
-        m.to(e.to);
-        m.cause(e.cause.substr(0, 64));
-        rec_.events().push_back(m);
-        events_.pop_front();
-      }
-      write(records_w_, rec_, last);
-      last_record_ = Clock_t::now();
-      rec_.steps().clear();
-      rec_.values().clear();
-      rec_.events().clear();
+        o_.clock == Clock::kLockstep || last_step_ == s_.steps ||
+        (!rec_.steps().empty() && Clock_t::now() - last_record_ >= kRealtimeRecordPeriod) ||
+        (final && (!rec_.steps().empty() || !events_.empty()));
+    if (records_due) send_records();
+    while (final && !events_.empty())  // at most 16 events a message
+      if (!send_records()) events_.clear();  // events of later steps never come due: do not spin
+  }
+
+  /// One record message: the recorded steps taken since the last one, our tracking, and our
+  /// events up to the step after the last published one (a "lost" one takes effect there).
+  /// Returns whether it carried any event.
+  bool send_records() {
+    rec_.through(last_step_);
+    rec_.last_outside(tracker_ ? tracker_->last_outside() : -1);
+    rec_.leader(model_->leader(index_) ? s_.formation.uav(*model_->leader(index_)).id : "");
+    rec_.no_reference_steps(model_->no_reference_steps(index_));
+    rec_.events().clear();
+    while (!events_.empty() && rec_.events().size() < 16 && events_.front().step <= last_step_ + 1) {
+      const sim::Event& e = events_.front();
+      msg::LinkEvent m;
+      m.step(e.step);
+      m.kind(e.kind);
+      m.from(e.from);
+      m.to(e.to);
+      m.cause(e.cause.substr(0, 64));
+      rec_.events().push_back(m);
+      events_.pop_front();
     }
-    last_step_ = last;
-    out_.values().clear();
+    const bool sent_events = !rec_.events().empty();
+    write(records_w_, rec_, last_step_);
+    last_record_ = Clock_t::now();
+    rec_.steps().clear();
+    rec_.values().clear();
+    rec_.events().clear();
+    return sent_events;
   }
 
   /// Writes one message (nothing when `w` is null), retrying while the history is full.
@@ -357,27 +370,31 @@ struct Agent::Impl {
     out_.values().reserve(batch_ * codec_.stride());
     const std::int64_t keep = keep_steps();
     for (std::int64_t k = 0; k <= s_.steps; ++k) {
-      model_->advance(k);
-      take_events();
-      if (model_->lost(index_)) {
-        lost_ = true;
-        break;
-      }
-      const core::Sample* ref = nullptr;
-      const core::Sample* track = nullptr;
-      if (leader_) {
-        std::tie(ref, track) = inputs(k);
-        if ((k & 63) == 0) leader_->trim(k - keep);
-      }
-      const core::Sample& x = uav_->step(k, ref, !leader_ || model_->fresh(index_));
-      add(k, x, track);
+      if (!step(k)) break;
+      if (leader_ && (k & 63) == 0) leader_->trim(k - keep);
       if (static_cast<std::size_t>(through_ - last_step_) >= batch_ || events_.size() >= 16) {
         flush();
         check_stop();
       }
     }
-    flush();
-    while (!events_.empty()) flush_events();
+    flush(true);
+  }
+
+  /// Step k, the same in both clocks: the link model's decisions for it, our step on the
+  /// sample it picks, our sample and record. False when we left the formation at k.
+  bool step(std::int64_t k) {
+    model_->advance(k);
+    take_events();
+    if (model_->lost(index_)) {
+      lost_ = true;
+      return false;
+    }
+    const core::Sample* ref = nullptr;
+    const core::Sample* track = nullptr;
+    if (leader_) std::tie(ref, track) = inputs(k);
+    const core::Sample& x = uav_->step(k, ref, !leader_ || model_->fresh(index_));
+    add(k, x, track);
+    return true;
   }
 
   /// Realtime: steps in chunks of one publish period (1 / --publish-rate of wall time, at most
@@ -406,23 +423,12 @@ struct Agent::Impl {
         leader_->poll_realtime(*model_);
         leader_->trim(k0 - keep);
       }
-      for (std::int64_t k = k0; k <= k1; ++k) {
-        model_->advance(k);
-        take_events();
-        if (model_->lost(index_)) {
-          lost_ = true;
-          break;
-        }
-        const core::Sample* ref = nullptr;
-        const core::Sample* track = nullptr;
-        if (leader_) std::tie(ref, track) = inputs(k);
-        const core::Sample& x = uav_->step(k, ref, !leader_ || model_->fresh(index_));
-        add(k, x, track);
-      }
+      for (std::int64_t k = k0; k <= k1; ++k)
+        if (!step(k)) break;
       flush();
       check_stop();
     }
-    while (!events_.empty()) flush_events();
+    flush(true);
   }
 
   /// How far back the sample buffers reach: a reference changes only to a sample at most the
@@ -431,20 +437,6 @@ struct Agent::Impl {
     std::int64_t d = s_.faults.defaults.delay;
     for (const auto& [l, spec] : s_.faults.links) d = std::max(d, spec.delay);
     return s_.faults.leader_timeout + d + 2;
-  }
-
-  /// Sends the records that are left, with the events still pending.
-  void flush_events() {
-    last_record_ = {};
-    const std::int64_t last = through_;
-    last_step_ = through_ - 1;  // forces a record message (no new samples: none are sent)
-    through_ = last;
-    const auto before = events_.size();
-    auto* w = writer_;
-    writer_ = nullptr;
-    flush();
-    writer_ = w;
-    if (events_.size() == before) events_.clear();  // nothing could go out: do not spin
   }
 
   /// A planned loss (or orphaning): this UAV leaves at step through_ + 1. Its samples and

@@ -56,7 +56,7 @@ LinkModel::LinkModel(const scenario::Scenario& s, Mode mode)
   leader_.resize(n);
   designated_.resize(n);
   lost_at_.assign(n, -1);
-  held_.assign(n, 0);
+  stale_.assign(n, 0);
   lost_cause_.resize(n);
   scheduled_.assign(n, false);
   for (topology::UavIndex i = 0; i < n; ++i) {
@@ -72,7 +72,7 @@ LinkModel::Link* LinkModel::link(topology::UavIndex i, topology::UavIndex c) {
   return nullptr;
 }
 
-bool LinkModel::live(topology::UavIndex, const Link& l) const {
+bool LinkModel::live(const Link& l) const {
   if (lost(l.from)) return false;
   const std::int64_t age = k_ - l.newest;  // newest -1: as if silent since before step 0
   return age <= s_.faults.leader_timeout;
@@ -156,7 +156,7 @@ void LinkModel::choose(topology::UavIndex i, std::vector<Event>& out) {
   std::optional<topology::UavIndex> best;
   for (auto c : priority) {
     const Link* l = link(i, c);
-    if (l && live(i, *l) && !follows(c, i)) {
+    if (l && live(*l) && !follows(c, i)) {
       best = c;
       break;
     }
@@ -167,7 +167,7 @@ void LinkModel::choose(topology::UavIndex i, std::vector<Event>& out) {
         // Up the chain of the designated leader (its leader as it was when it was lost).
         for (auto g = leader_[*designated_[i]]; g; g = leader_[*g]) {
           const Link* l = link(i, *g);
-          if (l && live(i, *l) && !follows(*g, i)) {
+          if (l && live(*l) && !follows(*g, i)) {
             best = g;
             break;
           }
@@ -178,7 +178,7 @@ void LinkModel::choose(topology::UavIndex i, std::vector<Event>& out) {
         break;
       case scenario::NoLeaderPolicy::kEnd: {
         const Link* cur = link(i, *leader_[i]);
-        if (cur && live(i, *cur)) break;  // the current one (a grandparent) still flies
+        if (cur && live(*cur)) break;  // the current one (a grandparent) still flies
         lost_at_[i] = k_;
         Event e;
         e.step = k_;
@@ -207,7 +207,7 @@ void LinkModel::choose(topology::UavIndex i, std::vector<Event>& out) {
     e.cause = lost_cause_[from].empty() ? "lost" : "lost: " + lost_cause_[from];
   else if (old && old->cut)
     e.cause = "cut";
-  else if (old && !live(i, *old))
+  else if (old && !live(*old))
     e.cause = "silent";
   else if (scheduled)
     e.cause = "scheduled";
@@ -281,7 +281,7 @@ void LinkModel::advance(std::int64_t k) {
   }
   choose_all();
   for (topology::UavIndex i = 0; i < links_.size(); ++i)
-    if (leader_[i] && !lost(i) && !fresh(i)) ++held_[i];
+    if (leader_[i] && !lost(i) && !fresh(i)) ++stale_[i];
 }
 
 }  // namespace wingman::sim

@@ -459,7 +459,7 @@ void fill_links(const scenario::Scenario& s, const LinkModel& m, std::vector<Eve
   for (topology::UavIndex i = 0; i < n; ++i) {
     if (const auto l = m.leader(i)) info.final_leader[i] = s.formation.uav(*l).id;
     info.lost_at[i] = m.lost_at(i);
-    info.no_reference_steps[i] = m.held_steps(i);
+    info.no_reference_steps[i] = m.no_reference_steps(i);
   }
 }
 

@@ -68,8 +68,6 @@ class LinkModel {
   bool lost(topology::UavIndex i) const { return lost_at_[i] >= 0 && lost_at_[i] <= k_; }
   /// The step from which UAV i is lost; -1 when it is not (yet).
   std::int64_t lost_at(topology::UavIndex i) const { return lost_at_[i]; }
-  /// The step at which UAV i will leave by plan (lost or orphaned so far), -1 if none known.
-  std::int64_t planned_end(topology::UavIndex i) const { return lost_at_[i]; }
   /// Current leader of follower i (empty for the lead).
   std::optional<topology::UavIndex> leader(topology::UavIndex i) const { return leader_[i]; }
   /// The step of its current leader's sample that follower i uses now; empty: none has come
@@ -80,7 +78,7 @@ class LinkModel {
   /// What follower i may take samples from (subscriptions), in priority order.
   const std::vector<topology::UavIndex>& candidates(topology::UavIndex i) const { return cand_[i]; }
   /// Steps at which follower i had no fresh sample (stale, or none yet), so far.
-  std::int64_t held_steps(topology::UavIndex i) const { return held_[i]; }
+  std::int64_t no_reference_steps(topology::UavIndex i) const { return stale_[i]; }
   /// Whether anything can ever change (faults configured, or a loss reported).
   bool active() const { return active_; }
 
@@ -93,7 +91,7 @@ class LinkModel {
     std::vector<std::int64_t> pending;  ///< observed: arrived, not usable yet
   };
   Link* link(topology::UavIndex i, topology::UavIndex c);
-  bool live(topology::UavIndex i, const Link& l) const;
+  bool live(const Link& l) const;
   bool follows(topology::UavIndex c, topology::UavIndex i) const;  ///< c's leader chain holds i
   void choose(topology::UavIndex i, std::vector<Event>& out);
   void choose_all();
@@ -106,7 +104,7 @@ class LinkModel {
   std::vector<std::vector<topology::UavIndex>> cand_;
   std::vector<std::vector<Link>> links_;  ///< per follower, per candidate
   std::vector<std::optional<topology::UavIndex>> leader_, designated_;
-  std::vector<std::int64_t> lost_at_, held_;
+  std::vector<std::int64_t> lost_at_, stale_;
   std::vector<std::string> lost_cause_;
   std::vector<bool> scheduled_;  ///< a scheduled switch of this follower took effect this step
   std::vector<Event> events_;
