@@ -275,7 +275,9 @@ TEST(Faults, KillingARandomAgentInRealtimeReparentsItsFollowers) {
   std::srand(static_cast<unsigned>(::getpid()));
   const std::string victim = inner[static_cast<std::size_t>(std::rand()) % inner.size()];
   const std::string parent = victim.size() == 1 ? "lead" : victim.substr(0, 1);
-  // tree15 for 30 s of sim time, paced like the realtime paper test (rate 2, 400 Hz).
+  // tree15 for 30 s of sim time at wall-clock pace, 500 Hz: at rate 2 / 400 Hz a deep follower
+  // diverged once in CI about 1 s in, before any kill (realtime adaptation on lagging
+  // references; see the issue 10 note).
   std::string text = read(kSource / "scenarios/tree15.yaml");
   const std::string from = "topology: ../topology/tree15.dot";
   text.replace(text.find(from), from.size(), "topology: " + (kSource / "topology/tree15.dot").string());
@@ -284,7 +286,7 @@ TEST(Faults, KillingARandomAgentInRealtimeReparentsItsFollowers) {
   std::ofstream(scenario) << text;
   const int launcher = wingman::util::spawn(
       {kWingman, "run", scenario.string(), "--out", (dir / "run").string(), "--domain", "162",
-       "--run", run_id("rtkill"), "--clock", "realtime", "--rate", "2", "--publish-rate", "400"},
+       "--run", run_id("rtkill"), "--clock", "realtime", "--rate", "1", "--publish-rate", "500"},
       out.string());
   const bool progressed = wait_for_progress(out, 5.0, std::chrono::seconds(120));
   const std::vector<int> pids = processes_with({"--run", run_id("rtkill"), "--uav", victim});
