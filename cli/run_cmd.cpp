@@ -7,6 +7,8 @@
 
 #include <arpa/inet.h>
 #include <netinet/in.h>
+#include <fcntl.h>
+#include <sys/file.h>
 #include <sys/resource.h>
 #include <sys/socket.h>
 #include <sys/wait.h>
@@ -34,9 +36,6 @@ namespace fs = std::filesystem;
 using Clock_t = std::chrono::steady_clock;
 
 namespace {
-
-/// `wingman run` starts its own Discovery Server for formations of more UAVs than this.
-constexpr std::size_t kOwnServerAbove = 20;
 
 volatile std::sig_atomic_t g_interrupt = 0;
 void on_signal(int) { g_interrupt = 1; }
@@ -148,31 +147,101 @@ class LocalDiscoveryServer {
   int pid_ = -1;
 };
 
+/// Static discovery: a block of `count` participant ids, from a multiple of kIdChunk, that no
+/// other `wingman run` on this host and domain holds (a lock file per chunk of ids, held by
+/// flock for the launcher's lifetime, so a run that dies frees it) and whose UDP ports are free
+/// now (nothing else, e.g. processes started by hand, listens on them). Keeps the lock files'
+/// descriptors open in `locks`. Throws std::runtime_error when no block fits the port range.
+constexpr int kIdChunk = 16;
+
+bool udp_port_free(int port) {
+  const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
+  if (fd < 0) return false;
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_ANY);
+  a.sin_port = htons(static_cast<std::uint16_t>(port));
+  const bool ok = ::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0;
+  ::close(fd);
+  return ok;
+}
+
+int claim_id_base(int domain, int count, std::vector<int>& locks) {
+  const int chunks = (count + kIdChunk - 1) / kIdChunk;
+  const fs::path dir = fs::temp_directory_path() / "wingman-participant-ids";
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  for (int first = 0;; ++first) {
+    const int base = first * kIdChunk;
+    if (7411 + 250 * domain + 2 * (base + count - 1) > 65535)
+      throw std::runtime_error("no free block of " + std::to_string(count) +
+                               " participant ids on domain " + std::to_string(domain) +
+                               " (other runs hold them, or the ports pass 65535)");
+    std::vector<int> held;
+    bool ok = true;
+    for (int c = first; ok && c < first + chunks; ++c) {
+      const fs::path f = dir / ("domain" + std::to_string(domain) + "-chunk" + std::to_string(c) + ".lock");
+      const int fd = ::open(f.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0666);
+      if (fd < 0 || ::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+        if (fd >= 0) ::close(fd);
+        ok = false;
+        break;
+      }
+      held.push_back(fd);
+    }
+    for (int id = base; ok && id < base + count; ++id) {
+      const int port = 7410 + 250 * domain + 2 * id;
+      ok = udp_port_free(port) && udp_port_free(port + 1);
+    }
+    if (ok) {
+      locks.insert(locks.end(), held.begin(), held.end());
+      return base;
+    }
+    for (int fd : held) ::close(fd);
+  }
+}
+
 /// Runs the formation; fills in o.out (the records' folder) and o.dds.run when they were empty.
-int launch(agents::AgentOptions& o) {
+int launch(agents::AgentOptions& o, bool discovery_given) {
   scenario::Scenario s;
   bool auto_server = false;
+  std::vector<int> id_locks;  ///< static discovery: the claimed chunks of ids (closed at exit)
+  struct CloseAll {
+    std::vector<int>& fds;
+    ~CloseAll() {
+      for (int fd : fds) ::close(fd);
+    }
+  } close_locks{id_locks};
   try {  // refuse a bad scenario before anything starts
     s = scenario::load_scenario(o.scenario);
     scenario::plan_formation(s);
-    // Simple discovery costs O(N^2) (every participant meets every other): 18 s for 50 UAVs
-    // against 8.6 s through a server, and 100 UAVs did not get ready within 120 s. A server costs
-    // about 0.8 s more for the paper pair. So: a server of our own above 20 UAVs.
-    // With security: simple discovery (Fast DDS 2.9 cannot secure a Discovery Server).
-    if (o.dds.discovery_server.empty())
-      o.dds.discovery_server =
-          s.formation.size() > kOwnServerAbove && o.dds.security_dir.empty() ? "auto" : "none";
-    if (o.dds.discovery_server == "none") o.dds.discovery_server.clear();
-    if (o.dds.discovery_server == "auto") {
-      auto_server = true;
+    // Static discovery (from the topology) by default: each agent meets only its leader, its
+    // followers and the monitor, by unicast. Simple discovery costs O(N^2) (every participant
+    // meets every other: 18 s for 50 UAVs, and 100 UAVs did not get ready within 120 s); a
+    // Discovery Server is one central process that every participant talks to (BENCHMARKS.md).
+    using agents::Discovery;
+    if (o.dds.discovery_server == "none") {  // the old spelling of --discovery simple
+      if (discovery_given && o.dds.discovery != Discovery::kSimple)
+        throw std::invalid_argument("--discovery-server none means --discovery simple");
+      o.dds.discovery = Discovery::kSimple;
       o.dds.discovery_server.clear();
+    } else if (!o.dds.discovery_server.empty()) {
+      if (discovery_given && o.dds.discovery != Discovery::kServer)
+        throw std::invalid_argument("--discovery " + agents::to_string(o.dds.discovery) +
+                                    " and --discovery-server exclude each other");
+      o.dds.discovery = Discovery::kServer;
+      if (o.dds.discovery_server == "auto") {
+        auto_server = true;
+        o.dds.discovery_server.clear();
+      }
+    } else if (o.dds.discovery == Discovery::kServer) {
+      auto_server = true;
     }
     agents::finish_options(o);
-    if (auto_server) agents::check_dds_options([&] {
-      auto d = o.dds;
-      d.discovery_server = "auto";
-      return d;
-    }());
+    if (o.dds.discovery == Discovery::kStatic) {
+      o.dds.id_base = claim_id_base(o.dds.domain, static_cast<int>(s.formation.size()) + 2, id_locks);
+      agents::for_participant(o.dds, s.formation, "launcher");  // every port fits
+    }
     if (!o.dds.security_dir.empty()) {  // every identity checked before anything starts
       agents::security::check(agents::security::files(o.dds.security_dir, "launcher"));
       agents::security::check(agents::security::files(o.dds.security_dir, "monitor"));
@@ -215,9 +284,10 @@ int launch(agents::AgentOptions& o) {
       o.dds.discovery_server = server->address();
     }
     agents::DdsOptions mine = o.dds;
-    mine.participant_id = 0;
+    mine.participant_id = o.dds.id_base;
     mine.identity = "launcher";
-    dds = std::make_unique<agents::Dds>(mine, "wingman-run");
+    dds = std::make_unique<agents::Dds>(agents::for_participant(mine, s.formation, "launcher"),
+                                        "wingman-run");
     stop = dds->control_writer();
   } catch (const std::exception& e) {
     std::cerr << "error: " << e.what() << '\n';
@@ -240,7 +310,7 @@ int launch(agents::AgentOptions& o) {
     margs.insert(margs.end(), args.begin(), args.end());
     // Distinct RTPS participant ids: 0 the launcher, 1 the monitor, 2... the agents (no probing
     // for free ports at start-up).
-    int next_id = 1;
+    int next_id = o.dds.id_base + 1;
     margs.insert(margs.end(), {"--out", dir, "--participant-id", std::to_string(next_id++)});
     if (o.plain) margs.push_back("--plain");
     monitor_pid = util::spawn(margs, "");
@@ -251,7 +321,7 @@ int launch(agents::AgentOptions& o) {
       std::vector<std::string> aargs = {agent};
       aargs.insert(aargs.end(), args.begin(), args.end());
       aargs.insert(aargs.end(), {"--uav", id});
-      if (next_id < 120) aargs.insert(aargs.end(), {"--participant-id", std::to_string(next_id++)});
+      aargs.insert(aargs.end(), {"--participant-id", std::to_string(next_id++)});
       const std::string log = (logs / (id + ".log")).string();
       fs::remove(log, ec);
       const int pid = util::spawn(aargs, log);
@@ -388,14 +458,28 @@ void add_run_command(CLI::App& app, int& exit_code) {
       ->check(CLI::PositiveNumber)->capture_default_str();
   run->add_option("--publish-rate", o->publish_rate, "realtime: messages per wall second of each agent [Hz]")
       ->check(CLI::Range(1.0, 10000.0))->capture_default_str();
-  run->add_option("--batch", o->batch, "lockstep: steps per DDS message")
-      ->check(CLI::Range(std::size_t{1}, agents::kMaxBatch))->capture_default_str();
+  run->add_option("--batch", o->batch, "lockstep: steps per DDS message (default 0: as many as one message holds, e.g. "
+      "1462 for the Silver Fox recorded every 10 steps)")
+      ->check(CLI::Range(std::size_t{0}, agents::kMaxValues))->capture_default_str();
   run->add_option("--transport", o->dds.transport, "default (shared memory + UDP) or udp")
       ->check(CLI::IsMember({"default", "udp"}))->capture_default_str();
+  auto discovery_given = std::make_shared<bool>(false);
+  o->dds.discovery = agents::Discovery::kStatic;
+  run->add_option_function<std::string>(
+         "--discovery",
+         [o, discovery_given](const std::string& v) {
+           *discovery_given = true;
+           o->dds.discovery = v == "simple"   ? agents::Discovery::kSimple
+                              : v == "server" ? agents::Discovery::kServer
+                                              : agents::Discovery::kStatic;
+         },
+         "static (default: every process meets by unicast only the participants the topology "
+         "says it must), simple (SPDP over multicast, every one meets every other) or server "
+         "(a Fast DDS Discovery Server: --discovery-server, default auto)")
+      ->check(CLI::IsMember({"static", "simple", "server"}));
   run->add_option("--discovery-server", o->dds.discovery_server,
-                  "auto: start a Fast DDS Discovery Server for this run on 127.0.0.1; none: simple "
-                  "discovery over multicast; HOST:PORT: use that server (id 0). Default: auto for "
-                  "more than 20 UAVs, else none");
+                  "auto: start a Fast DDS Discovery Server for this run on 127.0.0.1; HOST:PORT: "
+                  "use that server (id 0); none: the same as --discovery simple");
   run->add_option_function<int>(
          "--stall-timeout", [o](int v) { o->stall_timeout = std::chrono::seconds(v); },
          "fail after this many seconds without progress (default 30)")
@@ -406,14 +490,14 @@ void add_run_command(CLI::App& app, int& exit_code) {
       ->check(CLI::Range(1, 86400));
   run->add_option("--security", o->dds.security_dir,
                   "DDS-Security folder (wingman security init): every process authenticates with "
-                  "its own identity; implies simple discovery")
+                  "its own identity; works with --discovery static (default) and simple, not server")
       ->check(CLI::ExistingDirectory);
   run->add_option("--log-level", o->log_level, "agents' log level (trace..off)");
   run->add_flag("--plain", o->plain, "plain progress lines even on a terminal");
   auto plots = std::make_shared<bool>(false);
   run->add_flag("--plots", *plots, "also write figures (wingman plot) in OUT/plots");
-  run->callback([o, plots, &exit_code] {
-    exit_code = launch(*o);
+  run->callback([o, plots, discovery_given, &exit_code] {
+    exit_code = launch(*o, *discovery_given);
     if (*plots && (exit_code == 0 || exit_code == 1)) {
       const std::string dir = o->out;
       try {

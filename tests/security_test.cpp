@@ -398,7 +398,7 @@ TEST(Boundary, AStrangersLostNoticesAndEventsAreDroppedAndNamed) {
   const std::string rec = "dropped a message on wingman/record/wing from participant " + guid + ": ";
   EXPECT_NE(mon.find(rec + "event: unknown kind 'bogus'"), std::string::npos) << mon;
   EXPECT_NE(mon.find(rec + "unknown UAV"), std::string::npos) << mon;
-  EXPECT_EQ(mon.find("event: "), std::string::npos) << mon;  // no event, no loss was taken
+  EXPECT_EQ(mon.find("\nevent: "), std::string::npos) << mon;  // no event line, no loss was taken
   EXPECT_EQ(mon.find("lost without a plan"), std::string::npos) << mon;
   EXPECT_TRUE(read(dir / "run/trajectory.csv") == sim_trajectory(dir)) << "trajectories differ";
   fs::remove_all(dir);
@@ -496,7 +496,7 @@ TEST(Security, ADiscoveryServerWithSecurityIsRefusedSayingWhatWorks) {
                                    sec.string(), "--discovery-server", server});
     EXPECT_EQ(r.exit_code, 2) << r.out << r.err;
     EXPECT_NE(r.err.find("Fast DDS 2.9 cannot secure a Discovery Server"), std::string::npos) << r.err;
-    EXPECT_NE(r.err.find("simple discovery"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("use --discovery static"), std::string::npos) << r.err;
   }
   ProcessResult m = run({(kBin / "wingman-monitor").string(), "--scenario", kPaper, "--domain", "74", "--security",
                          sec.string(), "--discovery-server", "127.0.0.1:11811", "--out", (dir / "m").string()});

@@ -50,9 +50,9 @@ Verdict check_layout(std::uint16_t stride, std::size_t values, const Expect& e) 
                              std::to_string(e.codec->stride()));
   if (values == 0 || values % stride != 0)
     return bad("size", std::to_string(values) + " values, not whole steps of " + std::to_string(stride));
-  if (values / stride > kMaxBatch)
-    return bad("size", std::to_string(values / stride) + " steps in one message, at most " +
-                           std::to_string(kMaxBatch));
+  if (values > kMaxValues)  // the IDL bound: what SampleCodec::max_batch fills
+    return bad("size", std::to_string(values) + " values in one message, at most " +
+                           std::to_string(kMaxValues));
   return {};
 }
 
@@ -163,9 +163,9 @@ void Boundary::reject(const std::string& topic, const dds::SampleInfo& info, con
   ++by_kind_[why.kind];
   const std::string sender = participant_of(info.sample_identity.writer_guid());
   senders_.insert(sender);
-  if (logged_.insert({sender, why.kind}).second)
+  if (logged_.insert({sender, topic, why.kind}).second)
     spdlog::warn("dropped a message on {} from participant {}: {}: {} (further ones of this kind "
-                 "from it are only counted)",
+                 "from it on this topic are only counted)",
                  topic, sender, why.kind, why.detail);
 }
 

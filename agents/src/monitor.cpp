@@ -35,7 +35,7 @@ struct Monitor::Impl {
     view_ = std::make_unique<LiveView>(s_, !o.plain && ::isatty(STDOUT_FILENO),
                                        o.clock == Clock::kLockstep ? "lockstep" : "realtime",
                                        o.dds.run);
-    dds_ = std::make_unique<Dds>(o.dds, "wingman-monitor");
+    dds_ = std::make_unique<Dds>(for_participant(o.dds, s_.formation, "monitor"), "wingman-monitor");
     status_w_ = dds_->status_writer("");
     control_w_ = dds_->control_writer();
     control_r_ = dds_->control_reader(&notifier_);

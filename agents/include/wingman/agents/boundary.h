@@ -3,7 +3,7 @@
 //
 // What is checked (README.md, "Security", lists it for users):
 //   samples  (wingman/sample/<uav>)  the key is the topic's UAV; stride and size are the
-//            scenario's; 1..kMaxBatch steps; every value finite and |v| <= kMaxMagnitude; each
+//            scenario's; whole steps, at most kMaxValues values; every value finite and |v| <= kMaxMagnitude; each
 //            step's t is exactly step * dt; steps within 0..steps; in lockstep the first step is
 //            the next one expected, in realtime never one already passed nor more than
 //            kMaxAhead steps beyond the reader's own;
@@ -15,7 +15,7 @@
 //   status   (wingman/status/<uav>)  the key is the topic's UAV, a known state, step -1..steps;
 //   control  a known command; RUN_LOST names a UAV of the topology;
 //   credits  (wingman/consumed/...)  both keys are the topic's, step -1..steps.
-// A message that fails is dropped, counted, and logged once per sender and kind of fault, with
+// A message that fails is dropped, counted, and logged once per sender, topic and kind of fault, with
 // the sending participant's GUID (the writer GUID's prefix). It never reaches the MRAC, so it can
 // never turn into a "closed loop diverged" error.
 //
@@ -35,6 +35,7 @@
 #include <map>
 #include <set>
 #include <string>
+#include <tuple>
 
 #include "wingman/agents/dds.h"
 #include "wingman/topology/formation.h"
@@ -81,7 +82,7 @@ std::string participant_of(const eprosima::fastrtps::rtps::GUID_t& writer);
 /// writer. Not thread-safe: used from the thread that takes the samples.
 class Boundary {
  public:
-  /// Drops a message: counts it; logs (warn) the first of each kind from each sender.
+  /// Drops a message: counts it; logs (warn) the first of each kind from each sender on each topic.
   void reject(const std::string& topic, const dds::SampleInfo& info, const Verdict& why);
   /// Single-writer topic: whether `info`'s writer is the topic's writer (the first one accepted;
   /// call accept() once a message of it passed every check). A message of any other writer is
@@ -100,7 +101,7 @@ class Boundary {
   std::map<std::string, eprosima::fastrtps::rtps::GUID_t> writer_;  ///< topic -> its writer
   std::set<std::string> reported_;          ///< topics whose second writer's messages were reported
   std::set<std::string> reported_matched_;  ///< topics whose extra matched writers were reported
-  std::set<std::pair<std::string, std::string>> logged_;            ///< (sender, kind)
+  std::set<std::tuple<std::string, std::string, std::string>> logged_;  ///< (sender, topic, kind)
   std::map<std::string, std::int64_t> by_kind_;
   std::set<std::string> senders_;
   std::int64_t dropped_ = 0;
