@@ -17,8 +17,8 @@
 #     would show there), the samples the monitor had to hold, and the CPU time of agents and
 #     monitor.
 #
-#  4. security: the paper pair, tree15 and a generated 50-UAV tree in lockstep with simple
-#     discovery, without --security and with protection none / sign / encrypt (wingman security
+#  4. security: the paper pair, tree15 and a generated 50-UAV tree in lockstep with static
+#     discovery (the default), without --security and with protection none / sign / encrypt (wingman security
 #     init); the floor's one-way latency and throughput under each protection; a realtime paper
 #     run at 100 Hz without and with encryption (worst step lag, convergence).
 #
@@ -125,13 +125,13 @@ fi
 security() {
   [ -f "$tmp/tree50.yaml" ] || tree 50 "1 ms"
   echo
-  echo "## Security: lockstep, 60 s at dt = 1 ms, simple discovery (--discovery-server none)"
+  echo "## Security: lockstep, 60 s at dt = 1 ms, static discovery (the default of wingman run)"
   printf '%-8s %-8s %9s %10s %10s %10s %9s  %s\n' case security "run [s]" "first [s]" "steady x" \
     "agent CPU" "mon CPU" trajectory
   for c in paper tree15 tree50; do
     "$bin/wingman" sim "$tmp/$c.yaml" --out "$tmp/$c-ssim" > /dev/null || [ $? -eq 1 ]
     for p in off none sign encrypt; do
-      args=(--discovery-server none)
+      args=()
       if [ "$p" != off ]; then
         "$bin/wingman" security init "$tmp/$c.yaml" -o "$tmp/sec-$c-$p" --protection "$p" > /dev/null
         args+=(--security "$tmp/sec-$c-$p")

@@ -65,12 +65,18 @@ endif()
 
 # Across hosts, simulated: network namespaces joined by a bridge, UDP only, simple discovery and
 # a Discovery Server; needs root (fails, never skips, without it). Own domains 55-58.
+# wingman_linkem: delay and loss between network namespaces over TUN devices (tests/linkem.cpp),
+# in place of tc netem, which CI's kernel lacks.
+add_executable(wingman_linkem linkem.cpp)
+target_link_libraries(wingman_linkem PRIVATE CLI11::CLI11)
+wingman_warnings(wingman_linkem)
 add_executable(hosts_test hosts_test.cpp)
 target_link_libraries(hosts_test PRIVATE wingman::util GTest::gtest_main)
 target_compile_definitions(hosts_test PRIVATE
   WINGMAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  WINGMAN_BIN="$<TARGET_FILE:wingman>")
-add_dependencies(hosts_test wingman wingman-agent wingman-monitor)
+  WINGMAN_BIN="$<TARGET_FILE:wingman>"
+  WINGMAN_LINKEM="$<TARGET_FILE:wingman_linkem>")
+add_dependencies(hosts_test wingman wingman-agent wingman-monitor wingman_linkem)
 wingman_warnings(hosts_test)
 gtest_discover_tests(hosts_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 180 RUN_SERIAL TRUE)
 

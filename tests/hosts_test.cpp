@@ -44,6 +44,7 @@ const std::string kBin = fs::path(WINGMAN_BIN).parent_path().string();
 const std::string kWingman = WINGMAN_BIN;
 const std::string kAgent = kBin + "/wingman-agent";
 const std::string kMonitor = kBin + "/wingman-monitor";
+const std::string kLinkem = WINGMAN_LINKEM;
 
 std::string tag(const std::string& name) { return name + "-" + std::to_string(::getpid()); }
 
@@ -227,14 +228,16 @@ struct Spread {
 /// and every agent-monitor link but those of lead, left3 and right3 crosses namespaces.
 /// `dds`: the options given to every agent and to the monitor.
 Spread spread_v7(const Network& net, Children& kids, const fs::path& dir, const std::string& domain,
-                 const std::string& run, const std::vector<std::string>& dds) {
+                 const std::string& run, const std::vector<std::string>& dds,
+                 const fs::path& scenario_file = kSource / "scenarios/v7.yaml",
+                 std::chrono::seconds monitor_timeout = std::chrono::seconds(60)) {
   Spread s;
   std::vector<unsigned long long> tx0, rx0;
   for (int i = 0; i < 3; ++i) {
     tx0.push_back(net.bytes(i, "tx"));
     rx0.push_back(net.bytes(i, "rx"));
   }
-  const std::string scenario = (kSource / "scenarios/v7.yaml").string();
+  const std::string scenario = scenario_file.string();
   std::vector<std::string> m = {kMonitor, "--scenario", scenario, "--domain", domain, "--run", run,
                                 "--out",  (dir / "run").string(), "--plain"};
   m.insert(m.end(), dds.begin(), dds.end());
@@ -245,7 +248,7 @@ Spread spread_v7(const Network& net, Children& kids, const fs::path& dir, const 
     a.insert(a.end(), dds.begin(), dds.end());
     kids.spawn(kV7[k], net.in(static_cast<int>(k % 3), a), dir / (kV7[k] + ".log"));
   }
-  s.monitor_exit = kids.wait("monitor", std::chrono::seconds(60));
+  s.monitor_exit = kids.wait("monitor", monitor_timeout);
   for (const auto& u : kV7) s.agent_exit[u] = kids.wait(u, std::chrono::seconds(20));
   s.monitor_out = read(dir / "monitor.out");
   for (int i = 0; i < 3; ++i) {
@@ -362,16 +365,22 @@ TEST(Hosts, V7AcrossNamespacesWithDiscoveryServerWithoutMulticastIsByteIdentical
 
 /// The host map of spread_v7: the monitor (id 1) in namespace 0, UAV k in namespace k % 3, ids
 /// counted per namespace from 2 (ports are per host, so every host can start at 2).
-std::string v7_hosts(const Network& net, const std::string& leave_out = "") {
-  std::string map = "monitor=" + net.ip(0) + ":1";
+/// The host map of spread_v7's placement; `ip(h)`: the address of namespace h.
+template <class Ip>
+std::string v7_hosts_at(const Ip& ip, const std::string& leave_out = "") {
+  std::string map = "monitor=" + ip(0) + ":1";
   int next[3] = {2, 2, 2};
   for (std::size_t k = 0; k < kV7.size(); ++k) {
     const int h = static_cast<int>(k % 3);
     if (kV7[k] != leave_out)
-      map += "," + kV7[k] + "=" + net.ip(h) + ":" + std::to_string(next[h]);
+      map += "," + kV7[k] + "=" + ip(h) + ":" + std::to_string(next[h]);
     ++next[h];
   }
   return map;
+}
+
+std::string v7_hosts(const Network& net, const std::string& leave_out = "") {
+  return v7_hosts_at([&](int h) { return net.ip(h); }, leave_out);
 }
 
 // Discovery from the topology across namespaces whose bridge drops multicast: every process gets
@@ -455,5 +464,149 @@ TEST(Hosts, LauncherDiscoveryServerAutoIsByteIdenticalAndLeavesNoServer) {
   EXPECT_TRUE(processes_with({"fast-discovery-server", "-l", "127.0.0.1", "-p", port}).empty())
       << "a fast-discovery-server on port " << port << " is still running";
   EXPECT_TRUE(processes_with({"--run", tag("hosts-auto")}).empty());
+  fs::remove_all(dir);
+}
+
+namespace {
+
+/// Waits (bounded) until `file` contains `what`.
+bool wait_for_text(const fs::path& file, const std::string& what, std::chrono::seconds timeout) {
+  const auto end = Clock_t::now() + timeout;
+  while (read(file).find(what) == std::string::npos) {
+    if (Clock_t::now() > end) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  return true;
+}
+
+/// The number after `what` in wingman_linkem's closing line ("forwarded N packets ...,
+/// lost L, ..."), or -1.
+long long linkem_count(const std::string& out, const std::string& what) {
+  const auto line = out.find("linkem: forwarded");
+  if (line == std::string::npos) return -1;
+  const auto at = out.find(what, line);
+  return at == std::string::npos ? -1 : std::atoll(out.c_str() + at + what.size());
+}
+
+/// v7 for `seconds` of simulated time, written into `dir` (the topology path made absolute).
+fs::path short_v7(const fs::path& dir, int seconds) {
+  std::string y = read(kSource / "scenarios/v7.yaml");
+  const auto d = y.find("duration: 90 s");
+  const auto t = y.find("topology: ../topology/");
+  if (d == std::string::npos || t == std::string::npos) throw std::runtime_error("scenarios/v7.yaml changed");
+  y.replace(d, 14, "duration: " + std::to_string(seconds) + " s");
+  y.replace(t, 22, "topology: " + (kSource / "topology").string() + "/");
+  const fs::path out = dir / ("v7_" + std::to_string(seconds) + "s.yaml");
+  std::ofstream(out) << y;
+  return out;
+}
+
+/// Every packet between the three namespaces of `net` through wingman_linkem: the namespaces
+/// get a second address, 10.<subnet>.0.(i+1) on a TUN device, and the relay holds each packet
+/// `delay_ms` and drops it with probability `loss` (tc netem's job; this kernel has no netem).
+/// Bound on a follower's final error norm (SI units and rad) after 30 s of v7 in realtime through
+/// 20 ms / 5 %: measured here 0.0002 - 0.001 (the initial errors are about 2; bench/links.sh
+/// compares with a clean link), so 0.02 fails only a follower that lost its leader.
+constexpr double kRealtimeBound = 0.02;
+
+struct Impaired {
+  std::string ip(int i) const { return "10." + std::to_string(subnet) + ".0." + std::to_string(i + 1); }
+  int subnet;
+};
+
+bool start_linkem(const Network& net, Children& kids, const Impaired& link, const fs::path& out,
+                  const std::string& delay_ms, const std::string& loss) {
+  std::vector<std::string> argv = {kLinkem, "--delay-ms", delay_ms, "--loss", loss, "--seed", "3"};
+  for (int i = 0; i < 3; ++i) argv.insert(argv.end(), {"--ns", net.ns(i) + "=" + link.ip(i)});
+  kids.spawn("linkem", argv, out);
+  return wait_for_text(out, "linkem: ready", std::chrono::seconds(20));
+}
+
+}  // namespace
+
+// A real impaired network: every packet between the hosts is delayed 20 ms one way and lost with
+// probability 5 % (IP fragments of a large message each on their own), so RTPS has to repair
+// what it loses. A lockstep run stays byte-identical to `wingman sim`, only slower.
+TEST(Hosts, V7ThroughDelayAndLossInLockstepIsByteIdenticalToSim) {
+  const fs::path dir = temp_dir("lossy");
+  std::vector<std::string> names;
+  {
+    std::string error;
+    auto net = make_network("l", 3, 61, /*forward_multicast=*/false, error);
+    ASSERT_TRUE(net) << error;
+    names = net->names();
+    Children kids;
+    const Impaired link{161};
+    ASSERT_TRUE(start_linkem(*net, kids, link, dir / "linkem.out", "20", "0.05")) << read(dir / "linkem.out");
+    const fs::path scenario = short_v7(dir, 10);
+    const Spread s = spread_v7(*net, kids, dir, "61", tag("hosts-lossy"),
+                               {"--transport", "udp", "--discovery", "static", "--batch", "64", "--hosts",
+                                v7_hosts_at([&](int h) { return link.ip(h); })},
+                               scenario, std::chrono::seconds(240));
+    EXPECT_EQ(kids.stop("linkem"), "exited with code 0");
+    const std::string relay = read(dir / "linkem.out");
+    ProcessResult sim = wingman::util::run_process({kWingman, "sim", scenario.string(), "--out", (dir / "sim").string()},
+                                                   "", std::chrono::seconds(60));
+    // The monitor ends as the simulator does (10 s: not every follower converged yet).
+    EXPECT_EQ(s.monitor_exit, "exited with code " + std::to_string(sim.exit_code)) << s.monitor_out;
+    for (const auto& [u, e] : s.agent_exit) EXPECT_EQ(e, "exited with code 0") << u << ": " << read(dir / (u + ".log"));
+    const std::string run = read(dir / "run/trajectory.csv");
+    EXPECT_GT(run.size(), 100000u);
+    EXPECT_TRUE(run == read(dir / "sim/trajectory.csv")) << "trajectories differ";
+    // The formation's traffic went through the relay, and it really lost packets.
+    EXPECT_GT(linkem_count(relay, "forwarded "), 1000) << relay;
+    EXPECT_GT(linkem_count(relay, "lost "), 10) << relay;
+    std::cout << "[ hosts    ] lockstep through 20 ms / 5 %: " << relay.substr(relay.find("linkem: forwarded"));
+  }
+  expect_gone(names);
+  EXPECT_TRUE(processes_with({"--run", tag("hosts-lossy")}).empty());
+  fs::remove_all(dir);
+}
+
+// The same impaired network in realtime (rate 1, 100 Hz publishing): samples come late or never,
+// and the followers fly on the newest they have (README, "Faults"). The run completes, no agent
+// fails or diverges, and every follower ends close to its leader.
+TEST(Hosts, V7InRealtimeThroughDelayAndLossCompletesCloseToItsLeaders) {
+  const fs::path dir = temp_dir("lossyrt");
+  std::vector<std::string> names;
+  {
+    std::string error;
+    auto net = make_network("r", 3, 62, /*forward_multicast=*/false, error);
+    ASSERT_TRUE(net) << error;
+    names = net->names();
+    Children kids;
+    const Impaired link{162};
+    ASSERT_TRUE(start_linkem(*net, kids, link, dir / "linkem.out", "20", "0.05")) << read(dir / "linkem.out");
+    const Spread s = spread_v7(*net, kids, dir, "62", tag("hosts-lossyrt"),
+                               {"--transport", "udp", "--discovery", "static", "--clock", "realtime", "--rate",
+                                "1", "--publish-rate", "100", "--hosts",
+                                v7_hosts_at([&](int h) { return link.ip(h); })},
+                               short_v7(dir, 30), std::chrono::seconds(150));
+    EXPECT_EQ(kids.stop("linkem"), "exited with code 0");
+    const std::string relay = read(dir / "linkem.out");
+    // Completed (0: converged, 1: not every follower within tolerance), never failed (2).
+    EXPECT_TRUE(s.monitor_exit == "exited with code 0" || s.monitor_exit == "exited with code 1") << s.monitor_out;
+    EXPECT_EQ(s.monitor_out.find("diverged"), std::string::npos) << s.monitor_out;
+    for (const auto& [u, e] : s.agent_exit) EXPECT_EQ(e, "exited with code 0") << u << ": " << read(dir / (u + ".log"));
+    EXPECT_GT(linkem_count(relay, "lost "), 10) << relay;
+    // Each follower's final error norm against its leader (summary.json): bounded.
+    const std::string summary = read(dir / "run/summary.json");
+    int followers = 0;
+    std::string errors;
+    for (auto at = summary.find("\"final_error_norm\": "); at != std::string::npos;
+         at = summary.find("\"final_error_norm\": ", at + 1)) {
+      const std::string v = summary.substr(at + 20, 24);
+      if (v.rfind("null", 0) == 0) continue;  // the lead
+      ++followers;
+      const double e = std::strtod(v.c_str(), nullptr);
+      EXPECT_LT(e, kRealtimeBound) << summary;
+      errors += " " + std::to_string(e);
+    }
+    EXPECT_EQ(followers, 6) << summary;
+    std::cout << "[ hosts    ] realtime through 20 ms / 5 %: final error norms" << errors << "; "
+              << relay.substr(relay.find("linkem: forwarded"));
+  }
+  expect_gone(names);
+  EXPECT_TRUE(processes_with({"--run", tag("hosts-lossyrt")}).empty());
   fs::remove_all(dir);
 }
