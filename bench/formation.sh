@@ -166,8 +166,8 @@ security() {
   done
 
   echo
-  echo "## Security: realtime, paper pair, 100 Hz publishing (dt = 1 ms, rate 1), 30 s"
-  sed -e "s/duration: [0-9]* s/duration: 30 s/" "$tmp/paper.yaml" > "$tmp/paper-rt.yaml"
+  echo "## Security: realtime, paper pair, 100 Hz publishing (dt = 1 ms, rate 1), 60 s"
+  sed -e "s/duration: [0-9]* s/duration: 60 s/" "$tmp/paper.yaml" > "$tmp/paper-rt.yaml"
   for p in off encrypt; do
     args=()
     [ "$p" = off ] || args=(--security "$tmp/sec-paper-$p")
