@@ -25,6 +25,7 @@
 
 #include "wingman/agents/dds.h"
 #include "wingman/agents/options.h"
+#include "wingman/agents/security.h"
 #include "wingman/scenario/scenario.h"
 #include "errors.h"
 #include "plot_cmd.h"
@@ -241,6 +242,13 @@ int launch(agents::AgentOptions& o, bool discovery_given) {
       o.dds.id_base = claim_id_base(o.dds.domain, static_cast<int>(s.formation.size()) + 2, id_locks);
       agents::for_participant(o.dds, s.formation, "launcher");  // every port fits
     }
+    if (!o.dds.security_dir.empty()) {  // every identity checked before anything starts
+      agents::security::check(agents::security::files(o.dds.security_dir, "launcher"));
+      agents::security::check(agents::security::files(o.dds.security_dir, "monitor"));
+      for (topology::UavIndex i = 0; i < s.formation.size(); ++i)
+        agents::security::check(agents::security::files(
+            o.dds.security_dir, agents::security::uav_identity(s.formation.uav(i).id)));
+    }
   } catch (const std::exception& e) {
     print_error(e);
     return 2;
@@ -277,6 +285,7 @@ int launch(agents::AgentOptions& o, bool discovery_given) {
     }
     agents::DdsOptions mine = o.dds;
     mine.participant_id = o.dds.id_base;
+    mine.identity = "launcher";
     dds = std::make_unique<agents::Dds>(agents::for_participant(mine, s.formation, "launcher"),
                                         "wingman-run");
     stop = dds->control_writer();
@@ -479,6 +488,10 @@ void add_run_command(CLI::App& app, int& exit_code) {
          "--start-timeout", [o](int v) { o->start_timeout = std::chrono::seconds(v); },
          "fail when not every agent is ready after this many seconds (default 120)")
       ->check(CLI::Range(1, 86400));
+  run->add_option("--security", o->dds.security_dir,
+                  "DDS-Security folder (wingman security init): every process authenticates with "
+                  "its own identity; works with --discovery static (default) and simple, not server")
+      ->check(CLI::ExistingDirectory);
   run->add_option("--log-level", o->log_level, "agents' log level (trace..off)");
   run->add_flag("--plain", o->plain, "plain progress lines even on a terminal");
   auto plots = std::make_shared<bool>(false);

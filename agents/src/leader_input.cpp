@@ -17,28 +17,35 @@ using eprosima::fastrtps::types::ReturnCode_t;
 struct LeaderInput::Source {
   topology::UavIndex index = 0;
   std::string id;
+  std::string topic;                        ///< wingman/sample/<id>
   dds::DataReader* reader = nullptr;
   std::unique_ptr<CreditReporter> credits;  ///< lockstep
   std::deque<core::Sample> samples;         ///< steps increasing (lockstep: consecutive)
   core::Sample recorded;                    ///< newest recorded step taken
   bool has_recorded = false;
-  std::int64_t next = 0;                    ///< lockstep: the step its next message must start at
+  std::int64_t next = 0;                    ///< the step its next message must start at (lockstep),
+                                            ///< or start from at least (realtime)
   std::int64_t taken = -1;                  ///< newest step taken
 };
 
 LeaderInput::LeaderInput(Dds& dds, const AgentOptions& o, const scenario::Scenario& s,
                          const SampleCodec& codec, topology::UavIndex me,
                          const std::vector<topology::UavIndex>& sources, Notifier& notifier,
-                         std::function<void()> check_stop)
-    : o_(o), s_(s), codec_(codec), me_(me), notifier_(notifier), check_stop_(std::move(check_stop)) {
+                         std::function<void()> check_stop, Boundary& boundary)
+    : o_(o), s_(s), codec_(codec), me_(me), notifier_(notifier), check_stop_(std::move(check_stop)),
+      boundary_(boundary), expect_{&codec, s.dt, s.steps} {
+  const std::string& my_id = s.formation.uav(me).id;
   for (auto c : sources) {
     auto src = std::make_unique<Source>();
     src->index = c;
     src->id = s.formation.uav(c).id;
+    src->topic = sample_topic(src->id);
     src->reader = dds.sample_reader(src->id, o.clock, &notifier_);
+    // Our credits for c's samples, on our own topic wingman/consumed/<c>/<me> (only we may
+    // write it; only c reads it).
     if (o.clock == Clock::kLockstep)
-      src->credits = std::make_unique<CreditReporter>(dds.consumed_writer(src->id),
-                                                      s.formation.uav(me).id, src->id, s.steps);
+      src->credits = std::make_unique<CreditReporter>(dds.consumed_writer(src->id, my_id), my_id,
+                                                      src->id, s.steps);
     sources_.push_back(std::move(src));
   }
 }
@@ -61,16 +68,44 @@ LeaderInput::Source* LeaderInput::find(topology::UavIndex c) const {
   return nullptr;
 }
 
-bool LeaderInput::take(Source& src) {
+Verdict LeaderInput::check_sequence(const Source& src, std::size_t n) const {
+  const std::int64_t first = in_.first_step(), last = first + static_cast<std::int64_t>(n) - 1;
+  const auto where = [&] {
+    return "steps " + std::to_string(first) + ".." + std::to_string(last) + ", expected " +
+           (o_.clock == Clock::kLockstep ? "" : "from ") + "step " + std::to_string(src.next);
+  };
+  if (o_.clock == Clock::kLockstep ? first != src.next : first < src.next)
+    return {first < src.next ? "going back" : "sequence", where()};
+  if (o_.clock == Clock::kRealtime && last > own_ + kMaxAhead)
+    return {"too far ahead", where() + ", at most " + std::to_string(kMaxAhead) +
+                                 " steps past this UAV's step " + std::to_string(own_)};
+  return {};
+}
+
+std::optional<std::size_t> LeaderInput::take_message(Source& src) {
   dds::SampleInfo info;
-  if (src.reader->take_next_sample(&in_, &info) != ReturnCode_t::RETCODE_OK) return false;
-  if (!info.valid_data) return true;
-  const std::size_t n = codec_.check("UAV " + src.id, in_.stride(), in_.values());
-  if (n == 0) return true;
-  if (in_.first_step() != src.next)
-    throw Failure(fmt::format("UAV {} sent step {}, expected step {}", src.id, in_.first_step(),
-                              src.next));
-  for (std::size_t i = 0; i < n; ++i) {
+  for (;;) {  // bad messages are dropped here: the next one is tried
+    if (src.reader->take_next_sample(&in_, &info) != ReturnCode_t::RETCODE_OK) return std::nullopt;
+    if (!info.valid_data) return 0;
+    boundary_.check_matched(src.topic, src.reader);
+    Verdict v = check_samples(in_, src.id, expect_);
+    if (!v && !boundary_.from_writer(src.topic, info)) continue;
+    if (!v) v = check_sequence(src, in_.values().size() / in_.stride());
+    if (v) {
+      boundary_.reject(src.topic, info, v);
+      continue;
+    }
+    boundary_.accept(src.topic, info);
+    return in_.values().size() / in_.stride();
+  }
+}
+
+bool LeaderInput::take(Source& src) {
+  const auto n = take_message(src);
+  if (!n) return false;
+  if (*n == 0) return true;
+  // take_message checked that the message starts at src.next.
+  for (std::size_t i = 0; i < *n; ++i) {
     core::Sample& x = src.samples.emplace_back();
     codec_.read(in_.values(), i, src.next, x);
     if (s_.recorded(src.next)) {
@@ -80,18 +115,16 @@ bool LeaderInput::take(Source& src) {
     ++src.next;
   }
   src.taken = src.next - 1;
-  if (src.credits) src.credits->taken(src.taken, n);
+  if (src.credits) src.credits->taken(src.taken, *n);
   return true;
 }
 
 bool LeaderInput::take_any(Source& src, sim::LinkModel* model) {
-  dds::SampleInfo info;
-  if (src.reader->take_next_sample(&in_, &info) != ReturnCode_t::RETCODE_OK) return false;
-  if (!info.valid_data) return true;
-  const std::size_t n = codec_.check("UAV " + src.id, in_.stride(), in_.values());
-  for (std::size_t i = 0; i < n; ++i) {
+  const auto n = take_message(src);
+  if (!n) return false;
+  // take_message checked that the message does not go back (gaps are allowed: newest wins).
+  for (std::size_t i = 0; i < *n; ++i) {
     const std::int64_t step = in_.first_step() + static_cast<std::int64_t>(i);
-    if (step <= src.taken) continue;  // older than what we hold: newest wins
     core::Sample& x = src.samples.emplace_back();
     codec_.read(in_.values(), i, step, x);
     if (s_.recorded(step)) {
@@ -99,6 +132,7 @@ bool LeaderInput::take_any(Source& src, sim::LinkModel* model) {
       src.has_recorded = true;
     }
     src.taken = step;
+    src.next = step + 1;
     if (model) model->arrived(me_, src.index, step);
   }
   return true;
@@ -127,7 +161,8 @@ void LeaderInput::wait(topology::UavIndex c, std::int64_t k, const std::function
   }
 }
 
-void LeaderInput::poll_realtime(sim::LinkModel& model) {
+void LeaderInput::poll_realtime(sim::LinkModel& model, std::int64_t own) {
+  own_ = own;
   for (auto& src : sources_)
     while (take_any(*src, &model)) {
     }

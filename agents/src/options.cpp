@@ -53,6 +53,10 @@ void add_common_options(CLI::App& app, AgentOptions& o) {
   app.add_option("--discovery-server", o.dds.discovery_server,
                  "HOST:PORT of a Fast DDS Discovery Server (fastdds discovery -i 0 ...); "
                  "implies --discovery server");
+  app.add_option("--security", o.dds.security_dir,
+                 "DDS-Security folder (wingman security init): authenticate, check permissions and "
+                 "protect traffic; this process uses its own identity in it")
+      ->check(CLI::ExistingDirectory);
   app.add_option("--participant-id", o.dds.participant_id,
                  "RTPS participant id (default: the first free one; with static discovery, the "
                  "host map's)")
@@ -92,6 +96,7 @@ void finish_options(AgentOptions& o) {
       throw std::invalid_argument("--hosts is for --discovery static only");
     parse_hosts(o.dds.hosts);  // refuse a bad map before anything starts
   }
+  check_dds_options(o.dds);
   if (o.dds.run.empty()) o.dds.run = std::filesystem::path(o.scenario).stem().string();
   for (char c : o.dds.run)
     if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.'))
@@ -112,6 +117,7 @@ std::vector<std::string> common_args(const AgentOptions& o, const std::string& s
     a.insert(a.end(), {"--discovery", "static", "--id-base", std::to_string(o.dds.id_base)});
   if (!o.dds.hosts.empty()) a.insert(a.end(), {"--hosts", o.dds.hosts});
   if (!o.log_level.empty()) a.insert(a.end(), {"--log-level", o.log_level});
+  if (!o.dds.security_dir.empty()) a.insert(a.end(), {"--security", o.dds.security_dir});
   return a;
 }
 
