@@ -35,6 +35,7 @@ add_subdirectory(topology)
 add_subdirectory(scenario)
 add_subdirectory(sim)
 add_subdirectory(idl)
+add_subdirectory(web)
 add_subdirectory(agents)
 add_subdirectory(cli)
 

@@ -5,13 +5,14 @@ find_package(spdlog REQUIRED)
 add_library(wingman_dds STATIC src/dds.cpp src/options.cpp)
 add_library(wingman::dds ALIAS wingman_dds)
 target_include_directories(wingman_dds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(wingman_dds PUBLIC wingman::idl wingman::scenario CLI11::CLI11 spdlog::spdlog)
+target_link_libraries(wingman_dds PUBLIC wingman::idl wingman::scenario CLI11::CLI11 spdlog::spdlog
+                                  PRIVATE wingman::web)
 wingman_warnings(wingman_dds)
 
 add_library(wingman_runtime STATIC src/runtime.cpp src/leader_input.cpp src/agent.cpp
-                                   src/monitor.cpp src/live_view.cpp)
+                                   src/monitor.cpp src/live_view.cpp src/web_feed.cpp)
 add_library(wingman::runtime ALIAS wingman_runtime)
-target_link_libraries(wingman_runtime PUBLIC wingman::dds wingman::sim PRIVATE wingman::util)
+target_link_libraries(wingman_runtime PUBLIC wingman::dds wingman::sim PRIVATE wingman::util wingman::web)
 wingman_warnings(wingman_runtime)
 
 add_executable(wingman-agent src/agent_main.cpp)

@@ -31,6 +31,7 @@
 #include "wingman/agents/options.h"
 #include "wingman/scenario/scenario.h"
 #include "wingman/util/process.h"
+#include "wingman/web/live_server.h"
 
 namespace wingman::cli {
 namespace fs = std::filesystem;
@@ -160,9 +161,23 @@ std::string compose_text(const ComposeOptions& o, const scenario::Scenario& s) {
   std::vector<std::string> monitor = {"wingman-monitor"};
   monitor.insert(monitor.end(), args.begin(), args.end());
   monitor.insert(monitor.end(), {"--out", kRecordsDir.string(), "--plain"});
+  std::string published;  // --http: the monitor serves inside its container, the port is published
+  if (!o.agent.http.empty()) {
+    const web::Options w = web::parse_listen(o.agent.http, "--http");
+    if (w.port == 0)
+      throw std::invalid_argument("--http " + o.agent.http + ": a compose file needs a fixed port");
+    const std::string port = std::to_string(w.port);
+    // On the bridge network the monitor listens on every address of its container; the compose
+    // tool publishes the port on the host address asked for (default 127.0.0.1).
+    monitor.insert(monitor.end(), {"--http", host ? o.agent.http : "0.0.0.0:" + port});
+    if (o.agent.http_keep) monitor.push_back("--http-keep");
+    const bool v6 = w.address.find(':') != std::string::npos;
+    if (!host) published = (v6 ? "[" + w.address + "]" : w.address) + ":" + port + ":" + port;
+  }
   auto monitor_volumes = inputs;
   monitor_volumes.push_back(records_host.string() + ":" + kRecordsDir.string());
   service("monitor", monitor, monitor_volumes);
+  if (!published.empty()) y << "    ports:\n      - " << quoted(published) << "\n";
 
   std::set<std::string> names = {"monitor"};
   for (topology::UavIndex i : s.formation.topological_order()) {
@@ -263,6 +278,7 @@ void add_compose_command(CLI::App& app, int& exit_code) {
   c->add_option("--user", o->user,
                 "UID:GID the containers run as (e.g. $(id -u):$(id -g) with Docker, so the "
                 "records belong to you; leave empty with rootless podman)");
+  agents::add_http_options(*c, o->agent);
   c->callback([o, &exit_code] { exit_code = write_compose(*o); });
 }
 

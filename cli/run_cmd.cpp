@@ -227,6 +227,7 @@ int launch(agents::AgentOptions& o) {
     int next_id = 1;
     margs.insert(margs.end(), {"--out", dir, "--participant-id", std::to_string(next_id++)});
     if (o.plain) margs.push_back("--plain");
+    for (const auto& a : agents::http_args(o)) margs.push_back(a);
     monitor_pid = util::spawn(margs, "");
     children[monitor_pid] = Child{"monitor", "", true, false, 0, {}};
     order.push_back(monitor_pid);
@@ -257,7 +258,8 @@ int launch(agents::AgentOptions& o) {
       stop_all(SIGINT);
       forwarded = true;
     }
-    if (Clock_t::now() > deadline && failure.empty()) {
+    // --http-keep: the monitor serves after the run until interrupted; no deadline then.
+    if (!o.http_keep && Clock_t::now() > deadline && failure.empty()) {
       failure = "the run did not end within its deadline";
       std::cerr << "error: " << failure << '\n';
       stop_all(SIGTERM);
@@ -390,6 +392,7 @@ void add_run_command(CLI::App& app, int& exit_code) {
       ->check(CLI::Range(1, 86400));
   run->add_option("--log-level", o->log_level, "agents' log level (trace..off)");
   run->add_flag("--plain", o->plain, "plain progress lines even on a terminal");
+  agents::add_http_options(*run, *o);
   auto plots = std::make_shared<bool>(false);
   run->add_flag("--plots", *plots, "also write figures (wingman plot) in OUT/plots");
   run->callback([o, plots, &exit_code] {

@@ -14,6 +14,7 @@
 #include "wingman/sim/links.h"
 #include "wingman/sim/sim.h"
 #include "wingman/util/process.h"
+#include "web_feed.h"
 
 namespace wingman::agents {
 
@@ -34,6 +35,7 @@ struct Monitor::Impl {
     view_ = std::make_unique<LiveView>(s_, !o.plain && ::isatty(STDOUT_FILENO),
                                        o.clock == Clock::kLockstep ? "lockstep" : "realtime",
                                        o.dds.run);
+    if (!o.http.empty()) web_ = std::make_unique<WebFeed>(s_, o.http, o.http_keep, o.clock == Clock::kLockstep ? "lockstep" : "realtime");
     dds_ = std::make_unique<Dds>(o.dds, "wingman-monitor");
     status_w_ = dds_->status_writer();
     status_r_ = dds_->status_reader(&notifier_);
@@ -112,6 +114,7 @@ struct Monitor::Impl {
     publish_status(status_w_, "monitor", code == 2 ? msg::AGENT_FAILED : msg::AGENT_DONE, s_.steps,
                    info.error);
     control_w_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
+    if (web_) web_->finish(info.error, [] { return stop_requested(); });
     return code;
   }
 
@@ -371,6 +374,7 @@ struct Monitor::Impl {
         }
         tracker.observe_against(k, samples, refs, &last_outside_);
         writer.write(k, samples);
+        if (web_) web_->observe(k, samples, state_, events_);
         info.last_step = k;
         for (topology::UavIndex i = 0; i < n; ++i)
           if (samples[i]) queues_[i].pop_front();
@@ -436,6 +440,7 @@ struct Monitor::Impl {
   std::size_t unplanned_ = 0;               ///< UAVs lost without a plan (launcher's notices)
   std::unique_ptr<LiveView> view_;
   std::vector<sim::Event> events_;  ///< the run's events so far
+  std::unique_ptr<WebFeed> web_;    ///< --http
   std::int64_t held_ = 0;
 };
 

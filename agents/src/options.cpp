@@ -6,6 +6,8 @@
 
 #include <filesystem>
 
+#include "wingman/web/live_server.h"
+
 namespace wingman::agents {
 
 void add_common_options(CLI::App& app, AgentOptions& o) {
@@ -58,9 +60,27 @@ void add_monitor_options(CLI::App& app, AgentOptions& o) {
   add_common_options(app, o);
   app.add_option("--out", o.out, "output folder for trajectory.csv and summary.json (default out/<scenario>)");
   app.add_flag("--plain", o.plain, "plain line-per-interval progress even on a terminal");
+  add_http_options(app, o);
+}
+
+void add_http_options(CLI::App& app, AgentOptions& o) {
+  app.add_option("--http", o.http,
+                 "[ADDR:]PORT: serve a live dashboard and the Foxglove WebSocket protocol there "
+                 "(default address 127.0.0.1; port 0: any free port; default: off)");
+  app.add_flag("--http-keep", o.http_keep,
+               "with --http: keep serving after the run has ended, until interrupted");
+}
+
+std::vector<std::string> http_args(const AgentOptions& o) {
+  std::vector<std::string> a;
+  if (!o.http.empty()) a = {"--http", o.http};
+  if (o.http_keep) a.push_back("--http-keep");
+  return a;
 }
 
 void finish_options(AgentOptions& o) {
+  if (!o.http.empty()) web::parse_listen(o.http, "--http");  // a clear error before anything starts
+  if (o.http_keep && o.http.empty()) throw std::invalid_argument("--http-keep needs --http [ADDR:]PORT");
   if (!o.dds.discovery_server.empty()) parse_server_address(o.dds.discovery_server, "--discovery-server");
   if (o.dds.run.empty()) o.dds.run = std::filesystem::path(o.scenario).stem().string();
   for (char c : o.dds.run)

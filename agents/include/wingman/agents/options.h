@@ -23,6 +23,8 @@ struct AgentOptions {
   std::chrono::seconds start_timeout{120};  ///< not all ready / started within this: fail
   std::string log_level;    ///< spdlog level; empty: SPDLOG_LEVEL or info
   bool plain = false;       ///< monitor: line-per-interval output even on a terminal
+  std::string http;         ///< monitor: "[ADDR:]PORT" to serve the dashboard on; empty: off
+  bool http_keep = false;   ///< monitor: keep serving after the run until interrupted
 };
 
 /// --scenario, --domain, --run, --clock, --rate, --batch, --transport, --stall-timeout,
@@ -30,6 +32,10 @@ struct AgentOptions {
 void add_common_options(CLI::App& app, AgentOptions& o);
 void add_agent_options(CLI::App& app, AgentOptions& o);
 void add_monitor_options(CLI::App& app, AgentOptions& o);
+/// --http [ADDR:]PORT and --http-keep (the monitor's, and passed through by the launchers).
+void add_http_options(CLI::App& app, AgentOptions& o);
+/// The arguments of add_http_options that reproduce `o` (empty when --http is off).
+std::vector<std::string> http_args(const AgentOptions& o);
 
 /// Resolves defaults after parsing: the run id defaults to the scenario file's stem, so that
 /// agents and a monitor started by hand without --run agree. Throws std::invalid_argument.

@@ -1,0 +1,51 @@
+// The monitor's side of `--http`: turns the records it follows into web::Snapshot updates (at
+// most 10 a second, and always the last step) and events for web::LiveServer.
+#pragma once
+
+#include <chrono>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "wingman/agents/dds.h"
+#include "wingman/core/uav.h"
+#include "wingman/scenario/scenario.h"
+#include "wingman/sim/sim.h"
+#include "wingman/web/live_server.h"
+
+namespace wingman::agents {
+
+class WebFeed {
+ public:
+  /// Serves on `listen` ("[ADDR:]PORT") and prints the URL on stdout. Throws like
+  /// web::parse_listen and web::LiveServer.
+  WebFeed(const scenario::Scenario& s, const std::string& listen, bool keep, std::string mode);
+
+  /// The samples of recorded step k (indexed like the formation), every UAV's state, and the
+  /// run's events so far (those not seen before are sent; a "switch" re-parents its `uav` to
+  /// `to`, a "lost" UAV is shown lost).
+  void observe(std::int64_t k, const std::vector<const core::Sample*>& samples,
+               const std::vector<msg::AgentState>& state, const std::vector<sim::Event>& events);
+  /// The run has ended (`error` empty: completed). With keep-serving, serves until `stop()`.
+  void finish(const std::string& error, const std::function<bool()>& stop);
+
+ private:
+  web::Snapshot snapshot(std::int64_t k, const std::vector<const core::Sample*>& samples,
+                         const std::vector<msg::AgentState>& state);
+
+  const scenario::Scenario& s_;
+  bool keep_;
+  std::string mode_;
+  std::unique_ptr<web::LiveServer> server_;
+  std::vector<std::optional<topology::UavIndex>> leader_;  ///< current leader per UAV
+  std::vector<char> lost_;                                 ///< per UAV: a "lost" event came
+  std::size_t events_seen_ = 0;
+  std::vector<char> inside_;                               ///< per follower: within tolerance
+  std::chrono::steady_clock::time_point start_, next_;
+  bool started_ = false;
+  web::Snapshot last_;
+};
+
+}  // namespace wingman::agents

@@ -1,0 +1,216 @@
+// wingman dashboard: the formation as its graph (Graphviz layout by @viz-js/viz), coloured live by
+// each UAV's tracking error; progress; a log-scale plot of every follower's error norm; details
+// of one UAV; events. Data: GET /api/formation once, then the WebSocket /ws (JSON snapshots, at
+// most 10 a second, and events). Everything is served by the monitor itself.
+"use strict";
+
+const GREEN = "#9be39b", ORANGE = "#ffc46b", RED = "#ff7b7b";  // as `wingman plot`'s topology figure
+const NO_DATA = "#dbe9f6", LEAD = "gold", FAILED = "#9a9a9a";
+const N_WORST = 5;
+const MAX_POINTS = 3000;
+const PALETTE = ["#d62728", "#1f77b4", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#e377c2"];
+
+// State shared with tests (puppeteer reads window.wingman).
+const W = window.wingman = {
+  status: "connecting", snapshots: 0, nodes: 0, colours: {}, last: null, events: [],
+};
+let F = null;              // /api/formation
+let nodeShapes = {};       // id -> [svg shapes]
+let nodeGroups = {};       // id -> <g>
+let edgeGroups = {};       // "a->b" -> <g>
+let selected = null;
+let plot = null, followers = [], plotData = null, worstNow = [];
+let tolIndex = [];
+
+const $ = (id) => document.getElementById(id);
+
+function display(unit) {
+  if (unit === "rad") return ["deg", 180 / Math.PI];
+  if (unit === "rad/s") return ["deg/s", 180 / Math.PI];
+  return [unit, 1];
+}
+function fmt(v, digits = 4) {
+  if (v === undefined || v === null || Number.isNaN(v)) return "-";
+  const a = Math.abs(v);
+  if (a !== 0 && (a < 1e-3 || a >= 1e5)) return v.toExponential(digits - 1);
+  return v.toPrecision(digits).replace(/\.?0+$/, "");
+}
+
+function colourOf(u) {
+  if (u.status === "failed" || u.status === "lost") return FAILED;
+  if (F && u.id === F.lead) return LEAD;
+  if (!u.has_data || !u.e) return NO_DATA;
+  if (u.c) return GREEN;
+  let ratio = 0;
+  for (let k = 0; k < u.e.length; ++k) ratio = Math.max(ratio, Math.abs(u.e[k]) / tolIndex[k]);
+  return ratio < 10 ? ORANGE : RED;
+}
+
+async function drawGraph() {
+  const viz = await Viz.instance();
+  const svg = viz.renderSVGElement(F.dot);
+  const box = $("graph");
+  box.textContent = "";
+  box.appendChild(svg);
+  for (const g of svg.querySelectorAll("g.node")) {
+    const id = g.querySelector("title").textContent;
+    g.dataset.uav = id;
+    nodeGroups[id] = g;
+    nodeShapes[id] = Array.from(g.querySelectorAll("ellipse, polygon"));
+    g.addEventListener("click", () => select(id));
+  }
+  for (const g of svg.querySelectorAll("g.edge")) {
+    const t = g.querySelector("title").textContent;  // "a->b"
+    edgeGroups[t] = g;
+  }
+  W.nodes = Object.keys(nodeGroups).length;
+}
+
+function setupPlot() {
+  followers = F.uavs.filter((u) => u.leader !== null).map((u) => u.id);
+  const series = [{ label: "t [s]" }];
+  followers.forEach((id, i) => series.push({
+    label: id,
+    stroke: (u, s) => {
+      const w = worstNow.indexOf(followers[s - 1]);
+      return w >= 0 ? PALETTE[w % PALETTE.length] : "rgba(110,110,110,0.35)";
+    },
+    width: 1,
+    spanGaps: true,
+    points: { show: false },
+  }));
+  plotData = [[]].concat(followers.map(() => []));
+  const box = $("plot");
+  plot = new uPlot({
+    width: Math.max(400, box.clientWidth - 10),
+    height: 260,
+    series,
+    legend: { show: false },
+    scales: { x: { time: false }, y: { distr: 3 } },
+    axes: [{ label: "sim time [s]" }, { label: "|e| [SI]" }],
+  }, plotData, box);
+  window.addEventListener("resize", () => plot.setSize({ width: Math.max(400, box.clientWidth - 10), height: 260 }));
+}
+
+function addPoint(s) {
+  const last = plotData[0].length ? plotData[0][plotData[0].length - 1] : -1;
+  if (s.step < 0 || s.t <= last) return;
+  const byId = {};
+  for (const u of s.uavs) byId[u.id] = u;
+  plotData[0].push(s.t);
+  followers.forEach((id, i) => {
+    const u = byId[id];
+    plotData[i + 1].push(u && u.e ? Math.max(u.en, 1e-15) : null);
+  });
+  if (plotData[0].length > MAX_POINTS)  // keep the whole run, at half the resolution
+    plotData = plotData.map((a) => a.filter((_, k) => k % 2 === 0 || k === a.length - 1));
+  const ranked = s.uavs.filter((u) => u.e).sort((a, b) => b.en - a.en).slice(0, N_WORST);
+  worstNow = ranked.map((u) => u.id);
+  plot.setData(plotData);
+  $("worst").innerHTML = "worst now: " + ranked.map((u, i) =>
+    `<span style="color:${PALETTE[i % PALETTE.length]}" data-uav="${u.id}">${u.id} ${fmt(u.en, 3)}</span>`).join("");
+  for (const el of $("worst").querySelectorAll("span")) el.addEventListener("click", () => select(el.dataset.uav));
+}
+
+function applySnapshot(s) {
+  W.snapshots += 1;
+  W.last = s;
+  W.status = s.status;
+  $("status").textContent = s.status + (s.keep_serving && s.status !== "running" && s.status !== "waiting" ? " (kept serving)" : "");
+  $("status").className = "pill " + s.status;
+  $("mode").textContent = s.mode ? s.mode : "";
+  const frac = s.steps > 0 && s.step >= 0 ? s.step / s.steps : 0;
+  $("bar").style.width = (100 * frac).toFixed(1) + "%";
+  $("simtime").textContent = s.step >= 0 ? s.t.toFixed(2) + " / " + F.duration.toFixed(2) : "-";
+  $("step").textContent = s.step >= 0 ? s.step + " / " + s.steps : "-";
+  $("rtf").textContent = s.rtf > 0 ? fmt(s.rtf, 3) : "-";
+  let conv = 0, fol = 0;
+  for (const u of s.uavs) {
+    if (u.leader) { fol += 1; if (u.c) conv += 1; }
+    const colour = colourOf(u);
+    const seen = W.colours[u.id] || (W.colours[u.id] = []);
+    if (seen[seen.length - 1] !== colour) seen.push(colour);
+    for (const shape of nodeShapes[u.id] || []) shape.setAttribute("fill", colour);
+    if (nodeGroups[u.id]) nodeGroups[u.id].dataset.colour = colour;
+  }
+  // The current leader's link is drawn bold (it may be a backup link after a re-parenting).
+  for (const g of Object.values(edgeGroups)) g.classList.remove("active");
+  for (const u of s.uavs) if (u.leader && edgeGroups[u.leader + "->" + u.id]) edgeGroups[u.leader + "->" + u.id].classList.add("active");
+  $("conv").textContent = conv + " of " + fol;
+  if (s.uavs.length) addPoint(s);
+  if (selected) showDetails(selected);
+}
+
+function select(id) {
+  if (selected && nodeGroups[selected]) nodeGroups[selected].classList.remove("selected");
+  selected = id;
+  if (nodeGroups[id]) nodeGroups[id].classList.add("selected");
+  showDetails(id);
+}
+
+function showDetails(id) {
+  const s = W.last;
+  const box = $("details");
+  if (!s) return;
+  const u = s.uavs.find((v) => v.id === id);
+  if (!u) return;
+  const l = u.leader ? s.uavs.find((v) => v.id === u.leader) : null;
+  let h = `<h2>${id} <small>${u.leader ? "leader " + u.leader : "the lead"} · ${u.status}` +
+          (u.e ? ` · |e| = ${fmt(u.en, 3)} · ${u.c ? "within tolerance" : "outside tolerance"}` : "") + `</small></h2>`;
+  if (!u.has_data) { box.innerHTML = h + `<p class="hint">no sample yet</p>`; return; }
+  h += `<table><tr><th>state</th><th>unit</th><th>${id}</th><th>${u.leader || ""}</th><th>error</th><th>tolerance</th></tr>`;
+  F.states.forEach((st, k) => {
+    const [unit, f] = display(st.unit);
+    const e = u.e ? u.e[k] : null;
+    const cls = e === null ? "" : (Math.abs(e) <= st.tolerance ? "in" : "out");
+    h += `<tr><td>${st.name}</td><td>${unit}</td><td>${fmt(u.x[k] * f)}</td><td>${l && l.x ? fmt(l.x[k] * f) : ""}</td>` +
+         `<td class="${cls}">${e === null ? "" : fmt(e * f)}</td><td>${fmt(st.tolerance * f)}</td></tr>`;
+  });
+  h += `</table><table><tr><th>input</th><th>unit</th><th>${id}</th><th>${u.leader || ""}</th></tr>`;
+  F.inputs.forEach((inp, k) => {
+    const [unit, f] = display(inp.unit);
+    h += `<tr><td>${inp.name}</td><td>${unit}</td><td>${fmt(u.u[k] * f)}</td><td>${l && l.u ? fmt(l.u[k] * f) : ""}</td></tr>`;
+  });
+  h += `</table><table><tr><th>channel</th><th>gain norm ||&Theta;||<sub>F</sub></th></tr>`;
+  F.channels.forEach((c, k) => { h += `<tr><td>${c}</td><td>${fmt(u.g[k])}</td></tr>`; });
+  box.innerHTML = h + "</table>";
+}
+
+function addEvent(e) {
+  W.events.push(e);
+  const li = document.createElement("li");
+  const who = e.uav ? ` ${e.uav}` : "";
+  const link = e.from || e.to ? ` (${e.from || "-"} → ${e.to || "-"})` : "";
+  li.textContent = `t = ${e.t.toFixed(2)} s  ${e.kind}${who}${link}${e.detail ? ": " + e.detail : ""}`;
+  $("events").prepend(li);
+  while ($("events").children.length > 500) $("events").lastChild.remove();
+}
+
+function connect() {
+  const ws = new WebSocket(`ws://${location.host}/ws`);
+  ws.onmessage = (m) => {
+    const msg = JSON.parse(m.data);
+    if (msg.type === "snapshot") applySnapshot(msg);
+    else if (msg.type === "event") addEvent(msg);
+  };
+  ws.onclose = () => {
+    const ended = W.status === "completed" || W.status === "failed";
+    $("status").textContent = ended ? W.status + " (monitor ended)" : "disconnected";
+    $("status").className = "pill " + (ended ? W.status : "disconnected");
+    if (!ended) setTimeout(connect, 2000);
+  };
+}
+
+async function main() {
+  const r = await fetch("/api/formation");
+  F = await r.json();
+  tolIndex = F.states.map((s) => s.tolerance);
+  document.title = "wingman: " + F.name;
+  $("title").textContent = `wingman: ${F.name} (${F.uavs.length} UAVs)`;
+  $("nworst").textContent = N_WORST;
+  await drawGraph();
+  setupPlot();
+  connect();
+}
+
+main().catch((e) => { $("graph").textContent = "error: " + e; console.error(e); });

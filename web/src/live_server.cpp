@@ -1,0 +1,874 @@
+#include "wingman/web/live_server.h"
+
+#include <algorithm>
+#include <atomic>
+#include <boost/asio.hpp>
+#include <boost/beast/core.hpp>
+#include <boost/beast/http.hpp>
+#include <boost/beast/websocket.hpp>
+#include <cmath>
+#include <condition_variable>
+#include <deque>
+#include <future>
+#include <list>
+#include <map>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <stdexcept>
+#include <thread>
+
+#include "assets.h"
+#include "wingman/topology/generate.h"
+
+namespace wingman::web {
+
+namespace beast = boost::beast;
+namespace http = beast::http;
+namespace websocket = beast::websocket;
+namespace net = boost::asio;
+using tcp = net::ip::tcp;
+using json = nlohmann::json;
+using SteadyClock = std::chrono::steady_clock;
+
+namespace {
+
+constexpr std::size_t kHeaderLimit = 8192;      ///< request header bytes; more: 431
+constexpr std::size_t kBodyLimit = 1024;        ///< request body bytes; more: 413
+constexpr std::size_t kWsMessageMax = 64 << 10;  ///< one client WebSocket message [bytes]
+constexpr double kClientBurst = 1000;           ///< client messages in a burst at most
+constexpr double kClientRate = 200;             ///< client messages per second, sustained
+constexpr const char* kFoxglove = "foxglove.websocket.v1";
+
+std::uint16_t parse_port(const std::string& p, const std::string& what, const std::string& text) {
+  if (p.empty() || p.size() > 5 || p.find_first_not_of("0123456789") != std::string::npos ||
+      std::stoul(p) > 65535)
+    throw std::invalid_argument(what + " " + text + ": the port must be a number 0..65535 "
+                                "(0: any free port), as [ADDR:]PORT");
+  return static_cast<std::uint16_t>(std::stoul(p));
+}
+
+/// True when the comma-separated header value lists `token`.
+bool lists(std::string_view header, std::string_view token) {
+  while (!header.empty()) {
+    const auto comma = header.find(',');
+    std::string_view item = header.substr(0, comma);
+    while (!item.empty() && item.front() == ' ') item.remove_prefix(1);
+    while (!item.empty() && item.back() == ' ') item.remove_suffix(1);
+    if (item == token) return true;
+    if (comma == std::string_view::npos) break;
+    header.remove_prefix(comma + 1);
+  }
+  return false;
+}
+
+/// JSON text; invalid UTF-8 in a string is replaced, never thrown.
+std::string text(const json& j) { return j.dump(-1, ' ', false, json::error_handler_t::replace); }
+
+json named(const std::vector<std::string>& names, const std::vector<double>& v) {
+  json o = json::object();
+  for (std::size_t k = 0; k < names.size() && k < v.size(); ++k) o[names[k]] = v[k];
+  return o;
+}
+
+json number_schema(const std::vector<std::string>& names, const std::string& what,
+                   const std::vector<std::string>* units) {
+  json props = json::object();
+  for (std::size_t k = 0; k < names.size(); ++k) {
+    json p = {{"type", "number"}};
+    std::string d = what + " " + names[k];
+    if (units && k < units->size()) d += " [" + (*units)[k] + "]";
+    p["description"] = d;
+    props[names[k]] = p;
+  }
+  return {{"type", "object"}, {"properties", props}, {"required", names}};
+}
+
+}  // namespace
+
+Options parse_listen(const std::string& text, const std::string& what, Options base) {
+  std::string addr, port = text;
+  if (!text.empty() && text.front() == '[') {
+    const auto close = text.find(']');
+    if (close == std::string::npos || close + 1 >= text.size() || text[close + 1] != ':')
+      throw std::invalid_argument(what + " " + text + ": expected [IPV6]:PORT");
+    addr = text.substr(1, close - 1);
+    port = text.substr(close + 2);
+  } else if (const auto colon = text.find(':'); colon != std::string::npos) {
+    if (text.find(':', colon + 1) != std::string::npos)
+      throw std::invalid_argument(what + " " + text + ": write an IPv6 address as [ADDR]:PORT");
+    addr = text.substr(0, colon);
+    port = text.substr(colon + 1);
+    if (addr.empty()) throw std::invalid_argument(what + " " + text + ": empty address before ':'");
+  }
+  base.port = parse_port(port, what, text);
+  if (!addr.empty()) {
+    if (addr == "localhost") addr = "127.0.0.1";
+    boost::system::error_code ec;
+    net::ip::make_address(addr, ec);
+    if (ec)
+      throw std::invalid_argument(what + " " + text + ": '" + addr +
+                                  "' is not an IP address (e.g. 127.0.0.1, 0.0.0.0, [::1])");
+    base.address = addr;
+  }
+  return base;
+}
+
+class HttpSession;
+class WsSession;
+
+struct LiveServer::Impl {
+  Impl(const scenario::Scenario& s, Options o);
+  void start();
+  void stop();
+
+  // --- any thread ---
+  void post_flush();
+  void add_in_flight(std::int64_t d) {
+    std::lock_guard<std::mutex> l(m);
+    in_flight += d;
+    if (in_flight <= 0 && !posted) cv.notify_all();
+  }
+
+  // --- server thread ---
+  void accept();
+  void flush();
+  void broadcast_snapshot(const Snapshot& s);
+  std::string snapshot_json(const Snapshot& s) const;
+  std::string event_json(const Event& e) const;
+  void prune();
+
+  const scenario::Scenario& s;
+  Options o;
+
+  // Shared with the callers of update()/event()/finish(); guarded by m. Declared before ioc:
+  // sessions destroyed with ioc's handlers still reach them.
+  mutable std::mutex m;
+  std::condition_variable cv;
+  std::optional<Snapshot> pending;
+  std::vector<Event> pending_events;
+  bool posted = false;         ///< a flush is posted and has not run yet
+  std::int64_t in_flight = 0;  ///< messages queued or being written, over every client
+
+  struct Counters {
+    std::atomic<std::uint64_t> connections{0}, open{0}, refused{0}, bad_requests{0}, dropped{0},
+        updates_sent{0};
+  } counters;
+
+  net::io_context ioc{1};
+  std::optional<net::executor_work_guard<net::io_context::executor_type>> work;
+  tcp::acceptor acceptor{ioc};
+  net::steady_timer accept_retry{ioc};
+  std::thread thread;
+  std::future<void> ended;
+  std::uint16_t bound_port = 0;
+
+  // Server thread only.
+  std::string formation;          ///< /api/formation
+  std::string server_info, advertise;  ///< Foxglove: sent to every new client
+  std::string latest;             ///< the newest snapshot, dashboard JSON
+  std::int64_t latest_ns = 0;     ///< its sim time [ns]
+  std::vector<std::shared_ptr<const std::string>> channel_latest;  ///< per Foxglove channel
+  std::deque<std::shared_ptr<const std::string>> events;          ///< dashboard JSON, bounded
+  std::list<std::weak_ptr<WsSession>> sessions;
+  std::list<std::weak_ptr<HttpSession>> http_sessions;  ///< to close them on stop()
+};
+
+/// One WebSocket client: the dashboard's stream (/ws) or a Foxglove client.
+class WsSession : public std::enable_shared_from_this<WsSession> {
+ public:
+  WsSession(LiveServer::Impl& srv, beast::tcp_stream&& stream, bool foxglove)
+      : srv_(srv), ws_(std::move(stream)), foxglove_(foxglove) {}
+  ~WsSession() {
+    srv_.add_in_flight(-static_cast<std::int64_t>(queue_.size()));
+    --srv_.counters.open;
+  }
+
+  void start(http::request<http::string_body> req) {
+    beast::get_lowest_layer(ws_).expires_never();
+    ws_.set_option(websocket::stream_base::timeout::suggested(beast::role_type::server));
+    ws_.read_message_max(kWsMessageMax);
+    const bool fg = foxglove_;
+    ws_.set_option(websocket::stream_base::decorator([fg](websocket::response_type& r) {
+      r.set(http::field::server, "wingman-monitor");
+      if (fg) r.set(http::field::sec_websocket_protocol, kFoxglove);
+    }));
+    ws_.async_accept(req, [self = shared_from_this()](beast::error_code ec) { self->on_accept(ec); });
+  }
+
+  bool foxglove() const { return foxglove_; }
+  bool closed() const { return closed_; }
+
+  /// Queues one message; over the queue bound the client is disconnected.
+  void send(std::shared_ptr<const std::string> data, bool binary) {
+    if (closed_) return;
+    if (queued_bytes_ + data->size() > srv_.o.max_queue_bytes) {
+      ++srv_.counters.dropped;
+      return close();
+    }
+    queued_bytes_ += data->size();
+    queue_.push_back({std::move(data), binary});
+    srv_.add_in_flight(1);
+    if (!writing_) write_next();
+  }
+
+  /// Foxglove: the subscription to channel `c` (index into channel_latest), if any.
+  std::optional<std::uint32_t> subscription(std::size_t c) const {
+    if (c < sub_of_channel_.size() && sub_of_channel_[c] >= 0)
+      return static_cast<std::uint32_t>(sub_of_channel_[c]);
+    return std::nullopt;
+  }
+
+  /// Foxglove Message Data: opcode 0x01, subscription id (u32 LE), timestamp (u64 LE) [ns],
+  /// then the message (JSON).
+  void send_message(std::uint32_t sub, std::int64_t ns, const std::string& payload) {
+    auto frame = std::make_shared<std::string>();
+    frame->reserve(13 + payload.size());
+    frame->push_back('\x01');
+    for (int b = 0; b < 4; ++b) frame->push_back(static_cast<char>((sub >> (8 * b)) & 0xff));
+    const auto t = static_cast<std::uint64_t>(std::max<std::int64_t>(ns, 0));
+    for (int b = 0; b < 8; ++b) frame->push_back(static_cast<char>((t >> (8 * b)) & 0xff));
+    frame->append(payload);
+    send(std::move(frame), true);
+  }
+
+  void close() {
+    if (closed_) return;
+    closed_ = true;
+    beast::error_code ec;
+    beast::get_lowest_layer(ws_).socket().shutdown(tcp::socket::shutdown_both, ec);
+    beast::get_lowest_layer(ws_).socket().close(ec);
+  }
+
+ private:
+  struct Out {
+    std::shared_ptr<const std::string> data;
+    bool binary;
+  };
+
+  void on_accept(beast::error_code ec) {
+    if (ec) return close();
+    srv_.sessions.push_back(weak_from_this());
+    if (foxglove_) {
+      send(std::make_shared<const std::string>(srv_.server_info), false);
+      send(std::make_shared<const std::string>(srv_.advertise), false);
+    } else {
+      for (const auto& e : srv_.events) send(e, false);
+      send(std::make_shared<const std::string>(srv_.latest), false);
+    }
+    read();
+  }
+
+  void read() {
+    ws_.async_read(in_, [self = shared_from_this()](beast::error_code ec, std::size_t) {
+      self->on_read(ec);
+    });
+  }
+
+  void on_read(beast::error_code ec) {
+    if (ec) return close();  // closed by the client, too large, timeout: all end the session
+    // A token bucket on client messages: a flood ends the session.
+    const auto now = SteadyClock::now();
+    tokens_ = std::min(kClientBurst, tokens_ + kClientRate * std::chrono::duration<double>(now - last_).count());
+    last_ = now;
+    if ((tokens_ -= 1) < 0) {
+      ++srv_.counters.dropped;
+      return close();
+    }
+    if (foxglove_ && ws_.got_text()) handle(beast::buffers_to_string(in_.data()));
+    in_.consume(in_.size());
+    if (!closed_) read();
+  }
+
+  void status(int level, const std::string& message) {
+    send(std::make_shared<const std::string>(
+             json{{"op", "status"}, {"level", level}, {"message", message}}.dump()),
+         false);
+  }
+
+  /// Foxglove client operations: subscribe and unsubscribe; anything else gets a status.
+  void handle(const std::string& text) {
+    const json j = json::parse(text, nullptr, false);
+    if (j.is_discarded() || !j.is_object() || !j.contains("op") || !j["op"].is_string())
+      return status(2, "expected a JSON object with a string 'op'");
+    const std::string op = j["op"].get<std::string>();
+    sub_of_channel_.resize(srv_.channel_latest.size(), -1);
+    if (op == "subscribe" && j.contains("subscriptions") && j["subscriptions"].is_array()) {
+      for (const auto& sub : j["subscriptions"]) {
+        if (!sub.is_object() || !sub.contains("id") || !sub.contains("channelId") ||
+            !sub["id"].is_number_unsigned() || !sub["channelId"].is_number_unsigned()) {
+          status(2, "subscribe: every subscription needs unsigned 'id' and 'channelId'");
+          continue;
+        }
+        const auto id = sub["id"].get<std::uint64_t>();
+        const auto ch = sub["channelId"].get<std::uint64_t>();
+        if (id > 0xffffffffu) {
+          status(2, "subscribe: id " + std::to_string(id) + " does not fit 32 bits");
+          continue;
+        }
+        if (ch == 0 || ch > sub_of_channel_.size()) {
+          status(2, "subscribe: no channel " + std::to_string(ch));
+          continue;
+        }
+        const bool reused = std::find(sub_of_channel_.begin(), sub_of_channel_.end(),
+                                      static_cast<std::int64_t>(id)) != sub_of_channel_.end();
+        if (reused || sub_of_channel_[ch - 1] >= 0) {
+          status(2, "subscribe: id " + std::to_string(id) + " or channel " + std::to_string(ch) +
+                        " already subscribed");
+          continue;
+        }
+        sub_of_channel_[ch - 1] = static_cast<std::int64_t>(id);
+        // The newest message at once (a finished run still shows its last step).
+        if (const auto& p = srv_.channel_latest[ch - 1])
+          send_message(static_cast<std::uint32_t>(id), srv_.latest_ns, *p);
+      }
+    } else if (op == "unsubscribe" && j.contains("subscriptionIds") && j["subscriptionIds"].is_array()) {
+      for (const auto& id : j["subscriptionIds"])
+        if (id.is_number_unsigned())
+          for (auto& s : sub_of_channel_)
+            if (s == static_cast<std::int64_t>(id.get<std::uint64_t>())) s = -1;
+    } else {
+      status(1, "unsupported operation '" + op + "' (this server only streams: subscribe, unsubscribe)");
+    }
+  }
+
+  void write_next() {
+    if (queue_.empty() || closed_) {
+      writing_ = false;
+      return;
+    }
+    writing_ = true;
+    ws_.binary(queue_.front().binary);
+    ws_.async_write(net::buffer(*queue_.front().data),
+                    [self = shared_from_this()](beast::error_code ec, std::size_t) {
+                      self->queued_bytes_ -= self->queue_.front().data->size();
+                      self->queue_.pop_front();
+                      self->srv_.add_in_flight(-1);
+                      if (ec) return self->close();
+                      self->write_next();
+                    });
+  }
+
+  LiveServer::Impl& srv_;
+  websocket::stream<beast::tcp_stream> ws_;
+  bool foxglove_;
+  beast::flat_buffer in_;
+  std::deque<Out> queue_;
+  std::size_t queued_bytes_ = 0;
+  bool writing_ = false, closed_ = false;
+  std::vector<std::int64_t> sub_of_channel_;  ///< Foxglove: subscription id per channel, -1: none
+  double tokens_ = kClientBurst;
+  SteadyClock::time_point last_ = SteadyClock::now();
+};
+
+/// One HTTP connection: requests answered in turn until it closes or upgrades to WebSocket.
+class HttpSession : public std::enable_shared_from_this<HttpSession> {
+ public:
+  HttpSession(LiveServer::Impl& srv, tcp::socket&& socket) : srv_(srv), stream_(std::move(socket)) {}
+  ~HttpSession() {
+    if (!upgraded_) --srv_.counters.open;
+  }
+  void start() { read(); }
+  void close() {
+    beast::error_code ec;
+    stream_.socket().close(ec);
+  }
+
+ private:
+  void read() {
+    parser_.emplace();
+    parser_->header_limit(kHeaderLimit);
+    parser_->body_limit(kBodyLimit);
+    stream_.expires_after(srv_.o.request_timeout);
+    http::async_read(stream_, buffer_, *parser_,
+                     [self = shared_from_this()](beast::error_code ec, std::size_t) { self->on_read(ec); });
+  }
+
+  void on_read(beast::error_code ec) {
+    if (ec == http::error::end_of_stream || ec == beast::error::timeout) return shutdown();
+    if (ec == http::error::header_limit)
+      return reply_error(http::status::request_header_fields_too_large, "request headers over 8 KiB");
+    if (ec == http::error::body_limit)
+      return reply_error(http::status::payload_too_large, "request body over 1 KiB");
+    if (ec && ec.category() == http::make_error_code(http::error::bad_target).category())
+      return reply_error(http::status::bad_request, "malformed HTTP request: " + ec.message());
+    if (ec) return shutdown();  // reset, closed: nothing to answer
+    http::request<http::string_body> req = parser_->release();
+    if (websocket::is_upgrade(req)) return upgrade(std::move(req));
+    answer(req);
+  }
+
+  void upgrade(http::request<http::string_body> req) {
+    const auto offered = req[http::field::sec_websocket_protocol];
+    const bool foxglove = lists(std::string_view(offered.data(), offered.size()), kFoxglove);
+    const std::string target(req.target());
+    if (!foxglove && target != "/ws")
+      return reply_error(http::status::bad_request,
+                         "WebSocket: use path /ws (the dashboard's stream) or subprotocol " +
+                             std::string(kFoxglove));
+    upgraded_ = true;  // the open connection is the WebSocket session's now
+    std::make_shared<WsSession>(srv_, std::move(stream_), foxglove)->start(std::move(req));
+  }
+
+  void answer(const http::request<http::string_body>& req) {
+    if (req.method() != http::verb::get && req.method() != http::verb::head) {
+      auto res = make(http::status::method_not_allowed, "text/plain; charset=utf-8",
+                      "only GET and HEAD\n", req.version(), false);
+      res->set(http::field::allow, "GET, HEAD");
+      ++srv_.counters.bad_requests;
+      return write(std::move(res));
+    }
+    std::string path(req.target());
+    if (const auto q = path.find('?'); q != std::string::npos) path.resize(q);
+    const bool keep = req.keep_alive();
+    std::shared_ptr<http::response<http::string_body>> res;
+    if (path == "/api/formation") {
+      res = make(http::status::ok, "application/json", srv_.formation, req.version(), keep);
+    } else if (path == "/api/snapshot") {
+      res = make(http::status::ok, "application/json", srv_.latest, req.version(), keep);
+    } else if (path == "/api/events") {
+      std::string list = "[";
+      for (const auto& e : srv_.events) list += (list.size() > 1 ? "," : "") + *e;
+      res = make(http::status::ok, "application/json", list + "]", req.version(), keep);
+    } else if (const detail::Asset* a = detail::find_asset(path)) {
+      res = make(http::status::ok, a->type, std::string(a->data()), req.version(), keep);
+    } else {
+      ++srv_.counters.bad_requests;
+      res = make(http::status::not_found, "text/plain; charset=utf-8",
+                 "not found: " + path.substr(0, 200) + "\n", req.version(), keep);
+    }
+    if (req.method() == http::verb::head) {
+      const auto size = res->body().size();
+      res->body().clear();
+      res->content_length(size);
+    }
+    write(std::move(res));
+  }
+
+  std::shared_ptr<http::response<http::string_body>> make(http::status st, std::string_view type,
+                                                         std::string body, unsigned version,
+                                                         bool keep) {
+    auto res = std::make_shared<http::response<http::string_body>>(st, version);
+    res->set(http::field::server, "wingman-monitor");
+    res->set(http::field::content_type, std::string(type));
+    res->set(http::field::cache_control, "no-store");
+    res->set("X-Content-Type-Options", "nosniff");
+    res->keep_alive(keep);
+    res->body() = std::move(body);
+    res->prepare_payload();
+    return res;
+  }
+
+  void reply_error(http::status st, const std::string& why) {
+    ++srv_.counters.bad_requests;
+    write(make(st, "text/plain; charset=utf-8", why + "\n", 11, false));
+  }
+
+  void write(std::shared_ptr<http::response<http::string_body>> res) {
+    const bool close = !res->keep_alive();
+    stream_.expires_after(srv_.o.request_timeout);
+    http::async_write(stream_, *res,
+                      [self = shared_from_this(), res, close](beast::error_code ec, std::size_t) {
+                        if (ec || close) return self->shutdown();
+                        self->read();
+                      });
+  }
+
+  void shutdown() {
+    beast::error_code ec;
+    stream_.socket().shutdown(tcp::socket::shutdown_both, ec);
+    stream_.close();
+  }
+
+  LiveServer::Impl& srv_;
+  beast::tcp_stream stream_;
+  beast::flat_buffer buffer_;
+  std::optional<http::request_parser<http::string_body>> parser_;
+  bool upgraded_ = false;
+};
+
+LiveServer::Impl::Impl(const scenario::Scenario& sc, Options opt) : s(sc), o(std::move(opt)) {
+  const auto& f = s.formation;
+  std::vector<double> tol(static_cast<std::size_t>(s.tolerance.size()));
+  for (Eigen::Index k = 0; k < s.tolerance.size(); ++k) tol[static_cast<std::size_t>(k)] = s.tolerance[k];
+  json states = json::array(), inputs = json::array(), uavs = json::array();
+  for (std::size_t k = 0; k < s.state_names.size(); ++k)
+    states.push_back({{"name", s.state_names[k]},
+                      {"unit", k < s.state_units.size() ? s.state_units[k] : ""},
+                      {"tolerance", k < tol.size() ? tol[k] : 0.0}});
+  for (std::size_t k = 0; k < s.input_names.size(); ++k)
+    inputs.push_back({{"name", s.input_names[k]},
+                      {"unit", k < s.input_units.size() ? s.input_units[k] : ""}});
+  for (topology::UavIndex i = 0; i < f.size(); ++i) {
+    const auto& u = f.uav(i);
+    json backups = json::array();
+    for (auto b : u.backups) backups.push_back(f.uav(b).id);
+    uavs.push_back({{"id", u.id},
+                    {"leader", u.leader ? json(f.uav(*u.leader).id) : json(nullptr)},
+                    {"backups", backups},
+                    {"depth", u.depth}});
+  }
+  json order = json::array();
+  for (auto i : f.topological_order()) order.push_back(f.uav(i).id);
+  topology::DrawOptions draw;
+  draw.title = s.name;
+  formation = text(json{{"name", s.name},
+                   {"scenario", s.path},
+                   {"topology", s.topology_path},
+                   {"dt", s.dt},
+                   {"duration", s.duration},
+                   {"steps", s.steps},
+                   {"record_every", s.record_every},
+                   {"states", states},
+                   {"inputs", inputs},
+                   {"channels", s.channel_names},
+                   {"lead", f.uav(f.lead()).id},
+                   {"uavs", uavs},
+                   {"order", order},
+                   {"keep_serving", o.keep_serving},
+                   {"dot", topology::draw_dot(f, draw)}});
+
+  // Foxglove: one channel per UAV (ids 1..n, formation order), then "formation" (n + 1).
+  server_info = json{{"op", "serverInfo"},
+                     {"name", "wingman-monitor " + s.name},
+                     {"capabilities", json::array()},
+                     {"metadata", {{"scenario", s.path}, {"formation", s.name}}},
+                     {"sessionId", std::to_string(SteadyClock::now().time_since_epoch().count())}}
+                    .dump();
+  json channels = json::array();
+  json gain_props = json::object();
+  for (const auto& c : s.channel_names)
+    gain_props[c] = {{"type", "number"}, {"description", "||Theta||_F of channel " + c}};
+  for (topology::UavIndex i = 0; i < f.size(); ++i) {
+    json props = {
+        {"t", {{"type", "number"}, {"description", "sim time [s]"}}},
+        {"step", {{"type", "integer"}}},
+        {"leader", {{"type", "string"}, {"description", "its current leader (empty: the lead)"}}},
+        {"status", {{"type", "string"}}},
+        {"state", number_schema(s.state_names, "state", &s.state_units)},
+        {"input", number_schema(s.input_names, "input", &s.input_units)},
+        {"gain_norm", {{"type", "object"}, {"properties", gain_props}}},
+    };
+    if (f.uav(i).leader) {
+      props["error"] = number_schema(s.state_names, "follower minus leader:", &s.state_units);
+      props["error_norm"] = {{"type", "number"}, {"description", "Euclidean norm of error [SI]"}};
+      props["converged"] = {{"type", "boolean"}, {"description", "every |error_i| <= tolerance_i"}};
+    }
+    const json schema = {{"$schema", "http://json-schema.org/draft-07/schema#"},
+                         {"title", "wingman.Uav"},
+                         {"type", "object"},
+                         {"properties", props}};
+    channels.push_back({{"id", i + 1},
+                        {"topic", f.uav(i).id},
+                        {"encoding", "json"},
+                        {"schemaName", "wingman.Uav"},
+                        {"schema", schema.dump()},
+                        {"schemaEncoding", "jsonschema"}});
+  }
+  const json edge = {
+      {"type", "object"},
+      {"properties",
+       {{"from", {{"type", "string"}}},
+        {"to", {{"type", "string"}}},
+        {"nominal", {{"type", "boolean"}, {"description", "the topology's nominal link"}}},
+        {"active", {{"type", "boolean"}, {"description", "'from' is the current leader of 'to'"}}},
+        {"error", number_schema(s.state_names, "to minus from:", &s.state_units)},
+        {"error_norm", {{"type", "number"}}}}}};
+  const json fschema = {
+      {"$schema", "http://json-schema.org/draft-07/schema#"},
+      {"title", "wingman.Formation"},
+      {"type", "object"},
+      {"properties",
+       {{"t", {{"type", "number"}, {"description", "sim time [s]"}}},
+        {"step", {{"type", "integer"}}},
+        {"steps", {{"type", "integer"}}},
+        {"status", {{"type", "string"}}},
+        {"rtf", {{"type", "number"}, {"description", "sim seconds per wall second"}}},
+        {"converged", {{"type", "integer"}, {"description", "followers within tolerance"}}},
+        {"followers", {{"type", "integer"}}},
+        {"edges", {{"type", "array"}, {"items", edge}}}}}};
+  channels.push_back({{"id", f.size() + 1},
+                      {"topic", "formation"},
+                      {"encoding", "json"},
+                      {"schemaName", "wingman.Formation"},
+                      {"schema", fschema.dump()},
+                      {"schemaEncoding", "jsonschema"}});
+  advertise = json{{"op", "advertise"}, {"channels", channels}}.dump();
+  channel_latest.resize(f.size() + 1);
+
+  Snapshot initial;
+  initial.steps = s.steps;
+  for (topology::UavIndex i = 0; i < f.size(); ++i) {
+    UavSnapshot u;
+    u.id = f.uav(i).id;
+    u.leader = f.uav(i).leader ? f.uav(*f.uav(i).leader).id : "";
+    u.status = "waiting";
+    initial.uavs.push_back(u);
+  }
+  latest = snapshot_json(initial);
+
+  boost::system::error_code ec;
+  const auto address = net::ip::make_address(o.address, ec);
+  if (ec) throw std::invalid_argument("--http: '" + o.address + "' is not an IP address");
+  const tcp::endpoint ep(address, o.port);
+  const std::string where = o.address + ":" + std::to_string(o.port);
+  if (acceptor.open(ep.protocol(), ec) || acceptor.set_option(net::socket_base::reuse_address(true), ec) ||
+      acceptor.bind(ep, ec) || acceptor.listen(net::socket_base::max_listen_connections, ec))
+    throw std::runtime_error("cannot listen on " + where + ": " + ec.message());
+  bound_port = acceptor.local_endpoint().port();
+}
+
+void LiveServer::Impl::start() {
+  work.emplace(ioc.get_executor());
+  accept();
+  std::promise<void> done;
+  ended = done.get_future();
+  thread = std::thread([this, done = std::move(done)]() mutable {
+    for (;;) {
+      try {
+        ioc.run();
+        break;
+      } catch (...) {  // a handler threw (should not happen): keep serving the others
+      }
+    }
+    done.set_value();
+  });
+}
+
+void LiveServer::Impl::stop() {
+  net::post(ioc, [this] {
+    beast::error_code ec;
+    acceptor.close(ec);
+    accept_retry.cancel();
+    for (auto& w : sessions)
+      if (auto p = w.lock()) p->close();
+    for (auto& w : http_sessions)
+      if (auto p = w.lock()) p->close();
+    sessions.clear();
+    http_sessions.clear();
+    work.reset();
+  });
+  // Every operation ends at once with its socket closed; a stuck one is abandoned.
+  if (ended.wait_for(std::chrono::seconds(2)) != std::future_status::ready) ioc.stop();
+  thread.join();
+}
+
+void LiveServer::Impl::accept() {
+  acceptor.async_accept(ioc, [this](beast::error_code ec, tcp::socket socket) {
+    if (ec == net::error::operation_aborted) return;
+    if (ec) {  // e.g. out of file descriptors: try again shortly instead of spinning
+      accept_retry.expires_after(std::chrono::milliseconds(100));
+      accept_retry.async_wait([this](beast::error_code e) {
+        if (!e) accept();
+      });
+      return;
+    }
+    ++counters.connections;
+    if (counters.open >= o.max_clients) {
+      ++counters.refused;
+      beast::error_code ignored;
+      socket.close(ignored);
+    } else {
+      ++counters.open;
+      auto session = std::make_shared<HttpSession>(*this, std::move(socket));
+      if (http_sessions.size() > 2 * o.max_clients)
+        http_sessions.remove_if([](const std::weak_ptr<HttpSession>& w) { return w.expired(); });
+      http_sessions.push_back(session);
+      session->start();
+    }
+    accept();
+  });
+}
+
+void LiveServer::Impl::post_flush() {
+  std::lock_guard<std::mutex> l(m);
+  if (posted) return;
+  posted = true;
+  net::post(ioc, [this] { flush(); });
+}
+
+void LiveServer::Impl::prune() {
+  sessions.remove_if([](const std::weak_ptr<WsSession>& w) {
+    const auto p = w.lock();
+    return !p || p->closed();
+  });
+}
+
+void LiveServer::Impl::flush() {
+  std::optional<Snapshot> snap;
+  std::vector<Event> evs;
+  {
+    std::lock_guard<std::mutex> l(m);
+    snap.swap(pending);
+    evs.swap(pending_events);
+    posted = false;
+  }
+  prune();
+  for (const auto& e : evs) {
+    auto text = std::make_shared<const std::string>(event_json(e));
+    events.push_back(text);
+    if (events.size() > kMaxEvents) events.pop_front();
+    for (auto& w : sessions)
+      if (auto p = w.lock(); p && !p->foxglove()) p->send(text, false);
+  }
+  if (snap) broadcast_snapshot(*snap);
+  std::lock_guard<std::mutex> l(m);
+  if (in_flight <= 0 && !posted) cv.notify_all();
+}
+
+std::string LiveServer::Impl::event_json(const Event& e) const {
+  return text(json{{"type", "event"}, {"t", e.t},     {"kind", e.kind},    {"uav", e.uav},
+              {"from", e.from},  {"to", e.to},   {"detail", e.detail}});
+}
+
+std::string LiveServer::Impl::snapshot_json(const Snapshot& sn) const {
+  json uavs = json::array();
+  for (const auto& u : sn.uavs) {
+    json j = {{"id", u.id}, {"leader", u.leader}, {"status", u.status}, {"has_data", u.has_data}};
+    if (u.has_data) {
+      j["x"] = u.x;
+      j["u"] = u.u;
+      j["g"] = u.gain_norm;
+      if (!u.error.empty()) {
+        j["e"] = u.error;
+        j["en"] = u.error_norm;
+        j["c"] = u.converged;
+      }
+    }
+    uavs.push_back(std::move(j));
+  }
+  return text(json{{"type", "snapshot"}, {"status", sn.status}, {"mode", sn.mode},
+              {"step", sn.step},     {"steps", sn.steps},   {"t", sn.t},
+              {"wall_s", sn.wall_s}, {"rtf", sn.rtf},       {"keep_serving", o.keep_serving},
+              {"uavs", uavs}});
+}
+
+void LiveServer::Impl::broadcast_snapshot(const Snapshot& sn) {
+  const auto& f = s.formation;
+  latest = snapshot_json(sn);
+  latest_ns = static_cast<std::int64_t>(std::llround(sn.t * 1e9));
+  ++counters.updates_sent;
+  // Foxglove payloads: per UAV, then the formation with every edge's error.
+  std::map<std::string, std::size_t> index;
+  for (std::size_t i = 0; i < sn.uavs.size(); ++i) index[sn.uavs[i].id] = i;
+  std::size_t converged = 0, followers = 0;
+  for (std::size_t i = 0; i < sn.uavs.size() && i < f.size(); ++i) {
+    const auto& u = sn.uavs[i];
+    if (!u.leader.empty()) {
+      ++followers;
+      converged += u.converged;
+    }
+    if (!u.has_data) continue;
+    json j = {{"t", sn.t},
+              {"step", sn.step},
+              {"leader", u.leader},
+              {"status", u.status},
+              {"state", named(s.state_names, u.x)},
+              {"input", named(s.input_names, u.u)},
+              {"gain_norm", named(s.channel_names, u.gain_norm)}};
+    if (!u.error.empty()) {
+      j["error"] = named(s.state_names, u.error);
+      j["error_norm"] = u.error_norm;
+      j["converged"] = u.converged;
+    }
+    channel_latest[i] = std::make_shared<const std::string>(text(j));
+  }
+  json edges = json::array();
+  auto add_edge = [&](const std::string& from, std::size_t to, bool nominal) {
+    const auto it = index.find(from);
+    if (it == index.end() || to >= sn.uavs.size()) return;
+    const auto& a = sn.uavs[it->second];
+    const auto& b = sn.uavs[to];
+    if (!a.has_data || !b.has_data || a.x.size() != b.x.size()) return;
+    std::vector<double> e(a.x.size());
+    double n2 = 0;
+    for (std::size_t k = 0; k < e.size(); ++k) n2 += (e[k] = b.x[k] - a.x[k]) * e[k];
+    edges.push_back({{"from", from},
+                     {"to", b.id},
+                     {"nominal", nominal},
+                     {"active", b.leader == from},
+                     {"error", named(s.state_names, e)},
+                     {"error_norm", std::sqrt(n2)}});
+  };
+  for (topology::UavIndex i : f.topological_order()) {
+    if (i >= sn.uavs.size()) continue;
+    const auto& u = f.uav(i);
+    bool current_listed = sn.uavs[i].leader.empty();
+    if (u.leader) {
+      add_edge(f.uav(*u.leader).id, i, true);
+      current_listed = current_listed || f.uav(*u.leader).id == sn.uavs[i].leader;
+    }
+    for (auto b : u.backups) {
+      add_edge(f.uav(b).id, i, false);
+      current_listed = current_listed || f.uav(b).id == sn.uavs[i].leader;
+    }
+    if (!current_listed) add_edge(sn.uavs[i].leader, i, false);  // a leader outside the topology
+  }
+  channel_latest[f.size()] = std::make_shared<const std::string>(
+      text(json{{"t", sn.t},
+           {"step", sn.step},
+           {"steps", sn.steps},
+           {"status", sn.status},
+           {"rtf", sn.rtf},
+           {"converged", converged},
+           {"followers", followers},
+           {"edges", edges}}));
+
+  auto text = std::make_shared<const std::string>(latest);
+  for (auto& w : sessions) {
+    const auto p = w.lock();
+    if (!p || p->closed()) continue;
+    if (!p->foxglove()) {
+      p->send(text, false);
+      continue;
+    }
+    for (std::size_t c = 0; c < channel_latest.size(); ++c)
+      if (const auto sub = p->subscription(c); sub && channel_latest[c])
+        p->send_message(*sub, latest_ns, *channel_latest[c]);
+  }
+}
+
+LiveServer::LiveServer(const scenario::Scenario& s, Options o) : impl_(std::make_unique<Impl>(s, std::move(o))) {
+  impl_->start();
+}
+
+LiveServer::~LiveServer() { impl_->stop(); }
+
+std::uint16_t LiveServer::port() const { return impl_->bound_port; }
+
+std::string LiveServer::url() const {
+  const bool v6 = impl_->o.address.find(':') != std::string::npos;
+  return "http://" + (v6 ? "[" + impl_->o.address + "]" : impl_->o.address) + ":" +
+         std::to_string(impl_->bound_port) + "/";
+}
+
+void LiveServer::update(Snapshot s) {
+  {
+    std::lock_guard<std::mutex> l(impl_->m);
+    impl_->pending = std::move(s);
+  }
+  impl_->post_flush();
+}
+
+void LiveServer::event(Event e) {
+  {
+    std::lock_guard<std::mutex> l(impl_->m);
+    impl_->pending_events.push_back(std::move(e));
+    if (impl_->pending_events.size() > kMaxEvents)
+      impl_->pending_events.erase(impl_->pending_events.begin());
+  }
+  impl_->post_flush();
+}
+
+void LiveServer::finish(std::chrono::milliseconds flush) {
+  impl_->post_flush();
+  std::unique_lock<std::mutex> l(impl_->m);
+  impl_->cv.wait_for(l, flush, [this] { return !impl_->posted && impl_->in_flight <= 0; });
+}
+
+LiveServer::Stats LiveServer::stats() const {
+  const auto& c = impl_->counters;
+  return Stats{c.connections, c.open, c.refused, c.bad_requests, c.dropped, c.updates_sent};
+}
+
+}  // namespace wingman::web
