@@ -73,3 +73,44 @@ target_compile_definitions(hosts_test PRIVATE
 add_dependencies(hosts_test wingman wingman-agent wingman-monitor)
 wingman_warnings(hosts_test)
 gtest_discover_tests(hosts_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 180 RUN_SERIAL TRUE)
+
+# The monitor's web server: bad requests, floods and connection churn against the server in
+# process; a real Foxglove client (Node, @foxglove/ws-protocol) against `wingman run --http`; the
+# dashboard in headless Debian chromium (puppeteer-core). The Node packages come from npm at
+# build time, pinned by tests/web/package-lock.json. Without node, the packages or chromium the
+# tests fail, never skip. Own domains 61-62.
+find_package(nlohmann_json 3 REQUIRED)
+find_program(WINGMAN_NODE_EXE node)
+find_program(WINGMAN_CHROMIUM_EXE chromium)
+if(NOT WINGMAN_NODE_EXE)
+  set(WINGMAN_NODE_EXE /usr/bin/node)  # the tests fail, naming it
+endif()
+if(NOT WINGMAN_CHROMIUM_EXE)
+  set(WINGMAN_CHROMIUM_EXE /usr/bin/chromium)
+endif()
+set(test_npm ${CMAKE_CURRENT_BINARY_DIR}/web-npm)
+file(MAKE_DIRECTORY ${test_npm})
+add_custom_command(
+  OUTPUT ${test_npm}/npm-ci.stamp
+  COMMAND ${CMAKE_COMMAND} -E copy ${CMAKE_CURRENT_SOURCE_DIR}/web/package.json
+                                   ${CMAKE_CURRENT_SOURCE_DIR}/web/package-lock.json ${test_npm}
+  COMMAND ${NPM_EXECUTABLE} ci --no-audit --no-fund --loglevel=error
+  COMMAND ${CMAKE_COMMAND} -E touch ${test_npm}/npm-ci.stamp
+  WORKING_DIRECTORY ${test_npm}
+  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/web/package.json ${CMAKE_CURRENT_SOURCE_DIR}/web/package-lock.json
+  COMMENT "npm ci: the web tests' Node clients (tests/web/package-lock.json)"
+  VERBATIM)
+add_custom_target(web_test_npm ALL DEPENDS ${test_npm}/npm-ci.stamp)
+add_executable(web_test web_test.cpp)
+target_link_libraries(web_test PRIVATE wingman::web wingman::scenario wingman::util Boost::boost
+                                       nlohmann_json::nlohmann_json GTest::gtest_main)
+target_compile_definitions(web_test PRIVATE
+  WINGMAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  WINGMAN_BIN="$<TARGET_FILE:wingman>"
+  WINGMAN_NODE="${WINGMAN_NODE_EXE}"
+  WINGMAN_CHROMIUM="${WINGMAN_CHROMIUM_EXE}"
+  WINGMAN_TEST_NODE_MODULES="${test_npm}/node_modules"
+  WINGMAN_TEST_OUT_DIR="${CMAKE_CURRENT_BINARY_DIR}/web-out")
+add_dependencies(web_test wingman wingman-agent wingman-monitor web_test_npm)
+wingman_warnings(web_test)
+gtest_discover_tests(web_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
