@@ -11,6 +11,8 @@
 # binaries. Steps are ordered for the layer cache: the package layers come before any source
 # is copied, so a change to the sources rebuilds only the compile step and the final COPY.
 # BASE must be Debian bookworm (or derived from it): the package names below are bookworm's.
+# The build stage runs `npm ci` (web/package-lock.json) for the dashboard's libraries, which are
+# embedded into wingman-monitor: it needs the npm registry; the runtime stage needs no Node.
 ARG BASE=debian:bookworm-slim
 
 FROM ${BASE} AS build
@@ -18,7 +20,7 @@ RUN apt-get update \
  && DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends \
       g++ cmake ninja-build pkg-config fastddsgen libfastrtps-dev libfastcdr-dev \
       libboost-graph-dev libcli11-dev libeigen3-dev libslicot-dev liblapack-dev \
-      libyaml-cpp-dev nlohmann-json3-dev libspdlog-dev \
+      libyaml-cpp-dev nlohmann-json3-dev libspdlog-dev nodejs npm \
  && apt-get clean && rm -rf /var/lib/apt/lists/*
 WORKDIR /src
 # Only what the targets need (no tests/, bench/, scenarios/).
@@ -29,6 +31,7 @@ COPY topology topology
 COPY scenario scenario
 COPY sim sim
 COPY idl idl
+COPY web web
 COPY agents agents
 COPY cli cli
 ARG JOBS=2

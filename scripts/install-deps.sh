@@ -19,7 +19,13 @@ packages=(
   # containers (tests/container_test.cpp): podman with runc, podman-compose, and debootstrap for
   # the base image (no registry is reachable from CI)
   podman runc podman-compose debootstrap
+  # the dashboard (web/): Node and npm fetch its front-end libraries at build time (npm ci);
+  # tests/web_test.cpp drives Debian's chromium with puppeteer-core
+  nodejs chromium
 )
+# npm: Debian's package, unless an npm is already there (NodeSource's nodejs carries its own and
+# conflicts with Debian's npm package).
+if ! command -v npm >/dev/null 2>&1; then packages+=(npm); fi
 
 missing=()
 for p in "${packages[@]}"; do

@@ -79,7 +79,8 @@ void WebFeed::observe(std::int64_t k, const std::vector<const core::Sample*>& sa
     const auto& u = last_.uavs[i];
     if (u.error.empty() || static_cast<bool>(inside_[i]) == u.converged) continue;
     inside_[i] = u.converged;
-    server_->event({last_.t, u.converged ? "converged" : "left tolerance", u.id, u.leader, "", ""});
+    server_->event({last_.t, u.converged ? "converged" : "left tolerance", u.id, "", "",
+                    "against " + u.leader});
   }
   server_->update(last_);
 }

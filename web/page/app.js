@@ -21,6 +21,7 @@ let edgeGroups = {};       // "a->b" -> <g>
 let selected = null;
 let plot = null, followers = [], plotData = null, worstNow = [];
 let tolIndex = [];
+let nominalLeader = {};    // id -> the topology's nominal leader
 
 const $ = (id) => document.getElementById(id);
 
@@ -87,7 +88,8 @@ function setupPlot() {
     series,
     legend: { show: false },
     scales: { x: { time: false }, y: { distr: 3 } },
-    axes: [{ label: "sim time [s]" }, { label: "|e| [SI]" }],
+    axes: [{ label: "sim time [s]" },
+           { label: "|e| [SI]", size: 60, values: (u, vals) => vals.map((v) => (v == null ? "" : v.toExponential(0))) }],
   }, plotData, box);
   window.addEventListener("resize", () => plot.setSize({ width: Math.max(400, box.clientWidth - 10), height: 260 }));
 }
@@ -133,9 +135,14 @@ function applySnapshot(s) {
     for (const shape of nodeShapes[u.id] || []) shape.setAttribute("fill", colour);
     if (nodeGroups[u.id]) nodeGroups[u.id].dataset.colour = colour;
   }
-  // The current leader's link is drawn bold (it may be a backup link after a re-parenting).
-  for (const g of Object.values(edgeGroups)) g.classList.remove("active");
-  for (const u of s.uavs) if (u.leader && edgeGroups[u.leader + "->" + u.id]) edgeGroups[u.leader + "->" + u.id].classList.add("active");
+  // After a re-parenting the link in use is drawn bold blue and the abandoned nominal one faint.
+  for (const g of Object.values(edgeGroups)) g.classList.remove("active", "unused");
+  for (const u of s.uavs) {
+    const nominal = nominalLeader[u.id];
+    if (!u.leader || u.leader === nominal) continue;
+    if (edgeGroups[u.leader + "->" + u.id]) edgeGroups[u.leader + "->" + u.id].classList.add("active");
+    if (nominal && edgeGroups[nominal + "->" + u.id]) edgeGroups[nominal + "->" + u.id].classList.add("unused");
+  }
   $("conv").textContent = conv + " of " + fol;
   if (s.uavs.length) addPoint(s);
   if (selected) showDetails(selected);
@@ -205,6 +212,7 @@ async function main() {
   const r = await fetch("/api/formation");
   F = await r.json();
   tolIndex = F.states.map((s) => s.tolerance);
+  for (const u of F.uavs) nominalLeader[u.id] = u.leader;
   document.title = "wingman: " + F.name;
   $("title").textContent = `wingman: ${F.name} (${F.uavs.length} UAVs)`;
   $("nworst").textContent = N_WORST;
