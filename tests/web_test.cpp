@@ -285,6 +285,37 @@ TEST_F(WebServer, AThousandConnectsAndDisconnectsAndTooManyClientsLeaveItServing
 }
 
 // ---------------------------------------------------------------------------------------------
+// The options, through the launchers.
+
+TEST(WebCli, BadHttpOptionsAreRefusedBeforeAnythingStartsAndComposePublishesThePort) {
+  using wingman::util::run_process;
+  const std::string wingman = (kBin / "wingman").string();
+  const std::string paper = (kSource / "scenarios/paper.yaml").string();
+  const fs::path dir = out_dir("cli");
+  auto r = run_process({wingman, "run", paper, "--out", (dir / "bad").string(), "--http", "nope"}, "", 60s);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--http nope: the port must be a number"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "bad/logs")) << "nothing may start";
+  r = run_process({wingman, "run", paper, "--out", (dir / "bad").string(), "--http-keep"}, "", 60s);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--http-keep needs --http"), std::string::npos) << r.err;
+  r = run_process({(kBin / "wingman-monitor").string(), "--scenario", paper, "--http", "300.1.1.1:80"}, "", 60s);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("is not an IP address"), std::string::npos) << r.err;
+
+  const fs::path compose = dir / "compose.yml";
+  r = run_process({wingman, "compose", paper, "-o", compose.string(), "--out", (dir / "rec").string(),
+                   "--http", "8765", "--http-keep"}, "", 60s);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string y = read(compose);
+  EXPECT_NE(y.find(R"("--http", "0.0.0.0:8765", "--http-keep"])"), std::string::npos) << y;
+  EXPECT_NE(y.find("    ports:\n      - \"127.0.0.1:8765:8765\"\n"), std::string::npos) << y;
+  r = run_process({wingman, "compose", paper, "-o", compose.string(), "--http", "0"}, "", 60s);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("a compose file needs a fixed port"), std::string::npos) << r.err;
+}
+
+// ---------------------------------------------------------------------------------------------
 // Real runs.
 
 /// A child process whose stdout and stderr go to a log file; killed and reaped if still running.
