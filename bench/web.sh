@@ -1,0 +1,91 @@
+#!/usr/bin/env bash
+# bench/web.sh: what --http costs the monitor (BENCHMARKS.md, "Watching from a browser").
+#
+# For the 15-UAV tree of scenarios/ and a generated 50-UAV tree (3 children each, the template
+# of bench/formation.sh), lockstep and realtime (rate 1), the monitor's CPU time (user + sys,
+# from the launcher's OUT/processes.csv) and the run's wall time:
+#   off   no --http
+#   idle  --http, nobody connected
+#   page  --http with the dashboard open in headless chromium (tests/web/dashboard_check.js),
+#         connected before the run starts (it waits for discovery), until it ends
+# "wall" is the monitor's own (summary.json wall_time_s: start-up, discovery and the run).
+# Chromium runs on the same 2 cores: in "page" it competes with the run (a real page would
+# usually be on another machine).
+# Usage: bench/web.sh [BUILD_DIR]   (default build; DDS domain $DOMAIN, default 64)
+# Environment: LOCKSTEP_DURATION (sim seconds, default 120: long enough for chromium to be
+# connected for most of a lockstep run), REALTIME_DURATION (default 30), REPEAT (default 1).
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+build=${1:-$root/build}
+bin=$build/bin
+domain=${DOMAIN:-64}
+lockstep_duration=${LOCKSTEP_DURATION:-120}
+realtime_duration=${REALTIME_DURATION:-30}
+repeat=${REPEAT:-1}
+export NODE_PATH=$build/tests/web-npm/node_modules
+[ -d "$NODE_PATH/puppeteer-core" ] || { echo "error: $NODE_PATH missing (cmake --build $build --target web_test_npm)" >&2; exit 2; }
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+
+"$bin/wingman" topology generate --shape tree --n 50 --branching 3 -o "$tmp/tree50.dot"
+for clock in lockstep realtime; do
+duration=$lockstep_duration
+[ "$clock" = realtime ] && duration=$realtime_duration
+sed -e "s#topology: ../topology/#topology: $root/topology/#" \
+    -e "s/duration: [0-9]* s/duration: $duration s/" "$root/scenarios/tree15.yaml" > "$tmp/tree15-$clock.yaml"
+cat > "$tmp/tree50-$clock.yaml" <<YAML
+name: tree50
+topology: tree50.dot
+time: {dt: 1 ms, duration: $duration s, record_interval: 10 ms}
+tolerance: {V: 0.02 m/s, alpha: 0.02 deg, q: 0.02 deg/s, theta: 0.02 deg, beta: 0.02 deg,
+            p: 0.02 deg/s, r: 0.02 deg/s}
+defaults:
+  airframe: silver_fox
+  controller: mrac
+  design:
+    longitudinal: {lq_Q: [0.032, 0.21, 0.094, 0.076], lq_R: [1, 0.77], lyapunov_Q: 1, S: 2}
+    lateral: {lq_Q: 1, lq_R: 1, lyapunov_Q: 1, S: 1}
+uavs:
+  lead:
+    initial_state: {longitudinal: [-1 m/s, -1 deg, 0 deg/s, 2 deg], lateral: [-1 deg, 0 deg/s, -1 deg/s]}
+    command: {longitudinal: [4 deg, 0.05], lateral: [-1 deg, -1 deg]}
+  "*":
+    initial_state: {longitudinal: [1 m/s, 1 deg, 0 deg/s, -1 deg], lateral: [0.5 deg, 1 deg/s, 0 deg/s]}
+    uncertainty:
+      longitudinal: {input_gain: [0.9, 1.1]}
+      lateral: {input_gain: 0.9}
+    disturbance:
+      longitudinal: {offset: [1 deg, -0.02], terms: [{basis: sin, frequency: 0.1 Hz, coeff: [0.3 deg, 0.01]}]}
+      lateral: [0.5 deg, 0.3 deg]
+YAML
+done
+
+port=$((20000 + RANDOM % 20000))
+echo "lockstep: $lockstep_duration s simulated, realtime: $realtime_duration s at rate 1; dt = 1 ms, records every 10 ms"
+printf '%-7s %-9s %-5s %10s %10s %9s %s\n' case clock http "mon CPU" "wall [s]" snapshots exit
+for c in tree15 tree50; do
+  for clock in lockstep realtime; do
+    for http in off idle page; do
+      for r in $(seq "$repeat"); do
+        out=$tmp/$c-$clock-$http-$r
+        args=("$bin/wingman" run "$tmp/$c-$clock.yaml" --out "$out" --plain --domain "$domain" --clock "$clock")
+        [ "$http" != off ] && args+=(--http "127.0.0.1:$port")
+        "${args[@]}" > "$tmp/run.log" 2>&1 &
+        run=$!
+        snaps=-
+        if [ "$http" = page ]; then
+          for _ in $(seq 300); do curl -sf -o /dev/null "http://127.0.0.1:$port/api/formation" && break; sleep 0.1; done
+          node "$root/tests/web/dashboard_check.js" "http://127.0.0.1:$port/" "$tmp" 600 > "$tmp/page.log" 2>&1 || true
+          snaps=$(tail -n 1 "$tmp/page.log" | sed -n 's/.*"snapshots":\([0-9]*\).*/\1/p')
+          [ -n "$snaps" ] || { echo "page failed:"; tail -n 5 "$tmp/page.log"; } >&2
+        fi
+        rc=0
+        wait "$run" || rc=$?
+        wall=$(sed -n 's/.*"wall_time_s": *\([0-9.e+-]*\).*/\1/p' "$out/summary.json")
+        cpu=$(awk -F, '$1 == "monitor" { printf "%.2f", $3 + $4 }' "$out/processes.csv")
+        printf '%-7s %-9s %-5s %10s %10.1f %9s %s\n' "$c" "$clock" "$http" "$cpu" "$wall" "${snaps:--}" "$rc"
+        port=$((port + 1))
+      done
+    done
+  done
+done
