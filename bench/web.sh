@@ -2,8 +2,10 @@
 # bench/web.sh: what --http costs the monitor (BENCHMARKS.md, "Watching from a browser").
 #
 # For the 15-UAV tree of scenarios/ and a generated 50-UAV tree (3 children each, the template
-# of bench/formation.sh), lockstep and realtime (rate 1), the monitor's CPU time (user + sys,
-# from the launcher's OUT/processes.csv) and the run's wall time:
+# of bench/formation.sh), lockstep and realtime (rate 1), the monitor's CPU time (user + sys, as
+# bash's `time` reports it from wait4) and its wall time. The processes are started by hand,
+# as `wingman run` would (a Fast DDS Discovery Server above 20 UAVs, explicit participant ids),
+# so that the page can be open before the agents start:
 #   off   no --http
 #   idle  --http, nobody connected
 #   page  --http with the dashboard open in headless chromium (tests/web/dashboard_check.js),
@@ -61,29 +63,56 @@ YAML
 done
 
 port=$((20000 + RANDOM % 20000))
+uavs() { sed 's#//.*##' "$1" | grep -v '^ *digraph' | grep -o '[A-Za-z][A-Za-z0-9_]*' | awk '!seen[$0]++'; }
 echo "lockstep: $lockstep_duration s simulated, realtime: $realtime_duration s at rate 1; dt = 1 ms, records every 10 ms"
 printf '%-7s %-9s %-5s %10s %10s %9s %s\n' case clock http "mon CPU" "wall [s]" snapshots exit
 for c in tree15 tree50; do
+  dot=$root/topology/tree15.dot
+  [ "$c" = tree50 ] && dot=$tmp/tree50.dot
+  mapfile -t ids < <(uavs "$dot")
   for clock in lockstep realtime; do
     for http in off idle page; do
       for r in $(seq "$repeat"); do
         out=$tmp/$c-$clock-$http-$r
-        args=("$bin/wingman" run "$tmp/$c-$clock.yaml" --out "$out" --plain --domain "$domain" --clock "$clock")
-        [ "$http" != off ] && args+=(--http "127.0.0.1:$port")
-        "${args[@]}" > "$tmp/run.log" 2>&1 &
-        run=$!
+        mkdir -p "$out"
+        run=web-$c-$clock-$http-$r
+        common=(--scenario "$tmp/$c-$clock.yaml" --domain "$domain" --run "$run" --clock "$clock")
+        ds=""
+        if [ "${#ids[@]}" -gt 20 ]; then
+          fast-discovery-server -i 0 -l 127.0.0.1 -p $((port + 1000)) > "$out/ds.log" 2>&1 &
+          ds=$!
+          common+=(--discovery-server "127.0.0.1:$((port + 1000))")
+        fi
+        margs=("${common[@]}" --out "$out" --plain --participant-id 1)
+        [ "$http" != off ] && margs+=(--http "127.0.0.1:$port")
+        ( TIMEFORMAT='%U %S %R'; time "$bin/wingman-monitor" "${margs[@]}" > "$out/monitor.log" 2>&1 ) 2> "$out/time" &
+        mon=$!
         snaps=-
+        page=""
         if [ "$http" = page ]; then
           for _ in $(seq 300); do curl -sf -o /dev/null "http://127.0.0.1:$port/api/formation" && break; sleep 0.1; done
-          node "$root/tests/web/dashboard_check.js" "http://127.0.0.1:$port/" "$tmp" 600 > "$tmp/page.log" 2>&1 || true
-          snaps=$(tail -n 1 "$tmp/page.log" | sed -n 's/.*"snapshots":\([0-9]*\).*/\1/p')
-          [ -n "$snaps" ] || { echo "page failed:"; tail -n 5 "$tmp/page.log"; } >&2
+          node "$root/tests/web/dashboard_check.js" "http://127.0.0.1:$port/" "$out" 900 > "$out/page.log" 2>&1 &
+          page=$!
+          for _ in $(seq 1200); do grep -q READY "$out/page.log" && break; sleep 0.1; done
         fi
+        pids=()
+        p=2
+        for id in "${ids[@]}"; do
+          "$bin/wingman-agent" "${common[@]}" --uav "$id" --participant-id $p > "$out/$id.log" 2>&1 &
+          pids+=($!)
+          p=$((p + 1))
+        done
         rc=0
-        wait "$run" || rc=$?
-        wall=$(sed -n 's/.*"wall_time_s": *\([0-9.e+-]*\).*/\1/p' "$out/summary.json")
-        cpu=$(awk -F, '$1 == "monitor" { printf "%.2f", $3 + $4 }' "$out/processes.csv")
-        printf '%-7s %-9s %-5s %10s %10.1f %9s %s\n' "$c" "$clock" "$http" "$cpu" "$wall" "${snaps:--}" "$rc"
+        wait "$mon" || rc=$?
+        for a in "${pids[@]}"; do wait "$a" || true; done
+        if [ -n "$page" ]; then
+          wait "$page" || true
+          snaps=$(tail -n 1 "$out/page.log" | sed -n 's/.*"snapshots":\([0-9]*\).*/\1/p')
+          [ -n "$snaps" ] || { echo "page failed:"; tail -n 3 "$out/page.log"; } >&2
+        fi
+        [ -n "$ds" ] && { kill "$ds"; wait "$ds" || true; }
+        read -r user sys wall < "$out/time"
+        printf '%-7s %-9s %-5s %10.2f %10.1f %9s %s\n' "$c" "$clock" "$http" "$(echo "$user + $sys" | bc -l)" "$wall" "${snaps:--}" "$rc"
         port=$((port + 1))
       done
     done

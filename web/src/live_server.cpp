@@ -370,6 +370,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   }
   void start() { read(); }
   void close() {
+    if (upgraded_) return;  // the stream belongs to the WebSocket session now
     beast::error_code ec;
     stream_.socket().close(ec);
   }
