@@ -374,7 +374,7 @@ struct Monitor::Impl {
         }
         tracker.observe_against(k, samples, refs, &last_outside_);
         writer.write(k, samples);
-        if (web_) web_->observe(k, samples, state_, events_);
+        if (web_) web_->observe(k, samples, refs, state_, events_);
         info.last_step = k;
         for (topology::UavIndex i = 0; i < n; ++i)
           if (samples[i]) queues_[i].pop_front();

@@ -26,6 +26,7 @@ WebFeed::WebFeed(const scenario::Scenario& s, const std::string& listen, bool ke
 }
 
 web::Snapshot WebFeed::snapshot(std::int64_t k, const std::vector<const core::Sample*>& samples,
+                                const std::vector<const core::Sample*>& refs,
                                 const std::vector<msg::AgentState>& state) {
   web::Snapshot sn;
   sn.status = "running";
@@ -48,8 +49,8 @@ web::Snapshot WebFeed::snapshot(std::int64_t k, const std::vector<const core::Sa
     u.x.assign(x->x.data(), x->x.data() + x->x.size());
     u.u.assign(x->u.data(), x->u.data() + x->u.size());
     u.gain_norm.assign(x->gain_norm.data(), x->gain_norm.data() + x->gain_norm.size());
-    if (!leader_[i] || !samples[*leader_[i]]) continue;
-    const core::VectorXd e = x->x - samples[*leader_[i]]->x;
+    if (!leader_[i] || i >= refs.size() || !refs[i]) continue;
+    const core::VectorXd e = x->x - refs[i]->x;
     u.error.assign(e.data(), e.data() + e.size());
     u.error_norm = e.norm();
     u.converged = sim::within_tolerance(e, s_.tolerance);
@@ -58,6 +59,7 @@ web::Snapshot WebFeed::snapshot(std::int64_t k, const std::vector<const core::Sa
 }
 
 void WebFeed::observe(std::int64_t k, const std::vector<const core::Sample*>& samples,
+                      const std::vector<const core::Sample*>& refs,
                       const std::vector<msg::AgentState>& state, const std::vector<sim::Event>& events) {
   const auto now = std::chrono::steady_clock::now();
   if (!started_) {
@@ -65,16 +67,20 @@ void WebFeed::observe(std::int64_t k, const std::vector<const core::Sample*>& sa
     start_ = next_ = now;
     server_->event({0.0, "started", "", "", "", mode_});
   }
-  for (; events_seen_ < events.size(); ++events_seen_) {
-    const sim::Event& e = events[events_seen_];
+  for (; events_sent_ < events.size(); ++events_sent_) {
+    const sim::Event& e = events[events_sent_];
+    server_->event({e.t, e.kind, e.uav, e.from, e.to, e.cause});
+  }
+  // Events arrive with records taken ahead of step k: they take effect at their own step.
+  for (; events_applied_ < events.size() && events[events_applied_].step <= k; ++events_applied_) {
+    const sim::Event& e = events[events_applied_];
     const auto i = s_.formation.find(e.uav);
     if (i && e.kind == "switch") leader_[*i] = e.to.empty() ? std::nullopt : s_.formation.find(e.to);
     if (i && e.kind == "lost") lost_[*i] = 1;
-    server_->event({e.t, e.kind, e.uav, e.from, e.to, e.cause});
   }
   if (k != s_.steps && now < next_) return;
   next_ = now + kPeriod;
-  last_ = snapshot(k, samples, state);
+  last_ = snapshot(k, samples, refs, state);
   for (topology::UavIndex i = 0; i < last_.uavs.size(); ++i) {
     const auto& u = last_.uavs[i];
     if (u.error.empty() || static_cast<bool>(inside_[i]) == u.converged) continue;
