@@ -2,6 +2,7 @@
 
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <spdlog/spdlog.h>
+#include <sys/resource.h>
 
 #include <algorithm>
 #include <deque>
@@ -23,6 +24,14 @@ namespace {
 using Clock_t = std::chrono::steady_clock;
 using eprosima::fastrtps::types::ReturnCode_t;
 const ReturnCode_t kOk = ReturnCode_t::RETCODE_OK;
+
+/// CPU time of this process so far (user + system) [s].
+double cpu_seconds() {
+  rusage ru{};
+  ::getrusage(RUSAGE_SELF, &ru);
+  const auto s = [](const timeval& t) { return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec); };
+  return s(ru.ru_utime) + s(ru.ru_stime);
+}
 
 /// Realtime: the shortest wall time between two record messages to the monitor.
 constexpr std::chrono::milliseconds kRealtimeRecordPeriod{100};
@@ -52,7 +61,16 @@ struct Agent::Impl {
       if (std::find(c.begin(), c.end(), index_) != c.end()) readers_.push_back(j);
     }
     followers_ = static_cast<int>(readers_.size());
-    dds_ = std::make_unique<Dds>(o.dds, "wingman-agent " + o.uav);
+    batch_ = o.batch ? o.batch : codec_.max_batch(s_.record_every);
+    if (batch_ > codec_.max_batch(s_.record_every))
+      throw std::invalid_argument(fmt::format("--batch {}: at most {} steps of this scenario fit one message",
+                                              o.batch, codec_.max_batch(s_.record_every)));
+    // Static discovery meets exactly these: whom we may read from and who may read from us.
+    std::vector<std::string> peers;
+    for (auto j : model_->candidates(index_)) peers.push_back(s_.formation.uav(j).id);
+    for (auto j : readers_) peers.push_back(s_.formation.uav(j).id);
+    dds_ = std::make_unique<Dds>(for_participant(o.dds, s_.formation, o.uav, peers),
+                                 "wingman-agent " + o.uav);
     status_ = dds_->status_writer();
     control_ = dds_->control_reader(&notifier_);
     // Every step for our followers (none for a leaf); the recorded steps for the monitor.
@@ -70,7 +88,7 @@ struct Agent::Impl {
       consumed_r_ = dds_->consumed_reader(o.uav, &notifier_);
       for (auto j : readers_) consumed_[s_.formation.uav(j).id] = -1;
       consumed_["monitor"] = -1;
-      window_ = static_cast<std::int64_t>(kLockstepWindow * o.batch);
+      window_ = static_cast<std::int64_t>(kLockstepWindow * batch_);
     }
   }
 
@@ -79,9 +97,11 @@ struct Agent::Impl {
       publish_status(status_, o_.uav, msg::AGENT_STARTING, -1);
       wait_ready();
       publish_status(status_, o_.uav, msg::AGENT_READY, -1);
-      spdlog::info("ready: {} reader(s) of our samples and the monitor matched{}", followers_,
+      spdlog::info("ready: {} reader(s) of our samples and the monitor matched{} (CPU {:.3f} s)",
+                   followers_,
                    leader_ ? ", leaders matched: " + std::to_string(model_->candidates(index_).size())
-                           : "");
+                           : "",
+                   cpu_seconds());
       wait_start();
       publish_status(status_, o_.uav, msg::AGENT_RUNNING, -1);
       const auto t0 = Clock_t::now();
@@ -99,11 +119,13 @@ struct Agent::Impl {
           spdlog::warn("not every subscriber acknowledged the last samples within 10 s");
       publish_status(status_, o_.uav, msg::AGENT_DONE, s_.steps);
       status_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
-      spdlog::info("done: {} steps in {:.3f} s ({:.1f}x real time){}", s_.steps + 1, secs,
-                   s_.duration / std::max(secs, 1e-9),
+      spdlog::info("done: {} steps in {:.3f} s ({:.1f}x real time, CPU {:.3f} s){}", s_.steps + 1,
+                   secs, s_.duration / std::max(secs, 1e-9), cpu_seconds(),
                    o_.clock == Clock::kRealtime
-                       ? fmt::format(", worst lag {:.3f} ms, last step's lag {:.3f} ms",
-                                     worst_lag_ms_, last_lag_ms_)
+                       ? fmt::format(", worst lag {:.3f} ms, last step's lag {:.3f} ms, lag p50 "
+                                     "{:.3f} ms, p99 {:.3f} ms over {} chunks",
+                                     worst_lag_ms_, last_lag_ms_, lag_quantile(0.5),
+                                     lag_quantile(0.99), lags_ms_.size())
                        : "");
       return 0;
     } catch (const std::exception& e) {
@@ -184,55 +206,68 @@ struct Agent::Impl {
 
   /// Publishes the pending steps: in lockstep once every reader is within the credit window,
   /// waiting (bounded by the stall timeout) while one lags.
-  void flush() {
-    if (through_ == last_step_) return;  // nothing new
-    const std::int64_t last = through_;
-    const auto deadline = Clock_t::now() + o_.stall_timeout;
-    if (consumed_r_) {
-      while (last - slowest_reader() > window_) {
-        check_stop();
-        if (Clock_t::now() > deadline) {
-          std::string lagging;
-          for (const auto& [r, k] : consumed_)
-            if (!gone(r) && last - k > window_) lagging += (lagging.empty() ? "" : ", ") + r + " (step " + std::to_string(k) + ")";
-          throw Failure(fmt::format("readers took no samples for {} s: {}", o_.stall_timeout.count(), lagging));
+  void flush(bool final = false) {
+    if (through_ != last_step_) {
+      const std::int64_t last = through_;
+      const auto deadline = Clock_t::now() + o_.stall_timeout;
+      if (consumed_r_) {
+        while (last - slowest_reader() > window_) {
+          check_stop();
+          if (Clock_t::now() > deadline) {
+            std::string lagging;
+            for (const auto& [r, k] : consumed_)
+              if (!gone(r) && last - k > window_) lagging += (lagging.empty() ? "" : ", ") + r + " (step " + std::to_string(k) + ")";
+            throw Failure(fmt::format("readers took no samples for {} s: {}", o_.stall_timeout.count(), lagging));
+          }
+          notifier_.wait_for(std::chrono::milliseconds(20));
         }
-        notifier_.wait_for(std::chrono::milliseconds(20));
       }
+      write(writer_, out_, last);
+      out_.values().clear();
+      last_step_ = last;
+    } else if (!final) {
+      return;  // nothing new
     }
-    rec_.through(last);
-    rec_.last_outside(tracker_ ? tracker_->last_outside() : -1);
-    rec_.leader(model_->leader(index_) ? s_.formation.uav(*model_->leader(index_)).id : "");
-    rec_.no_reference_steps(model_->held_steps(index_));
-    write(writer_, out_, last);
     // Lockstep: every flush, for the credits. Realtime: the monitor is decimated, at most one
     // message per kRealtimeRecordPeriod of wall time (and the last step), however fast agents
-    // publish to their followers; the records it holds are all there, only later.
+    // publish to their followers; the records it holds are all there, only later. The final
+    // flush sends whatever records and events are left.
     const bool records_due =
-        o_.clock == Clock::kLockstep || last == s_.steps ||
-        (!rec_.steps().empty() && Clock_t::now() - last_record_ >= kRealtimeRecordPeriod);
-    if (records_due) {
-      // Our events up to the step after `last` (a "lost" one takes effect there), 16 a message.
-      rec_.events().clear();
-      while (!events_.empty() && rec_.events().size() < 16 && events_.front().step <= last + 1) {
-        const sim::Event& e = events_.front();
-        msg::LinkEvent m;
-        m.step(e.step);
-        m.kind(e.kind);
-        m.from(e.from);
-        m.to(e.to);
-        m.cause(e.cause.substr(0, 64));
-        rec_.events().push_back(m);
-        events_.pop_front();
-      }
-      write(records_w_, rec_, last);
-      last_record_ = Clock_t::now();
-      rec_.steps().clear();
-      rec_.values().clear();
-      rec_.events().clear();
+        o_.clock == Clock::kLockstep || last_step_ == s_.steps ||
+        (!rec_.steps().empty() && Clock_t::now() - last_record_ >= kRealtimeRecordPeriod) ||
+        (final && (!rec_.steps().empty() || !events_.empty()));
+    if (records_due) send_records();
+    while (final && !events_.empty())  // at most 16 events a message
+      if (!send_records()) events_.clear();  // events of later steps never come due: do not spin
+  }
+
+  /// One record message: the recorded steps taken since the last one, our tracking, and our
+  /// events up to the step after the last published one (a "lost" one takes effect there).
+  /// Returns whether it carried any event.
+  bool send_records() {
+    rec_.through(last_step_);
+    rec_.last_outside(tracker_ ? tracker_->last_outside() : -1);
+    rec_.leader(model_->leader(index_) ? s_.formation.uav(*model_->leader(index_)).id : "");
+    rec_.no_reference_steps(model_->no_reference_steps(index_));
+    rec_.events().clear();
+    while (!events_.empty() && rec_.events().size() < 16 && events_.front().step <= last_step_ + 1) {
+      const sim::Event& e = events_.front();
+      msg::LinkEvent m;
+      m.step(e.step);
+      m.kind(e.kind);
+      m.from(e.from);
+      m.to(e.to);
+      m.cause(e.cause.substr(0, 64));
+      rec_.events().push_back(m);
+      events_.pop_front();
     }
-    last_step_ = last;
-    out_.values().clear();
+    const bool sent_events = !rec_.events().empty();
+    write(records_w_, rec_, last_step_);
+    last_record_ = Clock_t::now();
+    rec_.steps().clear();
+    rec_.values().clear();
+    rec_.events().clear();
+    return sent_events;
   }
 
   /// Writes one message (nothing when `w` is null), retrying while the history is full.
@@ -311,9 +346,19 @@ struct Agent::Impl {
         }
       }
       const auto j = model_->sample_step(index_);
-      const core::Sample* ref = j ? leader_->at(l, *j) : nullptr;
-      if (j && !ref && o_.clock == Clock::kLockstep)
-        throw Failure(fmt::format("internal: sample {} of UAV {} is not held", *j, s_.formation.uav(l).id));
+      const core::Sample* ref = nullptr;
+      if (j && in_use_key_ == std::make_pair(l, *j)) {
+        ref = &in_use_;  // kept while in use (it may be older than what the buffers keep)
+      } else if (j) {
+        ref = leader_->at(l, *j);
+        if (!ref && o_.clock == Clock::kLockstep)
+          throw Failure(fmt::format("internal: sample {} of UAV {} is not held", *j, s_.formation.uav(l).id));
+        if (ref) {
+          in_use_ = *ref;
+          in_use_key_ = {l, *j};
+          ref = &in_use_;
+        }
+      }
       const core::Sample* track = model_->lost(l) ? leader_->last_recorded(l)
                                   : o_.clock == Clock::kLockstep ? leader_->at(l, k)
                                   : ref ? ref : leader_->newest(l);
@@ -322,30 +367,34 @@ struct Agent::Impl {
   }
 
   void run_lockstep() {
-    out_.values().reserve(o_.batch * codec_.stride());
-    const std::int64_t keep = s_.faults.stale_after + 1;
+    out_.values().reserve(batch_ * codec_.stride());
+    const std::int64_t keep = keep_steps();
     for (std::int64_t k = 0; k <= s_.steps; ++k) {
-      model_->advance(k);
-      take_events();
-      if (model_->lost(index_)) {
-        lost_ = true;
-        break;
-      }
-      const core::Sample* ref = nullptr;
-      const core::Sample* track = nullptr;
-      if (leader_) {
-        std::tie(ref, track) = inputs(k);
-        if ((k & 63) == 0) leader_->trim(k - keep);
-      }
-      const core::Sample& x = uav_->step(k, ref, !leader_ || model_->fresh(index_));
-      add(k, x, track);
-      if (static_cast<std::size_t>(through_ - last_step_) >= o_.batch || events_.size() >= 16) {
+      if (!step(k)) break;
+      if (leader_ && (k & 63) == 0) leader_->trim(k - keep);
+      if (static_cast<std::size_t>(through_ - last_step_) >= batch_ || events_.size() >= 16) {
         flush();
         check_stop();
       }
     }
-    flush();
-    while (!events_.empty()) flush_events();
+    flush(true);
+  }
+
+  /// Step k, the same in both clocks: the link model's decisions for it, our step on the
+  /// sample it picks, our sample and record. False when we left the formation at k.
+  bool step(std::int64_t k) {
+    model_->advance(k);
+    take_events();
+    if (model_->lost(index_)) {
+      lost_ = true;
+      return false;
+    }
+    const core::Sample* ref = nullptr;
+    const core::Sample* track = nullptr;
+    if (leader_) std::tie(ref, track) = inputs(k);
+    const core::Sample& x = uav_->step(k, ref, !leader_ || model_->fresh(index_));
+    add(k, x, track);
+    return true;
   }
 
   /// Realtime: steps in chunks of one publish period (1 / --publish-rate of wall time, at most
@@ -358,7 +407,7 @@ struct Agent::Impl {
     const double step_wall = s_.dt / o_.rate;  // wall seconds per step
     const auto every = static_cast<std::int64_t>(std::clamp(
         std::floor(1.0 / (o_.publish_rate * step_wall)), 1.0, static_cast<double>(kMaxBatch)));
-    const std::int64_t keep = s_.faults.stale_after + 1;
+    const std::int64_t keep = keep_steps();
     for (std::int64_t k0 = 0; k0 <= s_.steps && !lost_; k0 += every) {
       const std::int64_t k1 = std::min(s_.steps, k0 + every - 1);
       const auto target = t0 + std::chrono::duration_cast<Clock_t::duration>(
@@ -369,41 +418,25 @@ struct Agent::Impl {
       }
       last_lag_ms_ = std::chrono::duration<double, std::milli>(Clock_t::now() - target).count();
       worst_lag_ms_ = std::max(worst_lag_ms_, last_lag_ms_);
+      lags_ms_.push_back(static_cast<float>(last_lag_ms_));
       if (leader_) {
         leader_->poll_realtime(*model_);
         leader_->trim(k0 - keep);
       }
-      for (std::int64_t k = k0; k <= k1; ++k) {
-        model_->advance(k);
-        take_events();
-        if (model_->lost(index_)) {
-          lost_ = true;
-          break;
-        }
-        const core::Sample* ref = nullptr;
-        const core::Sample* track = nullptr;
-        if (leader_) std::tie(ref, track) = inputs(k);
-        const core::Sample& x = uav_->step(k, ref, !leader_ || model_->fresh(index_));
-        add(k, x, track);
-      }
+      for (std::int64_t k = k0; k <= k1; ++k)
+        if (!step(k)) break;
       flush();
       check_stop();
     }
-    while (!events_.empty()) flush_events();
+    flush(true);
   }
 
-  /// Sends the records that are left, with the events still pending.
-  void flush_events() {
-    last_record_ = {};
-    const std::int64_t last = through_;
-    last_step_ = through_ - 1;  // forces a record message (no new samples: none are sent)
-    through_ = last;
-    const auto before = events_.size();
-    auto* w = writer_;
-    writer_ = nullptr;
-    flush();
-    writer_ = w;
-    if (events_.size() == before) events_.clear();  // nothing could go out: do not spin
+  /// How far back the sample buffers reach: a reference changes only to a sample at most the
+  /// largest delay plus the leader timeout old.
+  std::int64_t keep_steps() const {
+    std::int64_t d = s_.faults.defaults.delay;
+    for (const auto& [l, spec] : s_.faults.links) d = std::max(d, spec.delay);
+    return s_.faults.leader_timeout + d + 2;
   }
 
   /// A planned loss (or orphaning): this UAV leaves at step through_ + 1. Its samples and
@@ -437,9 +470,12 @@ struct Agent::Impl {
   std::vector<topology::UavIndex> readers_;  ///< followers that may read our samples
   std::deque<sim::Event> events_;          ///< ours, not yet sent with the records
   bool lost_ = false;                      ///< we left the formation (planned)
+  core::Sample in_use_;                    ///< the leader's sample the law runs on
+  std::pair<topology::UavIndex, std::int64_t> in_use_key_{0, -1};  ///< (leader, step) of it
   dds::DataReader* consumed_r_ = nullptr;
   std::map<std::string, std::int64_t> consumed_;  ///< lockstep: reader -> last step it took
   std::int64_t window_ = 0;
+  std::size_t batch_ = 0;  ///< lockstep: steps per message
   msg::UavSamples out_;
   msg::UavRecords rec_;
   std::int64_t through_ = -1;  ///< last step computed
@@ -447,6 +483,15 @@ struct Agent::Impl {
   bool started_ = false;
   double worst_lag_ms_ = 0;  ///< realtime: latest start of a chunk behind its wall-clock time
   double last_lag_ms_ = 0;   ///< realtime: that of the last chunk (a growing lag shows here)
+  std::vector<float> lags_ms_;  ///< realtime: every chunk's lag, for the distribution
+  /// Realtime: the q-quantile of the chunks' lags [ms] (0 before the first).
+  double lag_quantile(double q) {
+    if (lags_ms_.empty()) return 0;
+    auto v = lags_ms_;
+    const auto i = static_cast<std::size_t>(q * static_cast<double>(v.size() - 1));
+    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(i), v.end());
+    return v[i];
+  }
   Clock_t::time_point last_record_{};  ///< realtime: when records last went to the monitor
 };
 

@@ -36,7 +36,7 @@ struct Monitor::Impl {
                                        o.clock == Clock::kLockstep ? "lockstep" : "realtime",
                                        o.dds.run);
     if (!o.http.empty()) web_ = std::make_unique<WebFeed>(s_, o.http, o.http_keep, o.clock == Clock::kLockstep ? "lockstep" : "realtime");
-    dds_ = std::make_unique<Dds>(o.dds, "wingman-monitor");
+    dds_ = std::make_unique<Dds>(for_participant(o.dds, s_.formation, "monitor"), "wingman-monitor");
     status_w_ = dds_->status_writer();
     status_r_ = dds_->status_reader(&notifier_);
     control_w_ = dds_->control_writer();
