@@ -19,13 +19,46 @@ packages=(
   # containers (tests/container_test.cpp): podman with runc, podman-compose, and debootstrap for
   # the base image (no registry is reachable from CI)
   podman runc podman-compose debootstrap
-  # the dashboard (web/): Node and npm fetch its front-end libraries at build time (npm ci);
-  # tests/web_test.cpp drives Debian's chromium with puppeteer-core
-  nodejs chromium
+  # the dashboard's tests (tests/web_test.cpp drive Debian's chromium with puppeteer-core)
+  chromium
 )
-# npm: Debian's package, unless an npm is already there (NodeSource's nodejs carries its own and
-# conflicts with Debian's npm package).
-if ! command -v npm >/dev/null 2>&1; then packages+=(npm); fi
+# Node.js >= 18 and npm: npm ci fetches the dashboard's front-end libraries and the web tests'
+# Node clients at build time. A node and npm already on PATH are used as they are (a CI image's
+# NodeSource node carries its own npm, which conflicts with Debian's npm package, and Debian's
+# nodejs + npm are some 450 packages); without node, Debian's nodejs and npm are installed.
+node_min=18
+if ! command -v node >/dev/null 2>&1; then
+  packages+=(nodejs)
+  if ! command -v npm >/dev/null 2>&1; then packages+=(npm); fi
+elif ! command -v npm >/dev/null 2>&1; then
+  if dpkg-query -W -f='${Status} ${Version}' nodejs 2>/dev/null | grep -q '^install ok installed ' &&
+     ! dpkg-query -W -f='${Version}' nodejs | grep -q nodesource; then
+    packages+=(npm)  # Debian's nodejs: its npm goes with it
+  else
+    echo "install-deps: $(command -v node) ($(node --version 2>&1)) has no npm beside it: install" \
+         "the npm that comes with this node (or remove it to get Debian's nodejs and npm)" >&2
+    exit 1
+  fi
+fi
+# After installing, or when everything was there: node and npm must run, node >= $node_min.
+check_node() {
+  local v major
+  if ! v=$(node --version 2>/dev/null); then
+    echo "install-deps: node is missing or does not run: the dashboard's build (npm ci) and the" \
+         "web tests need Node.js >= $node_min and npm" >&2
+    return 1
+  fi
+  major=${v#v}; major=${major%%.*}
+  if ! [ "$major" -ge "$node_min" ] 2>/dev/null; then
+    echo "install-deps: $(command -v node) is $v; the web tests (puppeteer-core 24) need Node.js" \
+         ">= $node_min" >&2
+    return 1
+  fi
+  if ! npm --version >/dev/null 2>&1; then
+    echo "install-deps: npm is missing or does not run (node $v at $(command -v node))" >&2
+    return 1
+  fi
+}
 
 missing=()
 for p in "${packages[@]}"; do
@@ -35,7 +68,8 @@ for p in "${packages[@]}"; do
 done
 
 if [ ${#missing[@]} -eq 0 ]; then
-  echo "install-deps: all ${#packages[@]} packages present"
+  check_node
+  echo "install-deps: all ${#packages[@]} packages present (node $(node --version), npm $(npm --version))"
   exit 0
 fi
 
@@ -49,3 +83,4 @@ echo "install-deps: installing ${missing[*]}"
 export DEBIAN_FRONTEND=noninteractive
 $sudo apt-get update -q
 $sudo apt-get install -y -q --no-install-recommends "${missing[@]}"
+check_node

@@ -11,7 +11,7 @@ find_package(Threads REQUIRED)
 find_program(NPM_EXECUTABLE npm)
 if(NOT NPM_EXECUTABLE)
   message(FATAL_ERROR "npm not found: the dashboard's libraries come from npm at build time "
-                      "(scripts/install-deps.sh installs nodejs and npm)")
+                      "(scripts/install-deps.sh checks for node >= 18 and npm, or installs Debian's)")
 endif()
 
 set(npm_dir ${CMAKE_CURRENT_BINARY_DIR}/npm)
