@@ -1,9 +1,12 @@
 # wingman's container image: wingman-agent and wingman-monitor (optionally wingman), on Debian
 # bookworm.
 #
-#   docker build -f docker/Dockerfile -t wingman .            (from the repository's root)
-#   podman build -f docker/Dockerfile -t wingman .
-#   podman build -f docker/Dockerfile --build-arg BASE=localhost/bookworm-base -t wingman .
+# From the repository's root, after a host build (./build.sh build: its `npm ci` fills
+# build/web/vendor with the dashboard's front-end files):
+#
+#   docker buildx build --build-context web-vendor=build/web/vendor -f docker/Dockerfile -t wingman .
+#   podman build --build-context web-vendor=build/web/vendor -f docker/Dockerfile -t wingman .
+#   ... --build-arg BASE=localhost/bookworm-base              (a base image made with debootstrap)
 #   ... --build-arg TARGETS="wingman-agent wingman-monitor wingman"   (the CLI too: ~1 min more)
 #
 # Two stages: `build` has the compiler, the -dev packages and fastddsgen (with its Java runtime);
@@ -11,16 +14,25 @@
 # binaries. Steps are ordered for the layer cache: the package layers come before any source
 # is copied, so a change to the sources rebuilds only the compile step and the final COPY.
 # BASE must be Debian bookworm (or derived from it): the package names below are bookworm's.
-# The build stage runs `npm ci` (web/package-lock.json) for the dashboard's libraries, which are
-# embedded into wingman-monitor: it needs the npm registry; the runtime stage needs no Node.
+# No stage runs npm or needs node: the dashboard's libraries (from npm, pinned by
+# web/package-lock.json, embedded into wingman-monitor) come from the host build as the build
+# context `web-vendor`; web/CMakeLists.txt checks that they are all there and come from the same
+# package-lock.json. Without --build-context web-vendor=..., the stage of that name below stops
+# the build saying so.
 ARG BASE=debian:bookworm-slim
+
+FROM ${BASE} AS web-vendor
+RUN echo "docker/Dockerfile: the dashboard's front-end files are missing: build on the host first" \
+         "(./build.sh build runs npm ci and fills build/web/vendor), then pass" \
+         "--build-context web-vendor=build/web/vendor to podman build / docker buildx build" >&2 \
+ && exit 1
 
 FROM ${BASE} AS build
 RUN apt-get update \
  && DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends \
       g++ cmake ninja-build pkg-config fastddsgen libfastrtps-dev libfastcdr-dev \
       libboost-graph-dev libcli11-dev libeigen3-dev libslicot-dev liblapack-dev \
-      libyaml-cpp-dev nlohmann-json3-dev libspdlog-dev nodejs npm \
+      libyaml-cpp-dev nlohmann-json3-dev libspdlog-dev \
  && apt-get clean && rm -rf /var/lib/apt/lists/*
 WORKDIR /src
 # Only what the targets need (no tests/, bench/, scenarios/).
@@ -34,9 +46,11 @@ COPY idl idl
 COPY web web
 COPY agents agents
 COPY cli cli
+COPY --from=web-vendor / web-vendor/
 ARG JOBS=2
 ARG TARGETS="wingman-agent wingman-monitor"
 RUN cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release -DWINGMAN_TESTS=OFF -DWINGMAN_BENCH=OFF \
+      -DWINGMAN_WEB_VENDOR_DIR=/src/web-vendor \
  && cmake --build build -j "${JOBS}" --target ${TARGETS} \
  && strip build/bin/*
 

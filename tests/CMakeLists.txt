@@ -56,8 +56,9 @@ if(WINGMAN_CONTAINER_TESTS)
   target_compile_definitions(container_test PRIVATE
     WINGMAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     WINGMAN_BIN="$<TARGET_FILE:wingman>"
-    WINGMAN_CONTAINER_WORK_DIR="${CMAKE_CURRENT_BINARY_DIR}/container")
-  add_dependencies(container_test wingman)
+    WINGMAN_CONTAINER_WORK_DIR="${CMAKE_CURRENT_BINARY_DIR}/container"
+    WINGMAN_WEB_VENDOR_DIR="${WINGMAN_WEB_VENDOR}")
+  add_dependencies(container_test wingman wingman_web)
   wingman_warnings(container_test)
   add_test(NAME container_test COMMAND container_test)
   set_tests_properties(container_test PROPERTIES RUN_SERIAL TRUE TIMEOUT 2400)

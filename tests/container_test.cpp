@@ -39,6 +39,9 @@ namespace {
 
 const fs::path kSource = WINGMAN_SOURCE_DIR;
 const fs::path kWork = WINGMAN_CONTAINER_WORK_DIR;  ///< in the build folder
+/// The dashboard's front-end files of this build (web/vendor.cmake), given to the image build as
+/// the context web-vendor: the image needs neither npm nor node.
+const fs::path kWebVendor = WINGMAN_WEB_VENDOR_DIR;
 const std::string kWingman = WINGMAN_BIN;
 const std::string kBase = "localhost/bookworm-base";
 const std::string kImage = "localhost/wingman:ctest";
@@ -140,12 +143,17 @@ std::string prepare() {
     if (i.exit_code != 0) return "podman import of the base image failed: " + describe(i);
   }
 
-  // (c) The image, with podman's layer cache.
-  std::cout << "[container] podman build -f docker/Dockerfile --build-arg BASE=" << kBase << " -t "
-            << kImage << std::endl;
+  // (c) The image, with podman's layer cache; the dashboard's files from this build.
+  for (const char* name : {"uPlot.iife.min.js", "uPlot.min.css", "viz-global.js", "package-lock.json"})
+    if (fs::file_size(kWebVendor / name, ec) == 0 || ec)
+      return (kWebVendor / name).string() +
+             " is missing or empty: the host build makes it (npm ci in web/, target wingman_web)";
+  std::cout << "[container] podman build --build-context web-vendor=" << kWebVendor.string()
+            << " -f docker/Dockerfile --build-arg BASE=" << kBase << " -t " << kImage << std::endl;
   const ProcessResult b =
-      podman({"build", "--layers", "-f", (kSource / "docker/Dockerfile").string(), "--build-arg",
-              "BASE=" + kBase, "-t", kImage, kSource.string()},
+      podman({"build", "--layers", "--build-context", "web-vendor=" + kWebVendor.string(), "-f",
+              (kSource / "docker/Dockerfile").string(), "--build-arg", "BASE=" + kBase, "-t",
+              kImage, kSource.string()},
              seconds(1500));
   if (b.exit_code != 0) return "podman build failed: " + describe(b);
   return "";

@@ -2,47 +2,74 @@
 # WebSocket (Boost.Beast, header-only in libboost-dev) from inside the monitor. Knows the
 # formation description (scenario, topology) and nothing of DDS.
 #
-# Front-end libraries come from npm at build time, pinned by web/package-lock.json (`npm ci` into
-# the build folder), and are embedded into the library with the page itself (assembler .incbin),
-# so the monitor is one self-contained binary: it serves the page with no internet, from any
-# folder and inside a container.
+# Front-end libraries come from npm at build time, pinned by web/package-lock.json, and are
+# embedded into the library with the page itself (assembler .incbin), so the monitor is one
+# self-contained binary: it serves the page with no internet, from any folder and inside a
+# container. The libraries' few files land in one flat folder (web/vendor.cmake):
+#
+# - by default `npm ci` runs into the build folder and the files are copied to
+#   ${CMAKE_CURRENT_BINARY_DIR}/vendor (build/web/vendor);
+# - with -DWINGMAN_WEB_VENDOR_DIR=<folder> (such a folder from another build) neither npm nor node
+#   is needed: the container image's build stage is given the host's build/web/vendor. A missing,
+#   empty or stale file (its package-lock.json is not web/package-lock.json) fails the configure
+#   step, naming it.
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
-find_program(NPM_EXECUTABLE npm)
-if(NOT NPM_EXECUTABLE)
-  message(FATAL_ERROR "npm not found: the dashboard's libraries come from npm at build time "
-                      "(scripts/install-deps.sh checks for node >= 18 and npm, or installs Debian's)")
+include(${CMAKE_CURRENT_SOURCE_DIR}/vendor.cmake)
+set(WINGMAN_WEB_VENDOR_DIR "" CACHE PATH
+    "folder with the dashboard's front-end files (web/vendor.cmake); empty: npm ci")
+set(lock ${CMAKE_CURRENT_SOURCE_DIR}/package-lock.json)
+if(WINGMAN_WEB_VENDOR_DIR)
+  get_filename_component(vendor "${WINGMAN_WEB_VENDOR_DIR}" ABSOLUTE)
+  wingman_web_vendor_check(${vendor} ${lock})
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${lock} ${vendor}/package-lock.json)
+  set(vendor_stamp "")
+  message(STATUS "wingman_web: front-end files from ${vendor} (no npm)")
+else()
+  find_program(NPM_EXECUTABLE npm)
+  if(NOT NPM_EXECUTABLE)
+    message(FATAL_ERROR "npm not found: the dashboard's libraries come from npm at build time "
+                        "(scripts/install-deps.sh checks for node >= 18 and npm, or installs "
+                        "Debian's), or pass -DWINGMAN_WEB_VENDOR_DIR=<build>/web/vendor of a "
+                        "build that ran npm")
+  endif()
+  set(npm_dir ${CMAKE_CURRENT_BINARY_DIR}/npm)
+  set(vendor ${CMAKE_CURRENT_BINARY_DIR}/vendor)
+  set(vendor_stamp ${CMAKE_CURRENT_BINARY_DIR}/vendor.stamp)
+  set(vendor_outputs "")
+  foreach(entry IN LISTS WINGMAN_WEB_VENDOR_FILES)
+    string(REPLACE "|" ";" parts "${entry}")
+    list(GET parts 0 name)
+    list(APPEND vendor_outputs ${vendor}/${name})
+  endforeach()
+  add_custom_command(
+    OUTPUT ${vendor_stamp}
+    BYPRODUCTS ${vendor_outputs} ${vendor}/package-lock.json
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${npm_dir}
+    COMMAND ${CMAKE_COMMAND} -E copy ${CMAKE_CURRENT_SOURCE_DIR}/package.json ${lock} ${npm_dir}
+    COMMAND ${NPM_EXECUTABLE} ci --no-audit --no-fund --loglevel=error
+    COMMAND ${CMAKE_COMMAND} -DNODE_MODULES=${npm_dir}/node_modules -DLOCK=${lock}
+            -DVENDOR=${vendor} -P ${CMAKE_CURRENT_SOURCE_DIR}/vendor.cmake
+    COMMAND ${CMAKE_COMMAND} -E touch ${vendor_stamp}
+    WORKING_DIRECTORY ${npm_dir}
+    DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/package.json ${lock} ${CMAKE_CURRENT_SOURCE_DIR}/vendor.cmake
+    COMMENT "npm ci: the dashboard's front-end libraries (web/package-lock.json) -> ${vendor}"
+    VERBATIM)
+  # npm ci runs in ${npm_dir}: WORKING_DIRECTORY must exist at configure time.
+  file(MAKE_DIRECTORY ${npm_dir})
 endif()
-
-set(npm_dir ${CMAKE_CURRENT_BINARY_DIR}/npm)
-set(npm_stamp ${npm_dir}/npm-ci.stamp)
-add_custom_command(
-  OUTPUT ${npm_stamp}
-  BYPRODUCTS ${npm_dir}/node_modules/uplot/dist/uPlot.iife.min.js
-             ${npm_dir}/node_modules/uplot/dist/uPlot.min.css
-             ${npm_dir}/node_modules/@viz-js/viz/dist/viz-global.js
-  COMMAND ${CMAKE_COMMAND} -E make_directory ${npm_dir}
-  COMMAND ${CMAKE_COMMAND} -E copy ${CMAKE_CURRENT_SOURCE_DIR}/package.json
-                                   ${CMAKE_CURRENT_SOURCE_DIR}/package-lock.json ${npm_dir}
-  COMMAND ${NPM_EXECUTABLE} ci --no-audit --no-fund --loglevel=error
-  COMMAND ${CMAKE_COMMAND} -E touch ${npm_stamp}
-  WORKING_DIRECTORY ${npm_dir}
-  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/package.json ${CMAKE_CURRENT_SOURCE_DIR}/package-lock.json
-  COMMENT "npm ci: the dashboard's front-end libraries (web/package-lock.json)"
-  VERBATIM)
-# npm ci runs in ${npm_dir}: WORKING_DIRECTORY must exist at configure time.
-file(MAKE_DIRECTORY ${npm_dir})
+# Where the files are, for the container test (podman build --build-context web-vendor=...).
+set(WINGMAN_WEB_VENDOR ${vendor} CACHE INTERNAL "the dashboard's front-end files")
 
 # URL path | kind (html, js, css) | file. The page first, then the vendored libraries.
 set(page ${CMAKE_CURRENT_SOURCE_DIR}/page)
-set(nm ${npm_dir}/node_modules)
 set(assets
   "/|html|${page}/index.html"
   "/app.js|js|${page}/app.js"
   "/style.css|css|${page}/style.css"
-  "/vendor/uPlot.iife.min.js|js|${nm}/uplot/dist/uPlot.iife.min.js"
-  "/vendor/uPlot.min.css|css|${nm}/uplot/dist/uPlot.min.css"
-  "/vendor/viz-global.js|js|${nm}/@viz-js/viz/dist/viz-global.js")
+  "/vendor/uPlot.iife.min.js|js|${vendor}/uPlot.iife.min.js"
+  "/vendor/uPlot.min.css|css|${vendor}/uPlot.min.css"
+  "/vendor/viz-global.js|js|${vendor}/viz-global.js")
 set(asm "")
 set(decl "")
 set(table "")
@@ -82,9 +109,9 @@ const std::vector<Asset>& assets() {
 }
 }  // namespace wingman::web::detail
 " @ONLY)
-set_source_files_properties(${assets_cpp} PROPERTIES OBJECT_DEPENDS "${files};${npm_stamp}")
+set_source_files_properties(${assets_cpp} PROPERTIES OBJECT_DEPENDS "${files};${vendor_stamp}")
 
-add_library(wingman_web STATIC src/live_server.cpp src/assets.cpp ${assets_cpp} ${npm_stamp})
+add_library(wingman_web STATIC src/live_server.cpp src/assets.cpp ${assets_cpp} ${vendor_stamp})
 add_library(wingman::web ALIAS wingman_web)
 target_include_directories(wingman_web PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                        PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
