@@ -1,9 +1,12 @@
 # wingman's container image: wingman-agent and wingman-monitor (optionally wingman), on Debian
 # bookworm.
 #
-#   docker build -f docker/Dockerfile -t wingman .            (from the repository's root)
-#   podman build -f docker/Dockerfile -t wingman .
-#   podman build -f docker/Dockerfile --build-arg BASE=localhost/bookworm-base -t wingman .
+# From the repository's root, after a host build (./build.sh build: its `npm ci` fills
+# build/web/vendor with the dashboard's front-end files):
+#
+#   docker buildx build --build-context web-vendor=build/web/vendor -f docker/Dockerfile -t wingman .
+#   podman build --build-context web-vendor=build/web/vendor -f docker/Dockerfile -t wingman .
+#   ... --build-arg BASE=localhost/bookworm-base              (a base image made with debootstrap)
 #   ... --build-arg TARGETS="wingman-agent wingman-monitor wingman"   (the CLI too: ~1 min more)
 #
 # Two stages: `build` has the compiler, the -dev packages and fastddsgen (with its Java runtime);
@@ -11,7 +14,18 @@
 # binaries. Steps are ordered for the layer cache: the package layers come before any source
 # is copied, so a change to the sources rebuilds only the compile step and the final COPY.
 # BASE must be Debian bookworm (or derived from it): the package names below are bookworm's.
+# No stage runs npm or needs node: the dashboard's libraries (from npm, pinned by
+# web/package-lock.json, embedded into wingman-monitor) come from the host build as the build
+# context `web-vendor`; web/CMakeLists.txt checks that they are all there and come from the same
+# package-lock.json. Without --build-context web-vendor=..., the stage of that name below stops
+# the build saying so.
 ARG BASE=debian:bookworm-slim
+
+FROM ${BASE} AS web-vendor
+RUN echo "docker/Dockerfile: the dashboard's front-end files are missing: build on the host first" \
+         "(./build.sh build runs npm ci and fills build/web/vendor), then pass" \
+         "--build-context web-vendor=build/web/vendor to podman build / docker buildx build" >&2 \
+ && exit 1
 
 FROM ${BASE} AS build
 RUN apt-get update \
@@ -29,11 +43,14 @@ COPY topology topology
 COPY scenario scenario
 COPY sim sim
 COPY idl idl
+COPY web web
 COPY agents agents
 COPY cli cli
+COPY --from=web-vendor / web-vendor/
 ARG JOBS=2
 ARG TARGETS="wingman-agent wingman-monitor"
 RUN cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release -DWINGMAN_TESTS=OFF -DWINGMAN_BENCH=OFF \
+      -DWINGMAN_WEB_VENDOR_DIR=/src/web-vendor \
  && cmake --build build -j "${JOBS}" --target ${TARGETS} \
  && strip build/bin/*
 

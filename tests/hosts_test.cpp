@@ -539,7 +539,7 @@ TEST(Hosts, V7ThroughDelayAndLossInLockstepIsByteIdenticalToSim) {
     const Impaired link{161};
     ASSERT_TRUE(start_linkem(*net, kids, link, dir / "linkem.out", "20", "0.05")) << read(dir / "linkem.out");
     const fs::path scenario = short_v7(dir, 10);
-    const Spread s = spread_v7(*net, kids, dir, "61", tag("hosts-lossy"),
+    const Spread s = spread_v7(*net, kids, dir, "64", tag("hosts-lossy"),
                                {"--transport", "udp", "--discovery", "static", "--batch", "64", "--hosts",
                                 v7_hosts_at([&](int h) { return link.ip(h); })},
                                scenario, std::chrono::seconds(240));
@@ -577,7 +577,7 @@ TEST(Hosts, V7InRealtimeThroughDelayAndLossCompletesCloseToItsLeaders) {
     Children kids;
     const Impaired link{162};
     ASSERT_TRUE(start_linkem(*net, kids, link, dir / "linkem.out", "20", "0.05")) << read(dir / "linkem.out");
-    const Spread s = spread_v7(*net, kids, dir, "62", tag("hosts-lossyrt"),
+    const Spread s = spread_v7(*net, kids, dir, "65", tag("hosts-lossyrt"),
                                {"--transport", "udp", "--discovery", "static", "--clock", "realtime", "--rate",
                                 "1", "--publish-rate", "100", "--hosts",
                                 v7_hosts_at([&](int h) { return link.ip(h); })},

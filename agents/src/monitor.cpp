@@ -15,6 +15,7 @@
 #include "wingman/sim/links.h"
 #include "wingman/sim/sim.h"
 #include "wingman/util/process.h"
+#include "web_feed.h"
 
 namespace wingman::agents {
 
@@ -35,6 +36,7 @@ struct Monitor::Impl {
     view_ = std::make_unique<LiveView>(s_, !o.plain && ::isatty(STDOUT_FILENO),
                                        o.clock == Clock::kLockstep ? "lockstep" : "realtime",
                                        o.dds.run);
+    if (!o.http.empty()) web_ = std::make_unique<WebFeed>(s_, o.http, o.http_keep, o.clock == Clock::kLockstep ? "lockstep" : "realtime");
     dds_ = std::make_unique<Dds>(for_participant(o.dds, s_.formation, "monitor"), "wingman-monitor");
     status_w_ = dds_->status_writer("");
     control_w_ = dds_->control_writer();
@@ -115,6 +117,7 @@ struct Monitor::Impl {
     publish_status(status_w_, "monitor", code == 2 ? msg::AGENT_FAILED : msg::AGENT_DONE, s_.steps,
                    info.error);
     control_w_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
+    if (web_) web_->finish(info.error, [] { return stop_requested(); });
     return code;
   }
 
@@ -399,6 +402,7 @@ struct Monitor::Impl {
         }
         tracker.observe_against(k, samples, refs, &last_outside_);
         writer.write(k, samples);
+        if (web_) web_->observe(k, samples, refs, state_, events_);
         info.last_step = k;
         for (topology::UavIndex i = 0; i < n; ++i)
           if (samples[i]) queues_[i].pop_front();
@@ -465,6 +469,7 @@ struct Monitor::Impl {
   std::size_t unplanned_ = 0;               ///< UAVs lost without a plan (launcher's notices)
   std::unique_ptr<LiveView> view_;
   std::vector<sim::Event> events_;  ///< the run's events so far
+  std::unique_ptr<WebFeed> web_;    ///< --http
   std::int64_t held_ = 0;
 };
 
