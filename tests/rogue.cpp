@@ -207,11 +207,13 @@ int main(int argc, char** argv) {
   DdsOptions o;
   o.run = "rogue";
   std::vector<std::string> rest;
+  std::string static_for;  // --static SCENARIO: static discovery towards that formation
   for (std::size_t i = 0; i < a.size(); ++i) {
     if (a[i] == "--domain" && i + 1 < a.size()) o.domain = std::stoi(a[++i]);
     else if (a[i] == "--run" && i + 1 < a.size()) o.run = a[++i];
     else if (a[i] == "--security" && i + 1 < a.size()) o.security_dir = a[++i];
     else if (a[i] == "--identity" && i + 1 < a.size()) o.identity = a[++i];
+    else if (a[i] == "--static" && i + 1 < a.size()) static_for = a[++i];
     else rest.push_back(a[i]);
   }
   try {
@@ -219,6 +221,18 @@ int main(int argc, char** argv) {
       security::reissue_certificate(rest[1], rest[2], -2 * 86400, -86400);
       std::cout << "expired " << rest[2] << std::endl;
       return 0;
+    }
+    if (!static_for.empty()) {  // announce by unicast to every participant of a run started by
+      // hand with --discovery static (all on 127.0.0.1, the launcher's numbering); they answer
+      // a newly discovered participant at once, stranger or not
+      const auto s = wingman::scenario::load_scenario(static_for);
+      o.discovery = Discovery::kStatic;
+      o.participant_id = 100;
+      o.peers.push_back({"monitor", "127.0.0.1", default_participant_id(s.formation, "monitor")});
+      for (wingman::topology::UavIndex i = 0; i < s.formation.size(); ++i) {
+        const std::string& id = s.formation.uav(i).id;
+        o.peers.push_back({id, "127.0.0.1", default_participant_id(s.formation, id)});
+      }
     }
     Dds d(o, "rogue");
     if (rest.size() == 3 && rest[0] == "forge") return forge(d, rest[1], std::stod(rest[2]));
@@ -236,7 +250,7 @@ int main(int argc, char** argv) {
     std::cerr << "rogue: " << e.what() << std::endl;
     return 2;
   }
-  std::cerr << "usage: wingman_rogue [--domain D] [--run R] [--security DIR --identity ID] "
+  std::cerr << "usage: wingman_rogue [--domain D] [--run R] [--security DIR --identity ID] [--static SCENARIO] "
                "forge UAV SECONDS | garbage UAV SCENARIO | lost UAV SCENARIO | impersonate A B | expire DIR IDENTITY\n";
   return 2;
 }

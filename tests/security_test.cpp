@@ -246,8 +246,11 @@ TEST(Security, ACredentialedUavCannotImpersonateAnother) {
   const fs::path dir = temp_dir("impersonate"), sec = dir / "sec";
   init(sec);
   const std::string rid = run_id("imp");
+  // Static discovery, as `wingman run` uses by default (with simple discovery and security,
+  // Fast DDS 2.9.1 handshakes of a few pairs sometimes never completed under load).
   const std::vector<std::string> common = {"--scenario", kPaper, "--domain", "71", "--run", rid, "--security",
-                                           sec.string(), "--start-timeout", "60", "--stall-timeout", "60"};
+                                           sec.string(), "--start-timeout", "60", "--stall-timeout", "60",
+                                           "--discovery", "static"};
   auto with = [&](std::vector<std::string> v, const std::vector<std::string>& more) {
     v.insert(v.end(), common.begin(), common.end());
     v.insert(v.end(), more.begin(), more.end());
@@ -258,7 +261,7 @@ TEST(Security, ACredentialedUavCannotImpersonateAnother) {
       (dir / "monitor.out").string());
   const fs::path rogue_out = dir / "rogue.out";
   const int rogue = wingman::util::spawn({kRogue, "--domain", "71", "--run", rid, "--security", sec.string(),
-                                          "--identity", "uav/wing", "impersonate", "wing", "lead"},
+                                          "--identity", "uav/wing", "--static", kPaper, "impersonate", "wing", "lead"},
                                          rogue_out.string());
   // The forged status is in the monitor's hands before any agent starts.
   const bool delivered = wait_for_text(rogue_out, "delivered", std::chrono::seconds(90));
