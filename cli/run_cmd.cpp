@@ -202,6 +202,10 @@ int claim_id_base(int domain, int count, std::vector<int>& locks) {
 }
 
 /// Runs the formation; fills in o.out (the records' folder) and o.dds.run when they were empty.
+/// `wingman run` flies formations of at most this many UAVs with static discovery by default
+/// (larger ones through a Discovery Server of its own, unless --security or --discovery says).
+constexpr std::size_t kStaticUpTo = 20;
+
 int launch(agents::AgentOptions& o, bool discovery_given) {
   scenario::Scenario s;
   bool auto_server = false;
@@ -215,11 +219,17 @@ int launch(agents::AgentOptions& o, bool discovery_given) {
   try {  // refuse a bad scenario before anything starts
     s = scenario::load_scenario(o.scenario);
     scenario::plan_formation(s);
-    // Static discovery (from the topology) by default: each agent meets only its leader, its
-    // followers and the monitor, by unicast. Simple discovery costs O(N^2) (every participant
-    // meets every other: 18 s for 50 UAVs, and 100 UAVs did not get ready within 120 s); a
-    // Discovery Server is one central process that every participant talks to (BENCHMARKS.md).
+    // By default static discovery (from the topology: each agent meets only its leader, its
+    // followers, the monitor and the launcher, by unicast) up to kStaticUpTo UAVs and with
+    // security at any size; a Discovery Server of our own above that. Measured on a quiet
+    // machine (BENCHMARKS.md, issue 12): paper 0.7 s static against 1.7 s through a server,
+    // tree15 2.2 - 2.7 s against 3.5 s, but tree50 12.2 - 12.5 s against 10.4 s and tree100
+    // 44 - 52 s against 26.8 s (the monitor and the launcher meet all N peers directly, and
+    // every agent learns all of their endpoints). Simple discovery is O(N^2) (18 s for 50 UAVs).
     using agents::Discovery;
+    if (!discovery_given && o.dds.discovery_server.empty() && o.dds.security_dir.empty() && o.dds.hosts.empty() &&
+        s.formation.size() > kStaticUpTo)
+      o.dds.discovery = Discovery::kServer;
     if (o.dds.discovery_server == "none") {  // the old spelling of --discovery simple
       if (discovery_given && o.dds.discovery != Discovery::kSimple)
         throw std::invalid_argument("--discovery-server none means --discovery simple");
@@ -475,9 +485,10 @@ void add_run_command(CLI::App& app, int& exit_code) {
                               : v == "server" ? agents::Discovery::kServer
                                               : agents::Discovery::kStatic;
          },
-         "static (default: every process meets by unicast only the participants the topology "
-         "says it must), simple (SPDP over multicast, every one meets every other) or server "
-         "(a Fast DDS Discovery Server: --discovery-server, default auto)")
+         "static (default up to 20 UAVs and with --security: every process meets by unicast only "
+         "the participants the topology says it must), simple (SPDP over multicast, every one meets every other) or server "
+         "(a Fast DDS Discovery Server: --discovery-server, default auto; the default above 20 "
+         "UAVs)")
       ->check(CLI::IsMember({"static", "simple", "server"}));
   run->add_option("--discovery-server", o->dds.discovery_server,
                   "auto: start a Fast DDS Discovery Server for this run on 127.0.0.1; HOST:PORT: "
