@@ -27,6 +27,8 @@
 #include <functional>
 #include <iostream>
 #include <limits>
+#include <cstdio>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -42,6 +44,19 @@ using namespace wingman::agents;
 using Clock_t = std::chrono::steady_clock;
 
 namespace {
+
+/// One line to stdout in one write: Fast DDS's log thread prints to the same stream, and a line
+/// made of several insertions was once split by one of its messages (a test then missed
+/// "writer on wingman/sample/lead: refused").
+template <class... T>
+void say(const T&... parts) {
+  std::ostringstream s;
+  (s << ... << parts);
+  s << '\n';
+  const std::string line = s.str();
+  std::fwrite(line.data(), 1, line.size(), stdout);
+  std::fflush(stdout);
+}
 
 volatile std::sig_atomic_t g_stop = 0;
 void on_term(int) { g_stop = 1; }
@@ -83,7 +98,7 @@ bool wait_matched(fdds::DataWriter* w, std::chrono::seconds timeout) {
 
 int forge(Dds& d, const std::string& uav, double seconds) {
   fdds::DataWriter* w = d.sample_writer(uav, Clock::kLockstep);
-  std::cout << "participant " << participant_of(w->guid()) << std::endl;
+  say("participant ", participant_of(w->guid()));
   int most = 0;
   const auto end = Clock_t::now() + std::chrono::duration_cast<Clock_t::duration>(std::chrono::duration<double>(seconds));
   std::int64_t k = 0;
@@ -94,15 +109,15 @@ int forge(Dds& d, const std::string& uav, double seconds) {
     k += 16;
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
-  std::cout << "matched " << most << std::endl;
+  say("matched ", most);
   return 0;
 }
 
 int garbage(Dds& d, const std::string& uav, double dt) {
   fdds::DataWriter* w = d.sample_writer(uav, Clock::kLockstep);
-  std::cout << "participant " << participant_of(w->guid()) << std::endl;
+  say("participant ", participant_of(w->guid()));
   if (!wait_matched(w, std::chrono::seconds(60))) {
-    std::cout << "never matched" << std::endl;
+    say("never matched");
     return 2;
   }
   const double nan = std::numeric_limits<double>::quiet_NaN();
@@ -123,7 +138,7 @@ int garbage(Dds& d, const std::string& uav, double dt) {
   for (auto& m : bad) w->write(&m);
   const bool acked = w->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(30, 0)) ==
                      eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
-  std::cout << "sent " << bad.size() << (acked ? " acknowledged" : " unacknowledged") << std::endl;
+  say("sent ", bad.size(), (acked ? " acknowledged" : " unacknowledged"));
   linger();
   return 0;
 }
@@ -131,11 +146,11 @@ int garbage(Dds& d, const std::string& uav, double dt) {
 int lost(Dds& d, const std::string& uav) {
   fdds::DataWriter* c = d.control_writer();
   fdds::DataWriter* r = d.record_writer(uav, Clock::kLockstep);
-  std::cout << "participant " << participant_of(c->guid()) << std::endl;
+  say("participant ", participant_of(c->guid()));
   const auto end = Clock_t::now() + std::chrono::seconds(60);
   while (matched(c) < 2 || matched(r) < 1) {
     if (Clock_t::now() > end) {
-      std::cout << "never matched" << std::endl;
+      say("never matched");
       return 2;
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
@@ -167,7 +182,7 @@ int lost(Dds& d, const std::string& uav) {
   const auto ok = eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
   const bool acked = c->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(30, 0)) == ok &&
                      r->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(30, 0)) == ok;
-  std::cout << "sent 5" << (acked ? " acknowledged" : " unacknowledged") << std::endl;
+  say("sent 5", (acked ? " acknowledged" : " unacknowledged"));
   linger();
   return 0;
 }
@@ -179,21 +194,21 @@ int impersonate(Dds& d, const std::string& me, const std::string& victim) {
            {status_topic(victim), [&] { d.status_writer(victim); }}}) {
     try {
       make();
-      std::cout << "writer on " << what << ": created" << std::endl;
+      say("writer on ", what, ": created");
     } catch (const std::exception&) {
-      std::cout << "writer on " << what << ": refused" << std::endl;
+      say("writer on ", what, ": refused");
     }
   }
   fdds::DataWriter* w = d.status_writer(me);  // our own topic: allowed
-  std::cout << "participant " << participant_of(w->guid()) << std::endl;
+  say("participant ", participant_of(w->guid()));
   if (!wait_matched(w, std::chrono::seconds(60))) {
-    std::cout << "never matched" << std::endl;
+    say("never matched");
     return 2;
   }
   publish_status(w, victim, msg::AGENT_FAILED, 3, "forged by " + me);
   const bool acked = w->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(30, 0)) ==
                      eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
-  std::cout << (acked ? "delivered" : "unacknowledged") << std::endl;
+  say((acked ? "delivered" : "unacknowledged"));
   linger();
   return 0;
 }
@@ -219,7 +234,7 @@ int main(int argc, char** argv) {
   try {
     if (rest.size() == 3 && rest[0] == "expire") {
       security::reissue_certificate(rest[1], rest[2], -2 * 86400, -86400);
-      std::cout << "expired " << rest[2] << std::endl;
+      say("expired ", rest[2]);
       return 0;
     }
     if (!static_for.empty()) {  // announce by unicast to every participant of a run started by
