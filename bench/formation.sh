@@ -95,7 +95,8 @@ for c in $cases; do
   t0=$(now)
   # shellcheck disable=SC2086
   "$bin/wingman" run "$tmp/$c.yaml" --out "$tmp/$c-run" --domain "$domain" --plain $run_args > "$tmp/$c-run.txt" 2>&1 ||
-    [ $? -eq 1 ] || { echo "error: wingman run $c failed:" >&2; tail -5 "$tmp/$c-run.txt" >&2; exit 2; }
+    [ $? -eq 1 ] || {  # a result (e.g. tree200 not ready on 2 cores): say it, go on with the rest
+      printf '%-8s FAILED: %s\n' "$c" "$(grep -m1 '^error' "$tmp/$c-run.txt" | cut -c1-160)"; continue; }
   t1=$(now)
   wall_run=$(calc "$t1 - $t0")
   first=$(sed -n 's/.*ready after \([0-9.e-]*\) s.*/\1/p' "$tmp/$c-run.txt")

@@ -409,8 +409,22 @@ struct Agent::Impl {
     const core::Sample* ref = nullptr;
     const core::Sample* track = nullptr;
     if (leader_) std::tie(ref, track) = inputs(k);
-    const core::Sample& x = uav_->step(k, ref, !leader_ || model_->fresh(index_));
-    add(k, x, track);
+    const auto j = leader_ ? model_->sample_step(index_) : std::nullopt;
+    if (j) oldest_flown_ = std::max(oldest_flown_, k - *j);
+    const core::Sample* x = nullptr;
+    try {
+      x = &uav_->step(k, ref, !leader_ || model_->fresh(index_));
+    } catch (const std::runtime_error& e) {  // say what the law flew on (a diagnosis, not a cure)
+      if (!leader_) throw;
+      const auto l = model_->leader(index_);
+      throw std::runtime_error(fmt::format(
+          "{} [at step {}: flying on {}, {}; oldest sample flown so far {} steps; {} steps without "
+          "fresh data so far; lag behind the wall clock {:.1f} ms, worst {:.1f} ms]",
+          e.what(), k, l ? s_.formation.uav(*l).id : std::string("no leader"),
+          j ? fmt::format("its sample of step {} ({} steps old)", *j, k - *j) : std::string("no sample yet"),
+          oldest_flown_, model_->no_reference_steps(index_), last_lag_ms_, worst_lag_ms_));
+    }
+    add(k, *x, track);
     return true;
   }
 
@@ -488,6 +502,7 @@ struct Agent::Impl {
   std::vector<topology::UavIndex> readers_;  ///< followers that may read our samples
   std::deque<sim::Event> events_;          ///< ours, not yet sent with the records
   bool lost_ = false;                      ///< we left the formation (planned)
+  std::int64_t oldest_flown_ = 0;          ///< largest age of a flown leader sample [steps]
   core::Sample in_use_;                    ///< the leader's sample the law runs on
   std::pair<topology::UavIndex, std::int64_t> in_use_key_{0, -1};  ///< (leader, step) of it
   /// lockstep: credit readers, one per reader of our samples (wingman/consumed/<us>/<reader>)
