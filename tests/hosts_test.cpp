@@ -37,6 +37,7 @@ namespace {
 
 using wingman::testing::processes_with;
 using wingman::testing::read;
+using wingman::testing::wait_for_text;
 using wingman::testing::wait_or_kill;
 
 const fs::path kSource = WINGMAN_SOURCE_DIR;
@@ -468,16 +469,6 @@ TEST(Hosts, LauncherDiscoveryServerAutoIsByteIdenticalAndLeavesNoServer) {
 }
 
 namespace {
-
-/// Waits (bounded) until `file` contains `what`.
-bool wait_for_text(const fs::path& file, const std::string& what, std::chrono::seconds timeout) {
-  const auto end = Clock_t::now() + timeout;
-  while (read(file).find(what) == std::string::npos) {
-    if (Clock_t::now() > end) return false;
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  }
-  return true;
-}
 
 /// The number after `what` in wingman_linkem's closing line ("forwarded N packets ...,
 /// lost L, ..."), or -1.

@@ -23,6 +23,7 @@
 namespace fs = std::filesystem;
 using wingman::testing::processes_with;
 using wingman::testing::read;
+using wingman::testing::wait_for_text;
 using wingman::testing::wait_or_kill;
 using wingman::util::ProcessResult;
 using Clock_t = std::chrono::steady_clock;
@@ -64,16 +65,6 @@ std::string sim_trajectory(const fs::path& dir) {
   ProcessResult r = wingman_cmd({"sim", kPaper, "--out", (dir / "sim").string()});
   EXPECT_EQ(r.exit_code, 0) << r.err;
   return read(dir / "sim/trajectory.csv");
-}
-
-/// Waits (bounded) until `file` contains `what`.
-bool wait_for_text(const fs::path& file, const std::string& what, std::chrono::seconds timeout) {
-  const auto end = Clock_t::now() + timeout;
-  while (read(file).find(what) == std::string::npos) {
-    if (Clock_t::now() > end) return false;
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  }
-  return true;
 }
 
 /// The participant GUID a rogue printed ("participant <guid>").

@@ -26,6 +26,17 @@ inline std::string read(const std::filesystem::path& p) {
 }
 
 /// Pids of live processes whose command line holds every one of `needles` as an argument.
+/// Waits (bounded, polling every 50 ms) until `file` contains `what`; false when the time is up.
+inline bool wait_for_text(const std::filesystem::path& file, const std::string& what,
+                          std::chrono::seconds timeout) {
+  const auto end = std::chrono::steady_clock::now() + timeout;
+  while (read(file).find(what) == std::string::npos) {
+    if (std::chrono::steady_clock::now() > end) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  return true;
+}
+
 inline std::vector<int> processes_with(const std::vector<std::string>& needles) {
   std::vector<int> out;
   for (const auto& e : std::filesystem::directory_iterator("/proc")) {
