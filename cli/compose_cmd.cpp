@@ -15,9 +15,9 @@
 //     network to each, and podman refuses the pair).
 //   host: `network_mode: host`, for formations across hosts. All containers then share the host's
 //     addresses and Fast DDS considers its peers local and tries shared memory; a container's
-//     /dev/shm is private, so with the default transport nothing is ever received (measured:
+//     /dev/shm is private, so with shared memory nothing is ever received (measured:
 //     not one UAV appeared). Hence `ipc: host` (the host's IPC namespace and /dev/shm) with
-//     `--transport default`, and no shared IPC with `--transport udp`.
+//     `--transport shm`, and no shared IPC with `--transport udp` (the default).
 #include "compose_cmd.h"
 
 #include <unistd.h>
@@ -308,8 +308,8 @@ void add_compose_command(CLI::App& app, int& exit_code) {
                 "governance and its own identity")
       ->check(CLI::ExistingDirectory);
   c->add_option("--transport", o->agent.dds.transport,
-                "default (shared memory + UDP; with --network host the containers share IPC) or udp")
-      ->check(CLI::IsMember({"default", "udp"}))->capture_default_str();
+                "udp (default) or shm (shared memory + UDP; with --network host the containers share IPC)")
+      ->check(CLI::IsMember({"udp", "shm"}))->capture_default_str();
   c->add_option_function<std::string>(
          "--clock",
          [o](const std::string& v) {

@@ -470,11 +470,16 @@ void add_run_command(CLI::App& app, int& exit_code) {
       ->check(CLI::PositiveNumber)->capture_default_str();
   run->add_option("--publish-rate", o->publish_rate, "realtime: messages per wall second of each agent [Hz]")
       ->check(CLI::Range(1.0, 10000.0))->capture_default_str();
+  run->add_option("--playout", o->playout_ms,
+                  "realtime: a jitter buffer: fly on each leader's trajectory delayed by at least this "
+                  "[ms of wall time], more while its samples come later; 0: its newest sample as soon "
+                  "as it arrives; default: two publish periods")
+      ->check(CLI::Range(0.0, 60000.0));
   run->add_option("--batch", o->batch, "lockstep: steps per DDS message (default 0: as many as one message holds, e.g. "
       "1462 for the Silver Fox recorded every 10 steps)")
       ->check(CLI::Range(std::size_t{0}, agents::kMaxValues))->capture_default_str();
-  run->add_option("--transport", o->dds.transport, "default (shared memory + UDP) or udp")
-      ->check(CLI::IsMember({"default", "udp"}))->capture_default_str();
+  run->add_option("--transport", o->dds.transport, "udp (default: UDPv4 only) or shm (Fast DDS built-in: shared memory between processes on one host, UDP otherwise)")
+      ->check(CLI::IsMember({"udp", "shm"}))->capture_default_str();
   auto discovery_given = std::make_shared<bool>(false);
   o->dds.discovery = agents::Discovery::kStatic;
   run->add_option_function<std::string>(

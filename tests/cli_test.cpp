@@ -293,16 +293,16 @@ TEST(CliCompose, OneServicePerUavWithTheFilesMountedWhereTheScenarioFindsThem) {
   EXPECT_NE(y.find("- \"" + (tmp / "rec").string() + ":/records\""), std::string::npos);
   EXPECT_EQ(y.find("network_mode"), std::string::npos);  // default: the project's bridge network
 
-  // Host networking: shared IPC with the default transport (shared memory), none with UDP.
+  // Host networking: shared IPC with shared memory (--transport shm), none with UDP (default).
   ASSERT_EQ(run_wingman({"compose", (kSource / "scenarios/paper.yaml").string(), "-o", file,
-                         "--network", "host", "--out", (tmp / "rec").string()})
+                         "--network", "host", "--transport", "shm", "--out", (tmp / "rec").string()})
                 .exit_code,
             0);
   std::string h = read(file);
   EXPECT_NE(h.find("    network_mode: host\n    ipc: host\n"), std::string::npos) << h;
   EXPECT_NE(h.find("\"--run\", \"paper\""), std::string::npos);  // the agents' default run id
   ASSERT_EQ(run_wingman({"compose", (kSource / "scenarios/paper.yaml").string(), "-o", file,
-                         "--network", "host", "--transport", "udp", "--out", (tmp / "rec").string()})
+                         "--network", "host", "--out", (tmp / "rec").string()})
                 .exit_code,
             0);
   h = read(file);

@@ -308,14 +308,15 @@ TEST(Container, PaperPairWithPodmanRunOnHostNetworkIsByteIdenticalToSim) {
   const std::string id = run_id("paper");
   const ProcessResult c =
       run_wingman({"compose", (kSource / "scenarios/paper.yaml").string(), "-o",
-               (dir / "compose.yml").string(), "--image", kImage, "--network", "host", "--domain",
-               "50", "--run", id, "--out", (dir / "records").string(), "--start-timeout", "90"},
+               (dir / "compose.yml").string(), "--image", kImage, "--network", "host", "--transport",
+               "shm", "--domain", "50", "--run", id, "--out", (dir / "records").string(),
+               "--start-timeout", "90"},
               seconds(60));
   ASSERT_EQ(c.exit_code, 0) << describe(c);
   const YAML::Node services = YAML::LoadFile((dir / "compose.yml").string())["services"];
   ASSERT_EQ(services.size(), 3u);  // lead, wing, monitor
   ASSERT_EQ(services["monitor"]["network_mode"].as<std::string>(), "host");
-  ASSERT_EQ(services["monitor"]["ipc"].as<std::string>(), "host");
+  ASSERT_EQ(services["monitor"]["ipc"].as<std::string>(), "host");  // shared memory needs it
 
   Cleanup cleanup(id);
   std::vector<std::string> names;

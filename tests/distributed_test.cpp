@@ -113,9 +113,19 @@ TEST(Distributed, Tree15RunIsByteIdenticalToSim) {
 
 TEST(Distributed, RealtimeConvergesOnPaper) {
   const fs::path dir = temp_dir("realtime");
-  ProcessResult r = run_wingman({"run", (kSource / "scenarios/paper.yaml").string(), "--out",
+  // The paper pair for 90 s of sim time in 30 s of wall time, 600 Hz: in realtime the wing's q
+  // error settles inside its 0.01 deg/s tolerance only after 50 - 70 s (16 s in lockstep), so
+  // the paper's 60 s left a margin of seconds that a loaded machine ate (failed once under
+  // ctest -j2).
+  std::string text = read(kSource / "scenarios/paper.yaml");
+  const std::string from = "topology: ../topology/";
+  text.replace(text.find(from), from.size(), "topology: " + (kSource / "topology").string() + "/");
+  text.replace(text.find("duration: 60 s"), 14, "duration: 90 s");
+  const fs::path scenario = dir / "paper_90s.yaml";
+  std::ofstream(scenario) << text;
+  ProcessResult r = run_wingman({"run", scenario.string(), "--out",
                              (dir / "run").string(), "--domain", "43", "--run", run_id("rt"),
-                             "--clock", "realtime", "--rate", "2", "--publish-rate", "400"},
+                             "--clock", "realtime", "--rate", "3", "--publish-rate", "600"},
                             std::chrono::seconds(120));
   EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
   EXPECT_NE(read(dir / "run/summary.json").find("\"mode\": \"realtime\""), std::string::npos);

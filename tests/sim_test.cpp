@@ -360,6 +360,93 @@ TEST(Faults, DelayedAndLostSamplesFollowTheHoldRule) {
   }
 }
 
+// The realtime jitter buffer of sim/links.h: the lead's samples arrive in bursts of one publish
+// period (10 steps), in order, each late by up to 60 steps at random, one lost, then on time.
+// With a playout the wing's reference is the lead's trajectory delayed by P: it never goes back,
+// advances at most 2 steps per step (1, or 2 while catching up), halts only when a burst is later
+// than it has ever been, is always a sample that arrived, and comes back to P0 once the bursts are
+// on time. Without one (the newest usable sample) it is a staircase. Freshness and liveness are
+// judged on the newest arrival.
+TEST(Faults, RealtimePlayoutTurnsLateBurstsIntoASmoothDelayedReference) {
+  const auto s = paper();
+  const auto lead = *s.formation.find("lead"), wing = *s.formation.find("wing");
+  constexpr std::int64_t kChunk = 10, kP0 = 20, kLost = 50, kCalm = 150, kSilent = 250;
+  std::uint64_t rng = 12345;
+  std::vector<std::int64_t> late;  // per burst, in steps
+  for (std::int64_t c = 0; c < kSilent; ++c) {
+    rng = rng * 6364136223846793005ull + 1442695040888963407ull;
+    late.push_back(c < kCalm ? static_cast<std::int64_t>((rng >> 33) % 61) : 3);
+  }
+  std::vector<std::int64_t> at;  // the step burst c reaches the wing: in order, as DDS delivers
+  for (std::int64_t c = 0; c < kSilent; ++c)
+    at.push_back(std::max(c ? at.back() : 0, c * kChunk + kChunk - 1 + late[static_cast<std::size_t>(c)]));
+  struct Seen {
+    std::int64_t max_step = 0, halts = 0, catchups = 0, deepest = 0, p_end = 0, fresh_after_silence = 0;
+    std::int64_t calm_steps_not_one = 0;
+    bool went_back = false, not_arrived = false;
+  };
+  auto fly = [&](std::int64_t playout) {
+    sim::LinkModel::Mode mode;
+    mode.observed = wing;
+    mode.playout = playout;
+    sim::LinkModel m(s, mode);
+    std::vector<bool> arrived;
+    std::int64_t prev = -1, newest = -1;
+    Seen seen;
+    const std::int64_t end = kSilent * kChunk + 2 * s.faults.stale_after;
+    for (std::int64_t k = 0; k < end; ++k) {
+      for (std::int64_t c = 0; c < kSilent; ++c)  // bursts that reach the wing by step k
+        if (c != kLost && at[static_cast<std::size_t>(c)] == k)
+          for (std::int64_t j = c * kChunk; j < (c + 1) * kChunk; ++j) {
+            m.arrived(wing, lead, j);
+            if (static_cast<std::size_t>(j) >= arrived.size()) arrived.resize(static_cast<std::size_t>(j) + 1);
+            arrived[static_cast<std::size_t>(j)] = true;
+            newest = std::max(newest, j);
+          }
+      m.advance(k);
+      EXPECT_EQ(*m.leader(wing), lead);
+      EXPECT_EQ(m.fresh(wing), newest >= 0 && k - newest <= s.faults.stale_after) << "k = " << k;
+      const auto j = m.sample_step(wing);
+      if (!j) {
+        EXPECT_EQ(prev, -1) << "k = " << k;
+        continue;
+      }
+      if (!arrived.at(static_cast<std::size_t>(*j))) seen.not_arrived = true;
+      if (prev >= 0) {
+        const std::int64_t d = *j - prev;
+        if (d < 0) seen.went_back = true;
+        const bool across_lost = prev < (kLost + 1) * kChunk && *j >= kLost * kChunk;
+        if (!across_lost) seen.max_step = std::max(seen.max_step, d);
+        if (k < kSilent * kChunk) {
+          seen.halts += d == 0;
+          seen.catchups += d == 2;
+        }
+        if (k > (kCalm + 60) * kChunk && k < kSilent * kChunk && d != 1) ++seen.calm_steps_not_one;
+      }
+      if (k < kSilent * kChunk) seen.deepest = std::max(seen.deepest, k - newest);
+      if (k == kSilent * kChunk - 1) seen.p_end = m.playout_delay(wing);
+      if (k >= kSilent * kChunk + s.faults.stale_after + kChunk + 3 && m.fresh(wing)) ++seen.fresh_after_silence;
+      prev = *j;
+    }
+    return seen;
+  };
+  const Seen smooth = fly(kP0);
+  EXPECT_FALSE(smooth.went_back);
+  EXPECT_FALSE(smooth.not_arrived);
+  EXPECT_LE(smooth.max_step, 2);
+  EXPECT_GE(smooth.max_step, 1);
+  // Each halt raises P by one and each catch-up lowers it by one, and P never exceeds the
+  // deepest lateness seen: the reference halts only where a burst is later than ever before.
+  EXPECT_LE(smooth.halts, smooth.deepest + smooth.catchups);
+  EXPECT_EQ(smooth.calm_steps_not_one, 0);
+  EXPECT_EQ(smooth.p_end, kP0);
+  EXPECT_EQ(smooth.fresh_after_silence, 0);
+  const Seen staircase = fly(0);
+  EXPECT_FALSE(staircase.went_back);
+  EXPECT_GE(staircase.max_step, kChunk);  // the newest usable sample jumps by whole bursts
+  EXPECT_GT(staircase.halts, staircase.deepest + staircase.catchups);
+}
+
 // A scheduled loss: the lost UAV's rows end, its follower switches to its first live backup
 // (priority: nominal, then backups in file order) and re-converges; the events are recorded.
 TEST(Faults, LostLeaderFailsOverToTheFirstBackup) {

@@ -34,6 +34,20 @@ double cpu_seconds() {
   return s(ru.ru_utime) + s(ru.ru_stime);
 }
 
+/// Realtime: steps per chunk, one publish period of wall time (at most kMaxBatch).
+std::int64_t chunk_steps(const AgentOptions& o, double dt) {
+  const double step_wall = dt / o.rate;  // wall seconds per step
+  return static_cast<std::int64_t>(
+      std::clamp(std::floor(1.0 / (o.publish_rate * step_wall)), 1.0, static_cast<double>(kMaxBatch)));
+}
+
+/// Realtime: --playout in steps (wall ms * rate = sim ms); default two chunks, which covers a
+/// leader whose chunk is computed in the same period as ours and arrives one period later.
+std::int64_t playout_steps(const AgentOptions& o, double dt) {
+  if (o.playout_ms < 0) return 2 * chunk_steps(o, dt);
+  return static_cast<std::int64_t>(std::llround(o.playout_ms * 1e-3 * o.rate / dt));
+}
+
 /// Realtime: the shortest wall time between two record messages to the monitor.
 constexpr std::chrono::milliseconds kRealtimeRecordPeriod{100};
 }  // namespace
@@ -53,6 +67,7 @@ struct Agent::Impl {
     if (o.clock == Clock::kRealtime) {
       mode.observed = index_;
       mode.grandparent_always = true;
+      mode.playout = playout_steps(o, s_.dt);
     }
     model_ = std::make_unique<sim::LinkModel>(s_, mode);
     // Our readers: every follower that may take samples from us (nominal, backup, switch,
@@ -128,9 +143,13 @@ struct Agent::Impl {
                    secs, s_.duration / std::max(secs, 1e-9), cpu_seconds(),
                    o_.clock == Clock::kRealtime
                        ? fmt::format(", worst lag {:.3f} ms, last step's lag {:.3f} ms, lag p50 "
-                                     "{:.3f} ms, p99 {:.3f} ms over {} chunks",
+                                     "{:.3f} ms, p99 {:.3f} ms over {} chunks{}",
                                      worst_lag_ms_, last_lag_ms_, lag_quantile(0.5),
-                                     lag_quantile(0.99), lags_ms_.size())
+                                     lag_quantile(0.99), lags_ms_.size(),
+                                     leader_ ? fmt::format("; playout delay {:.1f} ms at the end, at most {:.1f} ms",
+                                                           wall_ms(model_->playout_delay(index_)),
+                                                           wall_ms(max_playout_))
+                                             : std::string())
                        : "");
       return 0;
     } catch (const std::exception& e) {
@@ -411,6 +430,7 @@ struct Agent::Impl {
     if (leader_) std::tie(ref, track) = inputs(k);
     const auto j = leader_ ? model_->sample_step(index_) : std::nullopt;
     if (j) oldest_flown_ = std::max(oldest_flown_, k - *j);
+    if (leader_) max_playout_ = std::max(max_playout_, model_->playout_delay(index_));
     const core::Sample* x = nullptr;
     try {
       x = &uav_->step(k, ref, !leader_ || model_->fresh(index_));
@@ -419,10 +439,12 @@ struct Agent::Impl {
       const auto l = model_->leader(index_);
       throw std::runtime_error(fmt::format(
           "{} [at step {}: flying on {}, {}; oldest sample flown so far {} steps; {} steps without "
-          "fresh data so far; lag behind the wall clock {:.1f} ms, worst {:.1f} ms]",
+          "fresh data so far; lag behind the wall clock {:.1f} ms, worst {:.1f} ms; playout delay "
+          "{} steps]",
           e.what(), k, l ? s_.formation.uav(*l).id : std::string("no leader"),
           j ? fmt::format("its sample of step {} ({} steps old)", *j, k - *j) : std::string("no sample yet"),
-          oldest_flown_, model_->no_reference_steps(index_), last_lag_ms_, worst_lag_ms_));
+          oldest_flown_, model_->no_reference_steps(index_), last_lag_ms_, worst_lag_ms_,
+          model_->playout_delay(index_)));
     }
     add(k, *x, track);
     return true;
@@ -436,8 +458,7 @@ struct Agent::Impl {
   void run_realtime() {
     const auto t0 = Clock_t::now();
     const double step_wall = s_.dt / o_.rate;  // wall seconds per step
-    const auto every = static_cast<std::int64_t>(std::clamp(
-        std::floor(1.0 / (o_.publish_rate * step_wall)), 1.0, static_cast<double>(kMaxBatch)));
+    const std::int64_t every = chunk_steps(o_, s_.dt);
     const std::int64_t keep = keep_steps();
     for (std::int64_t k0 = 0; k0 <= s_.steps && !lost_; k0 += every) {
       const std::int64_t k1 = std::min(s_.steps, k0 + every - 1);
@@ -463,10 +484,11 @@ struct Agent::Impl {
   }
 
   /// How far back the sample buffers reach: a reference changes only to a sample at most the
-  /// largest delay plus the leader timeout old.
+  /// largest delay (or the realtime playout) plus the leader timeout old.
   std::int64_t keep_steps() const {
     std::int64_t d = s_.faults.defaults.delay;
     for (const auto& [l, spec] : s_.faults.links) d = std::max(d, spec.delay);
+    if (o_.clock == Clock::kRealtime) d = std::max(d, playout_steps(o_, s_.dt));
     return s_.faults.leader_timeout + d + 2;
   }
 
@@ -503,6 +525,9 @@ struct Agent::Impl {
   std::deque<sim::Event> events_;          ///< ours, not yet sent with the records
   bool lost_ = false;                      ///< we left the formation (planned)
   std::int64_t oldest_flown_ = 0;          ///< largest age of a flown leader sample [steps]
+  std::int64_t max_playout_ = 0;           ///< realtime: largest playout delay [steps]
+  /// Steps as wall milliseconds (realtime).
+  double wall_ms(std::int64_t steps) const { return static_cast<double>(steps) * s_.dt / o_.rate * 1e3; }
   core::Sample in_use_;                    ///< the leader's sample the law runs on
   std::pair<topology::UavIndex, std::int64_t> in_use_key_{0, -1};  ///< (leader, step) of it
   /// lockstep: credit readers, one per reader of our samples (wingman/consumed/<us>/<reader>)

@@ -71,14 +71,17 @@ class KeyLocked : public T {
 // sample, and a rejected sample's fate depends on the version).
 constexpr int kLockstepLimit = 4096;  // messages, never reached with the window
 const eprosima::fastrtps::Duration_t kHeartbeat{0, 20000000};  // 20 ms
-// Samples, realtime: BEST_EFFORT + KEEP_LAST: a follower flies on the newest sample it holds
-// (zero-order hold), so a lost or late message is simply superseded by the next one; no
+// Samples, realtime: BEST_EFFORT + KEEP_LAST: a follower plays its leader's samples back
+// through its jitter buffer (sim/links.h), so a lost message leaves the one before it in use; no
 // acknowledgments or heartbeats (half the messages of RELIABLE, which matters at 100 agents
 // x 100 Hz), and a writer never blocks. Records, realtime: RELIABLE + KEEP_LAST (they are the
 // trajectory; the monitor holds the last sample over a gap if it ever falls that far behind,
 // and says so).
 constexpr int kRealtimeDepth = 256;
-constexpr int kRealtimeSampleDepth = 4;
+// The reader keeps the last 32 messages (320 ms at 100 Hz) until the follower takes them: a
+// follower that falls behind still finds the steps its playout needs (with 4, an overloaded
+// 100-UAV run lost whole stretches of 280 steps, and the reference jumped over them).
+constexpr int kRealtimeSampleDepth = 32;
 // Status and control: RELIABLE + TRANSIENT_LOCAL, KEEP_LAST: a late joiner sees each agent's
 // last status and the last commands.
 constexpr int kControlDepth = 4;
@@ -253,8 +256,8 @@ DomainParticipantQos participant_qos(const DdsOptions& o, const std::string& nam
     q.transport().use_builtin_transports = false;
     q.transport().user_transports.push_back(
         std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>());
-  } else if (o.transport != "default") {
-    throw std::invalid_argument("--transport " + o.transport + ": expected default or udp");
+  } else if (o.transport != "shm") {
+    throw std::invalid_argument("--transport " + o.transport + ": expected udp or shm");
   }
   return q;
 }

@@ -27,12 +27,18 @@ void add_common_options(CLI::App& app, AgentOptions& o) {
                  "chunks of one period")
       ->check(CLI::Range(1.0, 10000.0))
       ->capture_default_str();
+  app.add_option("--playout", o.playout_ms,
+                 "realtime: a jitter buffer: fly on each leader's trajectory delayed by at least this "
+                 "[ms of wall time], more while its samples come later (a smooth reference instead of "
+                 "a staircase of held samples); 0: its newest sample as soon as it arrives; default: "
+                 "two publish periods")
+      ->check(CLI::Range(0.0, 60000.0));
   app.add_option("--batch", o.batch, "lockstep: steps per DDS message (default 0: as many as one message holds, e.g. "
       "1462 for the Silver Fox recorded every 10 steps)")
       ->check(CLI::Range(std::size_t{0}, kMaxValues))
       ->capture_default_str();
-  app.add_option("--transport", o.dds.transport, "default (shared memory + UDP) or udp")
-      ->check(CLI::IsMember({"default", "udp"}))
+  app.add_option("--transport", o.dds.transport, "udp (default: UDPv4 only) or shm (Fast DDS built-in: shared memory between processes on one host, UDP otherwise)")
+      ->check(CLI::IsMember({"udp", "shm"}))
       ->capture_default_str();
   app.add_option_function<std::string>(
          "--discovery",
@@ -132,6 +138,7 @@ std::vector<std::string> common_args(const AgentOptions& o, const std::string& s
                                 "--start-timeout", std::to_string(o.start_timeout.count())};
   if (o.clock == Clock::kRealtime)
     a.insert(a.end(), {"--rate", std::to_string(o.rate), "--publish-rate", std::to_string(o.publish_rate)});
+  if (o.clock == Clock::kRealtime && o.playout_ms >= 0) a.insert(a.end(), {"--playout", std::to_string(o.playout_ms)});
   if (!o.dds.discovery_server.empty()) a.insert(a.end(), {"--discovery-server", o.dds.discovery_server});
   if (o.dds.discovery == Discovery::kStatic)
     a.insert(a.end(), {"--discovery", "static", "--id-base", std::to_string(o.dds.id_base)});

@@ -62,7 +62,12 @@ LinkModel::LinkModel(const scenario::Scenario& s, Mode mode)
   for (topology::UavIndex i = 0; i < n; ++i) {
     leader_[i] = designated_[i] = s.formation.uav(i).leader;
     cand_[i] = scenario::leader_candidates(s, i, mode.grandparent_always);
-    for (auto c : cand_[i]) links_[i].push_back(Link{c, s.faults.link(c, i), false, -1, {}});
+    for (auto c : cand_[i]) {
+      Link l;
+      l.from = c;
+      l.spec = s.faults.link(c, i);
+      links_[i].push_back(std::move(l));
+    }
   }
 }
 
@@ -96,7 +101,11 @@ void LinkModel::lose(topology::UavIndex i, std::int64_t last_step, const std::st
       for (auto& l : ls) l.newest = std::max<std::int64_t>(-1, k_ - l.spec.delay);
   for (auto& ls : links_)  // nothing after its last step will come
     for (auto& l : ls)
-      if (l.from == i) l.newest = std::min(l.newest, last_step);
+      if (l.from == i) {
+        l.newest = std::min(l.newest, last_step);
+        l.played = std::min(l.played, last_step);
+        while (!l.held.empty() && l.held.back() > last_step) l.held.pop_back();
+      }
   active_ = true;
   lost_at_[i] = last_step + 1;
   lost_cause_[i] = cause;
@@ -133,15 +142,45 @@ std::optional<std::int64_t> LinkModel::sample_step(topology::UavIndex i) const {
   if (lost(i)) return std::nullopt;
   for (const auto& l : links_[i]) {
     if (l.from != *leader_[i]) continue;
-    if (l.newest < 0) return std::nullopt;
-    return l.newest;
+    const std::int64_t j = playing() ? l.played : l.newest;
+    if (j < 0) return std::nullopt;
+    return j;
   }
   return std::nullopt;
 }
 
 bool LinkModel::fresh(topology::UavIndex i) const {
   const auto j = sample_step(i);
-  return j && (!active_ || k_ - *j <= s_.faults.stale_after);
+  if (!j) return false;
+  if (!active_) return true;
+  if (playing())
+    for (const auto& l : links_[i])
+      if (l.from == *leader_[i]) return k_ - l.newest <= s_.faults.stale_after;
+  return k_ - *j <= s_.faults.stale_after;
+}
+
+std::int64_t LinkModel::playout_delay(topology::UavIndex i) const {
+  if (!playing() || !leader_[i]) return 0;
+  for (const auto& l : links_[i])
+    if (l.from == *leader_[i]) return l.played < 0 ? 0 : l.delay;
+  return 0;
+}
+
+void LinkModel::play(Link& l) {
+  if (l.held.empty()) return;  // nothing usable yet (played stays -1, or where it was)
+  const std::int64_t p0 = mode_.playout;
+  if (l.played < 0) l.delay = std::max(p0, k_ - l.newest);  // the first sample: start behind it
+  std::int64_t target = k_ - l.delay;
+  if (l.newest < target) {  // late: halt on the newest, and stay that far behind from now on
+    l.delay = k_ - l.newest;
+    target = l.newest;
+  } else if (l.delay > p0 && k_ % 10 == 0 && l.newest > target) {  // ahead: catch up, 10 % fast
+    --l.delay;
+    ++target;
+  }
+  // The newest held at or before the target (a lost sample: the one before it), never going back.
+  while (l.held.size() > 1 && l.held[1] <= target) l.held.pop_front();
+  if (l.held.front() <= target) l.played = std::max(l.played, l.held.front());
 }
 
 void LinkModel::choose(topology::UavIndex i, std::vector<Event>& out) {
@@ -267,12 +306,16 @@ void LinkModel::advance(std::int64_t k) {
         auto& p = l.pending;
         for (auto it = p.begin(); it != p.end();) {
           if (*it + l.spec.delay <= k) {
-            if (*it > l.newest && usable(*it)) l.newest = *it;
+            if (*it > l.newest && usable(*it)) {
+              l.newest = *it;
+              if (playing()) l.held.push_back(*it);
+            }
             it = p.erase(it);
           } else {
             ++it;
           }
         }
+        if (playing()) play(l);
       } else {
         const std::int64_t j = k - l.spec.delay;
         if (usable(j)) l.newest = j;

@@ -46,6 +46,10 @@ pid_t fork_exec(const std::vector<std::string>& argv, const int (&child_fds)[3])
     if (child_fds[1] >= 0) ::dup2(child_fds[1], 1);
     if (child_fds[2] >= 0) ::dup2(child_fds[2], 2);
     ::signal(SIGPIPE, SIG_DFL);
+    // Nothing else of ours crosses the exec: without this, every agent held the launcher's DDS
+    // sockets (its discovery ports stayed bound while any agent lived) and its other files.
+    if (::close_range(3, ~0U, CLOSE_RANGE_CLOEXEC) != 0)
+      for (int fd = 3; fd < 4096; ++fd) ::fcntl(fd, F_SETFD, FD_CLOEXEC);
     ::execvp(args[0], args.data());
     const int e = errno;
     (void)!::write(exec_err[1], &e, sizeof e);

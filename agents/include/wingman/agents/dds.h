@@ -74,7 +74,11 @@ struct Peer {
 struct DdsOptions {
   int domain = 0;             ///< DDS domain id (0..232)
   std::string run;            ///< run id: the partition "wingman/<run>"
-  std::string transport = "default";  ///< "default" (shared memory + UDPv4) or "udp" (UDPv4 only)
+  /// "udp" (UDPv4 only, the default) or "shm" (Fast DDS's built-in transports: shared memory
+  /// between participants on one host, UDPv4 otherwise). UDP is the default because it measured
+  /// cheaper here at every size (BENCHMARKS.md, "Transport"): with both, 100 realtime agents
+  /// spent 1.84 CPU s each against 1.39 s, and lagged 42 ms at p99 against 11 ms.
+  std::string transport = "udp";
   Discovery discovery = Discovery::kSimple;
   /// kServer: "HOST:PORT" of a Fast DDS Discovery Server with server id 0 (`fastdds discovery
   /// -i 0`): this participant is its CLIENT and learns only of the participants it shares a topic

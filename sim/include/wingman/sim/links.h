@@ -14,12 +14,23 @@
 //     nominal one, its backups in file order) that does not follow it; without one, the
 //     scenario's no_leader policy applies (grandparent, hold, end). A leader of higher priority
 //     that becomes live again (a restored link) takes over again.
+// Realtime (observed mode) with a playout delay P0 > 0 (a jitter buffer): samples arrive in
+// bursts, one message per publish period and late by a varying amount, so "the newest usable"
+// would be a staircase whose steps vary, and a cascade of MRAC followers amplifies that from
+// level to level (measured: a 100-UAV tree blew up within 0.3 s while every sample it flew on
+// was fresh). Instead each link plays its leader's trajectory back delayed by P steps: the
+// sample of step k - P (the newest held at or before it). P starts at P0; a sample that is not
+// there yet when needed raises P to what it takes (the reference halts on the newest, once,
+// instead of at every late burst), and P comes back towards P0 by one step in ten while
+// samples are ahead (the reference runs 10 % fast). Liveness (leader_timeout) and freshness
+// (stale_after) are judged on the newest arrival, not on the delayed sample.
 // Scheduled events (lost, cut, restore, switch) take effect at their step. Everything here is a
 // function of the scenario (and of reported losses), so `wingman sim` and every agent of
 // `wingman run` lockstep compute the same choices; in realtime, arrivals are reported instead.
 #pragma once
 
 #include <cstdint>
+#include <deque>
 #include <optional>
 #include <string>
 #include <vector>
@@ -46,6 +57,9 @@ class LinkModel {
     /// Whether a follower may fall back on its nominal grandparent even in a formation without
     /// faults configured (so that it subscribes to it): realtime, where agents can die.
     bool grandparent_always = false;
+    /// Observed only: the playout delay P0 [steps] of the jitter buffer described above; 0:
+    /// fly on the newest usable sample as soon as it arrives (the scheduled rule).
+    std::int64_t playout = 0;
   };
   LinkModel(const scenario::Scenario& s, Mode mode);
   explicit LinkModel(const scenario::Scenario& s);
@@ -73,8 +87,12 @@ class LinkModel {
   /// The step of its current leader's sample that follower i uses now; empty: none has come
   /// (it holds its input).
   std::optional<std::int64_t> sample_step(topology::UavIndex i) const;
-  /// Whether that sample is fresh (at most stale_after steps old): it may adapt.
+  /// Whether that sample is fresh (at most stale_after steps old; with a playout: whether the
+  /// newest arrival is): it may adapt.
   bool fresh(topology::UavIndex i) const;
+  /// Observed with a playout: the current playout delay P of follower i's current leader
+  /// [steps] (0 otherwise, or before the first sample).
+  std::int64_t playout_delay(topology::UavIndex i) const;
   /// What follower i may take samples from (subscriptions), in priority order.
   const std::vector<topology::UavIndex>& candidates(topology::UavIndex i) const { return cand_[i]; }
   /// Steps at which follower i had no fresh sample (stale, or none yet), so far.
@@ -89,9 +107,14 @@ class LinkModel {
     bool cut = false;
     std::int64_t newest = -1;   ///< newest usable step (-1: none yet)
     std::vector<std::int64_t> pending;  ///< observed: arrived, not usable yet
+    std::deque<std::int64_t> held;      ///< observed with a playout: usable steps, increasing
+    std::int64_t played = -1;           ///< observed with a playout: the step flown on
+    std::int64_t delay = 0;             ///< observed with a playout: P [steps]
   };
+  void play(Link& l);
   Link* link(topology::UavIndex i, topology::UavIndex c);
   bool live(const Link& l) const;
+  bool playing() const { return mode_.observed.has_value() && mode_.playout > 0; }
   bool follows(topology::UavIndex c, topology::UavIndex i) const;  ///< c's leader chain holds i
   void choose(topology::UavIndex i, std::vector<Event>& out);
   void choose_all();
