@@ -7,7 +7,7 @@
 //               them; the echo answers once it has every message
 //
 // Prints one line per figure. Usage:
-//   wingman_dds_floor [--domain 62] [--transport default|udp] [--round-trips 2000] [--batches 2000]
+//   wingman_dds_floor [--domain 62] [--transport udp|shm] [--round-trips 2000] [--batches 2000]
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -104,8 +104,8 @@ int main(int argc, char** argv) {
   bool is_echo = false;
   CLI::App app{"wingman_dds_floor: Fast DDS latency and throughput for wingman's sample type"};
   app.add_option("--domain", o.domain, "DDS domain id")->capture_default_str();
-  app.add_option("--transport", o.transport, "default (shared memory + UDP) or udp")
-      ->check(CLI::IsMember({"default", "udp"}))
+  app.add_option("--transport", o.transport, "udp (default) or shm (shared memory + UDP)")
+      ->check(CLI::IsMember({"udp", "shm"}))
       ->capture_default_str();
   app.add_option("--round-trips", round_trips, "latency probes")->check(CLI::Range(10, 1000000))->capture_default_str();
   app.add_option("--batches", batches, "throughput messages")->check(CLI::Range(10, 1000000))->capture_default_str();

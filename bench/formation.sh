@@ -40,7 +40,7 @@ done
 
 if [ "${ONLY_SECURITY:-0}" != 1 ]; then
 echo "## Floor (wingman_dds_floor, 2 processes)"
-"$bin/wingman_dds_floor" --domain "$domain"
+"$bin/wingman_dds_floor" --domain "$domain" --transport shm
 "$bin/wingman_dds_floor" --domain "$domain" --transport udp
 echo
 fi
