@@ -47,12 +47,32 @@ function colourOf(u) {
   return ratio < 10 ? ORANGE : RED;
 }
 
+// How much a drawing of w x h (its viewBox) is scaled down to fit the graph box.
+function fitScale(svg, box) {
+  const vb = svg.viewBox.baseVal;
+  if (!vb || !vb.width || !vb.height) return 0;
+  const bw = Math.max(box.clientWidth, 100), bh = Math.max(0.6 * window.innerHeight, 100);
+  return Math.min(bw / vb.width, bh / vb.height);
+}
+
 async function drawGraph() {
   const viz = await Viz.instance();
-  const svg = viz.renderSVGElement(F.dot);
   const box = $("graph");
+  // Top to bottom as `wingman topology draw` lays it out, or left to right when that fits the
+  // box at a larger scale (a wide tree of 100 - 200 UAVs is a thin strip top to bottom).
+  let svg = viz.renderSVGElement(F.dot);
+  if (F.dot.includes("rankdir=TB")) {
+    const lr = viz.renderSVGElement(F.dot.replace("rankdir=TB", "rankdir=LR"));
+    if (fitScale(lr, box) > 1.2 * fitScale(svg, box)) svg = lr;
+  }
   box.textContent = "";
   box.appendChild(svg);
+  const zoom = $("zoom");
+  zoom.hidden = false;
+  zoom.onclick = () => {  // whole formation in the box, or its natural size (scroll)
+    const natural = box.classList.toggle("natural");
+    zoom.textContent = natural ? "fit" : "1:1";
+  };
   for (const g of svg.querySelectorAll("g.node")) {
     const id = g.querySelector("title").textContent;
     g.dataset.uav = id;
