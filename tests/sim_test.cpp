@@ -419,7 +419,7 @@ TEST(Faults, RealtimePlayoutTurnsLateBurstsIntoASmoothDelayedReference) {
         if (!across_lost) seen.max_step = std::max(seen.max_step, d);
         if (k < kSilent * kChunk) {
           seen.halts += d == 0;
-          seen.catchups += d == 2;
+          seen.catchups += std::max<std::int64_t>(0, d - 1);  // P shrank by d - 1
         }
         if (k > (kCalm + 60) * kChunk && k < kSilent * kChunk && d != 1) ++seen.calm_steps_not_one;
       }
@@ -444,7 +444,38 @@ TEST(Faults, RealtimePlayoutTurnsLateBurstsIntoASmoothDelayedReference) {
   const Seen staircase = fly(0);
   EXPECT_FALSE(staircase.went_back);
   EXPECT_GE(staircase.max_step, kChunk);  // the newest usable sample jumps by whole bursts
-  EXPECT_GT(staircase.halts, staircase.deepest + staircase.catchups);
+  EXPECT_GT(staircase.halts, 5 * smooth.halts);
+}
+
+// The jitter buffer after a long silence (a cut link restored): it does not wait through the
+// hole the silence left (those samples never come), it resumes on the first sample after it
+// within the playout P0, like the hold rule's jump.
+TEST(Faults, RealtimePlayoutResumesAfterAHoleWithinItsPlayout) {
+  const auto s = paper();
+  const auto lead = *s.formation.find("lead"), wing = *s.formation.find("wing");
+  constexpr std::int64_t kChunk = 10, kP0 = 20, kCutFrom = 1000, kCutTo = 1500, kEnd = 3000;
+  sim::LinkModel::Mode mode;
+  mode.observed = wing;
+  mode.playout = kP0;
+  sim::LinkModel m(s, mode);
+  std::int64_t resumed = -1;
+  for (std::int64_t k = 0; k < kEnd; ++k) {
+    if (k % kChunk == kChunk - 1 && (k < kCutFrom || k >= kCutTo))  // each chunk on time
+      for (std::int64_t j = k - kChunk + 1; j <= k; ++j) m.arrived(wing, lead, j);
+    m.advance(k);
+    const auto j = m.sample_step(wing);
+    if (k < kChunk + kP0) continue;  // the first sample is flown once it is P0 old
+    ASSERT_TRUE(j.has_value()) << "k = " << k;
+    if (k < kCutFrom) {
+      EXPECT_LE(k - *j, kP0 + kChunk) << "k = " << k;
+    }
+    if (resumed < 0 && *j >= kCutTo) resumed = k;
+  }
+  ASSERT_GE(resumed, kCutTo + kChunk - 1);
+  // The first sample after the hole arrives at kCutTo + kChunk - 1 and is flown within P0 of it
+  // (waiting through the hole as well would take the 500 steps of the cut).
+  EXPECT_LE(resumed - (kCutTo + kChunk - 1), kP0);
+  EXPECT_LE(m.playout_delay(wing), kP0 + kChunk);  // and P is back near P0 by the end
 }
 
 // A scheduled loss: the lost UAV's rows end, its follower switches to its first live backup

@@ -180,6 +180,18 @@ void LinkModel::play(Link& l) {
   }
   // The newest held at or before the target (a lost sample: the one before it), never going back.
   while (l.held.size() > 1 && l.held[1] <= target) l.held.pop_front();
+  // A hole ahead (samples arrive in order: what is missing before a later arrival never comes,
+  // e.g. a cut link restored): P grew while nothing came; do not also wait through the hole,
+  // resume on the first sample after it within P0 (a short hole, one lost message, is held
+  // through as before).
+  if (l.held.size() > 1 && l.held[1] > target && l.held[1] > l.held[0] + 1) {
+    const std::int64_t d = std::max(p0, k_ - l.held[1]);
+    if (d < l.delay) {
+      l.delay = d;
+      target = k_ - d;
+      while (l.held.size() > 1 && l.held[1] <= target) l.held.pop_front();
+    }
+  }
   if (l.held.front() <= target) l.played = std::max(l.played, l.held.front());
 }
 

@@ -22,7 +22,10 @@
 // sample of step k - P (the newest held at or before it). P starts at P0; a sample that is not
 // there yet when needed raises P to what it takes (the reference halts on the newest, once,
 // instead of at every late burst), and P comes back towards P0 by one step in ten while
-// samples are ahead (the reference runs 10 % fast). Liveness (leader_timeout) and freshness
+// samples are ahead (the reference runs 10 % fast). A hole (samples arrive in order, so what is
+// missing before a later arrival never comes: a lost message, a cut link restored) is held
+// through when short; after a long one P drops back so that the first sample after the hole is
+// flown within P0 of its arrival. Liveness (leader_timeout) and freshness
 // (stale_after) are judged on the newest arrival, not on the delayed sample.
 // Scheduled events (lost, cut, restore, switch) take effect at their step. Everything here is a
 // function of the scenario (and of reported losses), so `wingman sim` and every agent of
