@@ -15,7 +15,9 @@
 # usually be on another machine).
 # Usage: bench/web.sh [BUILD_DIR]   (default build; DDS domain $DOMAIN, default 64)
 # Environment: LOCKSTEP_DURATION (sim seconds, default 120: long enough for chromium to be
-# connected for most of a lockstep run), REALTIME_DURATION (default 30), REPEAT (default 1).
+# connected for most of a lockstep run), REALTIME_DURATION (default 30), REPEAT (default 1),
+# CASES (default "tree15 tree50"; also tree200: a generated 200-UAV tree, 3 children each),
+# CLOCKS (default "lockstep realtime"), KEEP=1 (keep the folder of logs, printed at the end).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 build=${1:-$root/build}
@@ -24,20 +26,25 @@ domain=${DOMAIN:-64}
 lockstep_duration=${LOCKSTEP_DURATION:-120}
 realtime_duration=${REALTIME_DURATION:-30}
 repeat=${REPEAT:-1}
+cases=${CASES:-"tree15 tree50"}
+clocks=${CLOCKS:-"lockstep realtime"}
 export NODE_PATH=$build/tests/web-npm/node_modules
 [ -d "$NODE_PATH/puppeteer-core" ] || { echo "error: $NODE_PATH missing (cmake --build $build --target web_test_npm)" >&2; exit 2; }
 tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
+trap 'if [ "${KEEP:-0}" = 1 ]; then echo "kept $tmp" >&2; else rm -rf "$tmp"; fi' EXIT
 
-"$bin/wingman" topology generate --shape tree --n 50 --branching 3 -o "$tmp/tree50.dot"
+for n in 50 200; do
+  "$bin/wingman" topology generate --shape tree --n $n --branching 3 -o "$tmp/tree$n.dot"
+done
 for clock in lockstep realtime; do
 duration=$lockstep_duration
 [ "$clock" = realtime ] && duration=$realtime_duration
 sed -e "s#topology: ../topology/#topology: $root/topology/#" \
     -e "s/duration: [0-9]* s/duration: $duration s/" "$root/scenarios/tree15.yaml" > "$tmp/tree15-$clock.yaml"
-cat > "$tmp/tree50-$clock.yaml" <<YAML
-name: tree50
-topology: tree50.dot
+for n in 50 200; do
+cat > "$tmp/tree$n-$clock.yaml" <<YAML
+name: tree$n
+topology: tree$n.dot
 time: {dt: 1 ms, duration: $duration s, record_interval: 10 ms}
 tolerance: {V: 0.02 m/s, alpha: 0.02 deg, q: 0.02 deg/s, theta: 0.02 deg, beta: 0.02 deg,
             p: 0.02 deg/s, r: 0.02 deg/s}
@@ -61,16 +68,17 @@ uavs:
       lateral: [0.5 deg, 0.3 deg]
 YAML
 done
+done
 
 port=$((20000 + RANDOM % 20000))
 uavs() { sed 's#//.*##' "$1" | grep -v '^ *digraph' | grep -o '[A-Za-z][A-Za-z0-9_]*' | awk '!seen[$0]++'; }
 echo "lockstep: $lockstep_duration s simulated, realtime: $realtime_duration s at rate 1; dt = 1 ms, records every 10 ms"
 printf '%-7s %-9s %-5s %10s %10s %9s %s\n' case clock http "mon CPU" "wall [s]" snapshots exit
-for c in tree15 tree50; do
+for c in $cases; do
   dot=$root/topology/tree15.dot
-  [ "$c" = tree50 ] && dot=$tmp/tree50.dot
+  [ "$c" != tree15 ] && dot=$tmp/$c.dot
   mapfile -t ids < <(uavs "$dot")
-  for clock in lockstep realtime; do
+  for clock in $clocks; do
     for http in off idle page; do
       for r in $(seq "$repeat"); do
         out=$tmp/$c-$clock-$http-$r
