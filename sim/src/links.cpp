@@ -77,6 +77,10 @@ LinkModel::Link* LinkModel::link(topology::UavIndex i, topology::UavIndex c) {
   return nullptr;
 }
 
+const LinkModel::Link* LinkModel::link(topology::UavIndex i, topology::UavIndex c) const {
+  return const_cast<LinkModel*>(this)->link(i, c);
+}
+
 bool LinkModel::live(const Link& l) const {
   if (lost(l.from)) return false;
   const std::int64_t age = k_ - l.newest;  // newest -1: as if silent since before step 0
@@ -140,30 +144,26 @@ std::optional<std::int64_t> LinkModel::sample_step(topology::UavIndex i) const {
   if (!leader_[i]) return std::nullopt;
   if (!active_) return k_;
   if (lost(i)) return std::nullopt;
-  for (const auto& l : links_[i]) {
-    if (l.from != *leader_[i]) continue;
-    const std::int64_t j = playing() ? l.played : l.newest;
-    if (j < 0) return std::nullopt;
-    return j;
-  }
-  return std::nullopt;
+  const Link* l = link(i, *leader_[i]);
+  if (!l) return std::nullopt;
+  const std::int64_t j = playing() ? l->played : l->newest;
+  if (j < 0) return std::nullopt;
+  return j;
 }
 
 bool LinkModel::fresh(topology::UavIndex i) const {
   const auto j = sample_step(i);
   if (!j) return false;
   if (!active_) return true;
-  if (playing())
-    for (const auto& l : links_[i])
-      if (l.from == *leader_[i]) return k_ - l.newest <= s_.faults.stale_after;
-  return k_ - *j <= s_.faults.stale_after;
+  // With a playout the flown sample is late on purpose: judge the newest arrival instead.
+  const std::int64_t newest = playing() ? link(i, *leader_[i])->newest : *j;
+  return k_ - newest <= s_.faults.stale_after;
 }
 
 std::int64_t LinkModel::playout_delay(topology::UavIndex i) const {
   if (!playing() || !leader_[i]) return 0;
-  for (const auto& l : links_[i])
-    if (l.from == *leader_[i]) return l.played < 0 ? 0 : l.delay;
-  return 0;
+  const Link* l = link(i, *leader_[i]);
+  return l && l->played >= 0 ? l->delay : 0;
 }
 
 void LinkModel::play(Link& l) {
@@ -178,8 +178,11 @@ void LinkModel::play(Link& l) {
     --l.delay;
     ++target;
   }
-  // The newest held at or before the target (a lost sample: the one before it), never going back.
-  while (l.held.size() > 1 && l.held[1] <= target) l.held.pop_front();
+  // The newest held at or before the target (a lost sample: the one before it) is held[0].
+  const auto drop_passed = [&] {
+    while (l.held.size() > 1 && l.held[1] <= target) l.held.pop_front();
+  };
+  drop_passed();
   // A hole ahead (samples arrive in order: what is missing before a later arrival never comes,
   // e.g. a cut link restored): P grew while nothing came; do not also wait through the hole,
   // resume on the first sample after it within P0 (a short hole, one lost message, is held
@@ -189,10 +192,10 @@ void LinkModel::play(Link& l) {
     if (d < l.delay) {
       l.delay = d;
       target = k_ - d;
-      while (l.held.size() > 1 && l.held[1] <= target) l.held.pop_front();
+      drop_passed();
     }
   }
-  if (l.held.front() <= target) l.played = std::max(l.played, l.held.front());
+  if (l.held.front() <= target) l.played = std::max(l.played, l.held.front());  // never back
 }
 
 void LinkModel::choose(topology::UavIndex i, std::vector<Event>& out) {

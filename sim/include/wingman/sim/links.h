@@ -116,6 +116,7 @@ class LinkModel {
   };
   void play(Link& l);
   Link* link(topology::UavIndex i, topology::UavIndex c);
+  const Link* link(topology::UavIndex i, topology::UavIndex c) const;
   bool live(const Link& l) const;
   bool playing() const { return mode_.observed.has_value() && mode_.playout > 0; }
   bool follows(topology::UavIndex c, topology::UavIndex i) const;  ///< c's leader chain holds i
