@@ -449,28 +449,39 @@ TEST(Faults, RealtimePlayoutTurnsLateBurstsIntoASmoothDelayedReference) {
 
 // The jitter buffer after a long silence (a cut link restored): it does not wait through the
 // hole the silence left (those samples never come), it resumes on the first sample after it
-// within the playout P0, like the hold rule's jump.
+// within the playout P0, like the hold rule's jump. One lost message (a hole shorter than P0) is
+// held through, as the hold rule says, even while P is long after a late chunk.
 TEST(Faults, RealtimePlayoutResumesAfterAHoleWithinItsPlayout) {
   const auto s = paper();
   const auto lead = *s.formation.find("lead"), wing = *s.formation.find("wing");
   constexpr std::int64_t kChunk = 10, kP0 = 20, kCutFrom = 1000, kCutTo = 1500, kEnd = 3000;
+  constexpr std::int64_t kLate = 20, kLateBy = 60, kLost = 30;  // chunk numbers; steps
   sim::LinkModel::Mode mode;
   mode.observed = wing;
   mode.playout = kP0;
   sim::LinkModel m(s, mode);
-  std::int64_t resumed = -1;
+  std::int64_t resumed = -1, p_before_loss = 0, held_before_hole = 0;
   for (std::int64_t k = 0; k < kEnd; ++k) {
-    if (k % kChunk == kChunk - 1 && (k < kCutFrom || k >= kCutTo))  // each chunk on time
+    // Each chunk on time, except chunk kLate (kLateBy steps late, with those that queue behind
+    // it: in order), chunk kLost (lost) and those of the cut.
+    const std::int64_t c = k / kChunk;
+    if (k % kChunk == kChunk - 1 && (k < kCutFrom || k >= kCutTo) && c != kLost && (c < kLate || c > kLate + kLateBy / kChunk))
       for (std::int64_t j = k - kChunk + 1; j <= k; ++j) m.arrived(wing, lead, j);
+    if (k == (kLate + 1) * kChunk - 1 + kLateBy)  // the late chunk and the ones behind it
+      for (std::int64_t j = kLate * kChunk; j <= k; ++j) m.arrived(wing, lead, j);
     m.advance(k);
+    if (k == kLost * kChunk - 1) p_before_loss = m.playout_delay(wing);
     const auto j = m.sample_step(wing);
     if (k < kChunk + kP0) continue;  // the first sample is flown once it is P0 old
     ASSERT_TRUE(j.has_value()) << "k = " << k;
-    if (k < kCutFrom) {
+    if (k < kLate * kChunk) {
       EXPECT_LE(k - *j, kP0 + kChunk) << "k = " << k;
     }
     if (resumed < 0 && *j >= kCutTo) resumed = k;
+    held_before_hole += *j == kLost * kChunk - 1;  // the sample before the lost chunk
   }
+  ASSERT_GT(p_before_loss, kP0 + kLateBy / 2);  // the late chunk raised P
+  EXPECT_GE(held_before_hole, kChunk);  // held through the lost chunk's 10 steps, not jumped
   ASSERT_GE(resumed, kCutTo + kChunk - 1);
   // The first sample after the hole arrives at kCutTo + kChunk - 1 and is flown within P0 of it
   // (waiting through the hole as well would take the 500 steps of the cut).

@@ -183,11 +183,11 @@ void LinkModel::play(Link& l) {
     while (l.held.size() > 1 && l.held[1] <= target) l.held.pop_front();
   };
   drop_passed();
-  // A hole ahead (samples arrive in order: what is missing before a later arrival never comes,
-  // e.g. a cut link restored): P grew while nothing came; do not also wait through the hole,
-  // resume on the first sample after it within P0 (a short hole, one lost message, is held
-  // through as before).
-  if (l.held.size() > 1 && l.held[1] > target && l.held[1] > l.held[0] + 1) {
+  // A hole ahead longer than P0 (samples arrive in order: what is missing before a later arrival
+  // never comes, e.g. a cut link restored): P grew while nothing came; do not also wait through
+  // the hole, resume on the first sample after it within P0. A hole of at most P0 (one lost
+  // message) is held through as before, and P, what the lateness so far has taught, stays.
+  if (l.held.size() > 1 && l.held[1] > target && l.held[1] - l.held[0] - 1 > p0) {
     const std::int64_t d = std::max(p0, k_ - l.held[1]);
     if (d < l.delay) {
       l.delay = d;
