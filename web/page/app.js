@@ -47,7 +47,7 @@ function colourOf(u) {
   return ratio < 10 ? ORANGE : RED;
 }
 
-// How much a drawing of w x h (its viewBox) is scaled down to fit the graph box.
+// The scale at which a drawing (its viewBox) fits the graph box (#graph: the panel's width, 60vh).
 function fitScale(svg, box) {
   const vb = svg.viewBox.baseVal;
   if (!vb || !vb.width || !vb.height) return 0;
@@ -58,7 +58,7 @@ function fitScale(svg, box) {
 async function drawGraph() {
   const viz = await Viz.instance();
   const box = $("graph");
-  // Top to bottom as `wingman topology draw` lays it out, or left to right when that fits the
+  // Top to bottom as `wingman topology render` lays it out, or left to right when that fits the
   // box at a larger scale (a wide tree of 100 - 200 UAVs is a thin strip top to bottom).
   let svg = viz.renderSVGElement(F.dot);
   if (F.dot.includes("rankdir=TB")) {
