@@ -89,6 +89,10 @@ for c in $cases; do
         if [ "${#ids[@]}" -gt 20 ]; then
           fast-discovery-server -i 0 -l 127.0.0.1 -p $((port + 1000)) > "$out/ds.log" 2>&1 &
           ds=$!
+          # as wingman run does: start nobody before the server listens (at 200 UAVs, agents
+          # started before it missed it and timed out waiting for START in 1 of 3 runs)
+          for _ in $(seq 100); do grep -q "Server is running" "$out/ds.log" && break; sleep 0.1; done
+          grep -q "Server is running" "$out/ds.log" || { echo "error: discovery server did not start:" >&2; cat "$out/ds.log" >&2; exit 2; }
           common+=(--discovery-server "127.0.0.1:$((port + 1000))")
         fi
         margs=("${common[@]}" --out "$out" --plain --participant-id 1)

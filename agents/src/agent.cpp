@@ -90,8 +90,8 @@ struct Agent::Impl {
     status_ = dds_->status_writer(o.uav);
     control_ = dds_->control_reader(&notifier_);
     // Every step for our followers (none for a leaf); the recorded steps for the monitor.
-    if (followers_ > 0) writer_ = dds_->sample_writer(o.uav, o.clock);
-    records_w_ = dds_->record_writer(o.uav, o.clock);
+    if (followers_ > 0) writer_ = dds_->sample_writer(o.uav, o.clock, &notifier_);
+    records_w_ = dds_->record_writer(o.uav, o.clock, &notifier_);
     out_.uav(o.uav);
     rec_.uav(o.uav);
     out_.stride(codec_.stride());
@@ -202,7 +202,7 @@ struct Agent::Impl {
         for (const auto& m : missing) what += (what.empty() ? "" : " and ") + m;
         throw Failure(fmt::format("timed out after {} s waiting for {}", o_.start_timeout.count(), what));
       }
-      notifier_.wait_for(std::chrono::milliseconds(50));
+      notifier_.wait_for(kIdleWait);
     }
   }
 
@@ -214,7 +214,7 @@ struct Agent::Impl {
       if (Clock_t::now() > deadline)
         throw Failure(fmt::format("timed out after {} s waiting for START from the monitor",
                                   o_.start_timeout.count()));
-      notifier_.wait_for(std::chrono::milliseconds(50));
+      notifier_.wait_for(kIdleWait);
     }
   }
 
@@ -255,7 +255,7 @@ struct Agent::Impl {
               if (!gone(r) && last - k > window_) lagging += (lagging.empty() ? "" : ", ") + r + " (step " + std::to_string(k) + ")";
             throw Failure(fmt::format("readers took no samples for {} s: {}", o_.stall_timeout.count(), lagging));
           }
-          notifier_.wait_for(std::chrono::milliseconds(20));
+          notifier_.wait_for(kIdleWait);
         }
       }
       write(writer_, out_, last);

@@ -71,6 +71,10 @@ class KeyLocked : public T {
 // sample, and a rejected sample's fate depends on the version).
 constexpr int kLockstepLimit = 4096;  // messages, never reached with the window
 const eprosima::fastrtps::Duration_t kHeartbeat{0, 20000000};  // 20 ms
+/// Sample and record writers: a lost datagram is repaired after at most this long. At 20 ms the
+/// event thread of every agent woke 50 times a second to heartbeat a monitor slow to
+/// acknowledge (a third of a leaf's CPU in a 200-UAV lockstep run, BENCHMARKS.md).
+const eprosima::fastrtps::Duration_t kStreamHeartbeat{0, 100000000};  // 100 ms
 // Samples, realtime: BEST_EFFORT + KEEP_LAST: a follower plays its leader's samples back
 // through its jitter buffer (sim/links.h), so a lost message leaves the one before it in use; no
 // acknowledgments or heartbeats (half the messages of RELIABLE, which matters at 100 agents
@@ -117,7 +121,7 @@ DataWriterQos stream_writer_qos(Clock clock, Stream stream) {
   DataWriterQos q = DATAWRITER_QOS_DEFAULT;
   stream_qos(q, clock, stream);
   q.reliability().max_blocking_time = Duration_t(0, 100'000'000);  // 100 ms, then retry
-  q.reliable_writer_qos().times.heartbeatPeriod = kHeartbeat;
+  q.reliable_writer_qos().times.heartbeatPeriod = kStreamHeartbeat;
   q.publish_mode().kind = SYNCHRONOUS_PUBLISH_MODE;
   return q;
 }
@@ -491,8 +495,10 @@ dds::Topic* Dds::topic(const std::string& name, const std::string& type) {
 std::string sample_topic(const std::string& uav) { return "wingman/sample/" + uav; }
 
 DataWriter* Dds::writer(const std::string& topic_name, const std::string& type,
-                        const DataWriterQos& q) {
-  DataWriter* w = publisher_->create_datawriter(topic(topic_name, type), q);
+                        const DataWriterQos& q, DataWriterListener* l) {
+  // A writer's listener is told of matches only: that is all a waiter waits for on a writer.
+  DataWriter* w = publisher_->create_datawriter(topic(topic_name, type), q, l,
+                                                l ? StatusMask::publication_matched() : StatusMask::all());
   if (!w) throw std::runtime_error("cannot create the DDS writer of " + topic_name);
   return w;
 }
@@ -512,16 +518,16 @@ Qos with(void (*policy)(Qos&), Qos q) {
 }
 }  // namespace
 
-DataWriter* Dds::sample_writer(const std::string& uav, Clock clock) {
-  return writer(sample_topic(uav), "wingman::msg::UavSamples", stream_writer_qos(clock, Stream::kSamples));
+DataWriter* Dds::sample_writer(const std::string& uav, Clock clock, DataWriterListener* l) {
+  return writer(sample_topic(uav), "wingman::msg::UavSamples", stream_writer_qos(clock, Stream::kSamples), l);
 }
 DataReader* Dds::sample_reader(const std::string& uav, Clock clock, DataReaderListener* l) {
   return reader(sample_topic(uav), "wingman::msg::UavSamples", stream_reader_qos(clock, Stream::kSamples), l);
 }
 std::string record_topic(const std::string& uav) { return "wingman/record/" + uav; }
 
-DataWriter* Dds::record_writer(const std::string& uav, Clock clock) {
-  return writer(record_topic(uav), "wingman::msg::UavRecords", stream_writer_qos(clock, Stream::kRecords));
+DataWriter* Dds::record_writer(const std::string& uav, Clock clock, DataWriterListener* l) {
+  return writer(record_topic(uav), "wingman::msg::UavRecords", stream_writer_qos(clock, Stream::kRecords), l);
 }
 DataReader* Dds::record_reader(const std::string& uav, Clock clock, DataReaderListener* l) {
   return reader(record_topic(uav), "wingman::msg::UavRecords", stream_reader_qos(clock, Stream::kRecords), l);

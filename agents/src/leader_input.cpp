@@ -157,7 +157,7 @@ void LeaderInput::wait(topology::UavIndex c, std::int64_t k, const std::function
     if (Clock_t::now() > deadline)
       throw Failure(fmt::format("no sample from UAV {} for {} s (waiting for step {})", src->id,
                                 o_.stall_timeout.count(), k));
-    notifier_.wait_for(std::chrono::milliseconds(20));
+    notifier_.wait_for(kIdleWait);
   }
 }
 
@@ -171,6 +171,13 @@ void LeaderInput::poll_realtime(sim::LinkModel& model, std::int64_t own) {
 const core::Sample* LeaderInput::at(topology::UavIndex c, std::int64_t j) const {
   const Source* src = find(c);
   if (!src || src->samples.empty()) return nullptr;
+  // Consecutive steps (always in lockstep; in realtime until a message is lost): step j sits at
+  // j - front. A lookup per step and follower; the binary search over a deque of up to 8
+  // batches was 5 % of a 200-UAV lockstep run's CPU.
+  const std::int64_t front = src->samples.front().step;
+  if (j < front || j > src->samples.back().step) return nullptr;
+  const auto at = static_cast<std::size_t>(j - front);
+  if (at < src->samples.size() && src->samples[at].step == j) return &src->samples[at];
   auto it = std::lower_bound(src->samples.begin(), src->samples.end(), j,
                              [](const core::Sample& x, std::int64_t step) { return x.step < step; });
   return it != src->samples.end() && it->step == j ? &*it : nullptr;

@@ -187,7 +187,7 @@ struct Monitor::Impl {
       for (topology::UavIndex i = 0; i < state_.size(); ++i)
         all = all && (state_[i] == msg::AGENT_DONE || lost_at_[i] >= 0);
       if (all) return;
-      notifier_.wait_for(std::chrono::milliseconds(20));
+      notifier_.wait_for(kIdleWait);
     }
   }
 
@@ -215,7 +215,7 @@ struct Monitor::Impl {
       if (Clock_t::now() > deadline)
         throw Failure("not ready after " + std::to_string(o_.start_timeout.count()) +
                       " s: " + list);
-      notifier_.wait_for(std::chrono::milliseconds(50));
+      notifier_.wait_for(kIdleWait);
     }
   }
 

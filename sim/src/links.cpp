@@ -285,6 +285,7 @@ void LinkModel::advance(std::int64_t k) {
     e.cause = "scheduled";
     events_.push_back(e);
   };
+  const std::size_t first_event = next_event_;
   for (; next_event_ < evs.size() && evs[next_event_].step <= k; ++next_event_) {
     const auto& ev = evs[next_event_];
     switch (ev.kind) {
@@ -307,39 +308,56 @@ void LinkModel::advance(std::int64_t k) {
         break;
     }
   }
-  const std::uint64_t seed = s_.faults.seed;
-  for (topology::UavIndex i = 0; i < links_.size(); ++i) {
-    if (lost(i)) continue;
-    const std::string& to = s_.formation.uav(i).id;
-    for (auto& l : links_[i]) {
-      const std::string& from = s_.formation.uav(l.from).id;
-      auto usable = [&](std::int64_t j) {
-        return j >= 0 && !(lost_at_[l.from] >= 0 && j >= lost_at_[l.from]) && !l.cut &&
-               !dropped(seed, from, to, j, l.spec.loss);
-      };
-      if (mode_.observed) {
-        auto& p = l.pending;
-        for (auto it = p.begin(); it != p.end();) {
-          if (*it + l.spec.delay <= k) {
-            if (*it > l.newest && usable(*it)) {
-              l.newest = *it;
-              if (playing()) l.held.push_back(*it);
-            }
-            it = p.erase(it);
-          } else {
-            ++it;
-          }
-        }
-        if (playing()) play(l);
-      } else {
-        const std::int64_t j = k - l.spec.delay;
-        if (usable(j)) l.newest = j;
-      }
-    }
+  if (mode_.observed) {
+    // Observed (realtime): only this follower's links get arrivals, and only its choice is
+    // made; the others fly on their designated leaders, which change only with an event (or a
+    // loss, which lose() applies at once). So a step costs O(this follower's candidates), not
+    // O(N) as it did (a realtime agent's steps grew with the formation: 1.9 % of a 50-UAV run's
+    // samples in LinkModel::advance alone).
+    const topology::UavIndex o = *mode_.observed;
+    if (!lost(o)) update_links(o, k);
+    if (next_event_ != first_event)
+      choose_all();
+    else if (leader_[o] && !lost(o))
+      choose(o, events_);
+    if (leader_[o] && !lost(o) && !fresh(o)) ++stale_[o];
+    return;
   }
+  for (topology::UavIndex i = 0; i < links_.size(); ++i)
+    if (!lost(i)) update_links(i, k);
   choose_all();
   for (topology::UavIndex i = 0; i < links_.size(); ++i)
     if (leader_[i] && !lost(i) && !fresh(i)) ++stale_[i];
+}
+
+void LinkModel::update_links(topology::UavIndex i, std::int64_t k) {
+  const std::uint64_t seed = s_.faults.seed;
+  const std::string& to = s_.formation.uav(i).id;
+  for (auto& l : links_[i]) {
+    const std::string& from = s_.formation.uav(l.from).id;
+    auto usable = [&](std::int64_t j) {
+      return j >= 0 && !(lost_at_[l.from] >= 0 && j >= lost_at_[l.from]) && !l.cut &&
+             !dropped(seed, from, to, j, l.spec.loss);
+    };
+    if (mode_.observed) {
+      auto& p = l.pending;
+      for (auto it = p.begin(); it != p.end();) {
+        if (*it + l.spec.delay <= k) {
+          if (*it > l.newest && usable(*it)) {
+            l.newest = *it;
+            if (playing()) l.held.push_back(*it);
+          }
+          it = p.erase(it);
+        } else {
+          ++it;
+        }
+      }
+      if (playing()) play(l);
+    } else {
+      const std::int64_t j = k - l.spec.delay;
+      if (usable(j)) l.newest = j;
+    }
+  }
 }
 
 }  // namespace wingman::sim

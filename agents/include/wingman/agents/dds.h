@@ -22,6 +22,7 @@
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/DataWriterListener.hpp>
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
@@ -154,14 +155,20 @@ struct ServerAddress {
 /// std::invalid_argument naming `what` (e.g. "--discovery-server") and what was expected.
 ServerAddress parse_server_address(const std::string& text, const std::string& what);
 
-/// Wakes a waiting thread when DDS has data or matches change (DDS callbacks never throw).
-class Notifier : public dds::DataReaderListener {
+/// Wakes a waiting thread when DDS has data or matches change, on a reader or a writer it
+/// listens to (DDS callbacks never throw). Waits on it can be long (kIdleWait): everything a
+/// waiter waits for notifies it, and a timeout only bounds how late a signal or a deadline is
+/// seen.
+class Notifier : public dds::DataReaderListener, public dds::DataWriterListener {
  public:
   void on_data_available(dds::DataReader*) override { notify(); }
   void on_subscription_matched(dds::DataReader*, const dds::SubscriptionMatchedStatus&) override {
     notify();
   }
   void on_liveliness_changed(dds::DataReader*, const dds::LivelinessChangedStatus&) override {
+    notify();
+  }
+  void on_publication_matched(dds::DataWriter*, const dds::PublicationMatchedStatus&) override {
     notify();
   }
   void notify();
@@ -182,10 +189,13 @@ class Dds {
   Dds(const Dds&) = delete;
   Dds& operator=(const Dds&) = delete;
 
-  dds::DataWriter* sample_writer(const std::string& uav, Clock clock);
+  /// Writers take an optional listener (a Notifier: woken when readers match or leave).
+  dds::DataWriter* sample_writer(const std::string& uav, Clock clock,
+                                 dds::DataWriterListener* l = nullptr);
   dds::DataReader* sample_reader(const std::string& uav, Clock clock, dds::DataReaderListener* l);
   /// The record topic (same QoS as samples): what the monitor reads.
-  dds::DataWriter* record_writer(const std::string& uav, Clock clock);
+  dds::DataWriter* record_writer(const std::string& uav, Clock clock,
+                                 dds::DataWriterListener* l = nullptr);
   dds::DataReader* record_reader(const std::string& uav, Clock clock, dds::DataReaderListener* l);
   /// `uav`'s status topic (wingman/status/<uav>); empty `uav`: the monitor's (wingman/status).
   dds::DataWriter* status_writer(const std::string& uav);
@@ -203,7 +213,7 @@ class Dds {
  private:
   dds::Topic* topic(const std::string& name, const std::string& type);
   dds::DataWriter* writer(const std::string& topic, const std::string& type,
-                          const dds::DataWriterQos& q);
+                          const dds::DataWriterQos& q, dds::DataWriterListener* l = nullptr);
   dds::DataReader* reader(const std::string& topic, const std::string& type,
                           const dds::DataReaderQos& q, dds::DataReaderListener* l);
 

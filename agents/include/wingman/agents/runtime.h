@@ -1,11 +1,19 @@
 // wingman/agents/runtime.h: what the agent and the monitor share as processes: the stop request
-// (set by SIGINT/SIGTERM in the mains, checked by every wait of the runtime, each at most 50 ms
-// long) and the one exception type that ends a run.
+// (set by SIGINT/SIGTERM in the mains, checked by every wait of the runtime, each at most
+// kIdleWait long) and the one exception type that ends a run.
 #pragma once
 
+#include <chrono>
 #include <stdexcept>
 
 namespace wingman::agents {
+
+/// The longest a wait on a Notifier sleeps before it looks again: everything such a wait waits
+/// for (data, credits, matches, START/STOP/LOST) notifies it, so this only bounds how late a
+/// signal or a deadline is seen. It was 20 - 50 ms: 20 - 50 wake-ups a second in every idle
+/// agent, a cost that grew with the run's wall time and so with N (BENCHMARKS.md, "Idle
+/// wake-ups").
+inline constexpr std::chrono::milliseconds kIdleWait{200};
 
 /// Asks the runtime to stop (async-signal-safe: a lock-free atomic store).
 void request_stop() noexcept;

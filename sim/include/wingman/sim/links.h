@@ -68,7 +68,9 @@ class LinkModel {
   explicit LinkModel(const scenario::Scenario& s);
 
   /// Moves to step k (0, 1, 2, ... in order): applies the events of step k, updates every
-  /// link's newest usable sample and every follower's choice.
+  /// link's newest usable sample and every follower's choice (observed: the observed
+  /// follower's links and choice; the others' designated leaders only when an event changes
+  /// them). Costs O(links) per step scheduled, O(the follower's candidates) observed.
   void advance(std::int64_t k);
   /// The events since the last call (of advance and lose), in the order they happened.
   std::vector<Event> take_events();
@@ -122,6 +124,8 @@ class LinkModel {
   bool follows(topology::UavIndex c, topology::UavIndex i) const;  ///< c's leader chain holds i
   void choose(topology::UavIndex i, std::vector<Event>& out);
   void choose_all();
+  /// Step k's arrivals on follower i's links (newest usable sample, the jitter buffer).
+  void update_links(topology::UavIndex i, std::int64_t k);
 
   const scenario::Scenario& s_;
   Mode mode_;
