@@ -204,11 +204,16 @@ Formation load_topology(const std::string& path) {
     throw TopologyError({Problem{path, 0, "is a directory; expected a DOT topology file"}});
   std::ifstream in(path, std::ios::binary);
   if (!in) throw TopologyError({Problem{path, 0, "cannot open file for reading"}});
+  // Read in blocks, up to one byte past the limit: a 4 MiB buffer zero-filled up front cost
+  // every agent about 1,000 page faults at start-up (a quarter of its start-up CPU here).
   std::string text;
-  text.resize(kMaxFileBytes + 1);
-  in.read(text.data(), static_cast<std::streamsize>(text.size()));
+  char block[1 << 16];
+  while (text.size() <= kMaxFileBytes) {
+    in.read(block, static_cast<std::streamsize>(sizeof block));
+    text.append(block, static_cast<std::size_t>(in.gcount()));
+    if (!in) break;
+  }
   if (in.bad()) throw TopologyError({Problem{path, 0, "read error"}});
-  text.resize(static_cast<std::size_t>(in.gcount()));
   if (text.size() > kMaxFileBytes)
     throw TopologyError({Problem{path, 0,
                                  "file is larger than " + std::to_string(kMaxFileBytes) +
