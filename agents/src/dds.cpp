@@ -69,6 +69,7 @@ class KeyLocked : public T {
 // Not relying on DDS resource limits for back-pressure keeps the flow control independent of
 // vendor semantics (in Fast DDS a VOLATILE KEEP_ALL writer at its limit discards its oldest
 // sample, and a rejected sample's fate depends on the version).
+constexpr std::uint32_t kReceiveBuffer = 1u << 20;  // [bytes]
 constexpr int kLockstepLimit = 4096;  // messages, never reached with the window
 const eprosima::fastrtps::Duration_t kHeartbeat{0, 20000000};  // 20 ms
 /// Sample and record writers: a lost datagram is repaired after at most this long. At 20 ms the
@@ -258,8 +259,14 @@ DomainParticipantQos participant_qos(const DdsOptions& o, const std::string& nam
   }
   if (o.transport == "udp") {
     q.transport().use_builtin_transports = false;
-    q.transport().user_transports.push_back(
-        std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>());
+    auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
+    // 1 MiB socket receive buffers (the kernel caps them at net.core.rmem_max, silently; Debian's
+    // default 208 KiB is what Fast DDS took until now): at start-up every participant of a large
+    // formation receives a burst of discovery data at once, and what overflowed the buffer had to
+    // wait for a resend. tree200 in lockstep: all ready after 17 s instead of 23 - 29 s
+    // (BENCHMARKS.md, "Receive buffers").
+    udp->receiveBufferSize = kReceiveBuffer;
+    q.transport().user_transports.push_back(udp);
   } else if (o.transport != "shm") {
     throw std::invalid_argument("--transport " + o.transport + ": expected udp or shm");
   }
