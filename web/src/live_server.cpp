@@ -134,6 +134,10 @@ struct LiveServer::Impl {
   void accept();
   void flush();
   void broadcast_snapshot(const Snapshot& s);
+  /// Builds channel_latest from latest_snap unless it is already from it: only when a Foxglove
+  /// client is there to get it (at 200 UAVs that is 201 JSON documents a snapshot, which the
+  /// dashboard alone does not need).
+  void ensure_channels();
   std::string snapshot_json(const Snapshot& s) const;
   std::string event_json(const Event& e) const;
   void prune();
@@ -169,6 +173,8 @@ struct LiveServer::Impl {
   std::string latest;             ///< the newest snapshot, dashboard JSON
   std::int64_t latest_ns = 0;     ///< its sim time [ns]
   std::vector<std::shared_ptr<const std::string>> channel_latest;  ///< per Foxglove channel
+  Snapshot latest_snap;           ///< what channel_latest is built from (ensure_channels)
+  bool channels_fresh = true;     ///< channel_latest is from latest_snap
   std::deque<std::shared_ptr<const std::string>> events;          ///< dashboard JSON, bounded
   std::list<std::weak_ptr<WsSession>> sessions;
   std::list<std::weak_ptr<HttpSession>> http_sessions;  ///< to close them on stop()
@@ -319,6 +325,7 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
         }
         sub_of_channel_[ch - 1] = static_cast<std::int64_t>(id);
         // The newest message at once (a finished run still shows its last step).
+        srv_.ensure_channels();
         if (const auto& p = srv_.channel_latest[ch - 1])
           send_message(static_cast<std::uint32_t>(id), srv_.latest_ns, *p);
       }
@@ -745,10 +752,34 @@ std::string LiveServer::Impl::snapshot_json(const Snapshot& sn) const {
 }
 
 void LiveServer::Impl::broadcast_snapshot(const Snapshot& sn) {
-  const auto& f = s.formation;
   latest = snapshot_json(sn);
   latest_ns = static_cast<std::int64_t>(std::llround(sn.t * 1e9));
   ++counters.updates_sent;
+  latest_snap = sn;
+  channels_fresh = false;
+  bool foxglove = false;
+  for (auto& w : sessions)
+    if (const auto p = w.lock(); p && !p->closed() && p->foxglove()) foxglove = true;
+  if (foxglove) ensure_channels();
+  auto text = std::make_shared<const std::string>(latest);
+  for (auto& w : sessions) {
+    const auto p = w.lock();
+    if (!p || p->closed()) continue;
+    if (!p->foxglove()) {
+      p->send(text, false);
+      continue;
+    }
+    for (std::size_t c = 0; c < channel_latest.size(); ++c)
+      if (const auto sub = p->subscription(c); sub && channel_latest[c])
+        p->send_message(*sub, latest_ns, *channel_latest[c]);
+  }
+}
+
+void LiveServer::Impl::ensure_channels() {
+  if (channels_fresh) return;
+  channels_fresh = true;
+  const auto& f = s.formation;
+  const Snapshot& sn = latest_snap;
   // Foxglove payloads: per UAV, then the formation with every edge's error.
   std::map<std::string, std::size_t> index;
   for (std::size_t i = 0; i < sn.uavs.size(); ++i) index[sn.uavs[i].id] = i;
@@ -814,19 +845,6 @@ void LiveServer::Impl::broadcast_snapshot(const Snapshot& sn) {
            {"converged", converged},
            {"followers", followers},
            {"edges", edges}}));
-
-  auto text = std::make_shared<const std::string>(latest);
-  for (auto& w : sessions) {
-    const auto p = w.lock();
-    if (!p || p->closed()) continue;
-    if (!p->foxglove()) {
-      p->send(text, false);
-      continue;
-    }
-    for (std::size_t c = 0; c < channel_latest.size(); ++c)
-      if (const auto sub = p->subscription(c); sub && channel_latest[c])
-        p->send_message(*sub, latest_ns, *channel_latest[c]);
-  }
 }
 
 LiveServer::LiveServer(const scenario::Scenario& s, Options o) : impl_(std::make_unique<Impl>(s, std::move(o))) {
