@@ -6,6 +6,7 @@
 #include <iostream>
 
 #include "compose_cmd.h"
+#include "wingman/agents/dds.h"
 #include "plot_cmd.h"
 #include "run_cmd.h"
 #include "security_cmd.h"
@@ -35,5 +36,7 @@ int main(int argc, char** argv) {
     std::cerr << "error: " << e.what() << '\n';
     return 1;
   }
-  return exit_code;
+  // Every command has closed its files and deleted its participant (wingman run, compose) by
+  // now: skip Fast DDS's 100 ms sleep at exit.
+  wingman::agents::leave_process(exit_code);
 }

@@ -6,6 +6,7 @@
 #include <spdlog/spdlog.h>
 
 #include "wingman/agents/agent.h"
+#include "wingman/agents/dds.h"
 #include "wingman/agents/options.h"
 #include "wingman/agents/runtime.h"
 #include "wingman/agents/security.h"
@@ -23,13 +24,15 @@ int main(int argc, char** argv) {
   }
   setup_logging(o.uav, o.log_level);
   stop_on_signals();
+  int rc = 2;
   try {
     finish_options(o);
     o.dds.identity = security::uav_identity(o.uav);  // used with --security
     Agent a(o);
-    return a.run();
-  } catch (const std::exception& e) {
+    rc = a.run();
+  } catch (const std::exception& e) {  // the agent (and its participant) is gone here
     spdlog::error("{}", e.what());
-    return 2;
+    rc = 2;
   }
+  leave_process(rc);  // without Fast DDS's 100 ms sleep at exit
 }

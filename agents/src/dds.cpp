@@ -7,10 +7,15 @@
 #include <fastdds/rtps/attributes/ServerAttributes.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
+#include <fastdds/dds/log/Log.hpp>
+#include <spdlog/spdlog.h>
 #include <netdb.h>
 #include <arpa/inet.h>
 
 #include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <iostream>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -679,6 +684,15 @@ std::string to_string(msg::AgentState s) {
     case msg::AGENT_LOST: return "lost";
   }
   return "?";
+}
+
+void leave_process(int code) {
+  eprosima::fastdds::dds::Log::Flush();
+  spdlog::shutdown();
+  std::cout.flush();
+  std::cerr.flush();
+  std::fflush(nullptr);
+  std::_Exit(code);
 }
 
 }  // namespace wingman::agents

@@ -6,6 +6,7 @@
 
 #include <iostream>
 
+#include "wingman/agents/dds.h"
 #include "wingman/agents/monitor.h"
 #include "wingman/agents/options.h"
 #include "wingman/agents/runtime.h"
@@ -24,15 +25,16 @@ int main(int argc, char** argv) {
   }
   setup_logging("monitor", o.log_level);
   stop_on_signals();
+  int rc = 2;
   try {
     finish_options(o);
     o.dds.identity = "monitor";  // used with --security
     Monitor m(o);
-    return m.run();
+    rc = m.run();
   } catch (const wingman::topology::TopologyError& e) {
     for (const auto& p : e.problems()) std::cerr << "error: " << p.to_string() << '\n';
   } catch (const std::exception& e) {
     std::cerr << "error: " << e.what() << '\n';
   }
-  return 2;
+  leave_process(rc);  // the monitor and its participant are gone: skip Fast DDS's exit sleep
 }

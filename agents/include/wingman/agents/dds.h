@@ -298,6 +298,13 @@ std::string consumed_topic(const std::string& uav, const std::string& reader);
 /// "wingman/status/<uav>"; "wingman/status" (the monitor's) for an empty `uav`.
 std::string status_topic(const std::string& uav);
 
+/// Ends the process with `code` once its participants are deleted: flushes Fast DDS's log,
+/// spdlog, stdout and stderr, then _exit, skipping static destructors. Returning from main ran
+/// Fast DDS's DomainParticipantFactory destructor, whose RTPSDomain::stopAll() sleeps 100 ms in
+/// every process; the end of a run waits for the agents, then the monitor, then the launcher:
+/// 0.2 - 0.3 s of a 0.56 s paper run. Call it only where nothing else is left to close.
+[[noreturn]] void leave_process(int code);
+
 /// Publishes an AgentStatus (best effort: logs nothing, never throws).
 void publish_status(dds::DataWriter* w, const std::string& uav, msg::AgentState state,
                     std::int64_t step, const std::string& reason = "");
