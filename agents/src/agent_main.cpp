@@ -32,7 +32,6 @@ int main(int argc, char** argv) {
     rc = a.run();
   } catch (const std::exception& e) {  // the agent (and its participant) is gone here
     spdlog::error("{}", e.what());
-    rc = 2;
   }
   leave_process(rc);  // without Fast DDS's 100 ms sleep at exit
 }

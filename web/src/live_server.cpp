@@ -133,7 +133,8 @@ struct LiveServer::Impl {
   // --- server thread ---
   void accept();
   void flush();
-  void broadcast_snapshot(const Snapshot& s);
+  /// Takes the snapshot (kept as latest_snap) and sends it to every client.
+  void broadcast_snapshot(Snapshot s);
   /// Builds channel_latest from latest_snap unless it is already from it: only when a Foxglove
   /// client is there to get it (at 200 UAVs that is 201 JSON documents a snapshot, which the
   /// dashboard alone does not need).
@@ -719,7 +720,7 @@ void LiveServer::Impl::flush() {
     for (auto& w : sessions)
       if (auto p = w.lock(); p && !p->foxglove()) p->send(text, false);
   }
-  if (snap) broadcast_snapshot(*snap);
+  if (snap) broadcast_snapshot(std::move(*snap));
   std::lock_guard<std::mutex> l(m);
   if (in_flight <= 0 && !posted) cv.notify_all();
 }
@@ -751,11 +752,11 @@ std::string LiveServer::Impl::snapshot_json(const Snapshot& sn) const {
               {"uavs", uavs}});
 }
 
-void LiveServer::Impl::broadcast_snapshot(const Snapshot& sn) {
+void LiveServer::Impl::broadcast_snapshot(Snapshot sn) {
   latest = snapshot_json(sn);
   latest_ns = static_cast<std::int64_t>(std::llround(sn.t * 1e9));
   ++counters.updates_sent;
-  latest_snap = sn;
+  latest_snap = std::move(sn);  // moved, not copied: nothing per snapshot without Foxglove
   channels_fresh = false;
   bool foxglove = false;
   for (auto& w : sessions)
