@@ -17,6 +17,8 @@
 #include <gtest/gtest.h>
 
 #include "test_support.h"
+
+using wingman::testing::remove_if_passed;
 #include <unistd.h>
 #include <yaml-cpp/yaml.h>
 
@@ -338,7 +340,7 @@ TEST(Container, PaperPairWithPodmanRunOnHostNetworkIsByteIdenticalToSim) {
   EXPECT_GT(trajectory.size(), 1000000u);
   EXPECT_TRUE(trajectory == sim_trajectory("scenarios/paper.yaml", dir)) << "trajectories differ";
   EXPECT_NE(read(dir / "records/summary.json").find("\"status\": \"completed\""), std::string::npos);
-  fs::remove_all(dir);
+  remove_if_passed(dir);
 }
 
 TEST(Container, V7FormationWithPodmanComposeOnBridgeNetworkIsByteIdenticalToSim) {
@@ -375,7 +377,7 @@ TEST(Container, V7FormationWithPodmanComposeOnBridgeNetworkIsByteIdenticalToSim)
   EXPECT_TRUE(read(dir / "records/trajectory.csv") == sim_trajectory("scenarios/v7.yaml", dir))
       << "trajectories differ";
   EXPECT_NE(read(dir / "records/summary.json").find("\"status\": \"completed\""), std::string::npos);
-  fs::remove_all(dir);
+  remove_if_passed(dir);
 }
 
 TEST(Container, NothingIsLeftBehind) {

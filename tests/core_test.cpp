@@ -3,11 +3,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <deque>
 #include <functional>
 #include <unsupported/Eigen/MatrixFunctions>
 
 #include "wingman/core/linalg.h"
 #include "wingman/core/model.h"
+#include "wingman/core/ring_queue.h"
 #include "wingman/core/signal.h"
 #include "wingman/core/uav.h"
 
@@ -312,4 +314,57 @@ TEST(Step, DivergenceIsAnErrorNotNaN) {
     msg = message_of([&] { u.step(k, nullptr); });
   EXPECT_NE(msg.find("UAV boom: state or input is no longer finite at t = "), std::string::npos)
       << msg;
+}
+
+// The ring queue against std::deque, through growth and wrap-around: the same elements in the
+// same order after every operation, and a pushed reference to its own element survives growth.
+TEST(RingQueue, BehavesAsADequeThroughGrowthAndWrapAround) {
+  wingman::core::RingQueue<wingman::core::Sample> q;
+  std::deque<std::int64_t> ref;
+  std::int64_t next = 0;
+  auto same = [&] {
+    ASSERT_EQ(q.size(), ref.size());
+    ASSERT_EQ(q.empty(), ref.empty());
+    for (std::size_t i = 0; i < ref.size(); ++i) {
+      ASSERT_EQ(q[i].step, ref[i]) << "at " << i;
+      ASSERT_EQ(q[i].x.size(), 1);
+      ASSERT_EQ(q[i].x(0), static_cast<double>(ref[i]) * 0.5);
+    }
+  };
+  // Pushes and pops in uneven runs: the head wraps many times, the array grows to 64.
+  for (int round = 0; round < 40; ++round) {
+    const int pushes = 1 + (round * 7) % 23, pops = (round * 5) % 19;
+    for (int p = 0; p < pushes; ++p) {
+      auto& s = q.emplace_back();
+      EXPECT_EQ(s.x.size(), 0) << "a reused slot must come back empty";
+      s.step = next;
+      s.x = Eigen::VectorXd::Constant(1, static_cast<double>(next) * 0.5);
+      ref.push_back(next++);
+    }
+    for (int p = 0; p < pops && !ref.empty(); ++p) {
+      q.pop_front();
+      ref.pop_front();
+    }
+    same();
+  }
+  // push_back of its own back element while full: the copy is taken before the array grows.
+  ASSERT_GE(q.capacity(), 16u);
+  while (q.size() < q.capacity()) {
+    wingman::core::Sample s;
+    s.step = next;
+    s.x = Eigen::VectorXd::Constant(1, static_cast<double>(next) * 0.5);
+    q.push_back(std::move(s));
+    ref.push_back(next++);
+  }
+  const std::size_t full = q.capacity();
+  q.push_back(q.back());
+  ref.push_back(ref.back());
+  EXPECT_EQ(q.capacity(), 2 * full);
+  same();
+  while (!ref.empty()) {
+    q.pop_front();
+    ref.pop_front();
+  }
+  same();
+  EXPECT_THROW(q.pop_front(), std::logic_error);
 }

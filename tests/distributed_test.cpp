@@ -18,6 +18,8 @@
 #include "wingman/util/process.h"
 #include "test_support.h"
 
+using wingman::testing::remove_if_passed;
+
 namespace fs = std::filesystem;
 using wingman::util::ProcessResult;
 using Clock_t = std::chrono::steady_clock;
@@ -67,6 +69,17 @@ ProcessResult run_wingman(const std::vector<std::string>& args, std::chrono::sec
 
 
 
+/// scenarios/tree15.yaml with another duration (e.g. "300 s"), written to dir.
+fs::path tree15_lasting(const fs::path& dir, const std::string& duration) {
+  std::string text = read(kSource / "scenarios/tree15.yaml");
+  const std::string from = "topology: ../topology/tree15.dot";
+  text.replace(text.find(from), from.size(), "topology: " + (kSource / "topology/tree15.dot").string());
+  text.replace(text.find("duration: 120 s"), 15, "duration: " + duration);
+  const fs::path scenario = dir / "tree15.yaml";
+  std::ofstream(scenario) << text;
+  return scenario;
+}
+
 /// The in-process reference trajectory.
 std::string sim_trajectory(const std::string& scenario, const fs::path& dir) {
   ProcessResult r = run_wingman({"sim", (kSource / scenario).string(), "--out", (dir / "sim").string()},
@@ -96,7 +109,7 @@ TEST(Distributed, PaperRunIsByteIdenticalToSim) {
   EXPECT_NE(summary.find("\"status\": \"completed\""), std::string::npos);
   EXPECT_TRUE(fs::exists(dir / "run/logs/wing.log"));
   EXPECT_TRUE(processes_with({"--run", run_id("paper")}).empty());
-  fs::remove_all(dir);
+  remove_if_passed(dir);
 }
 
 TEST(Distributed, Tree15RunIsByteIdenticalToSim) {
@@ -108,7 +121,7 @@ TEST(Distributed, Tree15RunIsByteIdenticalToSim) {
   EXPECT_TRUE(read(dir / "run/trajectory.csv") == sim_trajectory("scenarios/tree15.yaml", dir))
       << "trajectories differ";
   EXPECT_TRUE(processes_with({"--run", run_id("tree15")}).empty());
-  fs::remove_all(dir);
+  remove_if_passed(dir);
 }
 
 TEST(Distributed, RealtimeConvergesOnPaper) {
@@ -131,18 +144,21 @@ TEST(Distributed, RealtimeConvergesOnPaper) {
   EXPECT_NE(read(dir / "run/summary.json").find("\"mode\": \"realtime\""), std::string::npos);
   EXPECT_NE(r.out.find("converged: 1 of 1 followers"), std::string::npos) << r.out;
   EXPECT_TRUE(processes_with({"--run", run_id("rt")}).empty());
-  fs::remove_all(dir);
+  remove_if_passed(dir);
 }
 
 TEST(Distributed, KillingAnAgentIsALossTheRunSurvives) {
   const fs::path dir = temp_dir("kill");
   const fs::path out = dir / "launcher.out";
+  // 300 s of sim time (3 - 4 s of wall time here): the kill comes right after START, and a run
+  // of the scenario's 120 s was sometimes over before it (the live view prints about once a
+  // second, so "t >= 1 s" was often first seen at t = 50 s or later).
   const int launcher = wingman::util::spawn(
-      {kWingman, "run", (kSource / "scenarios/tree15.yaml").string(), "--out",
-       (dir / "run").string(), "--domain", "44", "--run", run_id("kill"), "--stall-timeout", "60"},
+      {kWingman, "run", tree15_lasting(dir, "300 s").string(), "--out", (dir / "run").string(),
+       "--domain", "44", "--run", run_id("kill"), "--stall-timeout", "60"},
       out.string());
-  // Wait (bounded) until the run has recorded at least a second of sim time, then kill one agent.
-  const bool progressed = wait_for_progress(out, 1.0, std::chrono::seconds(60));
+  // Wait (bounded) until the run has started, then kill one agent.
+  const bool progressed = wait_for_progress(out, 0.0, std::chrono::seconds(60));
   const std::vector<int> victim = processes_with({"--run", run_id("kill"), "--uav", "b1"});
   if (!progressed || victim.size() != 1u) {
     ::kill(launcher, SIGTERM);
@@ -165,12 +181,12 @@ TEST(Distributed, KillingAnAgentIsALossTheRunSurvives) {
   EXPECT_NE(js.find("\"unplanned_losses\": 1"), std::string::npos) << js;
   // Every other UAV flew to the end: the last step has a row for each of the 14 others.
   const std::string tr = read(dir / "run/trajectory.csv");
-  EXPECT_NE(tr.find("\n120,b11,"), std::string::npos);
-  EXPECT_NE(tr.find("\n120,b2,"), std::string::npos);
-  EXPECT_EQ(tr.find("\n120,b1,"), std::string::npos);
+  EXPECT_NE(tr.find("\n300,b11,"), std::string::npos);
+  EXPECT_NE(tr.find("\n300,b2,"), std::string::npos);
+  EXPECT_EQ(tr.find("\n300,b1,"), std::string::npos);
   // Nothing is left running (the launcher reaped every child before it ended).
   EXPECT_TRUE(processes_with({"--run", run_id("kill")}).empty());
-  fs::remove_all(dir);
+  remove_if_passed(dir);
 }
 
 TEST(Distributed, MismatchedScenarioIsRefusedBeforeAnythingStarts) {
@@ -182,7 +198,7 @@ TEST(Distributed, MismatchedScenarioIsRefusedBeforeAnythingStarts) {
   EXPECT_NE(r.err.find("UAV 'wing' of the topology"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(dir / "run"));  // no logs, no records: nothing started
   EXPECT_TRUE(processes_with({"--run", run_id("bad")}).empty());
-  fs::remove_all(dir);
+  remove_if_passed(dir);
 }
 
 TEST(Distributed, TwoRunsAtOnceDoNotDisturbEachOther) {
@@ -202,17 +218,18 @@ TEST(Distributed, TwoRunsAtOnceDoNotDisturbEachOther) {
   const std::string ref = sim_trajectory("scenarios/paper.yaml", dir);
   EXPECT_TRUE(read(dir / "a/trajectory.csv") == ref);
   EXPECT_TRUE(read(dir / "b/trajectory.csv") == ref);
-  fs::remove_all(dir);
+  remove_if_passed(dir);
 }
 
 TEST(Distributed, CtrlCStopsEveryProcessAndKeepsTheRecords) {
   const fs::path dir = temp_dir("sigint");
   const fs::path out = dir / "launcher.out";
+  // 300 s of sim time, interrupted right after START (see the kill test above).
   const int launcher = wingman::util::spawn(
-      {kWingman, "run", (kSource / "scenarios/tree15.yaml").string(), "--out",
-       (dir / "run").string(), "--domain", "47", "--run", run_id("sigint")},
+      {kWingman, "run", tree15_lasting(dir, "300 s").string(), "--out", (dir / "run").string(),
+       "--domain", "47", "--run", run_id("sigint")},
       out.string());
-  const bool progressed = wait_for_progress(out, 1.0, std::chrono::seconds(60));
+  const bool progressed = wait_for_progress(out, 0.0, std::chrono::seconds(60));
   EXPECT_TRUE(progressed) << read(out);
   ::kill(launcher, SIGINT);  // what Ctrl-C sends
   const auto done = wait_or_kill(launcher, std::chrono::seconds(60));
@@ -223,7 +240,7 @@ TEST(Distributed, CtrlCStopsEveryProcessAndKeepsTheRecords) {
   EXPECT_NE(read(dir / "run/summary.json").find("\"status\": \"failed\""), std::string::npos);
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
   EXPECT_TRUE(processes_with({"--run", run_id("sigint")}).empty());
-  fs::remove_all(dir);
+  remove_if_passed(dir);
 }
 
 namespace {
@@ -255,7 +272,7 @@ TEST(Faults, ShippedFaultScenariosAreByteIdenticalToSim) {
     EXPECT_EQ(comparable_summary(js), comparable_summary(read(dir / "sim/summary.json")));
     EXPECT_NE(js.find("\"events\": ["), std::string::npos);
     EXPECT_TRUE(processes_with({"--run", run_id(name)}).empty());
-    fs::remove_all(dir);
+    remove_if_passed(dir);
   }
 }
 
@@ -272,7 +289,7 @@ TEST(Faults, ScheduledLossEndsTheAgentProcess) {
   EXPECT_NE(log.find("lost at step 20000 as planned"), std::string::npos) << log;
   EXPECT_EQ(log.find("done: "), std::string::npos) << log;  // it did not fly to the end
   EXPECT_NE(read(dir / "run/logs/slot.log").find("re-parented onto left1 at step 20000"), std::string::npos);
-  fs::remove_all(dir);
+  remove_if_passed(dir);
 }
 
 // Realtime: kill -9 a random non-lead agent of the 15-UAV tree in mid-run. The run completes
@@ -288,12 +305,7 @@ TEST(Faults, KillingARandomAgentInRealtimeReparentsItsFollowers) {
   // tree15 for 30 s of sim time at wall-clock pace, 500 Hz: at rate 2 / 400 Hz a deep follower
   // diverged once in CI about 1 s in, before any kill (realtime adaptation on lagging
   // references; see the issue 10 note).
-  std::string text = read(kSource / "scenarios/tree15.yaml");
-  const std::string from = "topology: ../topology/tree15.dot";
-  text.replace(text.find(from), from.size(), "topology: " + (kSource / "topology/tree15.dot").string());
-  text.replace(text.find("duration: 120 s"), 15, "duration: 30 s");
-  const fs::path scenario = dir / "tree15_30s.yaml";
-  std::ofstream(scenario) << text;
+  const fs::path scenario = tree15_lasting(dir, "30 s");
   const int launcher = wingman::util::spawn(
       {kWingman, "run", scenario.string(), "--out", (dir / "run").string(), "--domain", "162",
        "--run", run_id("rtkill"), "--clock", "realtime", "--rate", "1", "--publish-rate", "500"},
@@ -327,5 +339,5 @@ TEST(Faults, KillingARandomAgentInRealtimeReparentsItsFollowers) {
         << child << "\n" << js;
   }
   EXPECT_TRUE(processes_with({"--run", run_id("rtkill")}).empty());
-  fs::remove_all(dir);
+  remove_if_passed(dir);
 }

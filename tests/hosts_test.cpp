@@ -29,6 +29,8 @@
 #include "wingman/util/process.h"
 #include "test_support.h"
 
+using wingman::testing::remove_if_passed;
+
 namespace fs = std::filesystem;
 using wingman::util::ProcessResult;
 using Clock_t = std::chrono::steady_clock;
@@ -309,7 +311,7 @@ TEST(Hosts, V7AcrossNamespacesSimpleDiscoveryIsByteIdenticalToSim) {
   }
   expect_gone(names);
   EXPECT_TRUE(processes_with({"--run", tag("hosts-simple")}).empty());
-  fs::remove_all(dir);
+  remove_if_passed(dir);
 }
 
 // The premise of the next test: with a bridge that drops multicast, simple discovery cannot
@@ -331,7 +333,7 @@ TEST(Hosts, SimpleDiscoveryFailsWhenTheNetworkDropsMulticast) {
   }
   expect_gone(names);
   EXPECT_TRUE(processes_with({"--run", tag("hosts-nomcast")}).empty());
-  fs::remove_all(dir);
+  remove_if_passed(dir);
 }
 
 // A Fast DDS Discovery Server (fast-discovery-server, i.e. `fastdds discovery`) in namespace 2,
@@ -361,7 +363,7 @@ TEST(Hosts, V7AcrossNamespacesWithDiscoveryServerWithoutMulticastIsByteIdentical
   expect_gone(names);
   EXPECT_TRUE(processes_with({"--run", tag("hosts-server")}).empty());
   EXPECT_TRUE(processes_with({"fast-discovery-server", "-p", "11811", "-l", "10.56.0.3"}).empty());
-  fs::remove_all(dir);
+  remove_if_passed(dir);
 }
 
 /// The host map of spread_v7: the monitor (id 1) in namespace 0, UAV k in namespace k % 3, ids
@@ -405,7 +407,7 @@ TEST(Hosts, V7AcrossNamespacesWithStaticDiscoveryWithoutMulticastIsByteIdentical
   }
   expect_gone(names);
   EXPECT_TRUE(processes_with({"--run", tag("hosts-static")}).empty());
-  fs::remove_all(dir);
+  remove_if_passed(dir);
 }
 
 // A host map without one UAV: that UAV's peers (its leader, its follower, the monitor) and the
@@ -435,7 +437,7 @@ TEST(Hosts, StaticDiscoveryWithAUavMissingFromTheMapFailsNamingIt) {
   }
   expect_gone(names);
   EXPECT_TRUE(processes_with({"--run", tag("hosts-missing")}).empty());
-  fs::remove_all(dir);
+  remove_if_passed(dir);
 }
 
 // `wingman run --discovery-server auto` on this host: the launcher starts its own server on
@@ -465,7 +467,7 @@ TEST(Hosts, LauncherDiscoveryServerAutoIsByteIdenticalAndLeavesNoServer) {
   EXPECT_TRUE(processes_with({"fast-discovery-server", "-l", "127.0.0.1", "-p", port}).empty())
       << "a fast-discovery-server on port " << port << " is still running";
   EXPECT_TRUE(processes_with({"--run", tag("hosts-auto")}).empty());
-  fs::remove_all(dir);
+  remove_if_passed(dir);
 }
 
 namespace {
@@ -551,7 +553,7 @@ TEST(Hosts, V7ThroughDelayAndLossInLockstepIsByteIdenticalToSim) {
   }
   expect_gone(names);
   EXPECT_TRUE(processes_with({"--run", tag("hosts-lossy")}).empty());
-  fs::remove_all(dir);
+  remove_if_passed(dir);
 }
 
 // The same impaired network in realtime (rate 1, 100 Hz publishing): samples come late or never,
@@ -599,5 +601,5 @@ TEST(Hosts, V7InRealtimeThroughDelayAndLossCompletesCloseToItsLeaders) {
   }
   expect_gone(names);
   EXPECT_TRUE(processes_with({"--run", tag("hosts-lossyrt")}).empty());
-  fs::remove_all(dir);
+  remove_if_passed(dir);
 }

@@ -18,6 +18,8 @@
 #include <thread>
 
 #include "test_support.h"
+
+using wingman::testing::remove_if_passed;
 #include "wingman/util/process.h"
 
 namespace fs = std::filesystem;
@@ -139,7 +141,7 @@ TEST(SecurityInit, WritesFilesOpenSslVerifiesAndKeepsKeysAcrossATopologyEdit) {
   EXPECT_NE(back.out.find("removed " + sec.string() + "/uav/tail"), std::string::npos) << back.out;
   EXPECT_FALSE(fs::exists(sec / "uav/tail"));
   EXPECT_EQ(read(sec / "uav/wing/key.pem"), wing_key);
-  fs::remove_all(dir);
+  remove_if_passed(dir);
 }
 
 // Permissions follow every leader a follower may take samples from (sim::LinkModel's
@@ -176,7 +178,7 @@ TEST(SecurityInit, PermissionsCoverEveryCandidateLeader) {
   EXPECT_TRUE(has(read(dir / "v7/uav/right2/permissions.xml"), "wingman/consumed/right2/left3"));
   // The launcher may publish control (START, STOP, and RUN_LOST when an agent dies).
   EXPECT_TRUE(has(read(dir / "v7/launcher/permissions.xml"), "wingman/control"));
-  fs::remove_all(dir);
+  remove_if_passed(dir);
 }
 
 TEST(SecurityInit, RefusesABadTopologyWithExitTwo) {
@@ -186,7 +188,7 @@ TEST(SecurityInit, RefusesABadTopologyWithExitTwo) {
   EXPECT_EQ(r.exit_code, 2) << r.out;
   EXPECT_NE(r.err.find("bad.dot"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(dir / "sec"));
-  fs::remove_all(dir);
+  remove_if_passed(dir);
 }
 
 // ---- secure runs ------------------------------------------------------------------------------
@@ -209,7 +211,7 @@ TEST(Security, AStrangerIsNotMatchedAndTheSecureRunIsByteIdenticalToSim) {
   EXPECT_NE(read(rogue_out).find("matched 0"), std::string::npos) << read(rogue_out);
   EXPECT_EQ(read(dir / "run/logs/wing.log").find("dropped"), std::string::npos);  // nothing even reached it
   EXPECT_TRUE(processes_with({"--run", rid}).empty());
-  fs::remove_all(dir);
+  remove_if_passed(dir);
 }
 
 // Every protection level flies the same formation exactly (payload SIGN, broken in Fast DDS
@@ -228,7 +230,7 @@ TEST(Security, EveryProtectionGivesTheSimulatorsTrajectory) {
     EXPECT_EQ(r.out.find("SECURITY"), std::string::npos) << p << ": " << r.out;
     EXPECT_TRUE(processes_with({"--run", rid}).empty());
   }
-  fs::remove_all(dir);
+  remove_if_passed(dir);
 }
 
 // A process holding the wing's identity: no writer on the lead's sample or status topic, and a
@@ -275,7 +277,7 @@ TEST(Security, ACredentialedUavCannotImpersonateAnother) {
   EXPECT_NE(mon.find("status of 'lead' on wing's topic"), std::string::npos) << mon;
   EXPECT_EQ(mon.find("UAV lead failed"), std::string::npos) << mon;
   EXPECT_TRUE(read(dir / "run/trajectory.csv") == sim_trajectory(dir)) << "trajectories differ";
-  fs::remove_all(dir);
+  remove_if_passed(dir);
 }
 
 // Without security, a stranger on the lead's topic sends NaN, 1e300, out-of-sequence, wrong-stride,
@@ -320,7 +322,7 @@ TEST(Boundary, AStrangersBadSamplesAreDroppedCountedAndNamed) {
   EXPECT_NE(log.find("2 writers matched on wingman/sample/lead"), std::string::npos) << log;
   EXPECT_EQ(log.find("diverged"), std::string::npos) << log;
   EXPECT_TRUE(read(dir / "run/trajectory.csv") == sim_trajectory(dir)) << "trajectories differ";
-  fs::remove_all(dir);
+  remove_if_passed(dir);
 }
 
 // The fault scenarios fly secure exactly as in one process: a follower subscribes to (and
@@ -345,7 +347,7 @@ TEST(Security, FaultScenariosFlySecureLikeSim) {
     for (const auto& e : fs::directory_iterator(dir / "run/logs"))  // every agent's
       EXPECT_EQ(read(e.path()).find("dropped a message"), std::string::npos) << e.path();
     EXPECT_TRUE(processes_with({"--run", rid}).empty());
-    fs::remove_all(dir);
+    remove_if_passed(dir);
   }
 }
 
@@ -395,7 +397,7 @@ TEST(Boundary, AStrangersLostNoticesAndEventsAreDroppedAndNamed) {
   EXPECT_EQ(mon.find("\nevent: "), std::string::npos) << mon;  // no event line, no loss was taken
   EXPECT_EQ(mon.find("lost without a plan"), std::string::npos) << mon;
   EXPECT_TRUE(read(dir / "run/trajectory.csv") == sim_trajectory(dir)) << "trajectories differ";
-  fs::remove_all(dir);
+  remove_if_passed(dir);
 }
 
 // In a compose file each container mounts the CA, governance and its own identity only.
@@ -421,7 +423,7 @@ TEST(Security, ComposeMountsOnlyEachContainersOwnIdentity) {
   EXPECT_EQ(monitor.find("/uav/"), std::string::npos) << monitor;
   EXPECT_EQ(y.find("private"), std::string::npos);
   EXPECT_EQ(y.find("launcher"), std::string::npos);
-  fs::remove_all(dir);
+  remove_if_passed(dir);
 }
 
 // ---- bad security folders fail at start-up, naming the file ----------------------------------
@@ -479,7 +481,7 @@ TEST(Security, BadFilesFailAtStartUpNamingTheFile) {
   EXPECT_EQ(a.exit_code, 2);
   EXPECT_NE(a.err.find("uav/lead/cert.pem: certificate has expired"), std::string::npos) << a.err;
   EXPECT_EQ(a.term_signal, 0);
-  fs::remove_all(dir);
+  remove_if_passed(dir);
 }
 
 TEST(Security, ADiscoveryServerWithSecurityIsRefusedSayingWhatWorks) {
@@ -496,5 +498,5 @@ TEST(Security, ADiscoveryServerWithSecurityIsRefusedSayingWhatWorks) {
                          sec.string(), "--discovery-server", "127.0.0.1:11811", "--out", (dir / "m").string()});
   EXPECT_EQ(m.exit_code, 2);
   EXPECT_NE(m.err.find("cannot secure a Discovery Server"), std::string::npos) << m.err;
-  fs::remove_all(dir);
+  remove_if_passed(dir);
 }

@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include "test_support.h"
+
+using wingman::testing::remove_if_passed;
 #include <unistd.h>
 
 #include <algorithm>
@@ -276,7 +278,7 @@ TEST(ScenarioWildcard, StarEntryStandsForEveryUavNotListed) {
   EXPECT_EQ(s.uavs[*s.formation.find("b")].x0[0][0], 2.0);
   EXPECT_EQ(s.uavs[*s.formation.find("c")].x0[0][0], 2.0);
   EXPECT_EQ(s.uavs[*s.formation.find("lead")].x0[0][0], 0.0);  // listed: its own entry
-  fs::remove_all(dir);
+  remove_if_passed(dir);
 }
 
 // An agent plans only its own UAV (scenario::plan_uav); it must fly exactly what the in-process

@@ -2,6 +2,7 @@
 // by their arguments, and a bounded wait that always reaps.
 #pragma once
 
+#include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
 
@@ -9,6 +10,7 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <optional>
 #include <sstream>
 #include <string>
@@ -25,7 +27,17 @@ inline std::string read(const std::filesystem::path& p) {
   return s.str();
 }
 
-/// Pids of live processes whose command line holds every one of `needles` as an argument.
+/// Removes a test's folder once the test has passed; a failed test keeps it (every process's log,
+/// the records) and says where.
+inline void remove_if_passed(const std::filesystem::path& dir) {
+  if (::testing::Test::HasFailure()) {
+    std::cerr << "kept for diagnosis: " << dir.string() << '\n';
+    return;
+  }
+  std::error_code ec;
+  std::filesystem::remove_all(dir, ec);
+}
+
 /// Waits (bounded, polling every 50 ms) until `file` contains `what`; false when the time is up.
 inline bool wait_for_text(const std::filesystem::path& file, const std::string& what,
                           std::chrono::seconds timeout) {
@@ -37,6 +49,7 @@ inline bool wait_for_text(const std::filesystem::path& file, const std::string& 
   return true;
 }
 
+/// Pids of live processes whose command line holds every one of `needles` as an argument.
 inline std::vector<int> processes_with(const std::vector<std::string>& needles) {
   std::vector<int> out;
   for (const auto& e : std::filesystem::directory_iterator("/proc")) {

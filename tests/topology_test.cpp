@@ -4,6 +4,8 @@
 
 #include "test_support.h"
 
+using wingman::testing::remove_if_passed;
+
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
@@ -343,7 +345,7 @@ TEST(TopologyHostile, FilesMissingDirectoryAndTooLarge) {
     EXPECT_EQ(std::string(e.what()),
               big.string() + ": file is larger than 4194304 bytes, the limit for a topology file");
   }
-  fs::remove_all(dir);
+  remove_if_passed(dir);
 }
 
 // ---- derived data on the examples ----------------------------------------------------------

@@ -182,7 +182,8 @@ struct Agent::Impl {
   }
 
   void wait_ready() {
-    const auto deadline = Clock_t::now() + o_.start_timeout;
+    const auto begin = Clock_t::now(), deadline = begin + o_.start_timeout;
+    auto next_note = begin + std::chrono::seconds(5);
     for (;;) {
       check_stop();
       dds::PublicationMatchedStatus pub, rec;
@@ -192,7 +193,8 @@ struct Agent::Impl {
       const bool leader_ok = unmatched.empty();
       const bool followers_ok = pub.current_count >= followers_, monitor_ok = rec.current_count >= 1;
       if (followers_ok && monitor_ok && leader_ok) return;
-      if (Clock_t::now() > deadline) {
+      const auto now = Clock_t::now();
+      if (now > deadline || now > next_note) {
         std::vector<std::string> missing;
         if (!followers_ok)
           missing.push_back(fmt::format("{} of its {} followers", followers_ - pub.current_count, followers_));
@@ -200,7 +202,12 @@ struct Agent::Impl {
         if (!leader_ok) missing.push_back("its leader(s) " + unmatched);
         std::string what;
         for (const auto& m : missing) what += (what.empty() ? "" : " and ") + m;
-        throw Failure(fmt::format("timed out after {} s waiting for {}", o_.start_timeout.count(), what));
+        if (now > deadline)
+          throw Failure(fmt::format("timed out after {} s waiting for {}", o_.start_timeout.count(), what));
+        // What a start that hangs is waiting for, in the log before the monitor gives up.
+        spdlog::info("still waiting for {} (after {:.0f} s)", what,
+                     std::chrono::duration<double>(now - begin).count());
+        next_note = now + std::chrono::seconds(10);
       }
       notifier_.wait_for(kIdleWait);
     }

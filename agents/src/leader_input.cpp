@@ -6,6 +6,7 @@
 #include <algorithm>
 
 #include "wingman/agents/runtime.h"
+#include "wingman/core/ring_queue.h"
 
 namespace wingman::agents {
 
@@ -20,7 +21,7 @@ struct LeaderInput::Source {
   std::string topic;                        ///< wingman/sample/<id>
   dds::DataReader* reader = nullptr;
   std::unique_ptr<CreditReporter> credits;  ///< lockstep
-  std::deque<core::Sample> samples;         ///< steps increasing (lockstep: consecutive)
+  core::RingQueue<core::Sample> samples;    ///< steps increasing (lockstep: consecutive)
   core::Sample recorded;                    ///< newest recorded step taken
   bool has_recorded = false;
   std::int64_t next = 0;                    ///< the step its next message must start at (lockstep),
@@ -172,15 +173,19 @@ const core::Sample* LeaderInput::at(topology::UavIndex c, std::int64_t j) const 
   const Source* src = find(c);
   if (!src || src->samples.empty()) return nullptr;
   // Consecutive steps (always in lockstep; in realtime until a message is lost): step j sits at
-  // j - front. A lookup per step and follower; the binary search over a deque of up to 8
+  // j - front. A lookup per step and follower; the binary search over up to 8
   // batches was 5 % of a 200-UAV lockstep run's CPU.
   const std::int64_t front = src->samples.front().step;
   if (j < front || j > src->samples.back().step) return nullptr;
   const auto at = static_cast<std::size_t>(j - front);
   if (at < src->samples.size() && src->samples[at].step == j) return &src->samples[at];
-  auto it = std::lower_bound(src->samples.begin(), src->samples.end(), j,
-                             [](const core::Sample& x, std::int64_t step) { return x.step < step; });
-  return it != src->samples.end() && it->step == j ? &*it : nullptr;
+  std::size_t lo = 0, hi = src->samples.size();  // the first held step >= j
+  while (lo < hi) {
+    const std::size_t mid = lo + (hi - lo) / 2;
+    if (src->samples[mid].step < j) lo = mid + 1;
+    else hi = mid;
+  }
+  return lo < src->samples.size() && src->samples[lo].step == j ? &src->samples[lo] : nullptr;
 }
 
 const core::Sample* LeaderInput::newest(topology::UavIndex c) const {

@@ -4,7 +4,6 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <deque>
 #include <filesystem>
 #include <iostream>
 
@@ -12,6 +11,7 @@
 #include "wingman/agents/dds.h"
 #include "wingman/agents/live_view.h"
 #include "wingman/agents/runtime.h"
+#include "wingman/core/ring_queue.h"
 #include "wingman/sim/links.h"
 #include "wingman/sim/sim.h"
 #include "wingman/util/process.h"
@@ -453,7 +453,7 @@ struct Monitor::Impl {
   dds::DataReader* control_r_ = nullptr;
   std::vector<CreditReporter> credits_;  ///< lockstep: per UAV
   std::vector<dds::DataReader*> readers_;
-  std::vector<std::deque<core::Sample>> queues_;
+  std::vector<core::RingQueue<core::Sample>> queues_;
   std::vector<msg::AgentState> state_;
   std::vector<bool> seen_;
   std::vector<std::int64_t> next_;

@@ -3,13 +3,13 @@
 #include <charconv>
 #include <chrono>
 #include <cstdio>
-#include <deque>
 #include <memory>
 #include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
+#include "wingman/core/ring_queue.h"
 #include "wingman/sim/links.h"
 #include "wingman/util/process.h"
 
@@ -365,7 +365,7 @@ SimResult run_inprocess(const scenario::Scenario& s, const std::vector<scenario:
   const std::size_t keep = static_cast<std::size_t>(s.faults.leader_timeout + max_delay) + 2;
   std::vector<core::Sample> in_use(n);
   std::vector<std::pair<std::int64_t, std::int64_t>> in_use_key(n, {-1, -1});  ///< (leader, step)
-  std::vector<std::deque<core::Sample>> recent(model.active() ? n : 0);
+  std::vector<core::RingQueue<core::Sample>> recent(model.active() ? n : 0);
   std::vector<core::Sample> last_recorded(n);
   std::vector<std::optional<topology::UavIndex>> flying_on(n);  ///< leader of each controller
   for (topology::UavIndex i = 0; i < n; ++i) flying_on[i] = s.formation.uav(i).leader;
