@@ -79,6 +79,10 @@ bool FormationTracker::all_converged() const {
   return true;
 }
 
+namespace {
+constexpr std::size_t kFileBuffer = std::size_t{1} << 20;  // [bytes]
+}  // namespace
+
 TrajectoryWriter::TrajectoryWriter(const scenario::Scenario& s, const std::string& path)
     : s_(s),
       path_(path),
@@ -99,8 +103,14 @@ TrajectoryWriter::TrajectoryWriter(const scenario::Scenario& s, const std::strin
 }
 
 TrajectoryWriter::~TrajectoryWriter() {  // not finished: the .partial files stay for inspection
-  if (f_) std::fclose(f_);
-  if (g_) std::fclose(g_);
+  if (f_) {
+    std::fwrite(rows_.data(), 1, rows_.size(), f_);
+    std::fclose(f_);
+  }
+  if (g_) {
+    std::fwrite(gain_rows_.data(), 1, gain_rows_.size(), g_);
+    std::fclose(g_);
+  }
 }
 
 bool TrajectoryWriter::records(std::int64_t k) const { return s_.recorded(k); }
@@ -124,37 +134,42 @@ void append_values(std::string& row, const Vector& v) {
   }
 }
 
-/// Starts a CSV row with "t,uav".
+/// Appends "t,uav", the start of a CSV row.
 void begin_row(std::string& row, double t, const std::string& id) {
-  row.clear();
   append_number(row, t);
   row += ',';
   row += id;
 }
 
-void end_row(std::FILE* f, std::string& row) {
-  row += '\n';
-  std::fwrite(row.data(), 1, row.size(), f);
-}
 }  // namespace
 
 void TrajectoryWriter::write(std::int64_t, const std::vector<const core::Sample*>& samples) {
-  std::string row;
+  // Rows are collected and written a MiB at a time: a 200-UAV minute is 290 MB of trajectory,
+  // which a locked fwrite per row through stdio's 4 KiB buffer made 70,000 write calls.
   for (topology::UavIndex i : s_.formation.topological_order()) {
     if (!samples[i]) continue;  // it has left the formation
     const core::Sample& x = *samples[i];
     const std::string& id = s_.formation.uav(i).id;
-    begin_row(row, x.t, id);
-    append_values(row, x.x);
-    append_values(row, x.u);
-    end_row(f_, row);
-    begin_row(row, x.t, id);
-    append_values(row, x.gain_norm);
-    end_row(g_, row);
+    begin_row(rows_, x.t, id);
+    append_values(rows_, x.x);
+    append_values(rows_, x.u);
+    rows_ += '\n';
+    begin_row(gain_rows_, x.t, id);
+    append_values(gain_rows_, x.gain_norm);
+    gain_rows_ += '\n';
   }
+  for (auto [rows, f] : {std::pair{&rows_, f_}, std::pair{&gain_rows_, g_}})
+    if (rows->size() >= kFileBuffer) {
+      std::fwrite(rows->data(), 1, rows->size(), f);
+      rows->clear();
+    }
 }
 
 void TrajectoryWriter::finish() {
+  std::fwrite(rows_.data(), 1, rows_.size(), f_);
+  std::fwrite(gain_rows_.data(), 1, gain_rows_.size(), g_);
+  rows_.clear();
+  gain_rows_.clear();
   const bool ok = std::fflush(f_) == 0 && std::ferror(f_) == 0;
   const bool gok = std::fflush(g_) == 0 && std::ferror(g_) == 0;
   std::fclose(f_);

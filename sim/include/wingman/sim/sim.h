@@ -99,6 +99,7 @@ class TrajectoryWriter {
   std::string path_, partial_, gains_path_, gains_partial_;
   std::FILE* f_ = nullptr;
   std::FILE* g_ = nullptr;
+  std::string rows_, gain_rows_;  ///< one step's rows, reused
 };
 
 /// Something that happened to the formation during a run (summary.json "events", the live view,
