@@ -86,14 +86,15 @@ class ChannelStepperT final : public ChannelStepper {
     B_ = c.B;
     x_ = c.x0;
     dist_.set(c.disturbance, p_);
+    // The disturbance's basis functions are also the law's own terms f_b (eq. 12).
+    for (const Basis& b : c.disturbance.basis) dist_ix_.push_back(distinct(b));
     if (kind_ == ControllerKind::kLead) {
       cmd_.set(c.command, p_);
       return;
     }
     G_ = c.G;
-    own_basis_ = c.disturbance.basis;
-    leader_basis_ = c.leader_basis;
-    nphi_ = 1 + static_cast<Eigen::Index>(own_basis_.size() + leader_basis_.size());
+    nphi_ = 1 + static_cast<Eigen::Index>(c.disturbance.basis.size() + c.leader_basis.size());
+    for (const Basis& b : c.leader_basis) leader_ix_.push_back(distinct(b));
     K1t_ = c.theta0.leftCols(n_);
     K2_ = c.theta0.middleCols(n_, p_);
     K3t_ = c.theta0.middleCols(n_ + p_, n_);
@@ -132,7 +133,7 @@ class ChannelStepperT final : public ChannelStepper {
     K1t_ = o->K1t_;
     K2_ = o->K2_;
     K3t_ = o->K3t_;
-    const Eigen::Index own = 1 + static_cast<Eigen::Index>(own_basis_.size());
+    const Eigen::Index own = 1 + static_cast<Eigen::Index>(dist_ix_.size());
     K5_.leftCols(own) = o->K5_.leftCols(own);
   }
 
@@ -153,13 +154,14 @@ class ChannelStepperT final : public ChannelStepper {
     }
     // eq. (12)
     BasisValues phi1(nphi_), phi2(nphi_), phi3(nphi_);
-    phi(t, phi1.data());
+    eval_points(t, dt);
+    phi(0, phi1.data());
     const VecP u = K1t_ * e + K2_ * um + K3t_ * xm + K5_ * phi1;
     Eigen::Map<VecP>(u_out, p_) = u;
     u_last_ = u;
     const double norm = gain_norm();
     Stages st;
-    const VecN x_next = rk4(t, dt, u, st);
+    const VecN x_next = rk4_evaluated(dt, u, st);
     if (!adapt) {
       x_ = x_next;
       return norm;
@@ -169,8 +171,8 @@ class ChannelStepperT final : public ChannelStepper {
     const VecP g1 = G_ * e, g2 = G_ * e2, g3 = G_ * e3, g4 = G_ * e4;
     const double w = dt / 6.0;
     const VecP gs = w * (g1 + 2.0 * g2 + 2.0 * g3 + g4);
-    phi(t + 0.5 * dt, phi2.data());
-    phi(t + dt, phi3.data());
+    phi(1, phi2.data());
+    phi(2, phi3.data());
     K1t_ += w * (g1 * e.transpose() + 2.0 * g2 * e2.transpose() + 2.0 * g3 * e3.transpose() +
                  g4 * e4.transpose());
     K2_ += gs * um.transpose();
@@ -208,8 +210,13 @@ class ChannelStepperT final : public ChannelStepper {
   };
 
   /// Classical RK4 of x' = A x + B (u + d(t)) over [t, t + dt] with u held; returns x_{k+1}.
-  VecN rk4(double t, double dt, const VecP& u, Stages& st) const {
-    const VecP d1 = dist_.at(t), d2 = dist_.at(t + 0.5 * dt), d3 = dist_.at(t + dt);
+  VecN rk4(double t, double dt, const VecP& u, Stages& st) {
+    eval_points(t, dt);
+    return rk4_evaluated(dt, u, st);
+  }
+  /// The same, with the basis functions already evaluated at t, t + dt/2, t + dt (eval_points).
+  VecN rk4_evaluated(double dt, const VecP& u, Stages& st) const {
+    const VecP d1 = dist_at(0), d2 = dist_at(1), d3 = dist_at(2);
     const VecN k1 = A_ * x_ + B_ * (u + d1);
     st.x2 = x_ + (0.5 * dt) * k1;
     const VecN k2 = A_ * st.x2 + B_ * (u + d2);
@@ -220,11 +227,39 @@ class ChannelStepperT final : public ChannelStepper {
     return x_ + (dt / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
   }
 
-  /// phi(t) = [1; f_1(t) .. f_q(t); fm_1(t) .. fm_qm(t)].
-  void phi(double t, double* out) const {
+  /// Index of `b` in distinct_ (added when new).
+  std::size_t distinct(const Basis& b) {
+    for (std::size_t j = 0; j < distinct_.size(); ++j) {
+      const Basis& a = distinct_[j];
+      if (a.kind == b.kind && a.t0 == b.t0 && a.omega == b.omega && a.phase == b.phase &&
+          a.period == b.period && a.duty == b.duty)
+        return j;
+    }
+    distinct_.push_back(b);
+    return distinct_.size() - 1;
+  }
+  /// Every distinct basis function at the step's three time points t, t + dt/2, t + dt, once
+  /// per step: the disturbance (3 points of RK4), the law's own terms and the leader's terms
+  /// (eq. 12, 17-18) share them. They were evaluated separately, 9 sines a step for one sine
+  /// term (a tenth of an agent's CPU in a 50-UAV lockstep run); the values are the same.
+  void eval_points(double t, double dt) {
+    const double at[3] = {t, t + 0.5 * dt, t + dt};
+    for (int s = 0; s < 3; ++s)
+      for (std::size_t j = 0; j < distinct_.size(); ++j) values_[s][j] = distinct_[j](at[s]);
+  }
+  /// d at time point s (0: t, 1: t + dt/2, 2: t + dt), as VecSignal::at computes it.
+  VecP dist_at(int s) const {
+    if (dist_ix_.empty()) return dist_.offset;
+    BasisValues f(static_cast<Eigen::Index>(dist_ix_.size()));
+    for (std::size_t b = 0; b < dist_ix_.size(); ++b) f[static_cast<Eigen::Index>(b)] = values_[s][dist_ix_[b]];
+    return dist_.offset + dist_.coeff * f;
+  }
+  /// phi at time point s: [1; f_1 .. f_q; fm_1 .. fm_qm].
+  void phi(int s, double* out) const {
     out[0] = 1.0;
-    eval_basis(own_basis_, t, out + 1);
-    eval_basis(leader_basis_, t, out + 1 + own_basis_.size());
+    std::size_t i = 1;
+    for (std::size_t j : dist_ix_) out[i++] = values_[s][j];
+    for (std::size_t j : leader_ix_) out[i++] = values_[s][j];
   }
   double gain_norm() const {
     return std::sqrt(K1t_.squaredNorm() + K2_.squaredNorm() + K3t_.squaredNorm() +
@@ -242,7 +277,9 @@ class ChannelStepperT final : public ChannelStepper {
   MatPN G_, K1t_, K3t_;
   MatPP K2_;
   MatPPhi K5_;
-  std::vector<Basis> own_basis_, leader_basis_;
+  std::vector<Basis> distinct_;                    ///< the disturbance's and the leader's, once each
+  std::vector<std::size_t> dist_ix_, leader_ix_;  ///< their indices in distinct_
+  double values_[3][2 * kMaxBasis] = {};          ///< distinct_ at the step's three time points
 };
 
 std::unique_ptr<ChannelStepper> make_stepper(const ChannelConfig& c) {
