@@ -204,9 +204,24 @@ struct Agent::Impl {
         for (const auto& m : missing) what += (what.empty() ? "" : " and ") + m;
         if (now > deadline)
           throw Failure(fmt::format("timed out after {} s waiting for {}", o_.start_timeout.count(), what));
-        // What a start that hangs is waiting for, in the log before the monitor gives up.
-        spdlog::info("still waiting for {} (after {:.0f} s)", what,
-                     std::chrono::duration<double>(now - begin).count());
+        // What a start that hangs is waiting for, in the log before the monitor gives up, with
+        // what discovery has seen of it (participant or endpoint discovery).
+        std::string seen;
+        if (!followers_ok)
+          for (auto j : readers_) {
+            const std::string& id = s_.formation.uav(j).id;
+            seen += "; " + dds_->discovery_of("wingman-agent " + id, sample_topic(o_.uav));
+          }
+        if (!leader_ok) {
+          std::string rest = unmatched;
+          for (std::size_t at; !rest.empty(); rest = at == std::string::npos ? "" : rest.substr(at + 2)) {
+            at = rest.find(", ");
+            const std::string id = rest.substr(0, at);
+            seen += "; " + dds_->discovery_of("wingman-agent " + id, sample_topic(id));
+          }
+        }
+        spdlog::info("still waiting for {} (after {:.0f} s){}", what,
+                     std::chrono::duration<double>(now - begin).count(), seen);
         next_note = now + std::chrono::seconds(10);
       }
       notifier_.wait_for(kIdleWait);

@@ -1,6 +1,7 @@
 #include "wingman/agents/dds.h"
 
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
@@ -464,13 +465,58 @@ DdsOptions for_participant(DdsOptions o, const topology::Formation& f, const std
   return o;
 }
 
-Dds::Dds(const DdsOptions& options, const std::string& name) : options_(options) {
+/// Participants and remote endpoints this participant discovered (names and topics only).
+class Dds::DiscoveryRecord : public DomainParticipantListener {
+ public:
+  void on_participant_discovery(DomainParticipant*,
+                                eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
+    using S = eprosima::fastrtps::rtps::ParticipantDiscoveryInfo;
+    const std::string name = info.info.m_participantName.to_string();
+    std::lock_guard<std::mutex> lock(m_);
+    if (info.status == S::DISCOVERED_PARTICIPANT) participants_.insert(name);
+    else if (info.status == S::REMOVED_PARTICIPANT || info.status == S::DROPPED_PARTICIPANT)
+      participants_.erase(name);
+  }
+  void on_subscriber_discovery(DomainParticipant*,
+                               eprosima::fastrtps::rtps::ReaderDiscoveryInfo&& info) override {
+    if (info.status != eprosima::fastrtps::rtps::ReaderDiscoveryInfo::DISCOVERED_READER) return;
+    std::lock_guard<std::mutex> lock(m_);
+    ++readers_[info.info.topicName().to_string()];
+  }
+  void on_publisher_discovery(DomainParticipant*,
+                              eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) override {
+    if (info.status != eprosima::fastrtps::rtps::WriterDiscoveryInfo::DISCOVERED_WRITER) return;
+    std::lock_guard<std::mutex> lock(m_);
+    ++writers_[info.info.topicName().to_string()];
+  }
+  std::string describe(const std::string& participant, const std::string& topic) {
+    std::lock_guard<std::mutex> lock(m_);
+    return "participant '" + participant + "' " +
+           (participants_.count(participant) ? "discovered" : "not discovered") + ", " + topic +
+           ": " + std::to_string(writers_[topic]) + " writer(s), " +
+           std::to_string(readers_[topic]) + " reader(s) known (ours included)";
+  }
+
+ private:
+  std::mutex m_;
+  std::set<std::string> participants_;
+  std::map<std::string, int> writers_, readers_;
+};
+
+std::string Dds::discovery_of(const std::string& participant_name, const std::string& topic) const {
+  return record_->describe(participant_name, topic);
+}
+
+Dds::Dds(const DdsOptions& options, const std::string& name)
+    : options_(options), record_(std::make_unique<DiscoveryRecord>()) {
   if (options.domain < 0 || options.domain > 232)
     throw std::invalid_argument("--domain " + std::to_string(options.domain) + ": expected 0..232");
   if (options.participant_id >= 0) discovery_port(options.domain, options.participant_id, name);
   auto* factory = DomainParticipantFactory::get_instance();
+  // The listener only records discovery (StatusMask::none(): no entity status reaches it).
   participant_ = factory->create_participant(static_cast<DomainId_t>(options.domain),
-                                              participant_qos(options, name));
+                                              participant_qos(options, name), record_.get(),
+                                              StatusMask::none());
   if (!participant_)
     throw std::runtime_error("cannot create a DDS participant on domain " +
                              std::to_string(options.domain));

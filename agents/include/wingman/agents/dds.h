@@ -35,8 +35,10 @@
 #include <chrono>
 #include <condition_variable>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <optional>
+#include <set>
 #include <vector>
 #include <string>
 
@@ -210,7 +212,13 @@ class Dds {
 
   const DdsOptions& options() const { return options_; }
 
+  /// What discovery has told this participant about `topic` (e.g. wingman/sample/b2): whether
+  /// the participant `participant_name` is known, and how many remote writers and readers of
+  /// the topic were announced. For saying why a start hangs (PDP or EDP), not for decisions.
+  std::string discovery_of(const std::string& participant_name, const std::string& topic) const;
+
  private:
+  class DiscoveryRecord;
   dds::Topic* topic(const std::string& name, const std::string& type);
   dds::DataWriter* writer(const std::string& topic, const std::string& type,
                           const dds::DataWriterQos& q, dds::DataWriterListener* l = nullptr);
@@ -218,6 +226,7 @@ class Dds {
                           const dds::DataReaderQos& q, dds::DataReaderListener* l);
 
   DdsOptions options_;
+  std::unique_ptr<DiscoveryRecord> record_;  ///< the participant's listener
   dds::DomainParticipant* participant_ = nullptr;
   dds::Publisher* publisher_ = nullptr;
   dds::Subscriber* subscriber_ = nullptr;
