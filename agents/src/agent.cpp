@@ -189,7 +189,8 @@ struct Agent::Impl {
       dds::PublicationMatchedStatus pub, rec;
       if (writer_) writer_->get_publication_matched_status(pub);
       records_w_->get_publication_matched_status(rec);
-      const std::string unmatched = leader_ ? leader_->unmatched() : "";
+      const std::vector<std::string> unmatched =
+          leader_ ? leader_->unmatched() : std::vector<std::string>{};
       const bool leader_ok = unmatched.empty();
       const bool followers_ok = pub.current_count >= followers_, monitor_ok = rec.current_count >= 1;
       if (followers_ok && monitor_ok && leader_ok) return;
@@ -199,7 +200,11 @@ struct Agent::Impl {
         if (!followers_ok)
           missing.push_back(fmt::format("{} of its {} followers", followers_ - pub.current_count, followers_));
         if (!monitor_ok) missing.push_back("the monitor");
-        if (!leader_ok) missing.push_back("its leader(s) " + unmatched);
+        if (!leader_ok) {
+          std::string ids;
+          for (const auto& id : unmatched) ids += (ids.empty() ? "" : ", ") + id;
+          missing.push_back("its leader(s) " + ids);
+        }
         std::string what;
         for (const auto& m : missing) what += (what.empty() ? "" : " and ") + m;
         if (now > deadline)
@@ -212,14 +217,8 @@ struct Agent::Impl {
             const std::string& id = s_.formation.uav(j).id;
             seen += "; " + dds_->discovery_of("wingman-agent " + id, sample_topic(o_.uav));
           }
-        if (!leader_ok) {
-          std::string rest = unmatched;
-          for (std::size_t at; !rest.empty(); rest = at == std::string::npos ? "" : rest.substr(at + 2)) {
-            at = rest.find(", ");
-            const std::string id = rest.substr(0, at);
-            seen += "; " + dds_->discovery_of("wingman-agent " + id, sample_topic(id));
-          }
-        }
+        for (const std::string& id : unmatched)
+          seen += "; " + dds_->discovery_of("wingman-agent " + id, sample_topic(id));
         spdlog::info("still waiting for {} (after {:.0f} s){}", what,
                      std::chrono::duration<double>(now - begin).count(), seen);
         next_note = now + std::chrono::seconds(10);

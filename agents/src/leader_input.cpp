@@ -53,12 +53,12 @@ LeaderInput::LeaderInput(Dds& dds, const AgentOptions& o, const scenario::Scenar
 
 LeaderInput::~LeaderInput() = default;
 
-std::string LeaderInput::unmatched() const {
-  std::string out;
+std::vector<std::string> LeaderInput::unmatched() const {
+  std::vector<std::string> out;
   for (const auto& src : sources_) {
     dds::SubscriptionMatchedStatus sub;
     src->reader->get_subscription_matched_status(sub);
-    if (sub.current_count < 1) out += (out.empty() ? "" : ", ") + src->id;
+    if (sub.current_count < 1) out.push_back(src->id);
   }
   return out;
 }

@@ -37,8 +37,8 @@ class LeaderInput {
   LeaderInput(const LeaderInput&) = delete;
   LeaderInput& operator=(const LeaderInput&) = delete;
 
-  /// The ids of the sources whose writers are not matched yet ("" when all are).
-  std::string unmatched() const;
+  /// The ids of the sources whose writers are not matched yet (empty when all are).
+  std::vector<std::string> unmatched() const;
 
   /// Lockstep: takes what DDS holds of every source, up to (at least) step k; never waits.
   void poll(std::int64_t k);
