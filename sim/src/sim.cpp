@@ -3,6 +3,7 @@
 #include <charconv>
 #include <chrono>
 #include <cstdio>
+#include <cstring>
 #include <memory>
 #include <cmath>
 #include <filesystem>
@@ -134,9 +135,9 @@ void append_values(std::string& row, const Vector& v) {
   }
 }
 
-/// Appends "t,uav", the start of a CSV row.
-void begin_row(std::string& row, double t, const std::string& id) {
-  append_number(row, t);
+/// Appends "t,uav", the start of a CSV row; `t_text` is t already formatted.
+void begin_row(std::string& row, const std::string& t_text, const std::string& id) {
+  row += t_text;
   row += ',';
   row += id;
 }
@@ -150,11 +151,18 @@ void TrajectoryWriter::write(std::int64_t, const std::vector<const core::Sample*
     if (!samples[i]) continue;  // it has left the formation
     const core::Sample& x = *samples[i];
     const std::string& id = s_.formation.uav(i).id;
-    begin_row(rows_, x.t, id);
+    // Every UAV's row of a step has the same t: formatted once (compared bit for bit, so a
+    // sample with another t still gets its own).
+    if (t_text_.empty() || std::memcmp(&x.t, &t_, sizeof t_) != 0) {
+      t_ = x.t;
+      t_text_.clear();
+      append_number(t_text_, t_);
+    }
+    begin_row(rows_, t_text_, id);
     append_values(rows_, x.x);
     append_values(rows_, x.u);
     rows_ += '\n';
-    begin_row(gain_rows_, x.t, id);
+    begin_row(gain_rows_, t_text_, id);
     append_values(gain_rows_, x.gain_norm);
     gain_rows_ += '\n';
   }

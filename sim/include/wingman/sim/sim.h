@@ -99,7 +99,9 @@ class TrajectoryWriter {
   std::string path_, partial_, gains_path_, gains_partial_;
   std::FILE* f_ = nullptr;
   std::FILE* g_ = nullptr;
-  std::string rows_, gain_rows_;  ///< one step's rows, reused
+  std::string rows_, gain_rows_;  ///< rows not written yet (flushed a MiB at a time)
+  double t_ = 0;                  ///< the t of the last row, and its text
+  std::string t_text_;
 };
 
 /// Something that happened to the formation during a run (summary.json "events", the live view,
