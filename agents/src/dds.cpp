@@ -491,10 +491,13 @@ class Dds::DiscoveryRecord : public DomainParticipantListener {
   }
   std::string describe(const std::string& participant, const std::string& topic) {
     std::lock_guard<std::mutex> lock(m_);
+    const auto count = [&](const std::map<std::string, int>& m) {
+      const auto it = m.find(topic);
+      return std::to_string(it == m.end() ? 0 : it->second);
+    };
     return "participant '" + participant + "' " +
            (participants_.count(participant) ? "discovered" : "not discovered") + ", " + topic +
-           ": " + std::to_string(writers_[topic]) + " writer(s), " +
-           std::to_string(readers_[topic]) + " reader(s) known (ours included)";
+           ": " + count(writers_) + " writer(s), " + count(readers_) + " reader(s) known (ours included)";
   }
 
  private:

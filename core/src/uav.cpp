@@ -75,8 +75,10 @@ class ChannelStepperT final : public ChannelStepper {
       if (basis.empty()) return offset;
       BasisValues f(static_cast<Eigen::Index>(basis.size()));
       eval_basis(basis, t, f.data());
-      return offset + coeff * f;
+      return combine(f);
     }
+    /// offset + coeff * f, for f the values of `basis` at some t.
+    VecP combine(const BasisValues& f) const { return basis.empty() ? offset : VecP(offset + coeff * f); }
   };
 
  public:
@@ -94,7 +96,8 @@ class ChannelStepperT final : public ChannelStepper {
     }
     G_ = c.G;
     nphi_ = 1 + static_cast<Eigen::Index>(c.disturbance.basis.size() + c.leader_basis.size());
-    for (const Basis& b : c.leader_basis) leader_ix_.push_back(distinct(b));
+    if (kind_ == ControllerKind::kMrac)  // only the adaptive law has the leader's terms in phi
+      for (const Basis& b : c.leader_basis) leader_ix_.push_back(distinct(b));
     K1t_ = c.theta0.leftCols(n_);
     K2_ = c.theta0.middleCols(n_, p_);
     K3t_ = c.theta0.middleCols(n_ + p_, n_);
@@ -247,12 +250,11 @@ class ChannelStepperT final : public ChannelStepper {
     for (int s = 0; s < 3; ++s)
       for (std::size_t j = 0; j < distinct_.size(); ++j) values_[s][j] = distinct_[j](at[s]);
   }
-  /// d at time point s (0: t, 1: t + dt/2, 2: t + dt), as VecSignal::at computes it.
+  /// d at time point s (0: t, 1: t + dt/2, 2: t + dt).
   VecP dist_at(int s) const {
-    if (dist_ix_.empty()) return dist_.offset;
     BasisValues f(static_cast<Eigen::Index>(dist_ix_.size()));
     for (std::size_t b = 0; b < dist_ix_.size(); ++b) f[static_cast<Eigen::Index>(b)] = values_[s][dist_ix_[b]];
-    return dist_.offset + dist_.coeff * f;
+    return dist_.combine(f);
   }
   /// phi at time point s: [1; f_1 .. f_q; fm_1 .. fm_qm].
   void phi(int s, double* out) const {
