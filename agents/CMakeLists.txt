@@ -17,7 +17,7 @@ target_link_libraries(wingman_runtime PUBLIC wingman::dds wingman::sim PRIVATE w
 wingman_warnings(wingman_runtime)
 
 add_executable(wingman-agent src/agent_main.cpp)
-target_link_libraries(wingman-agent PRIVATE wingman::runtime)
+target_link_libraries(wingman-agent PRIVATE wingman::runtime wingman::util)
 wingman_warnings(wingman-agent)
 
 add_executable(wingman-monitor src/monitor_main.cpp)

@@ -103,9 +103,12 @@ for c in $cases; do
   # the monitor's "60 s simulated in Y s wall" counts from its own start; Y - first is the run
   y=$(sed -n 's/.* simulated in \([0-9.e-]*\) s wall.*/\1/p' "$tmp/$c-run.txt")
   steady=$(calc "60 / ($y - $first)")
+  # agent CPU: the agents' own plus the fork server's (their exec and linking, once, and two
+  # forks each), spread over them; agent max: the largest agent's own
   read -r n cpu cpumax rss mon < <(awk -F, 'NR > 1 && $1 == "monitor" { mon = $3 + $4; next }
+    NR > 1 && $1 == "fork-server" { fs = $3 + $4; next }
     NR > 1 { n++; c = $3 + $4; sum += c; if (c > max) max = c; if ($5 > rss) rss = $5 }
-    END { printf "%d %.3f %.3f %.1f %.3f\n", n, sum / n, max, rss / 1024, mon }' "$tmp/$c-run/processes.csv")
+    END { printf "%d %.3f %.3f %.1f %.3f\n", n, (sum + fs) / n, max, rss / 1024, mon }' "$tmp/$c-run/processes.csv")
   same=$(cmp -s "$tmp/$c-sim/trajectory.csv" "$tmp/$c-run/trajectory.csv" && echo identical || echo DIFFERENT)
   [ "$c" != paper ] && echo "$n $cpu" >> "$tmp/slope.txt"
   printf '%-8s %4d %9.3f %9.3f %10.3f %10.1f %10.3f %10.3f %9.1f %9.3f %7.1f  %s\n' "$c" "$n" \
@@ -113,8 +116,8 @@ for c in $cases; do
     "$(calc "$wall_run / $wall_sim")" "$same"
 done
 [ -n "$cases" ] && echo "(sim/run: wall time with start-up; first: time to the first step; steady x: sim
- seconds per wall second after START; agent CPU: mean user+sys per agent [s], agent max: the
- largest; agent MB: the largest peak RSS of an agent; mon CPU: the monitor's user+sys [s])"
+ seconds per wall second after START; agent CPU: mean user+sys per agent [s], the fork
+ server's included, agent max: the largest agent's own; agent MB: the largest peak RSS of an agent; mon CPU: the monitor's user+sys [s])"
 if [ -s "$tmp/slope.txt" ]; then  # agent CPU = a + b N, least squares over the trees
   awk '{ n++; sx += $1; sy += $2; sxx += $1 * $1; sxy += $1 * $2; x[n] = $1; y[n] = $2 }
     END { b = (n * sxy - sx * sy) / (n * sxx - sx * sx); a = (sy - b * sx) / n;
@@ -145,6 +148,7 @@ security() {
       first=$(sed -n 's/.*ready after \([0-9.e-]*\) s.*/\1/p' "$out.txt")
       y=$(sed -n 's/.* simulated in \([0-9.e-]*\) s wall.*/\1/p' "$out.txt")
       read -r cpu mon < <(awk -F, 'NR > 1 && $1 == "monitor" { mon = $3 + $4; next }
+        NR > 1 && $1 == "fork-server" { sum += $3 + $4; next }
         NR > 1 { n++; sum += $3 + $4 } END { printf "%.3f %.3f\n", sum / n, mon }' "$out/processes.csv")
       same=$(cmp -s "$tmp/$c-ssim/trajectory.csv" "$out/trajectory.csv" && echo identical || echo DIFFERENT)
       printf '%-8s %-8s %9.3f %10.3f %10.1f %10.3f %9.3f  %s\n' "$c" "$p" "$(calc "$t1 - $t0")" "$first" \
@@ -194,7 +198,8 @@ rc=0
   > "$tmp/rt.txt" 2>&1 || rc=$?
 if [ "$rc" -eq 2 ]; then  # a result, not a failure of this command: say what happened
   echo "realtime run FAILED (does not keep up): $(grep -m1 '^error:' "$tmp/rt.txt" || tail -1 "$tmp/rt.txt")"
-  awk -F, 'NR > 1 && $1 != "monitor" { n++; sum += $3 + $4 } END { printf "CPU: %.1f s in all %d agents\n", sum, n }' \
+  awk -F, 'NR > 1 && $1 == "fork-server" { sum += $3 + $4; next }
+    NR > 1 && $1 != "monitor" { n++; sum += $3 + $4 } END { printf "CPU: %.1f s in all %d agents\n", sum, n }' \
     "$tmp/rt/processes.csv"
   exit 0
 fi
@@ -215,7 +220,8 @@ held=$(sed -n 's/.*"held_steps": \([0-9]*\).*/\1/p' "$tmp/rt/summary.json")
 printf 'wall %.2f s (30 s simulated, after %s s to first step); worst step lag of any agent %s ms;\n' \
   "$(calc "$t1 - $t0")" "$(sed -n 's/.*ready after \([0-9.e-]*\) s.*/\1/p' "$tmp/rt.txt")" "$worst"
 printf 'largest lag at the last step %s ms; samples the monitor held: %s\n' "$last" "${held:-0}"
-awk -F, 'NR > 1 && $1 == "monitor" { mon = $3 + $4; next } NR > 1 { n++; sum += $3 + $4 }
+awk -F, 'NR > 1 && $1 == "monitor" { mon = $3 + $4; next } NR > 1 && $1 == "fork-server" { sum += $3 + $4; next }
+  NR > 1 { n++; sum += $3 + $4 }
   END { printf "CPU: %.3f s per agent (mean), monitor %.3f s, all %d agents %.1f s over 30 s\n", sum / n, mon, n, sum }' \
   "$tmp/rt/processes.csv"
 grep -E "converged:" "$tmp/rt.txt" || true

@@ -21,6 +21,7 @@
 #include <iostream>
 #include <sstream>
 #include <map>
+#include <memory>
 #include <thread>
 
 #include "wingman/agents/dds.h"
@@ -29,6 +30,7 @@
 #include "wingman/scenario/scenario.h"
 #include "errors.h"
 #include "plot_cmd.h"
+#include "wingman/util/fork_server.h"
 #include "wingman/util/process.h"
 
 namespace wingman::cli {
@@ -41,18 +43,21 @@ volatile std::sig_atomic_t g_interrupt = 0;
 void on_signal(int) { g_interrupt = 1; }
 
 struct Child {
-  std::string name;  ///< UAV id, or "monitor"
+  std::string name;  ///< UAV id, "monitor" or "fork-server"
   std::string log;
   bool running = true;
   bool reported = false;  ///< its death was reported as a loss during the run
   int status = 0;
   rusage usage{};    ///< what wait4 reported when it was reaped
+  bool uav = true;   ///< an agent (not the monitor or the fork server)
 };
 
 double seconds(const timeval& t) { return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec); }
 
-/// OUT/processes.csv: one row per process of the run (the monitor, then the agents in
-/// topological order): its exit, CPU time [s] and peak resident memory [KiB], from wait4.
+/// OUT/processes.csv: one row per process of the run (the monitor, the fork server the agents
+/// were forked from, then the agents in topological order): its exit, CPU time [s] and peak
+/// resident memory [KiB], from wait4. The fork server's row holds what starting them cost it
+/// (its exec and linking once, two forks per agent); an agent's row what it cost from its fork.
 void write_processes_csv(const fs::path& path, const std::map<int, Child>& children,
                          const std::vector<int>& order) {
   std::string csv = "process,exit,user_s,sys_s,max_rss_kib\n";
@@ -206,7 +211,7 @@ int claim_id_base(int domain, int count, std::vector<int>& locks) {
 /// (larger ones through a Discovery Server of its own, unless --security or --discovery says).
 constexpr std::size_t kStaticUpTo = 20;
 
-int launch(agents::AgentOptions& o, bool discovery_given) {
+int launch(agents::AgentOptions& o, bool discovery_given, bool fork_agents) {
   scenario::Scenario s;
   bool auto_server = false;
   std::vector<int> id_locks;  ///< static discovery: the claimed chunks of ids (closed at exit)
@@ -308,6 +313,7 @@ int launch(agents::AgentOptions& o, bool discovery_given) {
   std::signal(SIGTERM, on_signal);
   std::map<int, Child> children;
   std::vector<int> order;  ///< pids in the order they were started
+  std::unique_ptr<util::ForkServer> forks;
   int monitor_pid = -1;
   auto stop_all = [&](int sig) {
     for (auto& [pid, c] : children)
@@ -325,8 +331,17 @@ int launch(agents::AgentOptions& o, bool discovery_given) {
     if (o.plain) margs.push_back("--plain");
     for (const auto& a : agents::http_args(o)) margs.push_back(a);
     monitor_pid = util::spawn(margs, "");
-    children[monitor_pid] = Child{"monitor", "", true, false, 0, {}};
+    children[monitor_pid] = Child{"monitor", "", true, false, 0, {}, false};
     order.push_back(monitor_pid);
+    // The agents, forked from one wingman-agent that was linked and initialised once (about
+    // 40 ms of CPU per agent less, util/fork_server.h), unless --spawn exec.
+    if (fork_agents) {
+      const std::string log = (logs / "fork-server.log").string();
+      fs::remove(log, ec);
+      forks = std::make_unique<util::ForkServer>(std::vector<std::string>{agent}, log);
+      children[forks->pid()] = Child{"fork-server", log, true, false, 0, {}, false};
+      order.push_back(forks->pid());
+    }
     for (topology::UavIndex i : s.formation.topological_order()) {
       const std::string id = s.formation.uav(i).id;
       std::vector<std::string> aargs = {agent};
@@ -335,11 +350,13 @@ int launch(agents::AgentOptions& o, bool discovery_given) {
       aargs.insert(aargs.end(), {"--participant-id", std::to_string(next_id++)});
       const std::string log = (logs / (id + ".log")).string();
       fs::remove(log, ec);
-      const int pid = util::spawn(aargs, log);
+      const int pid = forks ? forks->spawn(aargs, log) : util::spawn(aargs, log);
       children[pid] = Child{id, log, true, false, 0, {}};
       order.push_back(pid);
     }
+    if (forks) forks->close();  // it exits once it has read everything
   } catch (const std::exception& e) {
+    if (forks) forks->close();
     failure = e.what();
     std::cerr << "error: " << failure << '\n';
     agents::publish_control(stop, msg::RUN_STOP, failure);
@@ -387,6 +404,7 @@ int launch(agents::AgentOptions& o, bool discovery_given) {
       monitor_status = st;
       continue;
     }
+    if (!it->second.uav) continue;  // the fork server: ends once every agent is started
     const bool ok = WIFEXITED(st) && WEXITSTATUS(st) == 0;
     if (!ok && failure.empty() && !g_interrupt) {
       // An agent that died is lost to the formation, not the end of the run: its followers fly
@@ -437,7 +455,7 @@ int launch(agents::AgentOptions& o, bool discovery_given) {
   dds.reset();  // leave the domain before its discovery server goes
   if (server) server->stop();
   for (const auto& [pid, c] : children)
-    if (c.name != "monitor" && !(WIFEXITED(c.status) && WEXITSTATUS(c.status) == 0) &&
+    if (c.uav && !(WIFEXITED(c.status) && WEXITSTATUS(c.status) == 0) &&
         failure.empty() && !g_interrupt && !c.reported)
       std::cerr << "warning: UAV " << c.name << ": agent " << util::describe_exit(c.status)
                 << " (log: " << c.log << ")\n";
@@ -513,10 +531,15 @@ void add_run_command(CLI::App& app, int& exit_code) {
   run->add_option("--log-level", o->log_level, "agents' log level (trace..off)");
   run->add_flag("--plain", o->plain, "plain progress lines even on a terminal");
   agents::add_http_options(*run, *o);
+  auto spawn = std::make_shared<std::string>("fork");
+  run->add_option("--spawn", *spawn,
+                  "fork (default: the agents are forked from one wingman-agent that was started, "
+                  "linked and initialised once) or exec (each agent exec'd on its own)")
+      ->check(CLI::IsMember({"fork", "exec"}))->capture_default_str();
   auto plots = std::make_shared<bool>(false);
   run->add_flag("--plots", *plots, "also write figures (wingman plot) in OUT/plots");
-  run->callback([o, plots, discovery_given, &exit_code] {
-    exit_code = launch(*o, *discovery_given);
+  run->callback([o, plots, discovery_given, spawn, &exit_code] {
+    exit_code = launch(*o, *discovery_given, *spawn == "fork");
     if (*plots && (exit_code == 0 || exit_code == 1)) {
       const std::string dir = o->out;
       try {

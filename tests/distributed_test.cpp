@@ -15,6 +15,7 @@
 #include <sstream>
 #include <thread>
 
+#include "wingman/util/fork_server.h"
 #include "wingman/util/process.h"
 #include "test_support.h"
 
@@ -108,7 +109,65 @@ TEST(Distributed, PaperRunIsByteIdenticalToSim) {
   EXPECT_NE(summary.find("\"mode\": \"lockstep\""), std::string::npos);
   EXPECT_NE(summary.find("\"status\": \"completed\""), std::string::npos);
   EXPECT_TRUE(fs::exists(dir / "run/logs/wing.log"));
+  // The agents were forked from one fork server (the default), which ended with the run.
+  const std::string procs = read(dir / "run/processes.csv");
+  EXPECT_NE(procs.find("\nfork-server,exited with code 0,"), std::string::npos) << procs;
+  EXPECT_NE(procs.find("\nwing,exited with code 0,"), std::string::npos) << procs;
   EXPECT_TRUE(processes_with({"--run", run_id("paper")}).empty());
+  remove_if_passed(dir);
+}
+
+// --spawn exec: every agent exec'd on its own, as before the fork server; the same bytes.
+TEST(Distributed, ExecSpawnedAgentsFlyTheSameRun) {
+  const fs::path dir = temp_dir("exec");
+  ProcessResult r = run_wingman({"run", (kSource / "scenarios/paper.yaml").string(), "--out",
+                                 (dir / "run").string(), "--domain", "52", "--run", run_id("exec"),
+                                 "--spawn", "exec"},
+                                std::chrono::seconds(120));
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  EXPECT_TRUE(read(dir / "run/trajectory.csv") == sim_trajectory("scenarios/paper.yaml", dir))
+      << "trajectories differ";
+  const std::string procs = read(dir / "run/processes.csv");
+  EXPECT_EQ(procs.find("fork-server"), std::string::npos) << procs;
+  EXPECT_NE(procs.find("\nlead,exited with code 0,"), std::string::npos) << procs;
+  EXPECT_TRUE(processes_with({"--run", run_id("exec")}).empty());
+  remove_if_passed(dir);
+}
+
+// The fork server on its own: its children are the caller's (reaped here with their status),
+// carry their own command line (what ps, pgrep -f and the tests above look for), write to their
+// own log, and a log that cannot be written is refused before anything starts.
+TEST(ForkServer, ChildrenAreTheCallersWithTheirOwnCommandLineAndLog) {
+  const fs::path dir = temp_dir("forks");
+  const std::string agent = (fs::path(kWingman).parent_path() / "wingman-agent").string();
+  wingman::util::ForkServer forks({agent}, (dir / "server.log").string());
+  // A child that waits (up to 2 s) for a monitor that never comes, then fails with exit code 2.
+  const std::string id = run_id("forks");
+  const int waiting = forks.spawn({agent, "--scenario", (kSource / "scenarios/paper.yaml").string(),
+                                   "--uav", "lead", "--domain", "53", "--run", id,
+                                   "--start-timeout", "2"},
+                                  (dir / "lead.log").string());
+  EXPECT_EQ(processes_with({"--run", id, "--uav", "lead"}), std::vector<int>{waiting});
+  const int help = forks.spawn({agent, "--help"}, (dir / "help.log").string());
+  EXPECT_THROW(forks.spawn({agent, "--help"}, (dir / "no/such/folder/x.log").string()), std::runtime_error);
+  try {
+    forks.spawn({agent, "--help"}, (dir / "no/such/folder/x.log").string());
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("no/such/folder/x.log"), std::string::npos) << e.what();
+  }
+  const auto help_status = wait_or_kill(help, std::chrono::seconds(30));
+  ASSERT_TRUE(help_status);
+  EXPECT_TRUE(WIFEXITED(*help_status) && WEXITSTATUS(*help_status) == 0);
+  EXPECT_NE(read(dir / "help.log").find("wingman-agent: one UAV"), std::string::npos) << read(dir / "help.log");
+  const auto waited = wait_or_kill(waiting, std::chrono::seconds(60));
+  ASSERT_TRUE(waited);
+  EXPECT_TRUE(WIFEXITED(*waited) && WEXITSTATUS(*waited) == 2) << read(dir / "lead.log");
+  EXPECT_NE(read(dir / "lead.log").find("timed out after 2 s"), std::string::npos) << read(dir / "lead.log");
+  forks.close();  // the server ends once its requests do
+  const auto server = wait_or_kill(forks.pid(), std::chrono::seconds(30));
+  ASSERT_TRUE(server);
+  EXPECT_TRUE(WIFEXITED(*server) && WEXITSTATUS(*server) == 0) << read(dir / "server.log");
+  EXPECT_THROW(forks.spawn({agent, "--help"}, (dir / "late.log").string()), std::runtime_error);
   remove_if_passed(dir);
 }
 

@@ -1,5 +1,5 @@
-# wingman_util: child processes with deadlines, atomic file writes (POSIX).
-add_library(wingman_util STATIC src/process.cpp)
+# wingman_util: child processes with deadlines, a fork server, atomic file writes (POSIX/Linux).
+add_library(wingman_util STATIC src/process.cpp src/fork_server.cpp)
 add_library(wingman::util ALIAS wingman_util)
 target_include_directories(wingman_util PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 wingman_warnings(wingman_util)

@@ -2,16 +2,25 @@
 //
 // Exit codes: 0 the run completed; 2 invalid input, a failure (published as a FAILED status
 // with the reason), a STOP from the monitor or launcher, or SIGINT/SIGTERM.
+//
+// `wingman-agent --fork-server ...` is how `wingman run` starts its agents (util/fork_server.h):
+// one process that is linked and initialised once and forks a child per UAV, each of which runs
+// agent_main with its own arguments, as if exec'd with them.
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
+
+#include <cstring>
 
 #include "wingman/agents/agent.h"
 #include "wingman/agents/dds.h"
 #include "wingman/agents/options.h"
 #include "wingman/agents/runtime.h"
 #include "wingman/agents/security.h"
+#include "wingman/util/fork_server.h"
 
-int main(int argc, char** argv) {
+namespace {
+
+[[noreturn]] void agent_main(int argc, char** argv) {
   using namespace wingman::agents;
   AgentOptions o;
   CLI::App app{"wingman-agent: one UAV of a wingman formation, over DDS"};
@@ -20,7 +29,7 @@ int main(int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     const int rc = app.exit(e);
-    return rc == 0 ? 0 : 2;
+    leave_process(rc == 0 ? 0 : 2);
   }
   setup_logging(o.uav, o.log_level);
   stop_on_signals();
@@ -34,4 +43,12 @@ int main(int argc, char** argv) {
     spdlog::error("{}", e.what());
   }
   leave_process(rc);  // without Fast DDS's 100 ms sleep at exit
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc > 1 && std::strcmp(argv[1], "--fork-server") == 0)
+    return wingman::util::serve_forks(argc, argv, [](int ac, char** av) -> int { agent_main(ac, av); });
+  agent_main(argc, argv);
 }

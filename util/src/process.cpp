@@ -1,5 +1,7 @@
 #include "wingman/util/process.h"
 
+#include "fork_exec.h"
+
 #include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
@@ -22,10 +24,10 @@ void close_fd(int& fd) {
   fd = -1;
 }
 
-/// Forks and execs argv[0] (looked up on PATH) with fd 0/1/2 of the child taken from
-/// `child_fds` (-1: /dev/null for stdin, inherited for stdout and stderr). Waits until the exec
-/// either happened or failed; on failure reaps the child and throws std::runtime_error naming the
-/// program. The caller keeps ownership of child_fds.
+}  // namespace
+
+namespace detail {
+
 pid_t fork_exec(const std::vector<std::string>& argv, const int (&child_fds)[3]) {
   if (argv.empty()) throw std::runtime_error("cannot run an empty command");
   int exec_err[2];
@@ -67,7 +69,10 @@ pid_t fork_exec(const std::vector<std::string>& argv, const int (&child_fds)[3])
   return pid;
 }
 
-}  // namespace
+}  // namespace detail
+
+using detail::fork_exec;
+
 
 ProcessResult run_process(const std::vector<std::string>& argv, const std::string& input,
                           std::chrono::milliseconds timeout) {

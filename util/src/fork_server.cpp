@@ -1,0 +1,247 @@
+#include "wingman/util/fork_server.h"
+
+#include <fcntl.h>
+#include <poll.h>
+#include <signal.h>
+#include <sys/prctl.h>
+#include <sys/socket.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <stdexcept>
+
+#include "fork_exec.h"
+
+namespace wingman::util {
+namespace {
+
+std::string errno_text(int e) { return std::strerror(e); }
+
+/// Reads exactly n bytes. False on EOF before the first byte (and on any error); a message cut
+/// short is an error too.
+bool read_full(int fd, void* p, std::size_t n) {
+  auto* b = static_cast<char*>(p);
+  std::size_t got = 0;
+  while (got < n) {
+    const ssize_t r = ::read(fd, b + got, n - got);
+    if (r < 0 && errno == EINTR) continue;
+    if (r <= 0) return false;
+    got += static_cast<std::size_t>(r);
+  }
+  return true;
+}
+
+/// Writes exactly n bytes on a socket, without SIGPIPE when the peer is gone. False on error.
+bool send_full(int fd, const void* p, std::size_t n) {
+  const auto* b = static_cast<const char*>(p);
+  std::size_t done = 0;
+  while (done < n) {
+    const ssize_t w = ::send(fd, b + done, n - done, MSG_NOSIGNAL);
+    if (w < 0 && errno == EINTR) continue;
+    if (w <= 0) return false;
+    done += static_cast<std::size_t>(w);
+  }
+  return true;
+}
+
+/// Writes exactly n bytes on a pipe. False on error.
+bool write_full(int fd, const void* p, std::size_t n) {
+  const auto* b = static_cast<const char*>(p);
+  std::size_t done = 0;
+  while (done < n) {
+    const ssize_t w = ::write(fd, b + done, n - done);
+    if (w < 0 && errno == EINTR) continue;
+    if (w <= 0) return false;
+    done += static_cast<std::size_t>(w);
+  }
+  return true;
+}
+
+constexpr std::uint32_t kMaxStrings = 4096, kMaxString = 1 << 20;
+
+/// One request (log path, argv...); false at EOF or on a malformed one.
+bool read_request(int fd, std::vector<std::string>& out) {
+  std::uint32_t n = 0;
+  if (!read_full(fd, &n, sizeof n) || n < 2 || n > kMaxStrings) return false;
+  out.assign(n, {});
+  for (auto& s : out) {
+    std::uint32_t len = 0;
+    if (!read_full(fd, &len, sizeof len) || len > kMaxString) return false;
+    s.resize(len);
+    if (len > 0 && !read_full(fd, s.data(), len)) return false;
+  }
+  return true;
+}
+
+/// Threads of this process (from /proc/self/status); 0 when unknown.
+int thread_count() {
+  std::ifstream in("/proc/self/status");
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind("Threads:", 0) == 0) return std::atoi(line.c_str() + 8);
+  return 0;
+}
+
+/// In the forked child: its files, signals and command line; then it tells the server its pid
+/// on `started` (or -errno) and runs the program's entry.
+[[noreturn]] void become_child(const std::vector<std::string>& req, char* area, std::size_t space,
+                               int started, const std::function<int(int, char**)>& entry) {
+  const int log = ::open(req[0].c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
+  const int in = ::open("/dev/null", O_RDONLY | O_CLOEXEC);
+  if (log < 0 || in < 0) {
+    const std::int32_t r = -errno;
+    std::fprintf(stderr, "fork server: cannot open '%s': %s\n", req[0].c_str(), std::strerror(errno));
+    (void)write_full(started, &r, sizeof r);
+    ::_exit(127);
+  }
+  ::dup2(in, 0);
+  ::dup2(log, 1);
+  ::dup2(log, 2);
+  ::close(in);
+  ::close(log);
+  // What exec would have reset: every handler back to its default, nothing blocked.
+  for (int sig = 1; sig < NSIG; ++sig)
+    if (sig != SIGKILL && sig != SIGSTOP) ::signal(sig, SIG_DFL);
+  sigset_t none;
+  sigemptyset(&none);
+  ::sigprocmask(SIG_SETMASK, &none, nullptr);
+  // /proc/PID/cmdline: our argv, NUL-separated, the rest of the server's space zeroed (the
+  // kernel shows the whole range when its last byte is NUL).
+  std::memset(area, 0, space);
+  std::size_t at = 0;
+  for (std::size_t i = 1; i < req.size() && at + 1 < space; ++i) {
+    const std::size_t n = std::min(req[i].size(), space - 1 - at);
+    std::memcpy(area + at, req[i].data(), n);
+    at += n + 1;
+  }
+  // Only now is it the process a caller looks for (by pid, by command line).
+  const std::int32_t pid = ::getpid();
+  (void)write_full(started, &pid, sizeof pid);
+  ::close(started);
+  std::vector<std::string> args(req.begin() + 1, req.end());
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  std::exit(entry(static_cast<int>(args.size()), argv.data()));
+}
+
+}  // namespace
+
+int serve_forks(int argc, char** argv, const std::function<int(int, char**)>& entry) {
+  if (const int n = thread_count(); n != 1) {
+    std::fprintf(stderr, "fork server: refusing to serve with %d threads (fork keeps one)\n", n);
+    return 2;
+  }
+  // The bytes of our argv (contiguous, as the kernel laid them out): our children's cmdline.
+  char* area = argv[0];
+  const std::size_t space =
+      static_cast<std::size_t>(argv[argc - 1] + std::strlen(argv[argc - 1]) + 1 - argv[0]);
+  ::signal(SIGPIPE, SIG_IGN);
+  std::vector<std::string> req;
+  while (read_request(0, req)) {
+    int p[2];
+    std::int32_t reply = 0;
+    if (::pipe2(p, O_CLOEXEC) != 0) {
+      reply = -errno;
+    } else if (const pid_t mid = ::fork(); mid == 0) {
+      // The intermediate: forks the child and exits; the orphan goes to the client (a child
+      // subreaper). The child says its pid once it is set up.
+      ::close(p[0]);
+      const pid_t child = ::fork();
+      if (child == 0) become_child(req, area, space, p[1], entry);
+      if (child < 0) {
+        const std::int32_t r = -errno;
+        (void)write_full(p[1], &r, sizeof r);
+      }
+      ::_exit(0);
+    } else {
+      const int fork_errno = errno;
+      ::close(p[1]);
+      if (mid < 0) {
+        reply = -fork_errno;
+      } else {
+        if (!read_full(p[0], &reply, sizeof reply)) reply = -EIO;  // it died before saying
+        int st = 0;
+        while (::waitpid(mid, &st, 0) < 0 && errno == EINTR) {
+        }
+      }
+      ::close(p[0]);
+    }
+    if (!send_full(0, &reply, sizeof reply)) return 1;
+  }
+  return 0;
+}
+
+ForkServer::ForkServer(std::vector<std::string> argv, const std::string& log_path) {
+  if (argv.empty()) throw std::runtime_error("cannot run an empty command");
+  program_ = argv[0];
+  if (::prctl(PR_SET_CHILD_SUBREAPER, 1) != 0)
+    throw std::runtime_error("cannot become a child subreaper: " + errno_text(errno));
+  argv.insert(argv.begin() + 1, {"--fork-server", std::string(kArgvSpace, ' ')});
+  int sv[2];
+  if (::socketpair(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0, sv) != 0)
+    throw std::runtime_error("cannot create a socket pair: " + errno_text(errno));
+  const int log = ::open(log_path.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
+  if (log < 0) {
+    const int e = errno;
+    ::close(sv[0]);
+    ::close(sv[1]);
+    throw std::runtime_error("cannot write '" + log_path + "': " + errno_text(e));
+  }
+  try {
+    pid_ = detail::fork_exec(argv, {sv[1], log, log});
+  } catch (...) {
+    ::close(sv[0]);
+    ::close(sv[1]);
+    ::close(log);
+    throw;
+  }
+  ::close(sv[1]);
+  ::close(log);
+  fd_ = sv[0];
+}
+
+ForkServer::~ForkServer() { close(); }
+
+void ForkServer::close() {
+  if (fd_ >= 0) ::close(fd_);
+  fd_ = -1;
+}
+
+int ForkServer::spawn(const std::vector<std::string>& argv, const std::string& log_path) {
+  if (argv.empty()) throw std::runtime_error("cannot run an empty command");
+  if (fd_ < 0) throw std::runtime_error("the fork server of " + program_ + " is closed");
+  {  // the same error as spawn() for a log we cannot write, before anything starts
+    const int log = ::open(log_path.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
+    if (log < 0) throw std::runtime_error("cannot write '" + log_path + "': " + errno_text(errno));
+    ::close(log);
+  }
+  std::string msg;
+  const auto put = [&](const std::string& s) {
+    const auto len = static_cast<std::uint32_t>(s.size());
+    msg.append(reinterpret_cast<const char*>(&len), sizeof len);
+    msg += s;
+  };
+  const auto n = static_cast<std::uint32_t>(argv.size() + 1);
+  msg.append(reinterpret_cast<const char*>(&n), sizeof n);
+  put(log_path);
+  for (const auto& a : argv) put(a);
+  std::int32_t reply = 0;
+  bool ok = send_full(fd_, msg.data(), msg.size());
+  if (ok) {  // a fork takes milliseconds; 30 s means the server is stuck
+    pollfd p{fd_, POLLIN, 0};
+    ok = ::poll(&p, 1, 30000) == 1 && read_full(fd_, &reply, sizeof reply);
+  }
+  if (!ok) throw std::runtime_error("the fork server of " + program_ + " (pid " + std::to_string(pid_) +
+                                    ") is gone or does not answer; see its log");
+  if (reply <= 0)
+    throw std::runtime_error("cannot start " + argv[0] + " through its fork server: " + errno_text(-reply));
+  return reply;
+}
+
+}  // namespace wingman::util
