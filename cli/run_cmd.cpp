@@ -338,7 +338,7 @@ int launch(agents::AgentOptions& o, bool discovery_given, bool fork_agents) {
     if (fork_agents) {
       const std::string log = (logs / "fork-server.log").string();
       fs::remove(log, ec);
-      forks = std::make_unique<util::ForkServer>(std::vector<std::string>{agent}, log);
+      forks = std::make_unique<util::ForkServer>(std::vector<std::string>{agent, "--preload", o.scenario}, log);
       children[forks->pid()] = Child{"fork-server", log, true, false, 0, {}, false};
       order.push_back(forks->pid());
     }

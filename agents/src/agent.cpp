@@ -50,10 +50,31 @@ std::int64_t playout_steps(const AgentOptions& o, double dt) {
 
 /// Realtime: the shortest wall time between two record messages to the monitor.
 constexpr std::chrono::milliseconds kRealtimeRecordPeriod{100};
+
+/// The scenario a fork server loaded before forking us (preload_scenario), if any.
+std::optional<std::pair<std::string, scenario::Scenario>> g_preloaded;
+
+/// The scenario at `path`: the preloaded one when it is that file (taken: one agent per process).
+scenario::Scenario scenario_at(const std::string& path) {
+  if (g_preloaded && g_preloaded->first == path) {
+    scenario::Scenario s = std::move(g_preloaded->second);
+    g_preloaded.reset();
+    return s;
+  }
+  return scenario::load_scenario(path);
+}
 }  // namespace
 
+void preload_scenario(const std::string& path) {
+  try {
+    g_preloaded.emplace(path, scenario::load_scenario(path));
+  } catch (const std::exception&) {
+    g_preloaded.reset();  // the agents load it themselves and say what is wrong
+  }
+}
+
 struct Agent::Impl {
-  explicit Impl(const AgentOptions& o) : o_(o), s_(scenario::load_scenario(o.scenario)), codec_(s_) {
+  explicit Impl(const AgentOptions& o) : o_(o), s_(scenario_at(o.scenario)), codec_(s_) {
     const auto idx = s_.formation.find(o.uav);
     if (!idx)
       throw std::invalid_argument("--uav " + o.uav + ": no such UAV in the topology " +

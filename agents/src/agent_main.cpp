@@ -3,9 +3,10 @@
 // Exit codes: 0 the run completed; 2 invalid input, a failure (published as a FAILED status
 // with the reason), a STOP from the monitor or launcher, or SIGINT/SIGTERM.
 //
-// `wingman-agent --fork-server ...` is how `wingman run` starts its agents (util/fork_server.h):
-// one process that is linked and initialised once and forks a child per UAV, each of which runs
-// agent_main with its own arguments, as if exec'd with them.
+// `wingman-agent --fork-server SPACE [--preload SCENARIO]` is how `wingman run` starts its agents
+// (util/fork_server.h): one process that is linked and initialised once (and has read the
+// scenario and warmed Fast DDS up) and forks a child per UAV, each of which runs agent_main with
+// its own arguments, as if exec'd with them.
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
@@ -48,7 +49,10 @@ namespace {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc > 1 && std::strcmp(argv[1], "--fork-server") == 0)
+  if (argc > 1 && std::strcmp(argv[1], "--fork-server") == 0) {
+    if (argc > 4 && std::strcmp(argv[3], "--preload") == 0) wingman::agents::preload_scenario(argv[4]);
+    wingman::agents::warm_up_for_forks();
     return wingman::util::serve_forks(argc, argv, [](int ac, char** av) -> int { agent_main(ac, av); });
+  }
   agent_main(argc, argv);
 }

@@ -8,6 +8,7 @@
 #include <fastdds/rtps/attributes/ServerAttributes.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
+#include <fastrtps/types/TypeObjectFactory.h>
 #include <fastdds/dds/log/Log.hpp>
 #include <spdlog/spdlog.h>
 #include <netdb.h>
@@ -218,6 +219,11 @@ DomainParticipantQos participant_qos(const DdsOptions& o, const std::string& nam
   q.wire_protocol().builtin.discovery_config.leaseDuration = eprosima::fastrtps::c_TimeInfinite;
   q.wire_protocol().builtin.discovery_config.leaseDuration_announcementperiod = Duration_t(5, 0);
   q.wire_protocol().participant_id = o.participant_id;
+  // Send buffers on demand: by default a participant allocates and zeroes one 64 KiB buffer per
+  // thread that may send (3 plus one per receiving thread) when it is created, a third of its
+  // creation's CPU here (perf, BENCHMARKS.md "Fork server"); one is enough to start with.
+  q.allocation().send_buffers.preallocated_number = 1;
+  q.allocation().send_buffers.dynamic = true;
   if (o.discovery == Discovery::kStatic) {
     // Discovery from the topology: announcements (SPDP) go by unicast to the peers' metatraffic
     // ports only, and nothing listens on multicast (a non-empty metatraffic unicast list and an
@@ -733,6 +739,11 @@ std::string to_string(msg::AgentState s) {
     case msg::AGENT_LOST: return "lost";
   }
   return "?";
+}
+
+void warm_up_for_forks() {
+  DomainParticipantFactory::get_instance()->load_profiles();
+  eprosima::fastrtps::types::TypeObjectFactory::get_instance();
 }
 
 void leave_process(int code) {

@@ -141,6 +141,7 @@ int serve_forks(int argc, char** argv, const std::function<int(int, char**)>& en
   char* area = argv[0];
   const std::size_t space =
       static_cast<std::size_t>(argv[argc - 1] + std::strlen(argv[argc - 1]) + 1 - argv[0]);
+  ::unsetenv("LD_BIND_NOW");  // bound already (ForkServer); nothing our children start needs it
   ::signal(SIGPIPE, SIG_IGN);
   std::vector<std::string> req;
   while (read_request(0, req)) {
@@ -194,7 +195,9 @@ ForkServer::ForkServer(std::vector<std::string> argv, const std::string& log_pat
     throw std::runtime_error("cannot write '" + log_path + "': " + errno_text(e));
   }
   try {
-    pid_ = detail::fork_exec(argv, {sv[1], log, log});
+    // Every symbol bound at load (LD_BIND_NOW), once: the children inherit the bound tables
+    // instead of each resolving, lazily, the same thousands of functions on first call.
+    pid_ = detail::fork_exec(argv, {sv[1], log, log}, {"LD_BIND_NOW=1"});
   } catch (...) {
     ::close(sv[0]);
     ::close(sv[1]);

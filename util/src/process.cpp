@@ -28,13 +28,18 @@ void close_fd(int& fd) {
 
 namespace detail {
 
-pid_t fork_exec(const std::vector<std::string>& argv, const int (&child_fds)[3]) {
+pid_t fork_exec(const std::vector<std::string>& argv, const int (&child_fds)[3],
+                const std::vector<std::string>& extra_env) {
   if (argv.empty()) throw std::runtime_error("cannot run an empty command");
   int exec_err[2];
   if (::pipe2(exec_err, O_CLOEXEC)) throw std::runtime_error("cannot create a pipe: " + errno_text(errno));
   std::vector<char*> args;
   for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
   args.push_back(nullptr);
+  std::vector<char*> env;  // built before the fork: a forked child of threads may not allocate
+  for (char** e = environ; *e; ++e) env.push_back(*e);
+  for (const auto& e : extra_env) env.push_back(const_cast<char*>(e.c_str()));
+  env.push_back(nullptr);
   const pid_t pid = ::fork();
   if (pid < 0) {
     const int e = errno;
@@ -52,7 +57,7 @@ pid_t fork_exec(const std::vector<std::string>& argv, const int (&child_fds)[3])
     // sockets (its discovery ports stayed bound while any agent lived) and its other files.
     if (::close_range(3, ~0U, CLOSE_RANGE_CLOEXEC) != 0)
       for (int fd = 3; fd < 4096; ++fd) ::fcntl(fd, F_SETFD, FD_CLOEXEC);
-    ::execvp(args[0], args.data());
+    ::execvpe(args[0], args.data(), env.data());
     const int e = errno;
     (void)!::write(exec_err[1], &e, sizeof e);
     ::_exit(127);

@@ -7,10 +7,17 @@
 #pragma once
 
 #include <memory>
+#include <string>
 
 #include "wingman/agents/options.h"
 
 namespace wingman::agents {
+
+/// In a fork server (util/fork_server.h), before it forks: loads the scenario file `path` once,
+/// so that an agent forked from it for the same file starts with it read and checked (the same
+/// scenario::load_scenario; an agent of another file loads its own). A file that does not load
+/// is left to the agents, which report it.
+void preload_scenario(const std::string& path);
 
 class Agent {
  public:

@@ -307,6 +307,12 @@ std::string consumed_topic(const std::string& uav, const std::string& reader);
 /// "wingman/status/<uav>"; "wingman/status" (the monitor's) for an empty `uav`.
 std::string status_topic(const std::string& uav);
 
+/// In a fork server (util/fork_server.h), before it forks: builds what every participant of the
+/// process would otherwise build on first use (Fast DDS's XML profiles and its TypeObjectFactory,
+/// ~3 ms of CPU per agent on the 2-core VM), so that each forked agent inherits it. Starts no
+/// thread (the server checks).
+void warm_up_for_forks();
+
 /// Ends the process with `code` once its participants are deleted: flushes Fast DDS's log,
 /// spdlog, stdout and stderr, then _exit, skipping static destructors. Returning from main ran
 /// Fast DDS's DomainParticipantFactory destructor, whose RTPSDomain::stopAll() sleeps 100 ms in

@@ -37,7 +37,8 @@ inline constexpr std::size_t kArgvSpace = 4096;
 class ForkServer {
  public:
   /// Starts `argv` (argv[0] a path; the program must call serve_forks when its first argument
-  /// is "--fork-server", which this adds with the argv space) with stderr appended to
+  /// is "--fork-server", which this inserts, followed by the argv space, before argv[1] and
+  /// what follows it) with stdout and stderr appended to
   /// `log_path`, and makes the calling process a child subreaper. Throws std::runtime_error
   /// naming the program when it cannot start.
   ForkServer(std::vector<std::string> argv, const std::string& log_path);
