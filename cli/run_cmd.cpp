@@ -343,6 +343,7 @@ int launch(agents::AgentOptions& o, bool discovery_given, bool fork_agents) {
       order.push_back(forks->pid());
     }
     for (topology::UavIndex i : s.formation.topological_order()) {
+      if (g_interrupt) break;  // Ctrl-C while starting: start no more
       const std::string id = s.formation.uav(i).id;
       std::vector<std::string> aargs = {agent};
       aargs.insert(aargs.end(), args.begin(), args.end());

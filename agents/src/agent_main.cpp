@@ -39,6 +39,7 @@ namespace {
     finish_options(o);
     o.dds.identity = security::uav_identity(o.uav);  // used with --security
     Agent a(o);
+    wingman::util::report_started();  // our DDS entities exist: the fork server may go on
     rc = a.run();
   } catch (const std::exception& e) {  // the agent (and its participant) is gone here
     spdlog::error("{}", e.what());

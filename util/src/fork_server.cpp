@@ -64,6 +64,10 @@ bool write_full(int fd, const void* p, std::size_t n) {
 }
 
 constexpr std::uint32_t kMaxStrings = 4096, kMaxString = 1 << 20;
+/// How long the server waits for a child's report_started before it answers anyway [ms].
+constexpr int kStartWaitMs = 10000;
+/// In a child: where report_started writes (-1: not a fork server's child, or reported).
+int g_started_fd = -1;
 
 /// One request (log path, argv...); false at EOF or on a malformed one.
 bool read_request(int fd, std::vector<std::string>& out) {
@@ -119,10 +123,11 @@ int thread_count() {
     std::memcpy(area + at, req[i].data(), n);
     at += n + 1;
   }
-  // Only now is it the process a caller looks for (by pid, by command line).
+  // Only now is it the process a caller looks for (by pid, by command line); report_started
+  // says when its start-up is done.
   const std::int32_t pid = ::getpid();
   (void)write_full(started, &pid, sizeof pid);
-  ::close(started);
+  g_started_fd = started;
   std::vector<std::string> args(req.begin() + 1, req.end());
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
@@ -131,6 +136,14 @@ int thread_count() {
 }
 
 }  // namespace
+
+void report_started() {
+  if (g_started_fd < 0) return;
+  const char up = 1;
+  (void)write_full(g_started_fd, &up, 1);
+  ::close(g_started_fd);
+  g_started_fd = -1;
+}
 
 int serve_forks(int argc, char** argv, const std::function<int(int, char**)>& entry) {
   if (const int n = thread_count(); n != 1) {
@@ -167,6 +180,11 @@ int serve_forks(int argc, char** argv, const std::function<int(int, char**)>& en
         reply = -fork_errno;
       } else {
         if (!read_full(p[0], &reply, sizeof reply)) reply = -EIO;  // it died before saying
+        if (reply > 0) {  // then its report_started, its end (EOF), or the time limit
+          pollfd pf{p[0], POLLIN, 0};
+          char up = 0;
+          if (::poll(&pf, 1, kStartWaitMs) == 1) (void)!::read(p[0], &up, 1);
+        }
         int st = 0;
         while (::waitpid(mid, &st, 0) < 0 && errno == EINTR) {
         }

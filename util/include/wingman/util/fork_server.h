@@ -21,7 +21,8 @@
 // Protocol (over the server's stdin, a Unix stream socket it also answers on): a request is a
 // 32-bit count n and n strings (each a 32-bit length and its bytes): the log path, then argv
 // (argv[0] first); the reply is a 32-bit pid (> 0), or -errno when the child could not be
-// started. EOF ends the server. Linux (prctl, /proc).
+// started; it comes once the child called report_started() (or ended, or after 10 s). EOF ends
+// the server. Linux (prctl, /proc).
 #pragma once
 
 #include <functional>
@@ -62,6 +63,14 @@ class ForkServer {
   int fd_ = -1;  ///< our end of the socket (requests out, replies in)
   std::string program_;
 };
+
+/// In a child of a fork server: says that its start-up is done (for an agent: its DDS entities
+/// exist). The server answers a request only then (or when the child ends, or after 10 s), so
+/// children start one after the other, each once the previous one has done its costly part:
+/// started all at once, 200 agents on 2 cores took each other's CPU and swamped discovery (a
+/// 200-UAV tree was not ready after 120 s; BENCHMARKS.md "Fork server"). Exec'd agents were
+/// paced by their own exec. No-op in any other process, and after the first call.
+void report_started();
 
 /// The server's side: call from main() when argv[1] is "--fork-server". Serves requests until
 /// EOF on stdin, then returns 0 (in the server). In each child it calls `entry(argc, argv)`
