@@ -9,6 +9,8 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <chrono>
+#include <deque>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
@@ -43,19 +45,6 @@ bool send_full(int fd, const void* p, std::size_t n) {
   std::size_t done = 0;
   while (done < n) {
     const ssize_t w = ::send(fd, b + done, n - done, MSG_NOSIGNAL);
-    if (w < 0 && errno == EINTR) continue;
-    if (w <= 0) return false;
-    done += static_cast<std::size_t>(w);
-  }
-  return true;
-}
-
-/// Writes exactly n bytes on a pipe. False on error.
-bool write_full(int fd, const void* p, std::size_t n) {
-  const auto* b = static_cast<const char*>(p);
-  std::size_t done = 0;
-  while (done < n) {
-    const ssize_t w = ::write(fd, b + done, n - done);
     if (w < 0 && errno == EINTR) continue;
     if (w <= 0) return false;
     done += static_cast<std::size_t>(w);
@@ -100,7 +89,7 @@ int thread_count() {
   if (log < 0 || in < 0) {
     const std::int32_t r = -errno;
     std::fprintf(stderr, "fork server: cannot open '%s': %s\n", req[0].c_str(), std::strerror(errno));
-    (void)write_full(started, &r, sizeof r);
+    (void)send_full(started, &r, sizeof r);
     ::_exit(127);
   }
   ::dup2(in, 0);
@@ -126,7 +115,7 @@ int thread_count() {
   // Only now is it the process a caller looks for (by pid, by command line); report_started
   // says when its start-up is done.
   const std::int32_t pid = ::getpid();
-  (void)write_full(started, &pid, sizeof pid);
+  (void)send_full(started, &pid, sizeof pid);
   g_started_fd = started;
   std::vector<std::string> args(req.begin() + 1, req.end());
   std::vector<char*> argv;
@@ -140,7 +129,7 @@ int thread_count() {
 void report_started() {
   if (g_started_fd < 0) return;
   const char up = 1;
-  (void)write_full(g_started_fd, &up, 1);
+  (void)send_full(g_started_fd, &up, 1);  // no SIGPIPE if the server is gone
   ::close(g_started_fd);
   g_started_fd = -1;
 }
@@ -156,11 +145,31 @@ int serve_forks(int argc, char** argv, const std::function<int(int, char**)>& en
       static_cast<std::size_t>(argv[argc - 1] + std::strlen(argv[argc - 1]) + 1 - argv[0]);
   ::unsetenv("LD_BIND_NOW");  // bound already (ForkServer); nothing our children start needs it
   ::signal(SIGPIPE, SIG_IGN);
+  // Children still starting: their socket (report_started or EOF ends it) and deadline; the
+  // next fork waits for the oldest while at_once are.
+  struct Starting {
+    int fd;
+    std::chrono::steady_clock::time_point until;
+  };
+  std::deque<Starting> starting;
+  const auto finish_oldest = [&starting] {
+    const Starting s = starting.front();
+    starting.pop_front();
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(s.until - std::chrono::steady_clock::now());
+    pollfd pf{s.fd, POLLIN, 0};
+    char up = 0;
+    if (left.count() > 0 && ::poll(&pf, 1, static_cast<int>(left.count())) == 1) (void)!::read(s.fd, &up, 1);
+    ::close(s.fd);
+  };
+  // One at a time: on the 2-core VM, two at once (one per CPU) got tree50 ready 0.2 s sooner
+  // (2.4 - 2.5 s against 2.6 - 2.8 s, three pairs) and tree200 1.7 s later (11.1 s against 9.4 s).
+  constexpr std::size_t at_once = 1;
   std::vector<std::string> req;
   while (read_request(0, req)) {
-    int p[2];
+    while (starting.size() >= at_once) finish_oldest();
+    int p[2];  // a socket pair, not a pipe: writing to a server that is gone is no SIGPIPE
     std::int32_t reply = 0;
-    if (::pipe2(p, O_CLOEXEC) != 0) {
+    if (::socketpair(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0, p) != 0) {
       reply = -errno;
     } else if (const pid_t mid = ::fork(); mid == 0) {
       // The intermediate: forks the child and exits; the orphan goes to the client (a child
@@ -170,7 +179,7 @@ int serve_forks(int argc, char** argv, const std::function<int(int, char**)>& en
       if (child == 0) become_child(req, area, space, p[1], entry);
       if (child < 0) {
         const std::int32_t r = -errno;
-        (void)write_full(p[1], &r, sizeof r);
+        (void)send_full(p[1], &r, sizeof r);
       }
       ::_exit(0);
     } else {
@@ -180,19 +189,18 @@ int serve_forks(int argc, char** argv, const std::function<int(int, char**)>& en
         reply = -fork_errno;
       } else {
         if (!read_full(p[0], &reply, sizeof reply)) reply = -EIO;  // it died before saying
-        if (reply > 0) {  // then its report_started, its end (EOF), or the time limit
-          pollfd pf{p[0], POLLIN, 0};
-          char up = 0;
-          if (::poll(&pf, 1, kStartWaitMs) == 1) (void)!::read(p[0], &up, 1);
-        }
         int st = 0;
         while (::waitpid(mid, &st, 0) < 0 && errno == EINTR) {
         }
       }
-      ::close(p[0]);
+      if (reply > 0)  // it is starting: its report_started, its end, or the time limit ends that
+        starting.push_back({p[0], std::chrono::steady_clock::now() + std::chrono::milliseconds(kStartWaitMs)});
+      else
+        ::close(p[0]);
     }
     if (!send_full(0, &reply, sizeof reply)) return 1;
   }
+  while (!starting.empty()) finish_oldest();  // ends once its last children are up
   return 0;
 }
 

@@ -21,8 +21,9 @@
 // Protocol (over the server's stdin, a Unix stream socket it also answers on): a request is a
 // 32-bit count n and n strings (each a 32-bit length and its bytes): the log path, then argv
 // (argv[0] first); the reply is a 32-bit pid (> 0), or -errno when the child could not be
-// started; it comes once the child called report_started() (or ended, or after 10 s). EOF ends
-// the server. Linux (prctl, /proc).
+// started. The server forks a request's child once no other child is starting (has not called
+// report_started() yet, nor ended, for at most 10 s). EOF ends the server once its last child
+// is up. Linux (prctl, /proc).
 #pragma once
 
 #include <functional>
@@ -65,8 +66,8 @@ class ForkServer {
 };
 
 /// In a child of a fork server: says that its start-up is done (for an agent: its DDS entities
-/// exist). The server answers a request only then (or when the child ends, or after 10 s), so
-/// children start one after the other, each once the previous one has done its costly part:
+/// exist). The server has one child starting at a time and forks the next once it has said so
+/// (or ended, or after 10 s), so that each has done its costly part before the next begins:
 /// started all at once, 200 agents on 2 cores took each other's CPU and swamped discovery (a
 /// 200-UAV tree was not ready after 120 s; BENCHMARKS.md "Fork server"). Exec'd agents were
 /// paced by their own exec. No-op in any other process, and after the first call.
