@@ -144,6 +144,9 @@ struct Monitor::Impl {
         state_[i] = st.state();
         const std::string reason = st.reason().to_string();
         const std::string stopped = "stopped: ";
+        // Interrupted ourselves (Ctrl-C reaches the agents too, or the launcher forwards it):
+        // that is the cause, not the agent that said so first (seen under load).
+        if (st.state() == msg::AGENT_FAILED) check_signal();
         if (st.state() == msg::AGENT_FAILED && reason.rfind(stopped, 0) == 0)
           throw Failure(reason.substr(stopped.size()));  // it obeyed a STOP: report the cause
         if (st.state() == msg::AGENT_FAILED)
