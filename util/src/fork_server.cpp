@@ -97,6 +97,9 @@ int thread_count() {
   ::dup2(log, 2);
   ::close(in);
   ::close(log);
+  // Nothing else of the server's (the sockets of a sibling still starting) stays open in us.
+  if (started > 3) ::close_range(3, static_cast<unsigned>(started) - 1, 0);
+  ::close_range(static_cast<unsigned>(started) + 1, ~0U, 0);
   // What exec would have reset: every handler back to its default, nothing blocked.
   for (int sig = 1; sig < NSIG; ++sig)
     if (sig != SIGKILL && sig != SIGSTOP) ::signal(sig, SIG_DFL);
