@@ -206,6 +206,26 @@ int claim_id_base(int domain, int count, std::vector<int>& locks) {
   }
 }
 
+/// Static discovery: a peer listens where the topology's participant id says (7410 + 250 D + 2 id
+/// and the next port); a port inside the kernel's ephemeral range can be taken, after the
+/// launcher found it free, by any process's outgoing socket (Fast DDS's own among them), and
+/// that peer is then never discovered. Seen as a pair "not discovered" by each other for 120 s,
+/// 4 times, every time on domain 160 or 162 (ports 47410+), never on a lower one (the tests use
+/// domains below 102 since). Warns when the block of ids [base, base + count) reaches into it.
+void warn_if_ephemeral(int domain, int base, int count) {
+  int lo = 0, hi = 0;
+  std::ifstream in("/proc/sys/net/ipv4/ip_local_port_range");
+  if (!(in >> lo >> hi)) return;
+  const int first = 7410 + 250 * domain + 2 * base, last = 7411 + 250 * domain + 2 * (base + count - 1);
+  if (last < lo || first > hi) return;
+  std::cerr << "warning: --domain " << domain << " with static discovery: ports " << first << " - "
+            << last << " reach into the ephemeral port range " << lo << " - " << hi
+            << " (net.ipv4.ip_local_port_range), where any outgoing socket may take one and its "
+               "participant is then never discovered; use a domain of at most "
+            << (lo - 7412 - 2 * (base + count)) / 250 << ", or reserve the ports "
+               "(net.ipv4.ip_local_reserved_ports)\n";
+}
+
 /// Runs the formation; fills in o.out (the records' folder) and o.dds.run when they were empty.
 /// `wingman run` flies formations of at most this many UAVs with static discovery by default
 /// (larger ones through a Discovery Server of its own, unless --security or --discovery says).
@@ -255,6 +275,7 @@ int launch(agents::AgentOptions& o, bool discovery_given, bool fork_agents) {
     agents::finish_options(o);
     if (o.dds.discovery == Discovery::kStatic) {
       o.dds.id_base = claim_id_base(o.dds.domain, static_cast<int>(s.formation.size()) + 2, id_locks);
+      warn_if_ephemeral(o.dds.domain, o.dds.id_base, static_cast<int>(s.formation.size()) + 2);
       agents::for_participant(o.dds, s.formation, "launcher");  // every port fits
     }
     if (!o.dds.security_dir.empty()) {  // every identity checked before anything starts
@@ -355,7 +376,7 @@ int launch(agents::AgentOptions& o, bool discovery_given, bool fork_agents) {
       children[pid] = Child{id, log, true, false, 0, {}};
       order.push_back(pid);
     }
-    if (forks) forks->close();  // it exits once it has read everything
+    if (forks) forks->close();  // it exits once its last child is up
   } catch (const std::exception& e) {
     if (forks) forks->close();
     failure = e.what();

@@ -171,6 +171,22 @@ TEST(ForkServer, ChildrenAreTheCallersWithTheirOwnCommandLineAndLog) {
   remove_if_passed(dir);
 }
 
+// A fork server that died is an error naming its log, not a hang or a crash of the caller.
+TEST(ForkServer, ADeadServerIsAnErrorNamingItsLog) {
+  const fs::path dir = temp_dir("deadforks");
+  const std::string agent = (fs::path(kWingman).parent_path() / "wingman-agent").string();
+  wingman::util::ForkServer forks({agent}, (dir / "server.log").string());
+  ::kill(forks.pid(), SIGKILL);
+  ASSERT_TRUE(wait_or_kill(forks.pid(), std::chrono::seconds(30)));
+  try {
+    forks.spawn({agent, "--help"}, (dir / "help.log").string());
+    ADD_FAILURE() << "spawn through a dead fork server did not throw";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find((dir / "server.log").string()), std::string::npos) << e.what();
+  }
+  remove_if_passed(dir);
+}
+
 TEST(Distributed, Tree15RunIsByteIdenticalToSim) {
   const fs::path dir = temp_dir("tree15");
   ProcessResult r = run_wingman({"run", (kSource / "scenarios/tree15.yaml").string(), "--out",
@@ -323,7 +339,7 @@ TEST(Faults, ShippedFaultScenariosAreByteIdenticalToSim) {
     const fs::path dir = temp_dir(std::string("faults_") + name);
     const std::string scenario = std::string("scenarios/") + name + ".yaml";
     ProcessResult r = run_wingman({"run", (kSource / scenario).string(), "--out", (dir / "run").string(),
-                                   "--domain", "160", "--run", run_id(name)},
+                                   "--domain", "63", "--run", run_id(name)},
                                   std::chrono::seconds(300));
     EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
     EXPECT_TRUE(read(dir / "run/trajectory.csv") == sim_trajectory(scenario, dir)) << "trajectories differ";
@@ -339,7 +355,7 @@ TEST(Faults, ShippedFaultScenariosAreByteIdenticalToSim) {
 TEST(Faults, ScheduledLossEndsTheAgentProcess) {
   const fs::path dir = temp_dir("planned");
   ProcessResult r = run_wingman({"run", (kSource / "scenarios/backup9_lost.yaml").string(), "--out",
-                                 (dir / "run").string(), "--domain", "161", "--run", run_id("planned")},
+                                 (dir / "run").string(), "--domain", "64", "--run", run_id("planned")},
                                 std::chrono::seconds(300));
   EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
   const std::string procs = read(dir / "run/processes.csv");
@@ -366,7 +382,7 @@ TEST(Faults, KillingARandomAgentInRealtimeReparentsItsFollowers) {
   // references; see the issue 10 note).
   const fs::path scenario = tree15_lasting(dir, "30 s");
   const int launcher = wingman::util::spawn(
-      {kWingman, "run", scenario.string(), "--out", (dir / "run").string(), "--domain", "162",
+      {kWingman, "run", scenario.string(), "--out", (dir / "run").string(), "--domain", "65",
        "--run", run_id("rtkill"), "--clock", "realtime", "--rate", "1", "--publish-rate", "500"},
       out.string());
   const bool progressed = wait_for_progress(out, 5.0, std::chrono::seconds(120));

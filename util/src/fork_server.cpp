@@ -210,6 +210,7 @@ int serve_forks(int argc, char** argv, const std::function<int(int, char**)>& en
 ForkServer::ForkServer(std::vector<std::string> argv, const std::string& log_path) {
   if (argv.empty()) throw std::runtime_error("cannot run an empty command");
   program_ = argv[0];
+  log_ = log_path;
   if (::prctl(PR_SET_CHILD_SUBREAPER, 1) != 0)
     throw std::runtime_error("cannot become a child subreaper: " + errno_text(errno));
   argv.insert(argv.begin() + 1, {"--fork-server", std::string(kArgvSpace, ' ')});
@@ -270,7 +271,7 @@ int ForkServer::spawn(const std::vector<std::string>& argv, const std::string& l
     ok = ::poll(&p, 1, 30000) == 1 && read_full(fd_, &reply, sizeof reply);
   }
   if (!ok) throw std::runtime_error("the fork server of " + program_ + " (pid " + std::to_string(pid_) +
-                                    ") is gone or does not answer; see its log");
+                                    ") is gone or does not answer (its log: " + log_ + ")");
   if (reply <= 0)
     throw std::runtime_error("cannot start " + argv[0] + " through its fork server: " + errno_text(-reply));
   return reply;

@@ -62,7 +62,7 @@ class ForkServer {
  private:
   int pid_ = -1;
   int fd_ = -1;  ///< our end of the socket (requests out, replies in)
-  std::string program_;
+  std::string program_, log_;
 };
 
 /// In a child of a fork server: says that its start-up is done (for an agent: its DDS entities
