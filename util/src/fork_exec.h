@@ -1,4 +1,5 @@
-// Internal to wingman_util: the fork + exec that spawn, run_process and ForkServer share.
+// Internal to wingman_util: what spawn, run_process and ForkServer share (fork + exec, log files,
+// errno text).
 #pragma once
 
 #include <sys/types.h>
@@ -15,5 +16,12 @@ namespace wingman::util::detail {
 /// child's environment.
 pid_t fork_exec(const std::vector<std::string>& argv, const int (&child_fds)[3],
                 const std::vector<std::string>& extra_env = {});
+
+/// Opens (creates) `path` for appending, close-on-exec; the caller closes it. Throws
+/// std::runtime_error "cannot write 'PATH': cause".
+int open_log(const std::string& path);
+
+/// strerror(e) as a string.
+std::string errno_text(int e);
 
 }  // namespace wingman::util::detail

@@ -23,7 +23,7 @@
 namespace wingman::util {
 namespace {
 
-std::string errno_text(int e) { return std::strerror(e); }
+using detail::errno_text;
 
 /// Reads exactly n bytes. False on EOF before the first byte (and on any error); a message cut
 /// short is an error too.
@@ -53,7 +53,7 @@ bool send_full(int fd, const void* p, std::size_t n) {
 }
 
 constexpr std::uint32_t kMaxStrings = 4096, kMaxString = 1 << 20;
-/// How long the server waits for a child's report_started before it answers anyway [ms].
+/// How long the server waits for a child's report_started before it forks the next anyway [ms].
 constexpr int kStartWaitMs = 10000;
 /// In a child: where report_started writes (-1: not a fork server's child, or reported).
 int g_started_fd = -1;
@@ -214,15 +214,12 @@ ForkServer::ForkServer(std::vector<std::string> argv, const std::string& log_pat
   if (::prctl(PR_SET_CHILD_SUBREAPER, 1) != 0)
     throw std::runtime_error("cannot become a child subreaper: " + errno_text(errno));
   argv.insert(argv.begin() + 1, {"--fork-server", std::string(kArgvSpace, ' ')});
+  const int log = detail::open_log(log_path);
   int sv[2];
-  if (::socketpair(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0, sv) != 0)
-    throw std::runtime_error("cannot create a socket pair: " + errno_text(errno));
-  const int log = ::open(log_path.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
-  if (log < 0) {
+  if (::socketpair(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0, sv) != 0) {
     const int e = errno;
-    ::close(sv[0]);
-    ::close(sv[1]);
-    throw std::runtime_error("cannot write '" + log_path + "': " + errno_text(e));
+    ::close(log);
+    throw std::runtime_error("cannot create a socket pair: " + errno_text(e));
   }
   try {
     // Every symbol bound at load (LD_BIND_NOW), once: the children inherit the bound tables
@@ -249,11 +246,7 @@ void ForkServer::close() {
 int ForkServer::spawn(const std::vector<std::string>& argv, const std::string& log_path) {
   if (argv.empty()) throw std::runtime_error("cannot run an empty command");
   if (fd_ < 0) throw std::runtime_error("the fork server of " + program_ + " is closed");
-  {  // the same error as spawn() for a log we cannot write, before anything starts
-    const int log = ::open(log_path.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
-    if (log < 0) throw std::runtime_error("cannot write '" + log_path + "': " + errno_text(errno));
-    ::close(log);
-  }
+  ::close(detail::open_log(log_path));  // the same error as spawn() for a bad log, before anything starts
   std::string msg;
   const auto put = [&](const std::string& s) {
     const auto len = static_cast<std::uint32_t>(s.size());

@@ -17,7 +17,7 @@
 namespace wingman::util {
 namespace {
 
-std::string errno_text(int e) { return std::strerror(e); }
+using detail::errno_text;
 
 void close_fd(int& fd) {
   if (fd >= 0) ::close(fd);
@@ -27,6 +27,14 @@ void close_fd(int& fd) {
 }  // namespace
 
 namespace detail {
+
+std::string errno_text(int e) { return std::strerror(e); }
+
+int open_log(const std::string& path) {
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
+  if (fd < 0) throw std::runtime_error("cannot write '" + path + "': " + errno_text(errno));
+  return fd;
+}
 
 pid_t fork_exec(const std::vector<std::string>& argv, const int (&child_fds)[3],
                 const std::vector<std::string>& extra_env) {
@@ -77,7 +85,6 @@ pid_t fork_exec(const std::vector<std::string>& argv, const int (&child_fds)[3],
 }  // namespace detail
 
 using detail::fork_exec;
-
 
 ProcessResult run_process(const std::vector<std::string>& argv, const std::string& input,
                           std::chrono::milliseconds timeout) {
@@ -147,11 +154,7 @@ ProcessResult run_process(const std::vector<std::string>& argv, const std::strin
 }
 
 int spawn(const std::vector<std::string>& argv, const std::string& log_path) {
-  int log_fd = -1;
-  if (!log_path.empty()) {
-    log_fd = ::open(log_path.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
-    if (log_fd < 0) throw std::runtime_error("cannot write '" + log_path + "': " + errno_text(errno));
-  }
+  const int log_fd = log_path.empty() ? -1 : detail::open_log(log_path);
   try {
     const pid_t pid = fork_exec(argv, {-1, log_fd, log_fd});
     if (log_fd >= 0) ::close(log_fd);

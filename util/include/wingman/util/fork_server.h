@@ -54,7 +54,8 @@ class ForkServer {
   /// wait4). Throws std::runtime_error when the log cannot be opened or the server failed or
   /// is gone.
   int spawn(const std::vector<std::string>& argv, const std::string& log_path);
-  /// Closes the request pipe: the server exits once it has read everything sent.
+  /// Closes the request socket: the server exits once it has answered every request and its
+  /// last child is up.
   void close();
   /// The server's pid: a child of the calling process, which reaps it (after close()).
   int pid() const { return pid_; }
