@@ -34,6 +34,14 @@ double cpu_seconds() {
   return s(ru.ru_utime) + s(ru.ru_stime);
 }
 
+/// Page faults of this process so far (minor + major): each costs ~10 us of system time in
+/// this project's VMs, which made them a fifth of an agent's CPU (BENCHMARKS.md, "Page faults").
+long page_faults() {
+  rusage ru{};
+  ::getrusage(RUSAGE_SELF, &ru);
+  return ru.ru_minflt + ru.ru_majflt;
+}
+
 /// Realtime: steps per chunk, one publish period of wall time (at most kMaxBatch).
 std::int64_t chunk_steps(const AgentOptions& o, double dt) {
   const double step_wall = dt / o.rate;  // wall seconds per step
@@ -137,11 +145,11 @@ struct Agent::Impl {
       publish_status(status_, o_.uav, msg::AGENT_STARTING, -1);
       wait_ready();
       publish_status(status_, o_.uav, msg::AGENT_READY, -1);
-      spdlog::info("ready: {} reader(s) of our samples and the monitor matched{} (CPU {:.3f} s)",
+      spdlog::info("ready: {} reader(s) of our samples and the monitor matched{} (CPU {:.3f} s, {} page faults)",
                    followers_,
                    leader_ ? ", leaders matched: " + std::to_string(model_->candidates(index_).size())
                            : "",
-                   cpu_seconds());
+                   cpu_seconds(), page_faults());
       wait_start();
       publish_status(status_, o_.uav, msg::AGENT_RUNNING, -1);
       const auto t0 = Clock_t::now();
@@ -160,8 +168,8 @@ struct Agent::Impl {
       publish_status(status_, o_.uav, msg::AGENT_DONE, s_.steps);
       status_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
       if (boundary_.dropped() > 0) spdlog::warn("{}", boundary_.summary());
-      spdlog::info("done: {} steps in {:.3f} s ({:.1f}x real time, CPU {:.3f} s){}", s_.steps + 1,
-                   secs, s_.duration / std::max(secs, 1e-9), cpu_seconds(),
+      spdlog::info("done: {} steps in {:.3f} s ({:.1f}x real time, CPU {:.3f} s, {} page faults){}", s_.steps + 1,
+                   secs, s_.duration / std::max(secs, 1e-9), cpu_seconds(), page_faults(),
                    o_.clock == Clock::kRealtime
                        ? fmt::format(", worst lag {:.3f} ms, last step's lag {:.3f} ms, lag p50 "
                                      "{:.3f} ms, p99 {:.3f} ms over {} chunks{}",
@@ -447,6 +455,8 @@ struct Agent::Impl {
   void run_lockstep() {
     out_.values().reserve(batch_ * codec_.stride());
     const std::int64_t keep = keep_steps();
+    // Trimmed every 64 steps to `keep`, decoded up to the current step: at most keep + 64 held.
+    if (leader_) leader_->reserve(static_cast<std::size_t>(keep) + 65);
     for (std::int64_t k = 0; k <= s_.steps; ++k) {
       if (!step(k)) break;
       if (leader_ && (k & 63) == 0) leader_->trim(k - keep);

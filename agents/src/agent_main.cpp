@@ -50,6 +50,7 @@ namespace {
 }  // namespace
 
 int main(int argc, char** argv) {
+  wingman::agents::keep_freed_memory();
   if (argc > 1 && std::strcmp(argv[1], "--fork-server") == 0) {
     if (argc > 4 && std::strcmp(argv[3], "--preload") == 0) wingman::agents::preload_scenario(argv[4]);
     wingman::agents::warm_up_for_forks();

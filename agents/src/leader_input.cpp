@@ -22,6 +22,18 @@ struct LeaderInput::Source {
   dds::DataReader* reader = nullptr;
   std::unique_ptr<CreditReporter> credits;  ///< lockstep
   core::RingQueue<core::Sample> samples;    ///< steps increasing (lockstep: consecutive)
+  /// Lockstep: messages taken from DDS whose steps are not decoded into `samples` yet (they are
+  /// decoded up to the step the follower is at, see decode): the queue then holds the steps the
+  /// link model may still pick, not whole batches. Decoding a 1462-step batch at once held up to
+  /// two batches of 648-byte Samples (2.6 MB per leader, grown and first touched at ~10 us per
+  /// page fault on this machine: 15 % of an agent's CPU, BENCHMARKS.md "Leader samples").
+  struct Pending {
+    std::vector<double> values;
+    std::int64_t first = 0;  ///< step of values' first block
+    std::size_t n = 0, next = 0;  ///< blocks, and the first not decoded yet
+  };
+  core::RingQueue<Pending> pending;
+  std::vector<std::vector<double>> spare;   ///< emptied Pending::values, kept for their capacity
   core::Sample recorded;                    ///< newest recorded step taken
   bool has_recorded = false;
   std::int64_t next = 0;                    ///< the step its next message must start at (lockstep),
@@ -105,19 +117,40 @@ bool LeaderInput::take(Source& src) {
   const auto n = take_message(src);
   if (!n) return false;
   if (*n == 0) return true;
-  // take_message checked that the message starts at src.next.
-  for (std::size_t i = 0; i < *n; ++i) {
-    core::Sample& x = src.samples.emplace_back();
-    codec_.read(in_.values(), i, src.next, x);
-    if (s_.recorded(src.next)) {
-      src.recorded = x;
+  // take_message checked that the message starts at src.next. Its newest recorded step is
+  // decoded now (what last_recorded answers, as when every step was decoded on taking), the
+  // others when the follower gets there (decode).
+  for (std::int64_t i = static_cast<std::int64_t>(*n) - 1; i >= 0; --i)
+    if (s_.recorded(src.next + i)) {
+      codec_.read(in_.values(), static_cast<std::size_t>(i), src.next + i, src.recorded);
       src.has_recorded = true;
+      break;
     }
-    ++src.next;
+  Source::Pending& p = src.pending.emplace_back();
+  p.values.swap(in_.values());  // no copy: in_ gets a spare buffer to deserialize into
+  if (!src.spare.empty()) {
+    in_.values().swap(src.spare.back());
+    src.spare.pop_back();
   }
+  p.first = src.next;
+  p.n = *n;
+  p.next = 0;
+  src.next += static_cast<std::int64_t>(*n);
   src.taken = src.next - 1;
   if (src.credits) src.credits->taken(src.taken, *n);
   return true;
+}
+
+void LeaderInput::decode(Source& src, std::int64_t k) {
+  while (!src.pending.empty()) {
+    Source::Pending& p = src.pending.front();
+    for (; p.next < p.n && p.first + static_cast<std::int64_t>(p.next) <= k; ++p.next)
+      codec_.read(p.values, p.next, p.first + static_cast<std::int64_t>(p.next), src.samples.emplace_back());
+    if (p.next < p.n) return;
+    p.values.clear();
+    src.spare.push_back(std::move(p.values));
+    src.pending.pop_front();
+  }
 }
 
 bool LeaderInput::take_any(Source& src, sim::LinkModel* model) {
@@ -140,9 +173,11 @@ bool LeaderInput::take_any(Source& src, sim::LinkModel* model) {
 }
 
 void LeaderInput::poll(std::int64_t k) {
-  for (auto& src : sources_)
+  for (auto& src : sources_) {
     while (src->taken < k && take(*src)) {
     }
+    decode(*src, k);
+  }
 }
 
 void LeaderInput::wait(topology::UavIndex c, std::int64_t k, const std::function<bool()>& moot) {
@@ -152,6 +187,7 @@ void LeaderInput::wait(topology::UavIndex c, std::int64_t k, const std::function
   for (;;) {
     while (src->taken < k && take(*src)) {
     }
+    decode(*src, k);
     if (src->taken >= k || moot()) return;
     check_stop_();
     if (moot()) return;
@@ -188,14 +224,20 @@ const core::Sample* LeaderInput::at(topology::UavIndex c, std::int64_t j) const 
   return lo < src->samples.size() && src->samples[lo].step == j ? &src->samples[lo] : nullptr;
 }
 
-const core::Sample* LeaderInput::newest(topology::UavIndex c) const {
-  const Source* src = find(c);
-  return src && !src->samples.empty() ? &src->samples.back() : nullptr;
+const core::Sample* LeaderInput::newest(topology::UavIndex c) {
+  Source* src = find(c);
+  if (!src) return nullptr;
+  decode(*src, src->taken);
+  return !src->samples.empty() ? &src->samples.back() : nullptr;
 }
 
 const core::Sample* LeaderInput::last_recorded(topology::UavIndex c) const {
   const Source* src = find(c);
   return src && src->has_recorded ? &src->recorded : nullptr;
+}
+
+void LeaderInput::reserve(std::size_t steps) {
+  for (auto& src : sources_) src->samples.reserve(steps);
 }
 
 void LeaderInput::trim(std::int64_t from) {

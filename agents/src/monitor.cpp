@@ -116,7 +116,11 @@ struct Monitor::Impl {
                 << dir_ << "/summary.json)\n";
     publish_status(status_w_, "monitor", code == 2 ? msg::AGENT_FAILED : msg::AGENT_DONE, s_.steps,
                    info.error);
-    control_w_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
+    // A STOP must reach the agents before we leave. After a run that completed there is nothing
+    // to deliver (every agent took START, or it could not have finished), and the wait only
+    // waited, for 2 s, on the readers of agents that had already left without acknowledging
+    // START (short runs; their removal travels slowly through a Discovery Server).
+    if (!info.error.empty()) control_w_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
     if (web_) web_->finish(info.error, [] { return stop_requested(); });
     return code;
   }

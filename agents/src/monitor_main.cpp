@@ -14,6 +14,7 @@
 
 int main(int argc, char** argv) {
   using namespace wingman::agents;
+  keep_freed_memory();
   AgentOptions o;
   CLI::App app{"wingman-monitor: watch a wingman formation converge, over DDS"};
   add_monitor_options(app, o);

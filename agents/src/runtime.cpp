@@ -1,5 +1,7 @@
 #include "wingman/agents/runtime.h"
 
+#include <malloc.h>
+
 #include <atomic>
 #include <csignal>
 
@@ -15,6 +17,12 @@ bool stop_requested() noexcept { return g_stop.load(); }
 void stop_on_signals() {
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
+}
+
+void keep_freed_memory() {
+  // Both set explicitly: setting either turns malloc's dynamic adjustment of both off.
+  ::mallopt(M_MMAP_THRESHOLD, 32 << 20);  // [bytes] only blocks of 32 MiB or more are mmap'd
+  ::mallopt(M_TRIM_THRESHOLD, 256 << 20); // [bytes] the heap's top is trimmed beyond 256 MiB
 }
 
 }  // namespace wingman::agents

@@ -49,12 +49,16 @@ class LeaderInput {
   /// `own` is this UAV's step (a sample more than kMaxAhead beyond it is dropped).
   void poll_realtime(sim::LinkModel& model, std::int64_t own);
 
-  /// The sample of step j of source c, or null when it is not held.
+  /// The sample of step j of source c, or null when it is not held. In lockstep the steps up to
+  /// the k of the last poll or wait are held.
   const core::Sample* at(topology::UavIndex c, std::int64_t j) const;
-  /// Source c's newest sample held (null: none), and its newest recorded one (what a follower is
+  /// Source c's newest sample taken (null: none), and its newest recorded one (what a follower is
   /// tracked against once c has left).
-  const core::Sample* newest(topology::UavIndex c) const;
+  const core::Sample* newest(topology::UavIndex c);
   const core::Sample* last_recorded(topology::UavIndex c) const;
+  /// Room for `steps` samples of every source at once (what trim leaves plus what comes until
+  /// the next trim), so that the queues never grow while running.
+  void reserve(std::size_t steps);
   /// Forgets samples of steps before `from` (the last recorded one of each source stays).
   void trim(std::int64_t from);
   /// Before this agent leaves: credits everything taken, so that no producer waits for it.
@@ -70,6 +74,8 @@ class LeaderInput {
   /// going back and at most kMaxAhead past this UAV's step.
   Verdict check_sequence(const Source& src, std::size_t n) const;
   bool take(Source& src);
+  /// Lockstep: moves the steps up to k of the messages taken into the sample queue.
+  void decode(Source& src, std::int64_t k);
   bool take_any(Source& src, sim::LinkModel* model);
 
   const AgentOptions& o_;

@@ -22,6 +22,14 @@ bool stop_requested() noexcept;
 /// Installs SIGINT and SIGTERM handlers that call request_stop().
 void stop_on_signals();
 
+/// Tells glibc's malloc to keep freed memory in the process: no trimming of the heap's top, and
+/// no mmap for large blocks (a 160 KB sample buffer was an mmap, 40 first-touch page faults and
+/// a munmap each time, until malloc's dynamic threshold moved; freed heap tops were given back
+/// and faulted in again). A page fault costs ~10 us of system time in this project's VMs; an
+/// agent's RSS is bounded by its peak use anyway. Call it first in main (the fork server's
+/// children inherit it). BENCHMARKS.md, "Page faults".
+void keep_freed_memory();
+
 /// A failure that ends the run; the agent publishes it as its FAILED status with this reason,
 /// the monitor reports it as the run's error.
 struct Failure : std::runtime_error {

@@ -51,6 +51,15 @@ class RingQueue {
   }
   void push_back(T&& x) { grab() = std::move(x); }
 
+  /// Makes room for at least n elements at once (a power of two of slots), so that a queue whose
+  /// peak size is known never grows by doubling (each doubling allocates and first-touches a
+  /// new array).
+  void reserve(std::size_t n) {
+    std::size_t cap = slots_.empty() ? 8 : slots_.size();
+    while (cap < n) cap *= 2;
+    if (cap > slots_.size()) regrow(cap);
+  }
+
   /// Removes the oldest element; its slot is kept for reuse. Throws std::logic_error when empty.
   void pop_front() {
     if (size_ == 0) throw std::logic_error("RingQueue::pop_front on an empty queue");
@@ -63,14 +72,15 @@ class RingQueue {
   std::size_t mask() const { return slots_.size() - 1; }
   /// The slot after the newest element, growing the array (doubling, oldest first) when full.
   T& grab() {
-    if (size_ == slots_.size()) {
-      std::vector<T> bigger(slots_.empty() ? 8 : 2 * slots_.size());
-      for (std::size_t i = 0; i < size_; ++i) bigger[i] = std::move((*this)[i]);
-      slots_ = std::move(bigger);
-      head_ = 0;
-    }
+    if (size_ == slots_.size()) regrow(slots_.empty() ? 8 : 2 * slots_.size());
     ++size_;
     return back();
+  }
+  void regrow(std::size_t cap) {
+    std::vector<T> bigger(cap);
+    for (std::size_t i = 0; i < size_; ++i) bigger[i] = std::move((*this)[i]);
+    slots_ = std::move(bigger);
+    head_ = 0;
   }
 
   std::vector<T> slots_;  ///< size 0 or a power of two
