@@ -28,6 +28,7 @@
 #include <sstream>
 
 #include "errors.h"
+#include "wingman/agents/dds.h"
 #include "wingman/agents/options.h"
 #include "wingman/agents/security.h"
 #include "wingman/scenario/scenario.h"
@@ -224,6 +225,7 @@ int write_compose(ComposeOptions& o) {
   try {
     s = scenario::load_scenario(o.agent.scenario);
     scenario::plan_formation(s);  // a formation that cannot be designed would fail in every container
+    agents::lockstep_batch(agents::SampleCodec(s), s.record_every, o.agent.batch);  // so would a bad --batch
     agents::finish_options(o.agent);
     if (o.agent.dds.discovery == agents::Discovery::kStatic) {
       if (o.network == "bridge" && o.agent.dds.hosts.empty())

@@ -244,6 +244,7 @@ int launch(agents::AgentOptions& o, bool discovery_given, bool fork_agents) {
   try {  // refuse a bad scenario before anything starts
     s = scenario::load_scenario(o.scenario);
     scenario::plan_formation(s);
+    agents::lockstep_batch(agents::SampleCodec(s), s.record_every, o.batch);  // as every agent will
     // By default static discovery (from the topology: each agent meets only its leader, its
     // followers, the monitor and the launcher, by unicast) up to kStaticUpTo UAVs and with
     // security at any size; a Discovery Server of our own above that. Measured on a quiet
@@ -427,7 +428,8 @@ int launch(agents::AgentOptions& o, bool discovery_given, bool fork_agents) {
       continue;
     }
     if (!it->second.uav) continue;  // the fork server: ends once every agent is started
-    const bool ok = WIFEXITED(st) && WEXITSTATUS(st) == 0;
+    // Exit code 3: it obeyed a STOP (the monitor reports why), not a loss.
+    const bool ok = WIFEXITED(st) && (WEXITSTATUS(st) == 0 || WEXITSTATUS(st) == 3);
     if (!ok && failure.empty() && !g_interrupt) {
       // An agent that died is lost to the formation, not the end of the run: its followers fly
       // on (failover, see sim/links.h); a failure it reported (FAILED) still ends the run at
@@ -461,6 +463,10 @@ int launch(agents::AgentOptions& o, bool discovery_given, bool fork_agents) {
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
   };
+  // A monitor that failed has sent STOP, but agents still starting may not have matched it
+  // yet: say it again at once (they leave with exit code 3), instead of waiting 10 s for them.
+  if (monitor_pid > 0 && !(WIFEXITED(monitor_status) && WEXITSTATUS(monitor_status) != 2))
+    agents::publish_control(stop, msg::RUN_STOP, "the monitor failed");
   if (!reap_for(std::chrono::seconds(10))) {
     agents::publish_control(stop, msg::RUN_STOP, "the monitor has ended");
     stop_all(SIGTERM);
@@ -477,7 +483,7 @@ int launch(agents::AgentOptions& o, bool discovery_given, bool fork_agents) {
   dds.reset();  // leave the domain before its discovery server goes
   if (server) server->stop();
   for (const auto& [pid, c] : children)
-    if (c.uav && !(WIFEXITED(c.status) && WEXITSTATUS(c.status) == 0) &&
+    if (c.uav && !(WIFEXITED(c.status) && (WEXITSTATUS(c.status) == 0 || WEXITSTATUS(c.status) == 3)) &&
         failure.empty() && !g_interrupt && !c.reported)
       std::cerr << "warning: UAV " << c.name << ": agent " << util::describe_exit(c.status)
                 << " (log: " << c.log << ")\n";

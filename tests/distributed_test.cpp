@@ -264,6 +264,46 @@ TEST(Distributed, KillingAnAgentIsALossTheRunSurvives) {
   remove_if_passed(dir);
 }
 
+// An agent that dies before START can never be ready: the run fails at once naming it (it
+// waited for the start timeout before), and the agents that obeyed the STOP (exit code 3) are
+// not reported as lost. The lead is killed as soon as its process exists: it cannot have been
+// ready (READY needs the wing's reader, and the wing is forked only after the lead has its DDS
+// entities), so START cannot have been sent.
+TEST(Distributed, AnAgentLostBeforeStartFailsTheRunAtOnceNamingIt) {
+  const fs::path dir = temp_dir("prestart");
+  const fs::path out = dir / "launcher.out";
+  const int launcher = wingman::util::spawn(
+      {kWingman, "run", (kSource / "scenarios/paper.yaml").string(), "--out", (dir / "run").string(),
+       "--domain", "54", "--run", run_id("prestart"), "--start-timeout", "100"},
+      out.string());
+  std::vector<int> lead;
+  for (int i = 0; i < 20000 && lead.empty(); ++i) {  // at most ~20 s
+    lead = processes_with({"--run", run_id("prestart"), "--uav", "lead"});
+    if (lead.empty()) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  if (lead.size() != 1u) {
+    ::kill(launcher, SIGTERM);
+    wait_or_kill(launcher, std::chrono::seconds(30));
+    FAIL() << "not one agent lead (" << lead.size() << "): " << read(out);
+  }
+  ::kill(lead[0], SIGKILL);
+  const auto done = wait_or_kill(launcher, std::chrono::seconds(90));
+  ASSERT_TRUE(done) << "the launcher did not end: " << read(out);
+  EXPECT_TRUE(WIFEXITED(*done));
+  EXPECT_EQ(WEXITSTATUS(*done), 2) << read(out);
+  const std::string text = read(out);
+  EXPECT_EQ(text.find("UAVs ready after"), std::string::npos) << "START was sent: " << text;
+  EXPECT_NE(text.find("error: UAV lead was lost before the run started (agent killed by signal 9"),
+            std::string::npos) << text;
+  EXPECT_EQ(text.find("not ready after"), std::string::npos) << text;
+  EXPECT_EQ(text.find("UAV wing: agent"), std::string::npos) << "wing obeyed the STOP: " << text;
+  EXPECT_EQ(text.find("lost without a plan"), std::string::npos) << text;
+  const std::string js = read(dir / "run/summary.json");
+  EXPECT_NE(js.find("\"status\": \"failed\""), std::string::npos) << js;
+  EXPECT_TRUE(processes_with({"--run", run_id("prestart")}).empty());
+  remove_if_passed(dir);
+}
+
 TEST(Distributed, MismatchedScenarioIsRefusedBeforeAnythingStarts) {
   const fs::path dir = temp_dir("refused");
   ProcessResult r = run_wingman({"run", (kSource / "tests/scenario/bad/missing_uav.yaml").string(),

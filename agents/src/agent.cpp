@@ -106,10 +106,7 @@ struct Agent::Impl {
       if (std::find(c.begin(), c.end(), index_) != c.end()) readers_.push_back(j);
     }
     followers_ = static_cast<int>(readers_.size());
-    batch_ = o.batch ? o.batch : codec_.max_batch(s_.record_every);
-    if (batch_ > codec_.max_batch(s_.record_every))
-      throw std::invalid_argument(fmt::format("--batch {}: at most {} steps of this scenario fit one message",
-                                              o.batch, codec_.max_batch(s_.record_every)));
+    batch_ = lockstep_batch(codec_, s_.record_every, o.batch);
     // Static discovery meets exactly these: whom we may read from and who may read from us.
     std::vector<std::string> peers;
     for (auto j : model_->candidates(index_)) peers.push_back(s_.formation.uav(j).id);
@@ -189,7 +186,7 @@ struct Agent::Impl {
       for (auto* w : {writer_, records_w_})
         if (w) w->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(1, 0));
       status_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
-      return 2;
+      return dynamic_cast<const Stopped*>(&e) ? 3 : 2;
     }
   }
 
@@ -204,7 +201,7 @@ struct Agent::Impl {
         boundary_.reject("wingman/control", info, v);
         continue;
       }
-      if (c.command() == msg::RUN_STOP) throw Failure("stopped: " + c.reason().to_string());
+      if (c.command() == msg::RUN_STOP) throw Stopped("stopped: " + c.reason().to_string());
       if (c.command() == msg::RUN_START) started_ = true;
       if (c.command() == msg::RUN_LOST) lost_notice(c.uav().to_string(), c.reason().to_string());
     }

@@ -1,7 +1,8 @@
 // wingman-agent: one UAV of a formation in its own process (wingman::agents::Agent).
 //
 // Exit codes: 0 the run completed; 2 invalid input, a failure (published as a FAILED status
-// with the reason), a STOP from the monitor or launcher, or SIGINT/SIGTERM.
+// with the reason), or SIGINT/SIGTERM; 3 it obeyed a STOP from the monitor or launcher (the
+// failure is another process's: the launcher does not report such an agent as lost).
 //
 // `wingman-agent --fork-server SPACE [--preload SCENARIO]` is how `wingman run` starts its agents
 // (util/fork_server.h): one process that is linked and initialised once (and has read the

@@ -677,6 +677,14 @@ std::size_t SampleCodec::max_batch(std::int64_t record_every) const {
   return std::max<std::size_t>(1, std::min(kMaxValues / stride_, by_records));
 }
 
+std::size_t lockstep_batch(const SampleCodec& codec, std::int64_t record_every, std::size_t requested) {
+  const std::size_t most = codec.max_batch(record_every);
+  if (requested > most)
+    throw std::invalid_argument("--batch " + std::to_string(requested) + ": at most " + std::to_string(most) +
+                                " steps of this scenario fit one message");
+  return requested ? requested : most;
+}
+
 void SampleCodec::append(const core::Sample& in, std::vector<double>& v) const {
   v.push_back(in.t);
   v.insert(v.end(), in.x.data(), in.x.data() + in.x.size());

@@ -80,6 +80,7 @@ struct Monitor::Impl {
     try {
       wait_for_agents();
       publish_control(control_w_, msg::RUN_START);
+      started_ = true;
       publish_status(status_w_, "monitor", msg::AGENT_RUNNING, -1);
       start_ = Clock_t::now();
       view_->begin();
@@ -110,7 +111,7 @@ struct Monitor::Impl {
     if (info.error.empty()) std::cout << sim::final_table(s_, info, tracker.tracking());
     if (boundary_.dropped() > 0) std::cerr << "warning: " << boundary_.summary() << '\n';
     std::cout << "wrote " << dir_ << "/trajectory.csv, " << dir_ << "/summary.json\n" << std::flush;
-    if (unplanned_ > 0)
+    if (unplanned_ > 0 && started_)
       std::cerr << "warning: " << unplanned_
                 << " UAV(s) lost without a plan; their followers flew on (see the events in "
                 << dir_ << "/summary.json)\n";
@@ -204,6 +205,12 @@ struct Monitor::Impl {
     for (;;) {
       check_signal();
       poll_status(false);
+      // A UAV whose agent died before START (the launcher's RUN_LOST) can never be ready: say
+      // so now, not after the start timeout (seen: every agent refusing a bad option).
+      for (const auto& e : events_)
+        if (e.kind == "lost")
+          throw Failure("UAV " + e.uav + " was lost before the run started (" + e.cause +
+                        "); its log says why");
       std::vector<std::string> missing;
       for (topology::UavIndex i = 0; i < s_.formation.size(); ++i) {
         dds::SubscriptionMatchedStatus m;
@@ -457,6 +464,7 @@ struct Monitor::Impl {
   std::vector<dds::DataReader*> status_r_;  ///< per UAV: wingman/status/<uav>
   Boundary boundary_;                      ///< what the monitor drops of what it takes
   dds::DataWriter* control_w_ = nullptr;
+  bool started_ = false;  ///< START published
   dds::DataReader* control_r_ = nullptr;
   std::vector<CreditReporter> credits_;  ///< lockstep: per UAV
   std::vector<dds::DataReader*> readers_;

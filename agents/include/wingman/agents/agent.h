@@ -30,7 +30,8 @@ class Agent {
   Agent& operator=(const Agent&) = delete;
 
   /// Waits for its peers and START, runs every step, publishes DONE. Returns the process exit
-  /// code: 0 completed (or ended as planned), 2 failed (published as FAILED with the reason).
+  /// code: 0 completed (or ended as planned), 2 failed (published as FAILED with the reason),
+  /// 3 stopped by a STOP command (another process failed; published as FAILED, "stopped: ...").
   /// Never throws.
   int run();
 

@@ -36,4 +36,10 @@ struct Failure : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// The run ends because a STOP command said so (another process failed): an agent exits with
+/// code 3, not 2, so that the launcher does not take it for a UAV lost.
+struct Stopped : Failure {
+  using Failure::Failure;
+};
+
 }  // namespace wingman::agents
