@@ -102,8 +102,11 @@ class LocalDiscoveryServer {
   explicit LocalDiscoveryServer(const fs::path& log) : log_(log) {
     const std::uint16_t port = free_udp_port();
     address_ = "127.0.0.1:" + std::to_string(port);
+    // Its profile (wingman's sync period and buffers) next to its log, for whoever looks.
+    const fs::path xml = fs::path(log).replace_extension(".xml");
+    util::write_file_atomic(xml.string(), agents::discovery_server_xml());
     pid_ = util::spawn({"fast-discovery-server", "-i", "0", "-l", "127.0.0.1", "-p",
-                        std::to_string(port)},
+                        std::to_string(port), "-x", xml.string()},
                        log.string());
     const auto deadline = Clock_t::now() + std::chrono::seconds(10);
     for (;;) {  // ready when it says so; refuse when it exits or stays silent

@@ -455,8 +455,14 @@ TEST(Hosts, LauncherDiscoveryServerAutoIsByteIdenticalAndLeavesNoServer) {
   EXPECT_TRUE(read(dir / "run/trajectory.csv") ==
               sim_trajectory(kSource / "scenarios/paper.yaml", dir))
       << "trajectories differ";
-  // The server it started: "Server Addresses:   UDPv4:[127.0.0.1]:PORT".
+  // The server it started: "Server Addresses:   UDPv4:[127.0.0.1]:PORT", with the profile the
+  // launcher wrote next to its log (wingman's sync period), parsed without an error.
   const std::string log = read(dir / "run/logs/discovery-server.log");
+  const std::string xml = read(dir / "run/logs/discovery-server.xml");
+  EXPECT_NE(xml.find("<clientAnnouncementPeriod><sec>0</sec><nanosec>50000000</nanosec>"),
+            std::string::npos) << xml;
+  EXPECT_EQ(log.find("Error"), std::string::npos) << log;
+  EXPECT_NE(log.find("Participant Type:   SERVER"), std::string::npos) << log;
   const std::string marker = "UDPv4:[127.0.0.1]:";
   const auto at = log.find(marker);
   ASSERT_NE(at, std::string::npos) << log;

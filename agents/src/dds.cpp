@@ -97,6 +97,11 @@ constexpr int kRealtimeSampleDepth = 32;
 // Status and control: RELIABLE + TRANSIENT_LOCAL, KEEP_LAST: a late joiner sees each agent's
 // last status and the last commands.
 constexpr int kControlDepth = 4;
+/// Discovery Server sync period (clients: how often they announce themselves until the server
+/// has them; the server: how soon it runs again while what it relayed is not acknowledged).
+/// Fast DDS's 450 ms made every agent wait ~0.5 s between its DDS entities and READY: tree50
+/// ready after 1.9 s instead of 2.5 s with 20 - 50 ms (BENCHMARKS.md, "Discovery Server period").
+const Duration_t kServerSync{0, 50'000'000};  // 50 ms
 
 /// The two per-UAV data streams: every step for the followers, the recorded steps for the
 /// monitor. They differ in realtime only (see above).
@@ -268,6 +273,7 @@ DomainParticipantQos participant_qos(const DdsOptions& o, const std::string& nam
     loc.port = a.port;
     server.metatrafficUnicastLocatorList.push_back(loc);
     dc.m_DiscoveryServers.push_back(server);
+    dc.discoveryServer_client_syncperiod = kServerSync;  // until the server has our DATA(p)
   }
   if (o.transport == "udp") {
     q.transport().use_builtin_transports = false;
@@ -286,6 +292,37 @@ DomainParticipantQos participant_qos(const DdsOptions& o, const std::string& nam
 }
 
 }  // namespace
+
+std::string discovery_server_xml() {
+  const auto ns = std::to_string(kServerSync.nanosec);
+  return "<?xml version=\"1.0\" encoding=\"UTF-8\" ?>\n"
+         "<!-- written by wingman run for its fast-discovery-server (-x): wingman's receive buffers\n"
+         "     and Discovery Server sync period (agents/src/dds.cpp) -->\n"
+         "<dds xmlns=\"http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles\">\n"
+         "  <profiles>\n"
+         "    <transport_descriptors>\n"
+         "      <transport_descriptor>\n"
+         "        <transport_id>wingman_udp</transport_id>\n"
+         "        <type>UDPv4</type>\n"
+         "        <receiveBufferSize>" + std::to_string(kReceiveBuffer) + "</receiveBufferSize>\n"
+         "      </transport_descriptor>\n"
+         "    </transport_descriptors>\n"
+         "    <participant profile_name=\"wingman_discovery_server\" is_default_profile=\"true\">\n"
+         "      <rtps>\n"
+         "        <userTransports><transport_id>wingman_udp</transport_id></userTransports>\n"
+         "        <useBuiltinTransports>false</useBuiltinTransports>\n"
+         "        <builtin>\n"
+         "          <discovery_config>\n"
+         "            <discoveryProtocol>SERVER</discoveryProtocol>\n"
+         "            <clientAnnouncementPeriod><sec>" + std::to_string(kServerSync.seconds) +
+         "</sec><nanosec>" + ns + "</nanosec></clientAnnouncementPeriod>\n"
+         "          </discovery_config>\n"
+         "        </builtin>\n"
+         "      </rtps>\n"
+         "    </participant>\n"
+         "  </profiles>\n"
+         "</dds>\n";
+}
 
 void check_dds_options(const DdsOptions& o) {
   if (!o.security_dir.empty() && (o.discovery == Discovery::kServer || !o.discovery_server.empty()))

@@ -295,6 +295,10 @@ class SampleCodec {
   std::uint16_t stride_ = 0;
 };
 
+/// The Fast DDS XML profile `wingman run` gives the fast-discovery-server it starts (-x): UDPv4
+/// with wingman's receive buffers, and the sync period its agents use as clients.
+std::string discovery_server_xml();
+
 /// The lockstep batch for --batch `requested` (0: as many steps as one message holds). Throws
 /// std::invalid_argument naming --batch when more steps are asked for than fit one message.
 std::size_t lockstep_batch(const SampleCodec& codec, std::int64_t record_every, std::size_t requested);
