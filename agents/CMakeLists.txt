@@ -16,10 +16,16 @@ add_library(wingman::runtime ALIAS wingman_runtime)
 target_link_libraries(wingman_runtime PUBLIC wingman::dds wingman::sim PRIVATE wingman::util wingman::web)
 wingman_warnings(wingman_runtime)
 
+# The programs that run a participant get a cached gettid for Fast DDS (src/tid_cache.cpp): an
+# object library, so that its syscall() is always linked in and takes precedence over libc's.
+add_library(wingman_tid_cache OBJECT src/tid_cache.cpp)
+target_link_libraries(wingman_tid_cache PUBLIC ${CMAKE_DL_LIBS})
+wingman_warnings(wingman_tid_cache)
+
 add_executable(wingman-agent src/agent_main.cpp)
-target_link_libraries(wingman-agent PRIVATE wingman::runtime wingman::util)
+target_link_libraries(wingman-agent PRIVATE wingman::runtime wingman::util wingman_tid_cache)
 wingman_warnings(wingman-agent)
 
 add_executable(wingman-monitor src/monitor_main.cpp)
-target_link_libraries(wingman-monitor PRIVATE wingman::runtime)
+target_link_libraries(wingman-monitor PRIVATE wingman::runtime wingman_tid_cache)
 wingman_warnings(wingman-monitor)
