@@ -649,9 +649,8 @@ DataReader* Dds::status_reader(const std::string& uav, DataReaderListener* l) {
                 with(status_qos<DataReaderQos>, DATAREADER_QOS_DEFAULT), l);
 }
 DataWriter* Dds::control_writer() {
-  DataWriterQos q = with(control_qos<DataWriterQos>, DATAWRITER_QOS_DEFAULT);
-  fast_heartbeat(q);  // a STOP's acknowledgment is waited for
-  return writer("wingman/control", "wingman::msg::RunControl", q);
+  return writer("wingman/control", "wingman::msg::RunControl",
+                with(control_qos<DataWriterQos>, DATAWRITER_QOS_DEFAULT));
 }
 DataReader* Dds::control_reader(DataReaderListener* l) {
   return reader("wingman/control", "wingman::msg::RunControl",
