@@ -361,21 +361,6 @@ TEST(RingQueue, BehavesAsADequeThroughGrowthAndWrapAround) {
   ref.push_back(ref.back());
   EXPECT_EQ(q.capacity(), 2 * full);
   same();
-  // reserve while wrapped: room for that many at once (a power of two), order kept; a smaller
-  // reserve changes nothing.
-  for (int p = 0; p < 5; ++p) {
-    q.pop_front();
-    ref.pop_front();
-    q.emplace_back().step = next;
-    q.back().x = Eigen::VectorXd::Constant(1, static_cast<double>(next) * 0.5);
-    ref.push_back(next++);
-  }
-  q.reserve(5 * full);
-  EXPECT_EQ(q.capacity(), 8 * full);
-  same();
-  q.reserve(3);
-  EXPECT_EQ(q.capacity(), 8 * full);
-  same();
   while (!ref.empty()) {
     q.pop_front();
     ref.pop_front();

@@ -452,8 +452,6 @@ struct Agent::Impl {
   void run_lockstep() {
     out_.values().reserve(batch_ * codec_.stride());
     const std::int64_t keep = keep_steps();
-    // Trimmed every 64 steps to `keep`, decoded up to the current step: at most keep + 64 held.
-    if (leader_) leader_->reserve(static_cast<std::size_t>(std::min(keep + 65, s_.steps + 1)));
     for (std::int64_t k = 0; k <= s_.steps; ++k) {
       if (!step(k)) break;
       if (leader_ && (k & 63) == 0) leader_->trim(k - keep);

@@ -21,19 +21,19 @@ struct LeaderInput::Source {
   std::string topic;                        ///< wingman/sample/<id>
   dds::DataReader* reader = nullptr;
   std::unique_ptr<CreditReporter> credits;  ///< lockstep
-  core::RingQueue<core::Sample> samples;    ///< steps increasing (lockstep: consecutive)
-  /// Lockstep: messages taken from DDS whose steps are not decoded into `samples` yet (they are
-  /// decoded up to the step the follower is at, see decode): the queue then holds the steps the
-  /// link model may still pick, not whole batches. Decoding a 1462-step batch at once held up to
-  /// two batches of 648-byte Samples (2.6 MB per leader, grown and first touched at ~10 us per
-  /// page fault on this machine: 15 % of an agent's CPU, BENCHMARKS.md "Leader samples").
-  struct Pending {
+  /// Realtime: the samples taken, decoded (steps increasing, gaps where messages were lost).
+  core::RingQueue<core::Sample> samples;
+  /// Lockstep: the messages taken, as DDS delivered them (consecutive steps, oldest first); a
+  /// step is decoded when it is asked for (at). Decoding every step into a 648-byte Sample held
+  /// up to ~1100 of them per leader (the link model's reach), 1.3 MB first-touched at ~10 us per
+  /// page fault on this machine, and copied each step twice (BENCHMARKS.md, "Leader samples").
+  struct Held {
     std::vector<double> values;
     std::int64_t first = 0;  ///< step of values' first block
-    std::size_t n = 0, next = 0;  ///< blocks, and the first not decoded yet
+    std::int64_t last = 0;   ///< step of its last block
   };
-  core::RingQueue<Pending> pending;
-  std::vector<std::vector<double>> spare;   ///< emptied Pending::values, kept for their capacity
+  core::RingQueue<Held> held;
+  std::vector<std::vector<double>> spare;   ///< emptied Held::values, kept for their capacity
   core::Sample recorded;                    ///< newest recorded step taken
   bool has_recorded = false;
   std::int64_t next = 0;                    ///< the step its next message must start at (lockstep),
@@ -119,38 +119,25 @@ bool LeaderInput::take(Source& src) {
   if (*n == 0) return true;
   // take_message checked that the message starts at src.next. Its newest recorded step is
   // decoded now (what last_recorded answers, as when every step was decoded on taking), the
-  // others when the follower gets there (decode).
+  // others when they are asked for (at).
   for (std::int64_t i = static_cast<std::int64_t>(*n) - 1; i >= 0; --i)
     if (s_.recorded(src.next + i)) {
       codec_.read(in_.values(), static_cast<std::size_t>(i), src.next + i, src.recorded);
       src.has_recorded = true;
       break;
     }
-  Source::Pending& p = src.pending.emplace_back();
-  p.values.swap(in_.values());  // no copy: in_ gets a spare buffer to deserialize into
+  Source::Held& h = src.held.emplace_back();
+  h.values.swap(in_.values());  // no copy: in_ gets a spare buffer to deserialize into
   if (!src.spare.empty()) {
     in_.values().swap(src.spare.back());
     src.spare.pop_back();
   }
-  p.first = src.next;
-  p.n = *n;
-  p.next = 0;
+  h.first = src.next;
+  h.last = src.next + static_cast<std::int64_t>(*n) - 1;
   src.next += static_cast<std::int64_t>(*n);
   src.taken = src.next - 1;
   if (src.credits) src.credits->taken(src.taken, *n);
   return true;
-}
-
-void LeaderInput::decode(Source& src, std::int64_t k) {
-  while (!src.pending.empty()) {
-    Source::Pending& p = src.pending.front();
-    for (; p.next < p.n && p.first + static_cast<std::int64_t>(p.next) <= k; ++p.next)
-      codec_.read(p.values, p.next, p.first + static_cast<std::int64_t>(p.next), src.samples.emplace_back());
-    if (p.next < p.n) return;
-    p.values.clear();
-    src.spare.push_back(std::move(p.values));
-    src.pending.pop_front();
-  }
 }
 
 bool LeaderInput::take_any(Source& src, sim::LinkModel* model) {
@@ -176,7 +163,6 @@ void LeaderInput::poll(std::int64_t k) {
   for (auto& src : sources_) {
     while (src->taken < k && take(*src)) {
     }
-    decode(*src, k);
   }
 }
 
@@ -187,7 +173,6 @@ void LeaderInput::wait(topology::UavIndex c, std::int64_t k, const std::function
   for (;;) {
     while (src->taken < k && take(*src)) {
     }
-    decode(*src, k);
     if (src->taken >= k || moot()) return;
     check_stop_();
     if (moot()) return;
@@ -205,12 +190,33 @@ void LeaderInput::poll_realtime(sim::LinkModel& model, std::int64_t own) {
     }
 }
 
+const core::Sample* LeaderInput::decoded(const Source& src, std::int64_t j) const {
+  for (std::size_t m = src.held.size(); m-- > 0;) {  // newest first: j is usually in the last
+    const Source::Held& h = src.held[m];
+    if (j > h.last) return nullptr;
+    if (j < h.first) continue;
+    if (scratch_of_ != &src) {  // the scratch samples are one source's
+      for (core::Sample& x : scratch_) x.step = -1;
+      scratch_of_ = &src;
+    }
+    for (const core::Sample& x : scratch_)  // the law's and the tracking's sample: one step
+      if (x.step == j) return &x;
+    core::Sample& x = scratch_[next_scratch_];
+    next_scratch_ = (next_scratch_ + 1) % scratch_.size();
+    codec_.read(h.values, static_cast<std::size_t>(j - h.first), j, x);
+    return &x;
+  }
+  return nullptr;
+}
+
 const core::Sample* LeaderInput::at(topology::UavIndex c, std::int64_t j) const {
   const Source* src = find(c);
-  if (!src || src->samples.empty()) return nullptr;
-  // Consecutive steps (always in lockstep; in realtime until a message is lost): step j sits at
-  // j - front. A lookup per step and follower; the binary search over up to 8
-  // batches was 5 % of a 200-UAV lockstep run's CPU.
+  if (!src) return nullptr;
+  if (!src->held.empty()) return decoded(*src, j);
+  if (src->samples.empty()) return nullptr;
+  // Consecutive steps (in realtime until a message is lost): step j sits at j - front. A
+  // lookup per step and follower; the binary search over up to 8 batches was 5 % of a 200-UAV
+  // lockstep run's CPU.
   const std::int64_t front = src->samples.front().step;
   if (j < front || j > src->samples.back().step) return nullptr;
   const auto at = static_cast<std::size_t>(j - front);
@@ -224,10 +230,10 @@ const core::Sample* LeaderInput::at(topology::UavIndex c, std::int64_t j) const 
   return lo < src->samples.size() && src->samples[lo].step == j ? &src->samples[lo] : nullptr;
 }
 
-const core::Sample* LeaderInput::newest(topology::UavIndex c) {
-  Source* src = find(c);
+const core::Sample* LeaderInput::newest(topology::UavIndex c) const {
+  const Source* src = find(c);
   if (!src) return nullptr;
-  decode(*src, src->taken);
+  if (!src->held.empty()) return decoded(*src, src->held.back().last);
   return !src->samples.empty() ? &src->samples.back() : nullptr;
 }
 
@@ -236,13 +242,15 @@ const core::Sample* LeaderInput::last_recorded(topology::UavIndex c) const {
   return src && src->has_recorded ? &src->recorded : nullptr;
 }
 
-void LeaderInput::reserve(std::size_t steps) {
-  for (auto& src : sources_) src->samples.reserve(steps);
-}
-
 void LeaderInput::trim(std::int64_t from) {
-  for (auto& src : sources_)
+  for (auto& src : sources_) {
     while (src->samples.size() > 1 && src->samples.front().step < from) src->samples.pop_front();
+    while (src->held.size() > 1 && src->held.front().last < from) {  // the newest message stays
+      src->held.front().values.clear();
+      src->spare.push_back(std::move(src->held.front().values));
+      src->held.pop_front();
+    }
+  }
 }
 
 void LeaderInput::finish() {

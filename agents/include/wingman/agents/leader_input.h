@@ -10,6 +10,7 @@
 // (boundary.h) before any value is used: a bad one is dropped and counted, never an error.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -49,16 +50,14 @@ class LeaderInput {
   /// `own` is this UAV's step (a sample more than kMaxAhead beyond it is dropped).
   void poll_realtime(sim::LinkModel& model, std::int64_t own);
 
-  /// The sample of step j of source c, or null when it is not held. In lockstep the steps up to
-  /// the k of the last poll or wait are held.
+  /// The sample of step j of source c, or null when it is not held. In lockstep it is decoded
+  /// from the message that holds it into one of two scratch samples: the pointer stays valid
+  /// until the second call of at or newest after this one (copy what must live longer).
   const core::Sample* at(topology::UavIndex c, std::int64_t j) const;
-  /// Source c's newest sample taken (null: none), and its newest recorded one (what a follower is
-  /// tracked against once c has left).
-  const core::Sample* newest(topology::UavIndex c);
+  /// Source c's newest sample taken (null: none; valid as at's), and its newest recorded one
+  /// (what a follower is tracked against once c has left).
+  const core::Sample* newest(topology::UavIndex c) const;
   const core::Sample* last_recorded(topology::UavIndex c) const;
-  /// Room for `steps` samples of every source at once (what trim leaves plus what comes until
-  /// the next trim), so that the queues never grow while running.
-  void reserve(std::size_t steps);
   /// Forgets samples of steps before `from` (the last recorded one of each source stays).
   void trim(std::int64_t from);
   /// Before this agent leaves: credits everything taken, so that no producer waits for it.
@@ -74,8 +73,8 @@ class LeaderInput {
   /// going back and at most kMaxAhead past this UAV's step.
   Verdict check_sequence(const Source& src, std::size_t n) const;
   bool take(Source& src);
-  /// Lockstep: moves the steps up to k of the messages taken into the sample queue.
-  void decode(Source& src, std::int64_t k);
+  /// Lockstep: step j of `src` decoded into a scratch sample (null when not held).
+  const core::Sample* decoded(const Source& src, std::int64_t j) const;
   bool take_any(Source& src, sim::LinkModel* model);
 
   const AgentOptions& o_;
@@ -89,6 +88,9 @@ class LeaderInput {
   std::int64_t own_ = 0;  ///< realtime: the reader's own step (for kMaxAhead)
   std::vector<std::unique_ptr<Source>> sources_;
   msg::UavSamples in_;
+  mutable std::array<core::Sample, 2> scratch_;  ///< lockstep: the last two decoded (see at)
+  mutable const Source* scratch_of_ = nullptr;    ///< whose steps scratch_ holds
+  mutable std::size_t next_scratch_ = 0;
 };
 
 }  // namespace wingman::agents

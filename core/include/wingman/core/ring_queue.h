@@ -51,15 +51,6 @@ class RingQueue {
   }
   void push_back(T&& x) { grab() = std::move(x); }
 
-  /// Makes room for at least n elements at once (a power of two of slots), so that a queue whose
-  /// peak size is known never grows by doubling (each doubling allocates and first-touches a
-  /// new array).
-  void reserve(std::size_t n) {
-    std::size_t cap = slots_.empty() ? 8 : slots_.size();
-    while (cap < n) cap *= 2;
-    if (cap > slots_.size()) regrow(cap);
-  }
-
   /// Removes the oldest element; its slot is kept for reuse. Throws std::logic_error when empty.
   void pop_front() {
     if (size_ == 0) throw std::logic_error("RingQueue::pop_front on an empty queue");
