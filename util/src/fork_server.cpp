@@ -174,10 +174,14 @@ int serve_forks(int argc, char** argv, const std::function<int(int, char**)>& en
     std::int32_t reply = 0;
     if (::socketpair(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0, p) != 0) {
       reply = -errno;
-    } else if (const pid_t mid = ::fork(); mid == 0) {
+    } else if (const pid_t mid = ::vfork(); mid == 0) {
       // The intermediate: forks the child and exits; the orphan goes to the client (a child
-      // subreaper). The child says its pid once it is set up.
-      ::close(p[0]);
+      // subreaper). The child says its pid once it is set up. A vfork: the intermediate
+      // borrows our memory while we wait, so only the child's fork copies our page tables (a
+      // fork of this ~20 MB process costs ~3.5 ms here; two of them were 7 ms of every agent's
+      // start, and the agents start one after another). It only forks, writes to a socket and
+      // _exits (the child's side of fork runs in the child's own copy), and leaves our
+      // descriptors alone: p[0] is closed by the child (become_child closes all but its own).
       const pid_t child = ::fork();
       if (child == 0) become_child(req, area, space, p[1], entry);
       if (child < 0) {
