@@ -76,6 +76,9 @@ scenario::Scenario scenario_at(const std::string& path) {
 void preload_scenario(const std::string& path) {
   try {
     g_preloaded.emplace(path, scenario::load_scenario(path));
+    // Every design the agents will need, computed once here and inherited by each of them
+    // (scenario::plan_uav keeps the designs a process computed).
+    scenario::plan_formation(g_preloaded->second);
   } catch (const std::exception&) {
     g_preloaded.reset();  // the agents load it themselves and say what is wrong
   }

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <mutex>
 #include <sstream>
 #include <stdexcept>
 
@@ -469,6 +470,42 @@ Scenario load_scenario(const std::string& path) {
   return s;
 }
 
+namespace {
+
+/// core::design_channel is a pure function of the two nominal channels' A and B and of the
+/// weights (names only appear in its errors), and the followers of a formation mostly share
+/// them: each distinct successful design is computed once per process and then copied (the
+/// LQ and Lyapunov solves were 94 % of plan_uav, ~3 ms of every agent's start; `wingman run`'s
+/// fork server computes them before it forks its agents, BENCHMARKS.md "Designs"). A copy is
+/// the same bits as a recomputation.
+core::ChannelDesign design_once(const core::ChannelModel& f, const core::ChannelModel& l,
+                                const core::DesignWeights& w) {
+  struct Entry {
+    MatrixXd fa, fb, la, lb, q, r, lyap, s, be;
+    core::ChannelDesign d;
+  };
+  static std::mutex m;
+  static std::vector<Entry> cache;
+  constexpr std::size_t kMaxEntries = 64;
+  const auto same = [](const MatrixXd& a, const MatrixXd& b) {
+    return a.rows() == b.rows() && a.cols() == b.cols() && (a.size() == 0 || a == b);
+  };
+  {
+    std::lock_guard<std::mutex> lock(m);
+    for (const Entry& e : cache)
+      if (same(e.fa, f.A) && same(e.fb, f.B) && same(e.la, l.A) && same(e.lb, l.B) &&
+          same(e.q, w.lq_Q) && same(e.r, w.lq_R) && same(e.lyap, w.lyap_Q) && same(e.s, w.S) &&
+          same(e.be, w.Be))
+        return e.d;
+  }
+  core::ChannelDesign d = core::design_channel(f, l, w);  // throws: nothing is kept
+  std::lock_guard<std::mutex> lock(m);
+  if (cache.size() < kMaxEntries) cache.push_back({f.A, f.B, l.A, l.B, w.lq_Q, w.lq_R, w.lyap_Q, w.S, w.Be, d});
+  return d;
+}
+
+}  // namespace
+
 UavPlan plan_uav(const Scenario& s, topology::UavIndex i,
                  std::optional<core::ControllerKind> controller) {
   const auto leader = s.formation.uav(i).leader;
@@ -505,7 +542,7 @@ UavPlan plan_uav_against(const Scenario& s, topology::UavIndex i, topology::UavI
     core::DesignWeights w{ds.lq_Q, ds.lq_R, ds.lyap_Q, ds.S, ds.Be};
     ChannelPlan cp;
     try {
-      cp.design = core::design_channel(frame[c], s.airframes.at(l.airframe)[c], w);
+      cp.design = design_once(frame[c], s.airframes.at(l.airframe)[c], w);
     } catch (const std::exception& e) {
       throw std::runtime_error(where + ": design failed: " + e.what());
     }

@@ -93,6 +93,8 @@ struct UavPlan {
 
 /// Designs every follower against its nominal leader and builds every UAV's core config.
 /// `controller`: override every follower's controller kind (empty: as the scenario says).
+/// Each distinct channel design (nominal models and weights) is computed once per process and
+/// reused by later plans, here and in plan_uav / plan_uav_against (thread-safe; same values).
 /// Throws std::runtime_error naming the UAV and channel when a design cannot hold.
 std::vector<UavPlan> plan_formation(const Scenario& s,
                                     std::optional<core::ControllerKind> controller = {});
