@@ -35,7 +35,8 @@ double cpu_seconds() {
 }
 
 /// Page faults of this process so far (minor + major): each costs ~10 us of system time in
-/// this project's VMs, which made them a fifth of an agent's CPU (BENCHMARKS.md, "Page faults").
+/// this project's VMs, which made them a fifth of an agent's CPU (BENCHMARKS.md, "Page faults,
+/// the Discovery Server's period, gettid").
 long page_faults() {
   rusage ru{};
   ::getrusage(RUSAGE_SELF, &ru);

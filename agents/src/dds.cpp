@@ -100,7 +100,8 @@ constexpr int kControlDepth = 4;
 /// Discovery Server sync period (clients: how often they announce themselves until the server
 /// has them; the server: how soon it runs again while what it relayed is not acknowledged).
 /// Fast DDS's 450 ms made every agent wait ~0.5 s between its DDS entities and READY: tree50
-/// ready after 1.9 s instead of 2.5 s with 20 - 50 ms (BENCHMARKS.md, "Discovery Server period").
+/// ready after 1.9 s instead of 2.5 s with 20 - 50 ms (BENCHMARKS.md, "Page faults, the
+/// Discovery Server's period, gettid").
 const Duration_t kServerSync{0, 50'000'000};  // 50 ms
 
 /// The two per-UAV data streams: every step for the followers, the recorded steps for the

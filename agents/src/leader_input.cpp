@@ -26,7 +26,8 @@ struct LeaderInput::Source {
   /// Lockstep: the messages taken, as DDS delivered them (consecutive steps, oldest first); a
   /// step is decoded when it is asked for (at). Decoding every step into a 648-byte Sample held
   /// up to ~1100 of them per leader (the link model's reach), 1.3 MB first-touched at ~10 us per
-  /// page fault on this machine, and copied each step twice (BENCHMARKS.md, "Leader samples").
+  /// page fault on this machine, and copied each step twice (BENCHMARKS.md, "Page faults, the
+  /// Discovery Server's period, gettid").
   struct Held {
     std::vector<double> values;
     std::int64_t first = 0;  ///< step of values' first block
@@ -160,10 +161,9 @@ bool LeaderInput::take_any(Source& src, sim::LinkModel* model) {
 }
 
 void LeaderInput::poll(std::int64_t k) {
-  for (auto& src : sources_) {
+  for (auto& src : sources_)
     while (src->taken < k && take(*src)) {
     }
-  }
 }
 
 void LeaderInput::wait(topology::UavIndex c, std::int64_t k, const std::function<bool()>& moot) {

@@ -27,7 +27,7 @@ void stop_on_signals();
 /// a munmap each time, until malloc's dynamic threshold moved; freed heap tops were given back
 /// and faulted in again). A page fault costs ~10 us of system time in this project's VMs; an
 /// agent's RSS is bounded by its peak use anyway. Call it first in main (the fork server's
-/// children inherit it). BENCHMARKS.md, "Page faults".
+/// children inherit it). BENCHMARKS.md, "Page faults, the Discovery Server's period, gettid".
 void keep_freed_memory();
 
 /// A failure that ends the run; the agent publishes it as its FAILED status with this reason,
