@@ -302,6 +302,37 @@ TEST(Plan, EachUavsOwnPlanFliesLikeTheFormationsPlan) {
   EXPECT_THROW(scenario::plan_uav(s, s.formation.size()), std::out_of_range);
 }
 
+// Designs are kept per process (scenario::plan_uav_against): a plan for other weights or another
+// nominal model is designed anew, never taken from what an earlier plan computed, and a design
+// reused is the one a fresh computation gives (core::design_channel, called here directly).
+TEST(Plan, AKeptDesignIsReusedOnlyForTheSameModelsAndWeights) {
+  auto s = scenario::load_scenario((kSource / "scenarios/paper.yaml").string());
+  const topology::UavIndex wing = *s.formation.find("wing");
+  const auto& frame = s.airframes.at(s.uavs[wing].airframe);
+  const auto& lead_frame = s.airframes.at(s.uavs[*s.formation.uav(wing).leader].airframe);
+  const auto fresh = [&](const scenario::Scenario& sc, std::size_t c) {
+    const scenario::ChannelDesignSpec& d = sc.uavs[wing].design[c];
+    return core::design_channel(frame[c], lead_frame[c], core::DesignWeights{d.lq_Q, d.lq_R, d.lyap_Q, d.S, d.Be});
+  };
+  const auto first = scenario::plan_uav(s, wing);
+  const auto again = scenario::plan_uav(s, wing);
+  for (std::size_t c = 0; c < frame.size(); ++c) {
+    EXPECT_TRUE(first.channels[c].design.G == again.channels[c].design.G);
+    EXPECT_TRUE(first.channels[c].design.G == fresh(s, c).G) << "channel " << c;
+    EXPECT_TRUE(first.channels[c].design.P == fresh(s, c).P) << "channel " << c;
+  }
+  // Other weights (S doubled, then a different LQ weight): other designs, each as computed.
+  s.uavs[wing].design[0].S *= 2.0;
+  const auto other_s = scenario::plan_uav(s, wing);
+  EXPECT_FALSE(other_s.channels[0].design.G == first.channels[0].design.G);
+  EXPECT_TRUE(other_s.channels[0].design.G == fresh(s, 0).G);
+  EXPECT_TRUE(other_s.channels[1].design.G == first.channels[1].design.G);  // channel 1 unchanged
+  s.uavs[wing].design[0].lq_Q(0, 0) *= 3.0;
+  const auto other_q = scenario::plan_uav(s, wing);
+  EXPECT_FALSE(other_q.channels[0].design.P == other_s.channels[0].design.P);
+  EXPECT_TRUE(other_q.channels[0].design.P == fresh(s, 0).P);
+}
+
 namespace {
 /// The paper pair with `extra` appended (a network: or events: section), in a temporary file.
 scenario::Scenario paper_with(const std::string& extra, const std::string& name) {
