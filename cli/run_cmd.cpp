@@ -229,6 +229,12 @@ void warn_if_ephemeral(int domain, int base, int count) {
                "(net.ipv4.ip_local_reserved_ports)\n";
 }
 
+/// An agent's wait status that is no loss: its run completed (0), or it obeyed a STOP (3: the
+/// monitor reports why).
+bool agent_ended_well(int status) {
+  return WIFEXITED(status) && (WEXITSTATUS(status) == 0 || WEXITSTATUS(status) == 3);
+}
+
 /// Runs the formation; fills in o.out (the records' folder) and o.dds.run when they were empty.
 /// `wingman run` flies formations of at most this many UAVs with static discovery by default
 /// (larger ones through a Discovery Server of its own, unless --security or --discovery says).
@@ -431,9 +437,7 @@ int launch(agents::AgentOptions& o, bool discovery_given, bool fork_agents) {
       continue;
     }
     if (!it->second.uav) continue;  // the fork server: ends once every agent is started
-    // Exit code 3: it obeyed a STOP (the monitor reports why), not a loss.
-    const bool ok = WIFEXITED(st) && (WEXITSTATUS(st) == 0 || WEXITSTATUS(st) == 3);
-    if (!ok && failure.empty() && !g_interrupt) {
+    if (!agent_ended_well(st) && failure.empty() && !g_interrupt) {
       // An agent that died is lost to the formation, not the end of the run: its followers fly
       // on (failover, see sim/links.h); a failure it reported (FAILED) still ends the run at
       // the monitor. The monitor counts it as an unplanned loss (exit code 3).
@@ -486,7 +490,7 @@ int launch(agents::AgentOptions& o, bool discovery_given, bool fork_agents) {
   dds.reset();  // leave the domain before its discovery server goes
   if (server) server->stop();
   for (const auto& [pid, c] : children)
-    if (c.uav && !(WIFEXITED(c.status) && (WEXITSTATUS(c.status) == 0 || WEXITSTATUS(c.status) == 3)) &&
+    if (c.uav && !agent_ended_well(c.status) &&
         failure.empty() && !g_interrupt && !c.reported)
       std::cerr << "warning: UAV " << c.name << ": agent " << util::describe_exit(c.status)
                 << " (log: " << c.log << ")\n";

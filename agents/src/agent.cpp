@@ -26,21 +26,16 @@ using Clock_t = std::chrono::steady_clock;
 using eprosima::fastrtps::types::ReturnCode_t;
 const ReturnCode_t kOk = ReturnCode_t::RETCODE_OK;
 
-/// CPU time of this process so far (user + system) [s].
-double cpu_seconds() {
+/// What this process has cost so far, for the ready and done lines: "CPU 0.042 s, 560 page
+/// faults" (user + system time; minor + major faults, each ~10 us of system time in this
+/// project's VMs, a fifth of an agent's CPU once: BENCHMARKS.md, "Page faults, the Discovery
+/// Server's period, gettid").
+std::string usage_so_far() {
   rusage ru{};
   ::getrusage(RUSAGE_SELF, &ru);
   const auto s = [](const timeval& t) { return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec); };
-  return s(ru.ru_utime) + s(ru.ru_stime);
-}
-
-/// Page faults of this process so far (minor + major): each costs ~10 us of system time in
-/// this project's VMs, which made them a fifth of an agent's CPU (BENCHMARKS.md, "Page faults,
-/// the Discovery Server's period, gettid").
-long page_faults() {
-  rusage ru{};
-  ::getrusage(RUSAGE_SELF, &ru);
-  return ru.ru_minflt + ru.ru_majflt;
+  return fmt::format("CPU {:.3f} s, {} page faults", s(ru.ru_utime) + s(ru.ru_stime),
+                     ru.ru_minflt + ru.ru_majflt);
 }
 
 /// Realtime: steps per chunk, one publish period of wall time (at most kMaxBatch).
@@ -146,11 +141,10 @@ struct Agent::Impl {
       publish_status(status_, o_.uav, msg::AGENT_STARTING, -1);
       wait_ready();
       publish_status(status_, o_.uav, msg::AGENT_READY, -1);
-      spdlog::info("ready: {} reader(s) of our samples and the monitor matched{} (CPU {:.3f} s, {} page faults)",
-                   followers_,
+      spdlog::info("ready: {} reader(s) of our samples and the monitor matched{} ({})", followers_,
                    leader_ ? ", leaders matched: " + std::to_string(model_->candidates(index_).size())
                            : "",
-                   cpu_seconds(), page_faults());
+                   usage_so_far());
       wait_start();
       publish_status(status_, o_.uav, msg::AGENT_RUNNING, -1);
       const auto t0 = Clock_t::now();
@@ -169,8 +163,8 @@ struct Agent::Impl {
       publish_status(status_, o_.uav, msg::AGENT_DONE, s_.steps);
       status_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
       if (boundary_.dropped() > 0) spdlog::warn("{}", boundary_.summary());
-      spdlog::info("done: {} steps in {:.3f} s ({:.1f}x real time, CPU {:.3f} s, {} page faults){}", s_.steps + 1,
-                   secs, s_.duration / std::max(secs, 1e-9), cpu_seconds(), page_faults(),
+      spdlog::info("done: {} steps in {:.3f} s ({:.1f}x real time, {}){}", s_.steps + 1, secs,
+                   s_.duration / std::max(secs, 1e-9), usage_so_far(),
                    o_.clock == Clock::kRealtime
                        ? fmt::format(", worst lag {:.3f} ms, last step's lag {:.3f} ms, lag p50 "
                                      "{:.3f} ms, p99 {:.3f} ms over {} chunks{}",

@@ -295,7 +295,6 @@ DomainParticipantQos participant_qos(const DdsOptions& o, const std::string& nam
 }  // namespace
 
 std::string discovery_server_xml() {
-  const auto ns = std::to_string(kServerSync.nanosec);
   return "<?xml version=\"1.0\" encoding=\"UTF-8\" ?>\n"
          "<!-- written by wingman run for its fast-discovery-server (-x): wingman's receive buffers\n"
          "     and Discovery Server sync period (agents/src/dds.cpp) -->\n"
@@ -316,7 +315,7 @@ std::string discovery_server_xml() {
          "          <discovery_config>\n"
          "            <discoveryProtocol>SERVER</discoveryProtocol>\n"
          "            <clientAnnouncementPeriod><sec>" + std::to_string(kServerSync.seconds) +
-         "</sec><nanosec>" + ns + "</nanosec></clientAnnouncementPeriod>\n"
+         "</sec><nanosec>" + std::to_string(kServerSync.nanosec) + "</nanosec></clientAnnouncementPeriod>\n"
          "          </discovery_config>\n"
          "        </builtin>\n"
          "      </rtps>\n"

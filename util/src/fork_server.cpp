@@ -165,7 +165,8 @@ int serve_forks(int argc, char** argv, const std::function<int(int, char**)>& en
     ::close(s.fd);
   };
   // One at a time: on the 2-core VM, two at once (one per CPU) got tree50 ready 0.2 s sooner
-  // (2.4 - 2.5 s against 2.6 - 2.8 s, three pairs) and tree200 1.7 s later (11.1 s against 9.4 s).
+  // (2.4 - 2.5 s against 2.6 - 2.8 s, three pairs) and tree200 1.7 s later (11.1 s against 9.4 s);
+  // again with the 50 ms Discovery Server period: tree50 0.1 - 0.2 s sooner, tree200 0.85 s later.
   constexpr std::size_t at_once = 1;
   std::vector<std::string> req;
   while (read_request(0, req)) {

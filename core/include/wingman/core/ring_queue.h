@@ -63,15 +63,14 @@ class RingQueue {
   std::size_t mask() const { return slots_.size() - 1; }
   /// The slot after the newest element, growing the array (doubling, oldest first) when full.
   T& grab() {
-    if (size_ == slots_.size()) regrow(slots_.empty() ? 8 : 2 * slots_.size());
+    if (size_ == slots_.size()) {
+      std::vector<T> bigger(slots_.empty() ? 8 : 2 * slots_.size());
+      for (std::size_t i = 0; i < size_; ++i) bigger[i] = std::move((*this)[i]);
+      slots_ = std::move(bigger);
+      head_ = 0;
+    }
     ++size_;
     return back();
-  }
-  void regrow(std::size_t cap) {
-    std::vector<T> bigger(cap);
-    for (std::size_t i = 0; i < size_; ++i) bigger[i] = std::move((*this)[i]);
-    slots_ = std::move(bigger);
-    head_ = 0;
   }
 
   std::vector<T> slots_;  ///< size 0 or a power of two
