@@ -241,6 +241,7 @@ bool agent_ended_well(int status) {
 constexpr std::size_t kStaticUpTo = 20;
 
 int launch(agents::AgentOptions& o, bool discovery_given, bool fork_agents) {
+  util::huge_pages_for_children();  // first: no thread of ours exists yet
   scenario::Scenario s;
   bool auto_server = false;
   std::vector<int> id_locks;  ///< static discovery: the claimed chunks of ids (closed at exit)

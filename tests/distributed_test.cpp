@@ -29,6 +29,7 @@ namespace {
 
 using wingman::testing::processes_with;
 using wingman::testing::read;
+using wingman::testing::wait_for_text;
 using wingman::testing::wait_or_kill;
 
 const fs::path kSource = WINGMAN_SOURCE_DIR;
@@ -261,6 +262,48 @@ TEST(Distributed, KillingAnAgentIsALossTheRunSurvives) {
   EXPECT_EQ(tr.find("\n300,b1,"), std::string::npos);
   // Nothing is left running (the launcher reaped every child before it ended).
   EXPECT_TRUE(processes_with({"--run", run_id("kill")}).empty());
+  remove_if_passed(dir);
+}
+
+// Lockstep needs no barrier: an agent flies as soon as it is ready (its leader, its followers and
+// the monitor matched), and the data decide the order of every step. Here the last UAV of a
+// column starts only once the lead is flying: the lead has steps done when START (every UAV
+// ready) comes, and the run is still `wingman sim`'s, byte for byte.
+TEST(Distributed, LockstepAgentsFlyBeforeTheLastStartsAndTheRunIsUnchanged) {
+  const fs::path dir = temp_dir("rolling");
+  const std::string rid = run_id("rolling"), bin = fs::path(kWingman).parent_path().string();
+  const std::vector<std::string> common = {"--scenario", (kSource / "scenarios/chain5.yaml").string(),
+                                           "--domain", "78", "--run", rid, "--discovery", "simple",
+                                           "--start-timeout", "60", "--stall-timeout", "60"};
+  auto with = [&](std::vector<std::string> v, const std::vector<std::string>& more) {
+    v.insert(v.end(), common.begin(), common.end());
+    v.insert(v.end(), more.begin(), more.end());
+    return v;
+  };
+  const int monitor = wingman::util::spawn(
+      with({bin + "/wingman-monitor"}, {"--out", (dir / "run").string(), "--plain"}), (dir / "monitor.out").string());
+  std::vector<int> agents;
+  const auto start = [&](const std::string& uav) {
+    agents.push_back(wingman::util::spawn(with({bin + "/wingman-agent"}, {"--uav", uav}), (dir / (uav + ".log")).string()));
+  };
+  for (const char* uav : {"lead", "uav1", "uav2", "uav3"}) start(uav);
+  // The lead is ready once uav1 and the monitor match; uav3 only once uav4 exists.
+  const bool lead_ready = wait_for_text(dir / "lead.log", "ready:", std::chrono::seconds(60));
+  if (lead_ready) std::this_thread::sleep_for(std::chrono::seconds(1));
+  start("uav4");
+  const auto st = wait_or_kill(monitor, std::chrono::seconds(120));
+  for (int pid : agents) wait_or_kill(pid, std::chrono::seconds(30));
+  const std::string lead = read(dir / "lead.log");
+  ASSERT_TRUE(lead_ready) << lead;
+  ASSERT_TRUE(st && WIFEXITED(*st)) << read(dir / "monitor.out");
+  EXPECT_EQ(WEXITSTATUS(*st), 0) << read(dir / "monitor.out");
+  const std::string said = "every UAV is ready (START), ";
+  const auto at = lead.find(said);
+  ASSERT_NE(at, std::string::npos) << lead;
+  EXPECT_GT(std::strtoll(lead.c_str() + at + said.size(), nullptr, 10), 0) << lead;
+  EXPECT_TRUE(read(dir / "run/trajectory.csv") == sim_trajectory("scenarios/chain5.yaml", dir))
+      << "trajectories differ";
+  EXPECT_TRUE(processes_with({"--run", rid}).empty());
   remove_if_passed(dir);
 }
 

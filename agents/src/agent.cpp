@@ -145,7 +145,12 @@ struct Agent::Impl {
                    leader_ ? ", leaders matched: " + std::to_string(model_->candidates(index_).size())
                            : "",
                    usage_so_far());
-      wait_start();
+      // Lockstep begins as soon as we are ready: the data decide the order of every step (we
+      // wait for our leader's samples and our readers' credits), so when a UAV starts changes no
+      // value, and the first UAVs fly while the last are still starting. START (every UAV
+      // ready) only says that the formation is complete. Realtime waits for it: the formation
+      // shares one wall-clock start.
+      if (o_.clock == Clock::kRealtime) wait_start();
       publish_status(status_, o_.uav, msg::AGENT_RUNNING, -1);
       const auto t0 = Clock_t::now();
       if (o_.clock == Clock::kLockstep)
@@ -200,6 +205,8 @@ struct Agent::Impl {
         continue;
       }
       if (c.command() == msg::RUN_STOP) throw Stopped("stopped: " + c.reason().to_string());
+      if (c.command() == msg::RUN_START && !started_ && o_.clock == Clock::kLockstep)
+        spdlog::info("every UAV is ready (START), {} of our steps done", through_ + 1);
       if (c.command() == msg::RUN_START) started_ = true;
       if (c.command() == msg::RUN_LOST) lost_notice(c.uav().to_string(), c.reason().to_string());
     }
@@ -251,6 +258,13 @@ struct Agent::Impl {
     }
   }
 
+  /// How long a wait for our peers may last: --stall-timeout once the formation is complete
+  /// (START); before that (lockstep starts at once) a peer may still be starting, and the
+  /// monitor fails the run after --start-timeout if one never is.
+  std::chrono::seconds patience() const {
+    return started_ ? o_.stall_timeout : o_.start_timeout + o_.stall_timeout;
+  }
+
   void wait_start() {
     const auto deadline = Clock_t::now() + o_.start_timeout;
     while (!started_) {
@@ -290,7 +304,7 @@ struct Agent::Impl {
   void flush(bool final = false) {
     if (through_ != last_step_) {
       const std::int64_t last = through_;
-      const auto deadline = Clock_t::now() + o_.stall_timeout;
+      const auto deadline = Clock_t::now() + patience();
       if (!consumed_r_.empty()) {
         while (last - slowest_reader() > window_) {
           check_stop();
@@ -298,7 +312,7 @@ struct Agent::Impl {
             std::string lagging;
             for (const auto& [r, k] : consumed_)
               if (!gone(r) && last - k > window_) lagging += (lagging.empty() ? "" : ", ") + r + " (step " + std::to_string(k) + ")";
-            throw Failure(fmt::format("readers took no samples for {} s: {}", o_.stall_timeout.count(), lagging));
+            throw Failure(fmt::format("readers took no samples for {} s: {}", patience().count(), lagging));
           }
           notifier_.wait_for(kIdleWait);
         }
@@ -355,12 +369,12 @@ struct Agent::Impl {
   template <class Msg>
   void write(dds::DataWriter* w, Msg& m, std::int64_t last) {
     if (!w) return;
-    const auto deadline = Clock_t::now() + o_.stall_timeout;
+    const auto deadline = Clock_t::now() + patience();
     while (!w->write(&m)) {  // write blocks up to 100 ms when the history is full
       check_stop();
       if (Clock_t::now() > deadline)
         throw Failure(fmt::format("no subscriber took samples for {} s (step {})",
-                                  o_.stall_timeout.count(), last));
+                                  patience().count(), last));
     }
   }
 
@@ -422,7 +436,7 @@ struct Agent::Impl {
         leader_->poll(k);
         if (!leader_->at(l, k)) {
           flush();  // never wait for input while holding output others may need
-          leader_->wait(l, k, [&] { return model_->lost(l) || model_->leader(index_) != l; });
+          leader_->wait(l, k, patience(), [&] { return model_->lost(l) || model_->leader(index_) != l; });
           if (model_->lost(l) || model_->leader(index_) != l) continue;  // decided again
         }
       }

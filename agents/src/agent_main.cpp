@@ -12,6 +12,7 @@
 #include <spdlog/spdlog.h>
 
 #include <cstring>
+#include <memory>
 
 #include "wingman/agents/agent.h"
 #include "wingman/agents/dds.h"
@@ -22,11 +23,24 @@
 
 namespace {
 
+/// The command line: the options and the CLI11 parser that fills them.
+struct CommandLine {
+  wingman::agents::AgentOptions o;
+  CLI::App app{"wingman-agent: one UAV of a wingman formation, over DDS"};
+  CommandLine() { wingman::agents::add_agent_options(app, o); }
+};
+
+/// The fork server's, built before it forks: each child parses its own arguments with its copy.
+/// Building the parser (some 60 options) was 3 - 4 ms of a child's start, and children start one
+/// after another (BENCHMARKS.md, "Rolling start"; the whole start gained less: the child's first
+/// touches of its memory moved to later steps).
+std::unique_ptr<CommandLine> g_prepared;
+
 [[noreturn]] void agent_main(int argc, char** argv) {
   using namespace wingman::agents;
-  AgentOptions o;
-  CLI::App app{"wingman-agent: one UAV of a wingman formation, over DDS"};
-  add_agent_options(app, o);
+  std::unique_ptr<CommandLine> cl = g_prepared ? std::move(g_prepared) : std::make_unique<CommandLine>();
+  AgentOptions& o = cl->o;
+  CLI::App& app = cl->app;
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -55,6 +69,7 @@ int main(int argc, char** argv) {
   if (argc > 1 && std::strcmp(argv[1], "--fork-server") == 0) {
     if (argc > 4 && std::strcmp(argv[3], "--preload") == 0) wingman::agents::preload_scenario(argv[4]);
     wingman::agents::warm_up_for_forks();
+    g_prepared = std::make_unique<CommandLine>();
     return wingman::util::serve_forks(argc, argv, [](int ac, char** av) -> int { agent_main(ac, av); });
   }
   agent_main(argc, argv);

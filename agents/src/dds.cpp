@@ -275,6 +275,17 @@ DomainParticipantQos participant_qos(const DdsOptions& o, const std::string& nam
     server.metatrafficUnicastLocatorList.push_back(loc);
     dc.m_DiscoveryServers.push_back(server);
     dc.discoveryServer_client_syncperiod = kServerSync;  // until the server has our DATA(p)
+    // With an id of ours (the launcher's numbering), unicast only, as with static discovery: no
+    // one sends a client multicast, and Fast DDS's default multicast locator cost every
+    // participant a socket, a group membership and a receive thread. Without one, Fast DDS's
+    // defaults, which move to a free port when the default one is taken.
+    if (o.participant_id >= 0) {
+      auto& b = q.wire_protocol().builtin;
+      b.metatrafficMulticastLocatorList.clear();
+      eprosima::fastrtps::rtps::Locator_t any;  // UDPv4, every interface, port from the id
+      any.kind = LOCATOR_KIND_UDPv4;
+      b.metatrafficUnicastLocatorList.push_back(any);
+    }
   }
   if (o.transport == "udp") {
     q.transport().use_builtin_transports = false;

@@ -166,10 +166,11 @@ void LeaderInput::poll(std::int64_t k) {
     }
 }
 
-void LeaderInput::wait(topology::UavIndex c, std::int64_t k, const std::function<bool()>& moot) {
+void LeaderInput::wait(topology::UavIndex c, std::int64_t k, std::chrono::seconds patience,
+                       const std::function<bool()>& moot) {
   Source* src = find(c);
   if (!src) throw Failure(fmt::format("internal: no subscription to UAV {}", s_.formation.uav(c).id));
-  const auto deadline = Clock_t::now() + o_.stall_timeout;
+  const auto deadline = Clock_t::now() + patience;
   for (;;) {
     while (src->taken < k && take(*src)) {
     }
@@ -178,7 +179,7 @@ void LeaderInput::wait(topology::UavIndex c, std::int64_t k, const std::function
     if (moot()) return;
     if (Clock_t::now() > deadline)
       throw Failure(fmt::format("no sample from UAV {} for {} s (waiting for step {})", src->id,
-                                o_.stall_timeout.count(), k));
+                                patience.count(), k));
     notifier_.wait_for(kIdleWait);
   }
 }

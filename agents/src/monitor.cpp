@@ -215,7 +215,11 @@ struct Monitor::Impl {
       for (topology::UavIndex i = 0; i < s_.formation.size(); ++i) {
         dds::SubscriptionMatchedStatus m;
         readers_[i]->get_subscription_matched_status(m);
-        if (state_[i] != msg::AGENT_READY || m.current_count < 1)
+        // In lockstep an agent starts once it is ready: running, done or lost (as planned)
+        // count as ready too.
+        const bool up = state_[i] == msg::AGENT_READY || state_[i] == msg::AGENT_RUNNING ||
+                        state_[i] == msg::AGENT_DONE || state_[i] == msg::AGENT_LOST;
+        if (!up || m.current_count < 1)
           missing.push_back(s_.formation.uav(i).id + (seen_[i] ? " (" + to_string(state_[i]) + ")"
                                                                : " (never appeared)"));
       }

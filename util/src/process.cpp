@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <stdexcept>
 
@@ -163,6 +164,14 @@ int spawn(const std::vector<std::string>& argv, const std::string& log_path) {
     if (log_fd >= 0) ::close(log_fd);
     throw;
   }
+}
+
+void huge_pages_for_children() {
+  const char* old = std::getenv("GLIBC_TUNABLES");
+  std::string v = old ? old : "";
+  if (v.find("glibc.malloc.hugetlb") != std::string::npos) return;
+  v += (v.empty() ? "" : ":") + std::string("glibc.malloc.hugetlb=1");
+  ::setenv("GLIBC_TUNABLES", v.c_str(), 1);
 }
 
 std::string describe_exit(int status) {

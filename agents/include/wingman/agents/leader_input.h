@@ -44,8 +44,9 @@ class LeaderInput {
   /// Lockstep: takes what DDS holds of every source, up to (at least) step k; never waits.
   void poll(std::int64_t k);
   /// Lockstep: waits until source c's sample of step k is here, or `moot()` says it is no longer
-  /// needed. Failure after --stall-timeout without a sample.
-  void wait(topology::UavIndex c, std::int64_t k, const std::function<bool()>& moot);
+  /// needed. Failure after `patience` without a sample.
+  void wait(topology::UavIndex c, std::int64_t k, std::chrono::seconds patience,
+            const std::function<bool()>& moot);
   /// Realtime: takes every message DDS holds of every source and reports each step to `model`.
   /// `own` is this UAV's step (a sample more than kMaxAhead beyond it is dropped).
   void poll_realtime(sim::LinkModel& model, std::int64_t own);

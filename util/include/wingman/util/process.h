@@ -29,6 +29,14 @@ ProcessResult run_process(const std::vector<std::string>& argv, const std::strin
 /// reaps it. Throws std::runtime_error naming the program and the cause when it cannot start.
 int spawn(const std::vector<std::string>& argv, const std::string& log_path);
 
+/// Makes the programs this process starts from now on back their malloc heaps with transparent
+/// huge pages: adds glibc.malloc.hugetlb=1 to GLIBC_TUNABLES in our environment (tunables are
+/// read when a program starts; a hugetlb setting the user made is kept). `wingman run` calls it
+/// for its monitor, fork server and agents: fewer page faults (10 - 12 us each in this project's
+/// VMs) in their DDS buffers, ~3 % less CPU (BENCHMARKS.md, "Rolling start"). Call it before
+/// any thread exists (setenv).
+void huge_pages_for_children();
+
 /// Text for a waitpid() status: "exited with code 2", "killed by signal 9 (Killed)".
 std::string describe_exit(int status);
 
