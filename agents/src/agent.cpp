@@ -128,8 +128,8 @@ struct Agent::Impl {
     if (o.clock == Clock::kLockstep) {
       // One credit topic per reader of our samples: every candidate follower (nominal, backup,
       // switch target, grandparent) and the monitor.
-      for (auto j : readers_) consumed_[s_.formation.uav(j).id] = -1;
-      consumed_[kMonitorReader] = -1;
+      for (auto j : readers_) consumed_[s_.formation.uav(j).id] = kNotMatched;
+      consumed_[kMonitorReader] = kNotMatched;
       for (const auto& [r, k] : consumed_)
         consumed_r_.emplace_back(r, dds_->consumed_reader(o.uav, r, &notifier_));
       window_ = static_cast<std::int64_t>(kLockstepWindow * batch_);
@@ -140,6 +140,7 @@ struct Agent::Impl {
     try {
       publish_status(status_, o_.uav, msg::AGENT_STARTING, -1);
       wait_ready();
+      if (leader_) leader_->hello();
       publish_status(status_, o_.uav, msg::AGENT_READY, -1);
       spdlog::info("ready: {} reader(s) of our samples and the monitor matched{} ({})", followers_,
                    leader_ ? ", leaders matched: " + std::to_string(model_->candidates(index_).size())
@@ -306,12 +307,14 @@ struct Agent::Impl {
       const std::int64_t last = through_;
       const auto deadline = Clock_t::now() + patience();
       if (!consumed_r_.empty()) {
-        while (last - slowest_reader() > window_) {
+        // Nothing before every reader has said hello (its side matched: CreditReporter).
+        for (std::int64_t m = slowest_reader(); m == kNotMatched || last - m > window_; m = slowest_reader()) {
           check_stop();
           if (Clock_t::now() > deadline) {
             std::string lagging;
             for (const auto& [r, k] : consumed_)
-              if (!gone(r) && last - k > window_) lagging += (lagging.empty() ? "" : ", ") + r + " (step " + std::to_string(k) + ")";
+              if (!gone(r) && (k == kNotMatched || last - k > window_))
+                lagging += (lagging.empty() ? "" : ", ") + r + (k == kNotMatched ? " (not matched)" : " (step " + std::to_string(k) + ")");
             throw Failure(fmt::format("readers took no samples for {} s: {}", patience().count(), lagging));
           }
           notifier_.wait_for(kIdleWait);

@@ -254,6 +254,11 @@ void LeaderInput::trim(std::int64_t from) {
   }
 }
 
+void LeaderInput::hello() {
+  for (auto& src : sources_)
+    if (src->credits) src->credits->hello();
+}
+
 void LeaderInput::finish() {
   for (auto& src : sources_)
     if (src->credits && src->taken >= 0) src->credits->finish(src->taken);

@@ -219,6 +219,9 @@ struct Monitor::Impl {
         // count as ready too.
         const bool up = state_[i] == msg::AGENT_READY || state_[i] == msg::AGENT_RUNNING ||
                         state_[i] == msg::AGENT_DONE || state_[i] == msg::AGENT_LOST;
+        // Lockstep: our side of its records matched, we say hello (an agent writes nothing
+        // before every reader of its has, CreditReporter).
+        if (m.current_count >= 1 && !credits_.empty()) credits_[i].hello();
         if (!up || m.current_count < 1)
           missing.push_back(s_.formation.uav(i).id + (seen_[i] ? " (" + to_string(state_[i]) + ")"
                                                                : " (never appeared)"));

@@ -252,11 +252,17 @@ inline constexpr int kLockstepWindow = 8;
 /// producer: a producer with batch B waits only while its next message would end more than
 /// kLockstepWindow * B steps past the credit, i.e. while more than 7B steps it sent are
 /// uncredited; a reader credits at 4B, so it has credited all it has taken by then.
+/// Before its first credit a reader says hello (a credit of step -1) once its reader of the
+/// samples has matched their writer: a producer writes nothing until every reader has, because
+/// a VOLATILE sample written before the reader's side matched never reaches it (agents fly as
+/// soon as they are ready, and a reader may match later than its writer does).
 class CreditReporter {
  public:
   /// `w` null: no credits (realtime).
   CreditReporter(dds::DataWriter* w, std::string reader, std::string uav, std::int64_t last_step)
       : w_(w), reader_(std::move(reader)), uav_(std::move(uav)), last_step_(last_step) {}
+  /// The reader's side has matched the writer: publishes step -1 (once, before any credit).
+  void hello();
   /// The reader has taken every step up to `through`; the message it took held `batch` steps.
   void taken(std::int64_t through, std::size_t batch);
   /// The reader leaves (a lost UAV): credits everything it took, at once.
@@ -267,7 +273,10 @@ class CreditReporter {
   std::string reader_, uav_;
   std::int64_t last_step_;
   std::int64_t credited_ = -1;
+  bool hello_ = false;
 };
+/// A producer's value for a reader that has not said hello yet.
+inline constexpr std::int64_t kNotMatched = -2;
 
 /// Converts between core samples and the flat per-step blocks of the IDL messages (layout:
 /// idl/wingman.idl); the one place that knows both.

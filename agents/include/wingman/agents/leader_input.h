@@ -63,6 +63,9 @@ class LeaderInput {
   void trim(std::int64_t from);
   /// Before this agent leaves: credits everything taken, so that no producer waits for it.
   void finish();
+  /// Lockstep, once every source is matched (unmatched() empty): says hello to each source's
+  /// producer (CreditReporter::hello), which writes nothing before it hears from every reader.
+  void hello();
 
  private:
   struct Source;
