@@ -136,11 +136,6 @@ DataWriterQos stream_writer_qos(Clock clock, Stream stream) {
   stream_qos(q, clock, stream);
   q.reliability().max_blocking_time = Duration_t(0, 100'000'000);  // 100 ms, then retry
   q.reliable_writer_qos().times.heartbeatPeriod = kStreamHeartbeat;
-  // Lockstep: no heartbeat piggybacked on the data (Fast DDS adds one about every message of
-  // 160 KB, and each reader answers it with an ACKNACK: two more datagrams and wake-ups per
-  // message and reader); the periodic heartbeat frees acknowledged samples soon enough, the
-  // credits bound what is in flight. 5 % less CPU per agent (BENCHMARKS.md, "Rolling start").
-  if (clock == Clock::kLockstep) q.reliable_writer_qos().disable_heartbeat_piggyback = true;
   q.publish_mode().kind = SYNCHRONOUS_PUBLISH_MODE;
   return q;
 }
