@@ -305,7 +305,8 @@ struct Agent::Impl {
   void flush(bool final = false) {
     if (through_ != last_step_) {
       const std::int64_t last = through_;
-      const auto deadline = Clock_t::now() + patience();
+      const auto patient = patience();  // fixed for this wait (START may come during it)
+      const auto deadline = Clock_t::now() + patient;
       if (!consumed_r_.empty()) {
         // Nothing before every reader has said hello (its side matched: CreditReporter).
         for (std::int64_t m = slowest_reader(); m == kNotMatched || last - m > window_; m = slowest_reader()) {
@@ -315,7 +316,7 @@ struct Agent::Impl {
             for (const auto& [r, k] : consumed_)
               if (!gone(r) && (k == kNotMatched || last - k > window_))
                 lagging += (lagging.empty() ? "" : ", ") + r + (k == kNotMatched ? " (not matched)" : " (step " + std::to_string(k) + ")");
-            throw Failure(fmt::format("readers took no samples for {} s: {}", patience().count(), lagging));
+            throw Failure(fmt::format("readers took no samples for {} s: {}", patient.count(), lagging));
           }
           notifier_.wait_for(kIdleWait);
         }
@@ -372,12 +373,13 @@ struct Agent::Impl {
   template <class Msg>
   void write(dds::DataWriter* w, Msg& m, std::int64_t last) {
     if (!w) return;
-    const auto deadline = Clock_t::now() + patience();
+    const auto patient = patience();
+    const auto deadline = Clock_t::now() + patient;
     while (!w->write(&m)) {  // write blocks up to 100 ms when the history is full
       check_stop();
       if (Clock_t::now() > deadline)
         throw Failure(fmt::format("no subscriber took samples for {} s (step {})",
-                                  patience().count(), last));
+                                  patient.count(), last));
     }
   }
 

@@ -203,6 +203,17 @@ std::uint32_t discovery_port(int domain, int id, const std::string& who) {
   return static_cast<std::uint32_t>(port);
 }
 
+/// Discovery by unicast only: metatraffic on every interface at the port the participant id
+/// gives, and no multicast locator (a non-empty unicast list and an empty multicast one keep
+/// Fast DDS from adding its defaults).
+void unicast_metatraffic_only(DomainParticipantQos& q) {
+  auto& b = q.wire_protocol().builtin;
+  b.metatrafficMulticastLocatorList.clear();
+  eprosima::fastrtps::rtps::Locator_t any;  // UDPv4, every interface, port from the id
+  any.kind = LOCATOR_KIND_UDPv4;
+  b.metatrafficUnicastLocatorList.push_back(any);
+}
+
 DomainParticipantQos participant_qos(const DdsOptions& o, const std::string& name) {
   DomainParticipantQos q = PARTICIPANT_QOS_DEFAULT;
   q.name(name);
@@ -239,11 +250,8 @@ DomainParticipantQos participant_qos(const DdsOptions& o, const std::string& nam
     // degree) participants, exchanges endpoints with those only, and only the monitor and the launcher meet N.
     if (!o.discovery_server.empty())
       throw std::invalid_argument("static discovery and --discovery-server exclude each other");
+    unicast_metatraffic_only(q);
     auto& b = q.wire_protocol().builtin;
-    b.metatrafficMulticastLocatorList.clear();
-    eprosima::fastrtps::rtps::Locator_t any;  // UDPv4, every interface, port from the id
-    any.kind = LOCATOR_KIND_UDPv4;
-    b.metatrafficUnicastLocatorList.push_back(any);
     // A lost announcement (a peer not up yet, a socket buffer full under load) is repaired by
     // the next periodic one: every second here, not every 5 s (seen: paper pairs ready after
     // 6.9 s instead of 1 s on a loaded host). Unicast to a handful of peers, so cheap; the first
@@ -279,13 +287,7 @@ DomainParticipantQos participant_qos(const DdsOptions& o, const std::string& nam
     // one sends a client multicast, and Fast DDS's default multicast locator cost every
     // participant a socket, a group membership and a receive thread. Without one, Fast DDS's
     // defaults, which move to a free port when the default one is taken.
-    if (o.participant_id >= 0) {
-      auto& b = q.wire_protocol().builtin;
-      b.metatrafficMulticastLocatorList.clear();
-      eprosima::fastrtps::rtps::Locator_t any;  // UDPv4, every interface, port from the id
-      any.kind = LOCATOR_KIND_UDPv4;
-      b.metatrafficUnicastLocatorList.push_back(any);
-    }
+    if (o.participant_id >= 0) unicast_metatraffic_only(q);
   }
   if (o.transport == "udp") {
     q.transport().use_builtin_transports = false;
