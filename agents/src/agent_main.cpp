@@ -65,7 +65,7 @@ std::unique_ptr<CommandLine> g_prepared;
 }  // namespace
 
 int main(int argc, char** argv) {
-  wingman::agents::keep_freed_memory();
+  wingman::agents::tune_malloc();
   if (argc > 1 && std::strcmp(argv[1], "--fork-server") == 0) {
     if (argc > 4 && std::strcmp(argv[3], "--preload") == 0) wingman::agents::preload_scenario(argv[4]);
     wingman::agents::warm_up_for_forks();

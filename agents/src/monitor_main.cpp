@@ -14,7 +14,7 @@
 
 int main(int argc, char** argv) {
   using namespace wingman::agents;
-  keep_freed_memory();
+  tune_malloc();
   AgentOptions o;
   CLI::App app{"wingman-monitor: watch a wingman formation converge, over DDS"};
   add_monitor_options(app, o);

@@ -19,10 +19,11 @@ void stop_on_signals() {
   std::signal(SIGTERM, on_signal);
 }
 
-void keep_freed_memory() {
+void tune_malloc() {
   // Both set explicitly: setting either turns malloc's dynamic adjustment of both off.
   ::mallopt(M_MMAP_THRESHOLD, 32 << 20);  // [bytes] only blocks of 32 MiB or more are mmap'd
   ::mallopt(M_TRIM_THRESHOLD, 256 << 20); // [bytes] the heap's top is trimmed beyond 256 MiB
+  ::mallopt(M_ARENA_MAX, 1);              // every thread allocates from the main heap
 }
 
 }  // namespace wingman::agents

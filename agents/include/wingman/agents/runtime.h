@@ -22,13 +22,22 @@ bool stop_requested() noexcept;
 /// Installs SIGINT and SIGTERM handlers that call request_stop().
 void stop_on_signals();
 
-/// Tells glibc's malloc to keep freed memory in the process: no trimming of the heap's top, and
-/// no mmap for large blocks (a 160 KB sample buffer was an mmap, 40 first-touch page faults and
-/// a munmap each time, until malloc's dynamic threshold moved; freed heap tops were given back
-/// and faulted in again). A page fault costs ~10 us of system time in this project's VMs; an
-/// agent's RSS is bounded by its peak use anyway. Call it first in main (the fork server's
-/// children inherit it). BENCHMARKS.md, "Page faults, the Discovery Server's period, gettid".
-void keep_freed_memory();
+/// Tells glibc's malloc to fault in as few pages as it can. A page fault costs 10 - 19 us in this
+/// project's VMs (a first touch 10 - 13, a copy-on-write in a forked child 14 - 19), about a
+/// sixth of an agent's CPU before this (BENCHMARKS.md, "One malloc arena"). So:
+/// - freed memory stays in the process: no trimming of the heap's top, and no mmap for large
+///   blocks (a 160 KB sample buffer was an mmap, 40 first-touch page faults and a munmap each
+///   time, until malloc's dynamic threshold moved; freed heap tops were given back and faulted
+///   in again; "Page faults, the Discovery Server's period, gettid");
+/// - one arena: every thread allocates from the main heap. By default each of Fast DDS's
+///   threads that allocates gets an arena of its own (a fresh 64 MiB mapping it faults in page
+///   by page), and a sample buffer that a receive thread allocated and the main thread frees
+///   goes back to the receive thread's arena. One arena halved an agent's page faults and took
+///   ~10 % of its CPU; the few allocations per message do not contend (small ones come from
+///   each thread's tcache).
+/// An agent's RSS stays bounded by its peak use. Call it first in main, before any thread
+/// exists (the fork server's children inherit it).
+void tune_malloc();
 
 /// A failure that ends the run; the agent publishes it as its FAILED status with this reason,
 /// the monitor reports it as the run's error.
