@@ -11,3 +11,8 @@ wingman_warnings(wingman_bench)
 add_executable(wingman_dds_floor dds_floor.cpp)
 target_link_libraries(wingman_dds_floor PRIVATE wingman::dds wingman::util)
 wingman_warnings(wingman_dds_floor)
+
+# wingman_vm_costs: what this machine's kernel charges for a page fault, a populated page, a
+# timer wake-up and a system call (bench/formation.sh prints it; BENCHMARKS.md "One malloc arena").
+add_executable(wingman_vm_costs vm_costs.cpp)
+wingman_warnings(wingman_vm_costs)

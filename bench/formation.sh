@@ -2,7 +2,8 @@
 # bench/formation.sh: every distributed figure of BENCHMARKS.md in one run.
 #
 #  1. the floor: Fast DDS one-way latency and throughput between two processes for wingman's
-#     sample type, on wingman's own DDS layer (wingman_dds_floor), shared memory and UDP;
+#     sample type, on wingman's own DDS layer (wingman_dds_floor), shared memory and UDP, and
+#     what this machine's kernel charges for a page fault and a wake-up (wingman_vm_costs);
 #  2. `wingman sim` and `wingman run` (lockstep, 60 s at dt = 1 ms) on the paper pair, the 15-UAV
 #     tree of scenarios/ and generated 50-, 100- and 200-UAV binary trees (`wingman topology generate`
 #     plus a templated scenario whose "*" entry stands for every follower): wall time (start-up
@@ -43,6 +44,11 @@ echo "## Floor (wingman_dds_floor, 2 processes)"
 "$bin/wingman_dds_floor" --domain "$domain" --transport shm
 "$bin/wingman_dds_floor" --domain "$domain" --transport udp
 echo
+if [ -x "$bin/wingman_vm_costs" ]; then  # (absent from builds before it)
+  echo "## Machine (wingman_vm_costs)"
+  "$bin/wingman_vm_costs"
+  echo
+fi
 fi
 
 # Scenarios, 60 s each. A generated tree: every follower starts off its leader, has its own
