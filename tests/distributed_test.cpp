@@ -452,7 +452,8 @@ TEST(Faults, ScheduledLossEndsTheAgentProcess) {
 
 // Realtime: kill -9 a random non-lead agent of the 15-UAV tree in mid-run. The run completes
 // (exit code 3: a UAV lost without a plan), the victim's followers re-parent onto its leader
-// (policy grandparent), and the events are in summary.json.
+// (policy grandparent), having subscribed to it only then (a standby source, LeaderInput), and
+// the events are in summary.json.
 TEST(Faults, KillingARandomAgentInRealtimeReparentsItsFollowers) {
   const fs::path dir = temp_dir("rtkill");
   const fs::path out = dir / "launcher.out";
@@ -486,6 +487,10 @@ TEST(Faults, KillingARandomAgentInRealtimeReparentsItsFollowers) {
   EXPECT_NE(js.find("\"kind\": \"lost\",\n      \"uav\": \"" + victim + "\""), std::string::npos) << js;
   for (const char* tail : {"1", "2"}) {
     const std::string child = victim + tail;
+    const std::string log = read(dir / "run/logs" / (child + ".log"));
+    EXPECT_NE(log.find("subscribed to standby leader " + parent + " (leader " + victim + " lost)"),
+              std::string::npos)
+        << log;
     EXPECT_NE(js.find("\"kind\": \"switch\",\n      \"uav\": \"" + child + "\",\n      \"from\": \"" +
                       victim + "\",\n      \"to\": \"" + parent + "\""),
               std::string::npos)

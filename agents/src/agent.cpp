@@ -99,12 +99,15 @@ struct Agent::Impl {
     }
     model_ = std::make_unique<sim::LinkModel>(s_, mode);
     // Our readers: every follower that may take samples from us (nominal, backup, switch,
-    // grandparent), and the monitor.
+    // grandparent), and the monitor. READY waits for those that subscribe from the start; a
+    // standby one subscribes when it needs us (LeaderInput).
     for (topology::UavIndex j = 0; j < s_.formation.size(); ++j) {
       const auto& c = model_->candidates(j);
-      if (std::find(c.begin(), c.end(), index_) != c.end()) readers_.push_back(j);
+      if (std::find(c.begin(), c.end(), index_) == c.end()) continue;
+      readers_.push_back(j);
+      const auto sb = standby(j);
+      if (std::find(sb.begin(), sb.end(), index_) == sb.end()) ++followers_;
     }
-    followers_ = static_cast<int>(readers_.size());
     batch_ = lockstep_batch(codec_, s_.record_every, o.batch);
     // Static discovery meets exactly these: whom we may read from and who may read from us.
     std::vector<std::string> peers;
@@ -123,7 +126,7 @@ struct Agent::Impl {
     rec_.stride(codec_.stride());
     if (tu.leader)
       leader_ = std::make_unique<LeaderInput>(*dds_, o_, s_, codec_, index_,
-                                              model_->candidates(index_), notifier_,
+                                              model_->candidates(index_), standby(index_), notifier_,
                                               [this] { check_stop(); }, boundary_);
     if (o.clock == Clock::kLockstep) {
       // One credit topic per reader of our samples: every candidate follower (nominal, backup,
@@ -545,6 +548,20 @@ struct Agent::Impl {
       check_stop();
     }
     flush(true);
+  }
+
+  /// Follower j's standby sources: realtime, in a formation without faults configured, the
+  /// grandparent it may fall back on (sim::LinkModel::Mode::grandparent_always) is subscribed to
+  /// only when j's leader is lost or silent: every source costs its follower a
+  /// delivery per publish period, and its producer a send (BENCHMARKS.md, "Standby
+  /// grandparents"). Empty otherwise.
+  std::vector<topology::UavIndex> standby(topology::UavIndex j) const {
+    std::vector<topology::UavIndex> out;
+    if (o_.clock != Clock::kRealtime) return out;
+    const auto eager = scenario::leader_candidates(s_, j, false);
+    for (auto c : model_->candidates(j))
+      if (std::find(eager.begin(), eager.end(), c) == eager.end()) out.push_back(c);
+    return out;
   }
 
   /// How far back the sample buffers reach: a reference changes only to a sample at most the

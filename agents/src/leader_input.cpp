@@ -2,6 +2,7 @@
 
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <spdlog/fmt/fmt.h>
+#include <spdlog/spdlog.h>
 
 #include <algorithm>
 
@@ -19,7 +20,7 @@ struct LeaderInput::Source {
   topology::UavIndex index = 0;
   std::string id;
   std::string topic;                        ///< wingman/sample/<id>
-  dds::DataReader* reader = nullptr;
+  dds::DataReader* reader = nullptr;        ///< null: a standby source not subscribed to yet
   std::unique_ptr<CreditReporter> credits;  ///< lockstep
   /// Realtime: the samples taken, decoded (steps increasing, gaps where messages were lost).
   core::RingQueue<core::Sample> samples;
@@ -44,9 +45,10 @@ struct LeaderInput::Source {
 
 LeaderInput::LeaderInput(Dds& dds, const AgentOptions& o, const scenario::Scenario& s,
                          const SampleCodec& codec, topology::UavIndex me,
-                         const std::vector<topology::UavIndex>& sources, Notifier& notifier,
+                         const std::vector<topology::UavIndex>& sources,
+                         const std::vector<topology::UavIndex>& standby, Notifier& notifier,
                          std::function<void()> check_stop, Boundary& boundary)
-    : o_(o), s_(s), codec_(codec), me_(me), notifier_(notifier), check_stop_(std::move(check_stop)),
+    : dds_(dds), o_(o), s_(s), codec_(codec), me_(me), notifier_(notifier), check_stop_(std::move(check_stop)),
       boundary_(boundary), expect_{&codec, s.dt, s.steps} {
   const std::string& my_id = s.formation.uav(me).id;
   for (auto c : sources) {
@@ -54,7 +56,8 @@ LeaderInput::LeaderInput(Dds& dds, const AgentOptions& o, const scenario::Scenar
     src->index = c;
     src->id = s.formation.uav(c).id;
     src->topic = sample_topic(src->id);
-    src->reader = dds.sample_reader(src->id, o.clock, &notifier_);
+    const bool later = o.clock == Clock::kRealtime && std::find(standby.begin(), standby.end(), c) != standby.end();
+    if (!later) src->reader = dds.sample_reader(src->id, o.clock, &notifier_);
     // Our credits for c's samples, on our own topic wingman/consumed/<c>/<me> (only we may
     // write it; only c reads it).
     if (o.clock == Clock::kLockstep)
@@ -69,6 +72,7 @@ LeaderInput::~LeaderInput() = default;
 std::vector<std::string> LeaderInput::unmatched() const {
   std::vector<std::string> out;
   for (const auto& src : sources_) {
+    if (!src->reader) continue;  // standby, not subscribed to yet
     dds::SubscriptionMatchedStatus sub;
     src->reader->get_subscription_matched_status(sub);
     if (sub.current_count < 1) out.push_back(src->id);
@@ -97,6 +101,7 @@ Verdict LeaderInput::check_sequence(const Source& src, std::size_t n) const {
 }
 
 std::optional<std::size_t> LeaderInput::take_message(Source& src) {
+  if (!src.reader) return std::nullopt;  // standby, not subscribed to yet
   dds::SampleInfo info;
   for (;;) {  // bad messages are dropped here: the next one is tried
     if (src.reader->take_next_sample(&in_, &info) != ReturnCode_t::RETCODE_OK) return std::nullopt;
@@ -184,8 +189,24 @@ void LeaderInput::wait(topology::UavIndex c, std::int64_t k, std::chrono::second
   }
 }
 
+void LeaderInput::subscribe_standby(const std::string& why) {
+  standby_subscribed_ = true;
+  for (auto& src : sources_) {
+    if (src->reader) continue;
+    src->reader = dds_.sample_reader(src->id, o_.clock, &notifier_);
+    spdlog::info("subscribed to standby leader {} ({})", src->id, why);
+  }
+}
+
 void LeaderInput::poll_realtime(sim::LinkModel& model, std::int64_t own) {
   own_ = own;
+  if (!standby_subscribed_) {
+    const auto& nominal = s_.formation.uav(me_).leader;
+    if (nominal && model.lost(*nominal))
+      subscribe_standby("leader " + s_.formation.uav(*nominal).id + " lost");
+    else if (const auto used = model.sample_step(me_); used && own - *used > s_.faults.leader_timeout)
+      subscribe_standby("reference older than the leader timeout");
+  }
   for (auto& src : sources_)
     while (take_any(*src, &model)) {
     }

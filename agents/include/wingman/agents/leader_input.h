@@ -2,7 +2,9 @@
 //
 // A follower subscribes to every UAV it may ever take samples from (sim::LinkModel::candidates:
 // its nominal leader, its backups, the targets of its scheduled switches, a grandparent) and
-// keeps each one's recent samples. Which of them it flies on, and which step's sample, is the
+// keeps each one's recent samples. A standby source (realtime: the grandparent a follower of a
+// formation without faults configured falls back on if its leader dies) is subscribed to only
+// when it may be needed: its stream costs every period (BENCHMARKS.md, "Standby grandparents"). Which of them it flies on, and which step's sample, is the
 // link model's decision (the same rule `wingman sim` applies); this class only holds the data:
 // in lockstep every step of every source in order (taking no more than it needs, reporting
 // credits to each source on its own topic wingman/consumed/<source>/<me>), in realtime whatever
@@ -27,18 +29,22 @@ namespace wingman::agents {
 
 class LeaderInput {
  public:
-  /// Subscribes to each of `sources` (and, in lockstep, opens their credit topics). `check_stop`
-  /// throws Failure when the run must end; it is called in every wait, and may report a lost
-  /// UAV to the model (after which a wait for it gives up).
+  /// Subscribes to each of `sources` (and, in lockstep, opens their credit topics), except those
+  /// also in `standby` (realtime only): poll_realtime subscribes to them once this UAV's
+  /// nominal leader is lost or silent. `check_stop` throws Failure when
+  /// the run must end; it is called in every wait, and may report a lost UAV to the model
+  /// (after which a wait for it gives up).
   LeaderInput(Dds& dds, const AgentOptions& o, const scenario::Scenario& s,
               const SampleCodec& codec, topology::UavIndex me,
-              const std::vector<topology::UavIndex>& sources, Notifier& notifier,
+              const std::vector<topology::UavIndex>& sources,
+              const std::vector<topology::UavIndex>& standby, Notifier& notifier,
               std::function<void()> check_stop, Boundary& boundary);
   ~LeaderInput();
   LeaderInput(const LeaderInput&) = delete;
   LeaderInput& operator=(const LeaderInput&) = delete;
 
-  /// The ids of the sources whose writers are not matched yet (empty when all are).
+  /// The ids of the sources subscribed to whose writers are not matched yet (empty when all
+  /// are; a standby source not subscribed to yet is not waited for).
   std::vector<std::string> unmatched() const;
 
   /// Lockstep: takes what DDS holds of every source, up to (at least) step k; never waits.
@@ -48,7 +54,11 @@ class LeaderInput {
   void wait(topology::UavIndex c, std::int64_t k, std::chrono::seconds patience,
             const std::function<bool()>& moot);
   /// Realtime: takes every message DDS holds of every source and reports each step to `model`.
-  /// `own` is this UAV's step (a sample more than kMaxAhead beyond it is dropped).
+  /// `own` is this UAV's step (a sample more than kMaxAhead beyond it is dropped). Subscribes
+  /// to the standby sources first when the model says this UAV's nominal leader is lost, or
+  /// the sample it flies on is older than the leader timeout (a silent leader: the model looks
+  /// for a grandparent then; not on a merely stale one, which an overloaded machine makes
+  /// common: subscribing then adds load where there is too much).
   void poll_realtime(sim::LinkModel& model, std::int64_t own);
 
   /// The sample of step j of source c, or null when it is not held. In lockstep it is decoded
@@ -80,7 +90,10 @@ class LeaderInput {
   /// Lockstep: step j of `src` decoded into a scratch sample (null when not held).
   const core::Sample* decoded(const Source& src, std::int64_t j) const;
   bool take_any(Source& src, sim::LinkModel* model);
+  /// The standby sources are subscribed to from now on (once).
+  void subscribe_standby(const std::string& why);
 
+  Dds& dds_;
   const AgentOptions& o_;
   const scenario::Scenario& s_;
   const SampleCodec& codec_;
@@ -91,6 +104,7 @@ class LeaderInput {
   Expect expect_;
   std::int64_t own_ = 0;  ///< realtime: the reader's own step (for kMaxAhead)
   std::vector<std::unique_ptr<Source>> sources_;
+  bool standby_subscribed_ = false;
   msg::UavSamples in_;
   mutable std::array<core::Sample, 2> scratch_;  ///< lockstep: the last two decoded (see at)
   mutable const Source* scratch_of_ = nullptr;    ///< whose steps scratch_ holds
