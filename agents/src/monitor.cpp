@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <iostream>
+#include <thread>
 
 #include "wingman/agents/boundary.h"
 #include "wingman/agents/dds.h"
@@ -26,6 +27,13 @@ using eprosima::fastrtps::types::ReturnCode_t;
 const ReturnCode_t kOk = ReturnCode_t::RETCODE_OK;
 /// When this process started: "ready after" counts loading, DDS set-up and discovery.
 const Clock_t::time_point g_process_start = Clock_t::now();
+/// Realtime: with nothing complete to write, the monitor sleeps this long instead of waking at
+/// each record that arrives. Agents send records at most every 100 ms, 100 agents some 1,000
+/// messages a second: woken by each, the monitor polled its 100 readers up to a thousand times
+/// a second (in a 100-UAV 30 s run 4.5 - 4.6 CPU s with the sleep, 5.1 - 5.6 s without;
+/// BENCHMARKS.md "Standby grandparents"). It only delays rows that are written 100 ms late
+/// anyway; lockstep keeps waking at once (credits pace the agents).
+constexpr std::chrono::milliseconds kRealtimeBatch{10};
 }  // namespace
 
 struct Monitor::Impl {
@@ -454,7 +462,10 @@ struct Monitor::Impl {
           throw Failure("no progress for " + std::to_string(o_.stall_timeout.count()) +
                         " s; waiting for step " + std::to_string(k) + " of " + waiting);
         }
-        notifier_.wait_for(std::chrono::milliseconds(20));
+        if (o_.clock == Clock::kRealtime)
+          std::this_thread::sleep_for(kRealtimeBatch);  // see kRealtimeBatch
+        else
+          notifier_.wait_for(std::chrono::milliseconds(20));
       }
     }
     info.held_steps = held_;
