@@ -552,9 +552,9 @@ struct Agent::Impl {
 
   /// Follower j's standby sources: realtime, in a formation without faults configured, the
   /// grandparent it may fall back on (sim::LinkModel::Mode::grandparent_always) is subscribed to
-  /// only when j's leader is lost or silent: every source costs its follower a
-  /// delivery per publish period, and its producer a send (BENCHMARKS.md, "Standby
-  /// grandparents"). Empty otherwise.
+  /// only when j's leader is lost or silent: every source costs its follower a delivery per
+  /// publish period, and its producer a send (BENCHMARKS.md, "Standby grandparents"). Empty
+  /// otherwise.
   std::vector<topology::UavIndex> standby(topology::UavIndex j) const {
     std::vector<topology::UavIndex> out;
     if (o_.clock != Clock::kRealtime) return out;

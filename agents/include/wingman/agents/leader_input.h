@@ -4,8 +4,9 @@
 // its nominal leader, its backups, the targets of its scheduled switches, a grandparent) and
 // keeps each one's recent samples. A standby source (realtime: the grandparent a follower of a
 // formation without faults configured falls back on if its leader dies) is subscribed to only
-// when it may be needed: its stream costs every period (BENCHMARKS.md, "Standby grandparents"). Which of them it flies on, and which step's sample, is the
-// link model's decision (the same rule `wingman sim` applies); this class only holds the data:
+// when it may be needed: its stream costs every period (BENCHMARKS.md, "Standby
+// grandparents"). Which of them it flies on, and which step's sample, is the link model's
+// decision (the same rule `wingman sim` applies); this class only holds the data:
 // in lockstep every step of every source in order (taking no more than it needs, reporting
 // credits to each source on its own topic wingman/consumed/<source>/<me>), in realtime whatever
 // arrives (reported to the model as arrivals). Every message is checked at the boundary
@@ -31,9 +32,9 @@ class LeaderInput {
  public:
   /// Subscribes to each of `sources` (and, in lockstep, opens their credit topics), except those
   /// also in `standby` (realtime only): poll_realtime subscribes to them once this UAV's
-  /// nominal leader is lost or silent. `check_stop` throws Failure when
-  /// the run must end; it is called in every wait, and may report a lost UAV to the model
-  /// (after which a wait for it gives up).
+  /// nominal leader is lost or silent. `check_stop` throws Failure when the run must end; it is
+  /// called in every wait, and may report a lost UAV to the model (after which a wait for it
+  /// gives up).
   LeaderInput(Dds& dds, const AgentOptions& o, const scenario::Scenario& s,
               const SampleCodec& codec, topology::UavIndex me,
               const std::vector<topology::UavIndex>& sources,
