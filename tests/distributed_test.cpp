@@ -223,6 +223,34 @@ TEST(Distributed, RealtimeConvergesOnPaper) {
   remove_if_passed(dir);
 }
 
+// Realtime at ten times the pace with every step recorded: 1,000 recorded steps in each 100 ms
+// of wall time, more than one record message may hold (the IDL's 256). The agents send before
+// the bound would be passed, so the monitor drops nothing and writes every row. (Before, they
+// sent 1,100 steps a message; the monitor dropped them at the boundary and did not finish.)
+TEST(Distributed, RealtimeAtTenTimesThePaceKeepsRecordMessagesWithinTheirBound) {
+  const fs::path dir = temp_dir("rtbound");
+  std::string text = read(kSource / "scenarios/paper.yaml");
+  const std::string from = "topology: ../topology/";
+  text.replace(text.find(from), from.size(), "topology: " + (kSource / "topology").string() + "/");
+  text.replace(text.find("duration: 60 s"), 14, "duration: 10 s");
+  text.replace(text.find("record_interval: 10 ms"), 22, "record_interval: 1 ms");
+  const fs::path scenario = dir / "paper_every_step.yaml";
+  std::ofstream(scenario) << text;
+  ProcessResult r = run_wingman({"run", scenario.string(), "--out", (dir / "run").string(),
+                                 "--domain", "79", "--run", run_id("rtbound"), "--clock",
+                                 "realtime", "--rate", "10"},
+                                std::chrono::seconds(120));
+  EXPECT_TRUE(r.exit_code == 0 || r.exit_code == 1) << r.out << r.err;  // 1: not converged in 10 s
+  EXPECT_EQ(r.out.find("dropped"), std::string::npos) << r.out;
+  EXPECT_EQ(r.err.find("dropped"), std::string::npos) << r.err;
+  const std::string csv = read(dir / "run/trajectory.csv");
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 2 * 10001 + 1);  // header, 2 UAVs x every step
+  const std::string js = read(dir / "run/summary.json");
+  EXPECT_EQ(js.find("\"held_steps\""), std::string::npos) << js;  // nothing held over: all came
+  EXPECT_TRUE(processes_with({"--run", run_id("rtbound")}).empty());
+  remove_if_passed(dir);
+}
+
 TEST(Distributed, KillingAnAgentIsALossTheRunSurvives) {
   const fs::path dir = temp_dir("kill");
   const fs::path out = dir / "launcher.out";

@@ -52,8 +52,14 @@ std::int64_t playout_steps(const AgentOptions& o, double dt) {
   return static_cast<std::int64_t>(std::llround(o.playout_ms * 1e-3 * o.rate / dt));
 }
 
-/// Realtime: the shortest wall time between two record messages to the monitor.
-constexpr std::chrono::milliseconds kRealtimeRecordPeriod{100};
+/// Realtime: the shortest wall time between two record messages to the monitor: 100 ms, longer
+/// in formations of more than 50 UAVs, so that the monitor gets at most ~500 record messages a
+/// second in all (each a delivery, an acknowledgment and a wake-up; at 100 UAVs, 200 ms instead
+/// of 100 took a fifth of the monitor's CPU and lowered every agent's lag, BENCHMARKS.md
+/// "Standby grandparents"). The records all come; only the live view's refresh is coarser.
+std::chrono::milliseconds realtime_record_period(std::size_t uavs) {
+  return std::max(std::chrono::milliseconds(100), std::chrono::milliseconds(2 * static_cast<long>(uavs)));
+}
 
 /// The scenario a fork server loaded before forking us (preload_scenario), if any.
 std::optional<std::pair<std::string, scenario::Scenario>> g_preloaded;
@@ -331,12 +337,16 @@ struct Agent::Impl {
       return;  // nothing new
     }
     // Lockstep: every flush, for the credits. Realtime: the monitor is decimated, at most one
-    // message per kRealtimeRecordPeriod of wall time (and the last step), however fast agents
-    // publish to their followers; the records it holds are all there, only later. The final
-    // flush sends whatever records and events are left.
+    // message per realtime_record_period of wall time (and the last step), however fast agents
+    // publish to their followers, and before the next chunk's records could pass the IDL's
+    // bound of kMaxRecordSteps (a fast --rate with a short record_interval records more than
+    // that per period); the records it holds are all there, only later. The final flush sends
+    // whatever records and events are left.
+    const auto next_chunk = static_cast<std::size_t>(chunk_steps(o_, s_.dt) / std::max<std::int64_t>(s_.record_every, 1) + 1);
     const bool records_due =
         o_.clock == Clock::kLockstep || last_step_ == s_.steps ||
-        (!rec_.steps().empty() && Clock_t::now() - last_record_ >= kRealtimeRecordPeriod) ||
+        (!rec_.steps().empty() && Clock_t::now() - last_record_ >= record_period_) ||
+        rec_.steps().size() + next_chunk > kMaxRecordSteps ||
         (final && (!rec_.steps().empty() || !events_.empty()));
     if (records_due) send_records();
     while (final && !events_.empty())  // at most 16 events a message
@@ -633,6 +643,7 @@ struct Agent::Impl {
     return v[i];
   }
   Clock_t::time_point last_record_{};  ///< realtime: when records last went to the monitor
+  const std::chrono::milliseconds record_period_ = realtime_record_period(s_.formation.size());
 };
 
 Agent::Agent(const AgentOptions& o) : impl_(std::make_unique<Impl>(o)) {}

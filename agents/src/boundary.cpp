@@ -80,6 +80,9 @@ Verdict check_records(const msg::UavRecords& m, const std::string& uav, const Ex
   if (m.values().size() != steps.size() * m.stride())
     return bad("size", std::to_string(m.values().size()) + " values for " + std::to_string(steps.size()) +
                            " steps of " + std::to_string(m.stride()));
+  if (steps.size() > kMaxRecordSteps)  // the IDL bound (Fast DDS does not enforce it)
+    return bad("size", std::to_string(steps.size()) + " recorded steps in one message, at most " +
+                           std::to_string(kMaxRecordSteps));
   if (m.through() < -1 || m.through() > e.steps)
     return bad("step range", "through step " + std::to_string(m.through()) + ", the run has 0.." +
                                  std::to_string(e.steps));

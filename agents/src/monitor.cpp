@@ -295,9 +295,14 @@ struct Monitor::Impl {
         if (o_.clock == Clock::kLockstep)
           throw Failure("UAV " + id + " sent step " + std::to_string(step) +
                         ", expected step " + std::to_string(next_[i]));
-        // realtime: hold the previous sample over the gap
-        while (next_[i] < step && !queues_[i].empty()) hold(i, queues_[i].back());
-        next_[i] = step;
+        // Realtime: hold the previous sample over the gap (before the first one: this one), so
+        // that the queue stays one sample per recorded step. Skipping the gap when the queue was
+        // empty paired later samples with earlier rows and, at the end, left the frontier
+        // waiting for steps already passed: the monitor never finished.
+        core::Sample fill;
+        if (next_[i] == 0) codec_.read(in_.values(), r, step, fill);
+        const core::Sample& over = next_[i] == 0 ? fill : last_[i];
+        while (next_[i] < step) hold(i, over);
       }
       if (!s_.recorded(step))
         throw Failure("UAV " + id + " sent step " + std::to_string(step) +
@@ -451,7 +456,9 @@ struct Monitor::Impl {
           if (o_.clock == Clock::kLockstep || next_[i] == 0)
             throw Failure("UAV " + s_.formation.uav(i).id + " is done but its samples from step " +
                           std::to_string(next_[i]) + " on never arrived");
-          hold(i, last_[i]);
+          // It is done: nothing more will come. Hold its last sample over every step left at
+          // once (one a round took 10 ms a recorded step: minutes for a long lost tail).
+          while (next_[i] <= s_.steps) hold(i, last_[i]);
           last_progress_ = Clock_t::now();
         }
         if (Clock_t::now() - last_progress_ > o_.stall_timeout) {
