@@ -509,6 +509,9 @@ TEST(Faults, KillingARandomAgentInRealtimeReparentsItsFollowers) {
   ASSERT_TRUE(done) << "the launcher did not end: " << read(out);
   EXPECT_TRUE(WIFEXITED(*done));
   EXPECT_EQ(WEXITSTATUS(*done), 3) << read(out);
+  // The lead's readers at the start: its two followers, not its four grandchildren (standby).
+  const std::string lead_log = read(dir / "run/logs/lead.log");
+  EXPECT_NE(lead_log.find("ready: 2 reader(s) of our samples"), std::string::npos) << lead_log;
   const std::string js = read(dir / "run/summary.json");
   EXPECT_NE(js.find("\"status\": \"completed\""), std::string::npos) << js;
   EXPECT_NE(js.find("\"unplanned_losses\": 1"), std::string::npos) << js;
