@@ -82,6 +82,23 @@ fs::path tree15_lasting(const fs::path& dir, const std::string& duration) {
   return scenario;
 }
 
+/// scenarios/paper.yaml with its topology path made absolute and each `edits` (text, with)
+/// applied once, written to dir/name.
+fs::path edited_paper(const fs::path& dir, const std::string& name,
+                      const std::vector<std::pair<std::string, std::string>>& edits) {
+  std::string text = read(kSource / "scenarios/paper.yaml");
+  const std::string from = "topology: ../topology/";
+  text.replace(text.find(from), from.size(), "topology: " + (kSource / "topology").string() + "/");
+  for (const auto& [what, with] : edits) {
+    const auto at = text.find(what);
+    EXPECT_NE(at, std::string::npos) << "scenarios/paper.yaml has no '" << what << "'";
+    if (at != std::string::npos) text.replace(at, what.size(), with);
+  }
+  const fs::path scenario = dir / name;
+  std::ofstream(scenario) << text;
+  return scenario;
+}
+
 /// The in-process reference trajectory.
 std::string sim_trajectory(const std::string& scenario, const fs::path& dir) {
   ProcessResult r = run_wingman({"sim", (kSource / scenario).string(), "--out", (dir / "sim").string()},
@@ -206,12 +223,7 @@ TEST(Distributed, RealtimeConvergesOnPaper) {
   // error settles inside its 0.01 deg/s tolerance only after 50 - 70 s (16 s in lockstep), so
   // the paper's 60 s left a margin of seconds that a loaded machine ate (failed once under
   // ctest -j2).
-  std::string text = read(kSource / "scenarios/paper.yaml");
-  const std::string from = "topology: ../topology/";
-  text.replace(text.find(from), from.size(), "topology: " + (kSource / "topology").string() + "/");
-  text.replace(text.find("duration: 60 s"), 14, "duration: 90 s");
-  const fs::path scenario = dir / "paper_90s.yaml";
-  std::ofstream(scenario) << text;
+  const fs::path scenario = edited_paper(dir, "paper_90s.yaml", {{"duration: 60 s", "duration: 90 s"}});
   ProcessResult r = run_wingman({"run", scenario.string(), "--out",
                              (dir / "run").string(), "--domain", "43", "--run", run_id("rt"),
                              "--clock", "realtime", "--rate", "3", "--publish-rate", "600"},
@@ -229,13 +241,9 @@ TEST(Distributed, RealtimeConvergesOnPaper) {
 // sent 1,100 steps a message; the monitor dropped them at the boundary and did not finish.)
 TEST(Distributed, RealtimeAtTenTimesThePaceKeepsRecordMessagesWithinTheirBound) {
   const fs::path dir = temp_dir("rtbound");
-  std::string text = read(kSource / "scenarios/paper.yaml");
-  const std::string from = "topology: ../topology/";
-  text.replace(text.find(from), from.size(), "topology: " + (kSource / "topology").string() + "/");
-  text.replace(text.find("duration: 60 s"), 14, "duration: 10 s");
-  text.replace(text.find("record_interval: 10 ms"), 22, "record_interval: 1 ms");
-  const fs::path scenario = dir / "paper_every_step.yaml";
-  std::ofstream(scenario) << text;
+  const fs::path scenario =
+      edited_paper(dir, "paper_every_step.yaml",
+                   {{"duration: 60 s", "duration: 10 s"}, {"record_interval: 10 ms", "record_interval: 1 ms"}});
   ProcessResult r = run_wingman({"run", scenario.string(), "--out", (dir / "run").string(),
                                  "--domain", "79", "--run", run_id("rtbound"), "--clock",
                                  "realtime", "--rate", "10"},
