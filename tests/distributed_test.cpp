@@ -27,6 +27,7 @@ using Clock_t = std::chrono::steady_clock;
 
 namespace {
 
+using wingman::testing::command_line;
 using wingman::testing::processes_with;
 using wingman::testing::read;
 using wingman::testing::wait_for_text;
@@ -311,16 +312,11 @@ TEST(Distributed, LockstepAgentsFlyBeforeTheLastStartsAndTheRunIsUnchanged) {
   const std::vector<std::string> common = {"--scenario", (kSource / "scenarios/chain5.yaml").string(),
                                            "--domain", "78", "--run", rid, "--discovery", "simple",
                                            "--start-timeout", "60", "--stall-timeout", "60"};
-  auto with = [&](std::vector<std::string> v, const std::vector<std::string>& more) {
-    v.insert(v.end(), common.begin(), common.end());
-    v.insert(v.end(), more.begin(), more.end());
-    return v;
-  };
   const int monitor = wingman::util::spawn(
-      with({bin + "/wingman-monitor"}, {"--out", (dir / "run").string(), "--plain"}), (dir / "monitor.out").string());
+      command_line(bin + "/wingman-monitor", common, {"--out", (dir / "run").string(), "--plain"}), (dir / "monitor.out").string());
   std::vector<int> agents;
   const auto start = [&](const std::string& uav) {
-    agents.push_back(wingman::util::spawn(with({bin + "/wingman-agent"}, {"--uav", uav}), (dir / (uav + ".log")).string()));
+    agents.push_back(wingman::util::spawn(command_line(bin + "/wingman-agent", common, {"--uav", uav}), (dir / (uav + ".log")).string()));
   };
   for (const char* uav : {"lead", "uav1", "uav2", "uav3"}) start(uav);
   // The lead is ready once uav1 and the monitor match; uav3 only once uav4 exists.

@@ -23,6 +23,7 @@ using wingman::testing::remove_if_passed;
 #include "wingman/util/process.h"
 
 namespace fs = std::filesystem;
+using wingman::testing::command_line;
 using wingman::testing::processes_with;
 using wingman::testing::read;
 using wingman::testing::wait_for_text;
@@ -244,13 +245,8 @@ TEST(Security, ACredentialedUavCannotImpersonateAnother) {
   const std::vector<std::string> common = {"--scenario", kPaper, "--domain", "71", "--run", rid, "--security",
                                            sec.string(), "--start-timeout", "60", "--stall-timeout", "60",
                                            "--discovery", "static"};
-  auto with = [&](std::vector<std::string> v, const std::vector<std::string>& more) {
-    v.insert(v.end(), common.begin(), common.end());
-    v.insert(v.end(), more.begin(), more.end());
-    return v;
-  };
   const int monitor = wingman::util::spawn(
-      with({(kBin / "wingman-monitor").string()}, {"--out", (dir / "run").string(), "--plain"}),
+      command_line((kBin / "wingman-monitor").string(), common, {"--out", (dir / "run").string(), "--plain"}),
       (dir / "monitor.out").string());
   const fs::path rogue_out = dir / "rogue.out";
   const int rogue = wingman::util::spawn({kRogue, "--domain", "71", "--run", rid, "--security", sec.string(),
@@ -261,7 +257,7 @@ TEST(Security, ACredentialedUavCannotImpersonateAnother) {
   std::vector<int> agents;
   if (delivered)
     for (const char* uav : {"lead", "wing"})
-      agents.push_back(wingman::util::spawn(with({(kBin / "wingman-agent").string()}, {"--uav", uav}),
+      agents.push_back(wingman::util::spawn(command_line((kBin / "wingman-agent").string(), common, {"--uav", uav}),
                                             (dir / (std::string(uav) + ".log")).string()));
   const auto st = wait_or_kill(monitor, std::chrono::seconds(120));
   stop(rogue);
@@ -288,23 +284,18 @@ TEST(Boundary, AStrangersBadSamplesAreDroppedCountedAndNamed) {
   const std::string rid = run_id("garbage");
   const std::vector<std::string> common = {"--scenario", kPaper, "--domain", "72", "--run", rid,
                                            "--start-timeout", "60", "--stall-timeout", "60"};
-  auto with = [&](std::vector<std::string> v, const std::vector<std::string>& more) {
-    v.insert(v.end(), common.begin(), common.end());
-    v.insert(v.end(), more.begin(), more.end());
-    return v;
-  };
   const int monitor = wingman::util::spawn(
-      with({(kBin / "wingman-monitor").string()}, {"--out", (dir / "run").string(), "--plain"}),
+      command_line((kBin / "wingman-monitor").string(), common, {"--out", (dir / "run").string(), "--plain"}),
       (dir / "monitor.out").string());
   const fs::path wing_log = dir / "wing.log";
-  const int wing = wingman::util::spawn(with({(kBin / "wingman-agent").string()}, {"--uav", "wing"}), wing_log.string());
+  const int wing = wingman::util::spawn(command_line((kBin / "wingman-agent").string(), common, {"--uav", "wing"}), wing_log.string());
   const fs::path rogue_out = dir / "rogue.out";
   const int rogue = wingman::util::spawn({kRogue, "--domain", "72", "--run", rid, "garbage", "lead", kPaper},
                                          rogue_out.string());
   // Every bad message is in the wing's reader before the lead sends its first sample.
   const bool sent = wait_for_text(rogue_out, "sent 7 acknowledged", std::chrono::seconds(90));
   int lead = -1;
-  if (sent) lead = wingman::util::spawn(with({(kBin / "wingman-agent").string()}, {"--uav", "lead"}),
+  if (sent) lead = wingman::util::spawn(command_line((kBin / "wingman-agent").string(), common, {"--uav", "lead"}),
                                         (dir / "lead.log").string());
   const auto st = wait_or_kill(monitor, std::chrono::seconds(120));
   stop(rogue);
@@ -360,22 +351,17 @@ TEST(Boundary, AStrangersLostNoticesAndEventsAreDroppedAndNamed) {
   const std::string rid = run_id("lost");
   const std::vector<std::string> common = {"--scenario", kPaper, "--domain", "77", "--run", rid,
                                            "--start-timeout", "60", "--stall-timeout", "60"};
-  auto with = [&](std::vector<std::string> v, const std::vector<std::string>& more) {
-    v.insert(v.end(), common.begin(), common.end());
-    v.insert(v.end(), more.begin(), more.end());
-    return v;
-  };
   const fs::path mon_out = dir / "monitor.out";
   const int monitor = wingman::util::spawn(
-      with({(kBin / "wingman-monitor").string()}, {"--out", (dir / "run").string(), "--plain"}), mon_out.string());
+      command_line((kBin / "wingman-monitor").string(), common, {"--out", (dir / "run").string(), "--plain"}), mon_out.string());
   const fs::path wing_log = dir / "wing.log";
-  const int wing = wingman::util::spawn(with({(kBin / "wingman-agent").string()}, {"--uav", "wing"}), wing_log.string());
+  const int wing = wingman::util::spawn(command_line((kBin / "wingman-agent").string(), common, {"--uav", "wing"}), wing_log.string());
   const fs::path rogue_out = dir / "rogue.out";
   const int rogue = wingman::util::spawn({kRogue, "--domain", "77", "--run", rid, "lost", "wing", kPaper},
                                          rogue_out.string());
   const bool sent = wait_for_text(rogue_out, "sent 5 acknowledged", std::chrono::seconds(90));
   int lead = -1;
-  if (sent) lead = wingman::util::spawn(with({(kBin / "wingman-agent").string()}, {"--uav", "lead"}),
+  if (sent) lead = wingman::util::spawn(command_line((kBin / "wingman-agent").string(), common, {"--uav", "lead"}),
                                         (dir / "lead.log").string());
   const auto st = wait_or_kill(monitor, std::chrono::seconds(120));
   stop(rogue);

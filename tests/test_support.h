@@ -27,6 +27,16 @@ inline std::string read(const std::filesystem::path& p) {
   return s.str();
 }
 
+/// A command line: `program`, then the options every process of the run shares, then its own.
+inline std::vector<std::string> command_line(const std::string& program,
+                                             const std::vector<std::string>& common,
+                                             const std::vector<std::string>& own) {
+  std::vector<std::string> v{program};
+  v.insert(v.end(), common.begin(), common.end());
+  v.insert(v.end(), own.begin(), own.end());
+  return v;
+}
+
 /// Removes a test's folder once the test has passed; a failed test keeps it (every process's log,
 /// the records) and says where.
 inline void remove_if_passed(const std::filesystem::path& dir) {
