@@ -342,11 +342,10 @@ struct Agent::Impl {
     // bound of kMaxRecordSteps (a fast --rate with a short record_interval records more than
     // that per period); the records it holds are all there, only later. The final flush sends
     // whatever records and events are left.
-    const auto next_chunk = static_cast<std::size_t>(chunk_steps(o_, s_.dt) / std::max<std::int64_t>(s_.record_every, 1) + 1);
     const bool records_due =
         o_.clock == Clock::kLockstep || last_step_ == s_.steps ||
         (!rec_.steps().empty() && Clock_t::now() - last_record_ >= record_period_) ||
-        rec_.steps().size() + next_chunk > kMaxRecordSteps ||
+        rec_.steps().size() + chunk_records_ > kMaxRecordSteps ||
         (final && (!rec_.steps().empty() || !events_.empty()));
     if (records_due) send_records();
     while (final && !events_.empty())  // at most 16 events a message
@@ -644,6 +643,9 @@ struct Agent::Impl {
   }
   Clock_t::time_point last_record_{};  ///< realtime: when records last went to the monitor
   const std::chrono::milliseconds record_period_ = realtime_record_period(s_.formation.size());
+  /// Realtime: the most recorded steps one chunk adds to the records pending.
+  const std::size_t chunk_records_ =
+      static_cast<std::size_t>(chunk_steps(o_, s_.dt) / std::max<std::int64_t>(s_.record_every, 1) + 1);
 };
 
 Agent::Agent(const AgentOptions& o) : impl_(std::make_unique<Impl>(o)) {}
