@@ -368,3 +368,27 @@ TEST(RingQueue, BehavesAsADequeThroughGrowthAndWrapAround) {
   same();
   EXPECT_THROW(q.pop_front(), std::logic_error);
 }
+
+// reserve: a wrapped-around queue keeps its elements in order, gets the smallest power of two
+// that holds the request, and then takes that many without growing; a smaller request is a no-op.
+TEST(RingQueue, ReserveKeepsTheElementsAndMakesRoomUpFront) {
+  wingman::core::RingQueue<wingman::core::Sample> q;
+  for (std::int64_t k = 0; k < 8; ++k) q.emplace_back().step = k;
+  for (int i = 0; i < 5; ++i) q.pop_front();
+  for (std::int64_t k = 8; k < 12; ++k) q.emplace_back().step = k;  // wraps: slots 0 - 3
+  ASSERT_EQ(q.capacity(), 8u);
+  q.reserve(100);
+  EXPECT_EQ(q.capacity(), 128u);
+  ASSERT_EQ(q.size(), 7u);
+  for (std::size_t i = 0; i < q.size(); ++i) EXPECT_EQ(q[i].step, static_cast<std::int64_t>(5 + i));
+  for (std::int64_t k = 12; q.size() < 128; ++k) q.emplace_back().step = k;
+  EXPECT_EQ(q.capacity(), 128u);
+  EXPECT_EQ(q.front().step, 5);
+  EXPECT_EQ(q.back().step, 5 + 127);
+  q.reserve(64);
+  EXPECT_EQ(q.capacity(), 128u);
+  wingman::core::RingQueue<wingman::core::Sample> fresh;
+  fresh.reserve(9);
+  EXPECT_EQ(fresh.capacity(), 16u);
+  EXPECT_TRUE(fresh.empty());
+}

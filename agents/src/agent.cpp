@@ -134,6 +134,14 @@ struct Agent::Impl {
       leader_ = std::make_unique<LeaderInput>(*dds_, o_, s_, codec_, index_,
                                               model_->candidates(index_), standby(index_), notifier_,
                                               [this] { check_stop(); }, boundary_);
+    if (o.clock == Clock::kRealtime) {
+      // Nothing grows once the run has started (BENCHMARKS.md, "Realtime: no heap growth after
+      // START"): a source's queue reaches keep_steps back from the chunk being computed, and
+      // holds up to two chunks beyond it (the next one may have arrived); one lag per chunk.
+      const std::int64_t every = chunk_steps(o_, s_.dt);
+      if (leader_) leader_->reserve(static_cast<std::size_t>(keep_steps() + 2 * every + 1));
+      lags_ms_.reserve(static_cast<std::size_t>(s_.steps / every + 2));
+    }
     if (o.clock == Clock::kLockstep) {
       // One credit topic per reader of our samples: every candidate follower (nominal, backup,
       // switch target, grandparent) and the monitor.

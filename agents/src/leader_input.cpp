@@ -194,6 +194,7 @@ void LeaderInput::subscribe_standby(const std::string& why) {
   for (auto& src : sources_) {
     if (src->reader) continue;
     src->reader = dds_.sample_reader(src->id, o_.clock, &notifier_);
+    src->samples.reserve(reserve_);
     spdlog::info("subscribed to standby leader {} ({})", src->id, why);
   }
 }
@@ -262,6 +263,12 @@ const core::Sample* LeaderInput::newest(topology::UavIndex c) const {
 const core::Sample* LeaderInput::last_recorded(topology::UavIndex c) const {
   const Source* src = find(c);
   return src && src->has_recorded ? &src->recorded : nullptr;
+}
+
+void LeaderInput::reserve(std::size_t steps) {
+  reserve_ = steps;
+  for (auto& src : sources_)
+    if (src->reader) src->samples.reserve(steps);
 }
 
 void LeaderInput::trim(std::int64_t from) {

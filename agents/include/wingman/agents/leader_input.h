@@ -72,6 +72,12 @@ class LeaderInput {
   const core::Sample* last_recorded(topology::UavIndex c) const;
   /// Forgets samples of steps before `from` (the last recorded one of each source stays).
   void trim(std::int64_t from);
+  /// Realtime: room for `steps` decoded samples in each subscribed source's queue now (648
+  /// bytes each), and in a standby source's when it is subscribed to: the reach of trim plus
+  /// what arrives ahead. A queue that grew during the run took fresh heap then, in every agent
+  /// at about the same time (transparent huge pages: ~3 ms of clearing each), and the lag
+  /// of whole formations jumped (BENCHMARKS.md, "Realtime: no heap growth after START").
+  void reserve(std::size_t steps);
   /// Before this agent leaves: credits everything taken, so that no producer waits for it.
   void finish();
   /// Lockstep, once every source is matched (unmatched() empty): says hello to each source's
@@ -106,6 +112,7 @@ class LeaderInput {
   std::int64_t own_ = 0;  ///< realtime: the reader's own step (for kMaxAhead)
   std::vector<std::unique_ptr<Source>> sources_;
   bool standby_subscribed_ = false;
+  std::size_t reserve_ = 0;  ///< realtime: reserve's steps
   msg::UavSamples in_;
   mutable std::array<core::Sample, 2> scratch_;  ///< lockstep: the last two decoded (see at)
   mutable const Source* scratch_of_ = nullptr;    ///< whose steps scratch_ holds

@@ -59,18 +59,32 @@ class RingQueue {
   }
   void clear() { head_ = size_ = 0; }
 
+  /// Room for at least n elements without growing: the slots (the smallest power of two >= n)
+  /// are allocated and value-initialised now, so that a queue whose reach is known does not
+  /// grow in the middle of a realtime run (growing took fresh heap: transparent huge page
+  /// faults of ~3 ms each, in every agent at the same moment; BENCHMARKS.md, "Realtime: no
+  /// heap growth after START"). Elements are kept; never shrinks.
+  void reserve(std::size_t n) {
+    if (n <= slots_.size()) return;
+    std::size_t c = slots_.empty() ? 8 : slots_.size();
+    while (c < n) c *= 2;
+    resize_slots(c);
+  }
+
  private:
   std::size_t mask() const { return slots_.size() - 1; }
   /// The slot after the newest element, growing the array (doubling, oldest first) when full.
   T& grab() {
-    if (size_ == slots_.size()) {
-      std::vector<T> bigger(slots_.empty() ? 8 : 2 * slots_.size());
-      for (std::size_t i = 0; i < size_; ++i) bigger[i] = std::move((*this)[i]);
-      slots_ = std::move(bigger);
-      head_ = 0;
-    }
+    if (size_ == slots_.size()) resize_slots(slots_.empty() ? 8 : 2 * slots_.size());
     ++size_;
     return back();
+  }
+  /// Moves the elements, oldest first, into c >= size_ fresh slots (c a power of two).
+  void resize_slots(std::size_t c) {
+    std::vector<T> bigger(c);
+    for (std::size_t i = 0; i < size_; ++i) bigger[i] = std::move((*this)[i]);
+    slots_ = std::move(bigger);
+    head_ = 0;
   }
 
   std::vector<T> slots_;  ///< size 0 or a power of two
