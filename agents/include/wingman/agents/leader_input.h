@@ -74,9 +74,9 @@ class LeaderInput {
   void trim(std::int64_t from);
   /// Realtime: room for `steps` decoded samples in each subscribed source's queue now (648
   /// bytes each), and in a standby source's when it is subscribed to: the reach of trim plus
-  /// what arrives ahead. A queue that grew during the run took fresh heap then, in every agent
-  /// at about the same time (transparent huge pages: ~3 ms of clearing each), and the lag
-  /// of whole formations jumped (BENCHMARKS.md, "Realtime: no heap growth after START").
+  /// what arrives ahead. A queue that grew during the run took fresh heap then (1.3 MB: ~4 ms
+  /// of page faults), in every agent at about the same time, and the lag of the whole
+  /// formation jumped (BENCHMARKS.md, "Realtime: no heap growth after START").
   void reserve(std::size_t steps);
   /// Before this agent leaves: credits everything taken, so that no producer waits for it.
   void finish();

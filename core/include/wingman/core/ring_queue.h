@@ -61,9 +61,9 @@ class RingQueue {
 
   /// Room for at least n elements without growing: the slots (the smallest power of two >= n)
   /// are allocated and value-initialised now, so that a queue whose reach is known does not
-  /// grow in the middle of a realtime run (growing took fresh heap: transparent huge page
-  /// faults of ~3 ms each, in every agent at the same moment; BENCHMARKS.md, "Realtime: no
-  /// heap growth after START"). Elements are kept; never shrinks.
+  /// grow in the middle of a realtime run (growing took fresh heap, a page fault of 10 - 14 us
+  /// per 4 KiB here, in every agent at the same moment; BENCHMARKS.md, "Realtime: no heap
+  /// growth after START"). Elements are kept; never shrinks.
   void reserve(std::size_t n) {
     if (n <= slots_.size()) return;
     std::size_t c = slots_.empty() ? 8 : slots_.size();
