@@ -527,7 +527,7 @@ void add_run_command(CLI::App& app, int& exit_code) {
   run->add_option("--playout", o->playout_ms,
                   "realtime: a jitter buffer: fly on each leader's trajectory delayed by at least this "
                   "[ms of wall time], more while its samples come later; 0: its newest sample as soon "
-                  "as it arrives; default: two publish periods")
+                  "as it arrives; default: four publish periods")
       ->check(CLI::Range(0.0, 60000.0));
   run->add_option("--batch", o->batch, "lockstep: steps per DDS message (default 0: as many as one message holds, e.g. "
       "1462 for the Silver Fox recorded every 10 steps)")

@@ -45,10 +45,15 @@ std::int64_t chunk_steps(const AgentOptions& o, double dt) {
       std::clamp(std::floor(1.0 / (o.publish_rate * step_wall)), 1.0, static_cast<double>(kMaxBatch)));
 }
 
-/// Realtime: --playout in steps (wall ms * rate = sim ms); default two chunks, which covers a
-/// leader whose chunk is computed in the same period as ours and arrives one period later.
+/// Realtime: --playout in steps (wall ms * rate = sim ms); default four chunks. Two cover a
+/// leader whose chunk is computed in the same period as ours and arrives one period later, but
+/// not one that is a period or two late, which a loaded machine makes common: each such burst
+/// halts the reference and then runs it fast (sim/links.h), a transient in the follower's
+/// error. 100-UAV tree at 100 Hz, 30 s: with two, 94 - 98 of 99 converged, the median after
+/// 24 - 28 s; with four, 99 of 99 in 4 of 4 runs, the median after 12.2 - 21.8 s (in-process:
+/// 12.0 s) (BENCHMARKS.md, "Realtime: the playout's default").
 std::int64_t playout_steps(const AgentOptions& o, double dt) {
-  if (o.playout_ms < 0) return 2 * chunk_steps(o, dt);
+  if (o.playout_ms < 0) return 4 * chunk_steps(o, dt);
   return static_cast<std::int64_t>(std::llround(o.playout_ms * 1e-3 * o.rate / dt));
 }
 

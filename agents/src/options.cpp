@@ -31,7 +31,7 @@ void add_common_options(CLI::App& app, AgentOptions& o) {
                  "realtime: a jitter buffer: fly on each leader's trajectory delayed by at least this "
                  "[ms of wall time], more while its samples come later (a smooth reference instead of "
                  "a staircase of held samples); 0: its newest sample as soon as it arrives; default: "
-                 "two publish periods")
+                 "four publish periods")
       ->check(CLI::Range(0.0, 60000.0));
   app.add_option("--batch", o.batch, "lockstep: steps per DDS message (default 0: as many as one message holds, e.g. "
       "1462 for the Silver Fox recorded every 10 steps)")

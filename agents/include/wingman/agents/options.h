@@ -18,7 +18,7 @@ struct AgentOptions {
   Clock clock = Clock::kLockstep;
   double rate = 1.0;        ///< realtime: sim seconds per wall second
   double publish_rate = 100;  ///< realtime: messages per wall second of each agent [Hz]
-  /// realtime: playout delay of leader samples [ms of wall time]; < 0: two publish periods
+  /// realtime: playout delay of leader samples [ms of wall time]; < 0: four publish periods
   double playout_ms = -1;
   std::size_t batch = 0;    ///< lockstep: steps per message; 0: SampleCodec::max_batch
   std::chrono::seconds stall_timeout{30};   ///< no progress for this long: fail
