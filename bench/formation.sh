@@ -231,3 +231,10 @@ awk -F, 'NR > 1 && $1 == "monitor" { mon = $3 + $4; next } NR > 1 && $1 == "fork
   END { printf "CPU: %.3f s per agent (mean), monitor %.3f s, all %d agents %.1f s over 30 s\n", sum / n, mon, n, sum }' \
   "$tmp/rt/processes.csv"
 grep -E "converged:" "$tmp/rt.txt" || true
+# When the followers came within the tolerance to stay (the table's last column), against the
+# in-process run of the same scenario: a jitter buffer too shallow for the machine shows here
+# first (BENCHMARKS.md, "Realtime: the playout's default").
+after() { awk '$1 ~ /^uav/ && $(NF-1) == "yes" { print $NF }' "$1" | sort -g |
+  awk '{ v[NR] = $1 } END { if (NR) printf "min %s / median %s / max %s s (%d followers)", v[1], v[int((NR + 1) / 2)], v[NR], NR }'; }
+"$bin/wingman" sim "$tmp/tree100-rt.yaml" --out "$tmp/rt-sim" > "$tmp/rt-sim.txt" 2>&1 || true
+echo "converged after: $(after "$tmp/rt.txt"); in process: $(after "$tmp/rt-sim.txt")"
