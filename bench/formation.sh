@@ -222,6 +222,10 @@ if [ -s "$tmp/lags.txt" ]; then
     END { printf "lag behind the wall clock, per agent over its chunks: p50 median %s ms, p99 median %.3f ms, p99 worst %.3f ms; p99 under one period (10 ms): %d of %d agents\n",
                  p50, v[int((NR + 1) / 2)], v[NR], under, NR }'
 fi
+# How far behind the monitor's clock each agent's step 0 is (START's delivery): a lag the
+# per-chunk figures above do not include.
+sed -n 's/.*START reached us \([0-9.]*\) ms after it was sent.*/\1/p' "$tmp"/rt/logs/*.log | sort -g |
+  awk '{ v[NR] = $1 } END { if (NR) printf "START reached the agents after min %s / median %s / max %s ms\n", v[1], v[int((NR + 1) / 2)], v[NR] }'
 held=$(sed -n 's/.*"held_steps": \([0-9]*\).*/\1/p' "$tmp/rt/summary.json")
 printf 'wall %.2f s (30 s simulated, after %s s to first step); worst step lag of any agent %s ms;\n' \
   "$(calc "$t1 - $t0")" "$(sed -n 's/.*ready after \([0-9.e-]*\) s.*/\1/p' "$tmp/rt.txt")" "$worst"

@@ -195,9 +195,10 @@ struct Agent::Impl {
                    s_.duration / std::max(secs, 1e-9), usage_so_far(),
                    o_.clock == Clock::kRealtime
                        ? fmt::format(", worst lag {:.3f} ms, last step's lag {:.3f} ms, lag p50 "
-                                     "{:.3f} ms, p99 {:.3f} ms over {} chunks{}",
+                                     "{:.3f} ms, p99 {:.3f} ms over {} chunks; START reached us "
+                                     "{:.3f} ms after it was sent{}",
                                      worst_lag_ms_, last_lag_ms_, lag_quantile(0.5),
-                                     lag_quantile(0.99), lags_ms_.size(),
+                                     lag_quantile(0.99), lags_ms_.size(), start_delay_ms_,
                                      leader_ ? fmt::format("; playout delay {:.1f} ms at the end, at most {:.1f} ms",
                                                            wall_ms(model_->playout_delay(index_)),
                                                            wall_ms(max_playout_))
@@ -230,6 +231,18 @@ struct Agent::Impl {
       if (c.command() == msg::RUN_STOP) throw Stopped("stopped: " + c.reason().to_string());
       if (c.command() == msg::RUN_START && !started_ && o_.clock == Clock::kLockstep)
         spdlog::info("every UAV is ready (START), {} of our steps done", through_ + 1);
+      if (c.command() == msg::RUN_START && !started_) {
+        // How long START took to reach us, by its source timestamp (the monitor's clock: exact
+        // on one host, across hosts as good as their clocks agree). Realtime agents count step 0
+        // from when they took it, so this is how far this agent's clock is behind the monitor's:
+        // 0.3 - 56 ms in 100-UAV runs here (BENCHMARKS.md, "Realtime: followers computing on
+        // their leader's chunk").
+        const auto sent = std::chrono::system_clock::time_point(
+            std::chrono::duration_cast<std::chrono::system_clock::duration>(
+                std::chrono::seconds(info.source_timestamp.seconds()) +
+                std::chrono::nanoseconds(info.source_timestamp.nanosec())));
+        start_delay_ms_ = std::chrono::duration<double, std::milli>(std::chrono::system_clock::now() - sent).count();
+      }
       if (c.command() == msg::RUN_START) started_ = true;
       if (c.command() == msg::RUN_LOST) lost_notice(c.uav().to_string(), c.reason().to_string());
     }
@@ -643,6 +656,7 @@ struct Agent::Impl {
   std::int64_t through_ = -1;  ///< last step computed
   std::int64_t last_step_ = -1;  ///< last step published
   bool started_ = false;
+  double start_delay_ms_ = 0;  ///< how long START took to reach us [ms] (check_stop)
   double worst_lag_ms_ = 0;  ///< realtime: latest start of a chunk behind its wall-clock time
   double last_lag_ms_ = 0;   ///< realtime: that of the last chunk (a growing lag shows here)
   std::vector<float> lags_ms_;  ///< realtime: every chunk's lag, for the distribution
