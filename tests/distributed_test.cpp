@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -257,6 +258,66 @@ TEST(Distributed, RealtimeAtTenTimesThePaceKeepsRecordMessagesWithinTheirBound) 
   const std::string js = read(dir / "run/summary.json");
   EXPECT_EQ(js.find("\"held_steps\""), std::string::npos) << js;  // nothing held over: all came
   EXPECT_TRUE(processes_with({"--run", run_id("rtbound")}).empty());
+  remove_if_passed(dir);
+}
+
+// A monitor that falls far behind in realtime (stopped for 10 s here, as a swapped-out or
+// starved process would be) misses record messages for good: the agents' writers keep the last
+// 256 (KEEP_LAST). It must hold each UAV's previous sample over the steps it missed, keep one
+// row per recorded step, say how many it held, and finish. Before that was mended, a gap at the
+// front of an empty queue was skipped instead: later samples were paired with earlier rows and
+// the monitor waited to the end of time for steps that had passed (this run hung at t = 78 s).
+TEST(Distributed, RealtimeMonitorThatFellBehindHoldsOverWhatItMissedAndFinishes) {
+  const fs::path dir = temp_dir("rtgap");
+  // 120 s at ten times the pace with every step recorded: ~50 record messages a second per UAV
+  // (each at most the IDL's 256 steps), so 10 s stopped is ~500 messages, twice what is kept.
+  const fs::path scenario =
+      edited_paper(dir, "paper_rtgap.yaml",
+                   {{"duration: 60 s", "duration: 120 s"}, {"record_interval: 10 ms", "record_interval: 1 ms"}});
+  const std::string rid = run_id("rtgap"), bin = fs::path(kWingman).parent_path().string();
+  const std::vector<std::string> common = {"--scenario", scenario.string(), "--domain", "80", "--run", rid,
+                                           "--clock", "realtime", "--rate", "10", "--start-timeout", "60"};
+  const int monitor = wingman::util::spawn(
+      command_line(bin + "/wingman-monitor", common, {"--out", (dir / "run").string(), "--plain"}),
+      (dir / "monitor.out").string());
+  std::vector<int> agents;
+  for (const char* uav : {"lead", "wing"})
+    agents.push_back(wingman::util::spawn(command_line(bin + "/wingman-agent", common, {"--uav", uav}),
+                                          (dir / (std::string(uav) + ".log")).string()));
+  const bool flying = wait_for_progress(dir / "monitor.out", 1.0, std::chrono::seconds(60));
+  if (flying) {
+    ::kill(monitor, SIGSTOP);
+    std::this_thread::sleep_for(std::chrono::seconds(10));
+    ::kill(monitor, SIGCONT);
+  }
+  const auto st = wait_or_kill(monitor, std::chrono::seconds(120));
+  for (int pid : agents) wait_or_kill(pid, std::chrono::seconds(30));
+  const std::string said = read(dir / "monitor.out");
+  ASSERT_TRUE(flying) << said;
+  ASSERT_TRUE(st.has_value()) << "the monitor did not finish:\n" << said;
+  ASSERT_TRUE(WIFEXITED(*st)) << said;
+  EXPECT_TRUE(WEXITSTATUS(*st) == 0 || WEXITSTATUS(*st) == 1) << said;  // 1: not converged
+  // It did miss messages (else this tested nothing), and says how many steps it held over.
+  const std::string js = read(dir / "run/summary.json");
+  const auto at = js.find("\"held_steps\": ");
+  ASSERT_NE(at, std::string::npos) << js;
+  EXPECT_GT(std::strtoll(js.c_str() + at + 14, nullptr, 10), 256) << js;
+  // One row per UAV and recorded step (every step: dt = 1 ms), in step order, to the end.
+  std::ifstream csv(dir / "run/trajectory.csv");
+  std::string line;
+  std::getline(csv, line);  // header: t,uav,...
+  std::int64_t rows = 0, previous = -1;
+  bool ordered = true;
+  while (std::getline(csv, line)) {
+    const auto step = static_cast<std::int64_t>(std::llround(std::strtod(line.c_str(), nullptr) * 1000));
+    ordered = ordered && step == (rows % 2 == 0 ? previous + 1 : previous);
+    previous = step;
+    ++rows;
+  }
+  EXPECT_EQ(rows, 2 * 120001);
+  EXPECT_TRUE(ordered) << "rows out of step order (or not one per UAV and step)";
+  EXPECT_EQ(previous, 120000);
+  EXPECT_TRUE(processes_with({"--run", rid}).empty());
   remove_if_passed(dir);
 }
 
