@@ -235,7 +235,7 @@ struct Agent::Impl {
         // How long START took to reach us, by its source timestamp (the monitor's clock: exact
         // on one host, across hosts as good as their clocks agree). Realtime agents count step 0
         // from when they took it, so this is how far this agent's clock is behind the monitor's:
-        // 0.3 - 56 ms in 100-UAV runs here (BENCHMARKS.md, "Realtime: followers computing on
+        // 0.3 - 58 ms in 100-UAV runs here (BENCHMARKS.md, "Realtime: followers computing on
         // their leader's chunk").
         const auto sent = std::chrono::system_clock::time_point(
             std::chrono::duration_cast<std::chrono::system_clock::duration>(
