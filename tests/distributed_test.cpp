@@ -101,6 +101,13 @@ fs::path edited_paper(const fs::path& dir, const std::string& name,
   return scenario;
 }
 
+/// scenarios/paper.yaml lasting `duration` (e.g. "10 s") with every step recorded (1 ms), in dir:
+/// at a fast --rate, more recorded steps per period than one record message may hold.
+fs::path paper_recording_every_step(const fs::path& dir, const std::string& duration) {
+  return edited_paper(dir, "paper_every_step.yaml",
+                      {{"duration: 60 s", "duration: " + duration}, {"record_interval: 10 ms", "record_interval: 1 ms"}});
+}
+
 /// The in-process reference trajectory.
 std::string sim_trajectory(const std::string& scenario, const fs::path& dir) {
   ProcessResult r = run_wingman({"sim", (kSource / scenario).string(), "--out", (dir / "sim").string()},
@@ -243,9 +250,7 @@ TEST(Distributed, RealtimeConvergesOnPaper) {
 // sent 1,100 steps a message; the monitor dropped them at the boundary and did not finish.)
 TEST(Distributed, RealtimeAtTenTimesThePaceKeepsRecordMessagesWithinTheirBound) {
   const fs::path dir = temp_dir("rtbound");
-  const fs::path scenario =
-      edited_paper(dir, "paper_every_step.yaml",
-                   {{"duration: 60 s", "duration: 10 s"}, {"record_interval: 10 ms", "record_interval: 1 ms"}});
+  const fs::path scenario = paper_recording_every_step(dir, "10 s");
   ProcessResult r = run_wingman({"run", scenario.string(), "--out", (dir / "run").string(),
                                  "--domain", "79", "--run", run_id("rtbound"), "--clock",
                                  "realtime", "--rate", "10"},
@@ -271,9 +276,7 @@ TEST(Distributed, RealtimeMonitorThatFellBehindHoldsOverWhatItMissedAndFinishes)
   const fs::path dir = temp_dir("rtgap");
   // 120 s at ten times the pace with every step recorded: ~50 record messages a second per UAV
   // (each at most the IDL's 256 steps), so 10 s stopped is ~500 messages, twice what is kept.
-  const fs::path scenario =
-      edited_paper(dir, "paper_rtgap.yaml",
-                   {{"duration: 60 s", "duration: 120 s"}, {"record_interval: 10 ms", "record_interval: 1 ms"}});
+  const fs::path scenario = paper_recording_every_step(dir, "120 s");
   const std::string rid = run_id("rtgap"), bin = fs::path(kWingman).parent_path().string();
   const std::vector<std::string> common = {"--scenario", scenario.string(), "--domain", "80", "--run", rid,
                                            "--clock", "realtime", "--rate", "10", "--start-timeout", "60"};
