@@ -284,6 +284,12 @@ int launch(agents::AgentOptions& o, bool discovery_given, bool fork_agents) {
       auto_server = true;
     }
     agents::finish_options(o);
+    // Ours, inherited by everything we start (Discovery Server, fork server, monitor, agents).
+    const agents::Scheduling sched = agents::apply_rt_priority(o.rt_priority);
+    if (!sched.round_robin && o.rt_priority < 0)
+      std::cerr << "note: " << sched.refused
+                << ": normal scheduling, where a wake-up waits for the running task's slice: runs "
+                   "take longer, realtime lags more (--rt-priority off silences this)\n";
     if (o.dds.discovery == Discovery::kStatic) {
       o.dds.id_base = claim_id_base(o.dds.domain, static_cast<int>(s.formation.size()) + 2, id_locks);
       warn_if_ephemeral(o.dds.domain, o.dds.id_base, static_cast<int>(s.formation.size()) + 2);
@@ -565,6 +571,7 @@ void add_run_command(CLI::App& app, int& exit_code) {
                   "its own identity; works with --discovery static (default) and simple, not server")
       ->check(CLI::ExistingDirectory);
   run->add_option("--log-level", o->log_level, "agents' log level (trace..off)");
+  agents::add_rt_priority_option(*run, o->rt_priority);
   run->add_flag("--plain", o->plain, "plain progress lines even on a terminal");
   agents::add_http_options(*run, *o);
   auto spawn = std::make_shared<std::string>("fork");

@@ -377,6 +377,30 @@ TEST(Cli, RunRefusesABadDiscoveryServerAddress) {
   }
 }
 
+// --rt-priority takes auto, off or 1..99: anything else is refused by the launcher, the agent and
+// the monitor alike, naming the option and what it expected; nothing starts.
+TEST(Cli, RtPriorityRefusesWhatIsNeitherAutoNorOffNorOneToNinetyNine) {
+  const fs::path out = fs::temp_directory_path() / ("wingman_cli_rt_" + std::to_string(::getpid()));
+  fs::remove_all(out);
+  const std::string bin = fs::path(WINGMAN_BIN).parent_path().string();
+  const std::string paper = (kSource / "scenarios/paper.yaml").string();
+  for (const std::string v : {"0", "100", "-3", "high", "10x", ""}) {
+    for (const std::vector<std::string>& argv :
+         {std::vector<std::string>{WINGMAN_BIN, "run", paper, "--out", out.string()},
+          std::vector<std::string>{bin + "/wingman-agent", "--scenario", paper, "--uav", "lead"},
+          std::vector<std::string>{bin + "/wingman-monitor", "--scenario", paper, "--out", out.string()}}) {
+      std::vector<std::string> a = argv;
+      a.insert(a.end(), {"--rt-priority", v});
+      ProcessResult r = wingman::util::run_process(a, "", std::chrono::seconds(30));
+      EXPECT_NE(r.exit_code, 0) << argv[0] << " '" << v << "'";
+      EXPECT_NE(r.err.find("--rt-priority"), std::string::npos) << argv[0] << " '" << v << "': " << r.err;
+      EXPECT_NE(r.err.find("expected auto, off or a SCHED_RR priority 1..99, not '" + v + "'"), std::string::npos)
+          << argv[0] << " '" << v << "': " << r.err;
+      EXPECT_FALSE(fs::exists(out)) << argv[0] << " '" << v << "'";
+    }
+  }
+}
+
 // Static discovery with a host map: a UAV or the monitor missing from the map is refused at once
 // by every process that must meet it, naming it; so are a bad item, an unknown name, two
 // participants on one host and id, and a port beyond 65535. No DDS participant is created.

@@ -12,6 +12,8 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <map>
 #include <optional>
 #include <sstream>
 #include <thread>
@@ -601,5 +603,137 @@ TEST(Faults, KillingARandomAgentInRealtimeReparentsItsFollowers) {
         << child << "\n" << js;
   }
   EXPECT_TRUE(processes_with({"--run", run_id("rtkill")}).empty());
+  remove_if_passed(dir);
+}
+
+namespace {
+
+/// The pids of `root`'s descendants (children, their children, ...), from /proc/*/stat.
+std::vector<int> descendants(int root) {
+  std::vector<std::pair<int, int>> parent_of;  // (pid, ppid)
+  for (const auto& e : fs::directory_iterator("/proc")) {
+    const std::string name = e.path().filename().string();
+    if (name.find_first_not_of("0123456789") != std::string::npos) continue;
+    const std::string stat = read(e.path() / "stat");
+    const auto close = stat.rfind(')');
+    if (close == std::string::npos) continue;
+    std::istringstream rest(stat.substr(close + 1));
+    std::string state;
+    int ppid = 0;
+    rest >> state >> ppid;
+    parent_of.emplace_back(std::stoi(name), ppid);
+  }
+  std::vector<int> out{root};
+  for (std::size_t i = 0; i < out.size(); ++i)
+    for (const auto& [pid, ppid] : parent_of)
+      if (ppid == out[i]) out.push_back(pid);
+  out.erase(out.begin());
+  return out;
+}
+
+/// (rt_priority, policy) of every thread of `pid`: fields 40 and 41 of /proc/PID/task/TID/stat.
+std::vector<std::pair<int, int>> thread_scheduling(int pid) {
+  std::vector<std::pair<int, int>> out;
+  std::error_code ec;
+  for (const auto& t : fs::directory_iterator(fs::path("/proc") / std::to_string(pid) / "task", ec)) {
+    const std::string stat = read(t.path() / "stat");
+    const auto close = stat.rfind(')');
+    if (close == std::string::npos) continue;
+    std::istringstream rest(stat.substr(close + 1));
+    std::vector<std::string> f{std::istream_iterator<std::string>(rest), {}};
+    if (f.size() > 38) out.emplace_back(std::stoi(f[37]), std::stoi(f[38]));  // f[0] is field 3
+  }
+  return out;
+}
+
+/// Whether this process may put a program in SCHED_RR at `priority` (chrt, util-linux).
+bool round_robin_permitted(int priority) {
+  try {
+    return wingman::util::run_process({"chrt", "-r", std::to_string(priority), "true"}, "",
+                                      std::chrono::seconds(10)).exit_code == 0;
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+
+}  // namespace
+
+// --rt-priority N: the launcher, the monitor, the fork server and every agent run in SCHED_RR at
+// N, each of their threads (Fast DDS's included: they inherit it), and the run is the same.
+TEST(Scheduling, EveryThreadOfTheRunIsRoundRobinAtTheGivenPriority) {
+  if (!round_robin_permitted(7)) GTEST_SKIP() << "SCHED_RR is not permitted here (chrt -r 7 true failed)";
+  const fs::path dir = temp_dir("sched");
+  const fs::path out = dir / "launcher.out";
+  // 60 s of sim time at ten times the pace: 6 s of wall time to look at the processes in.
+  const int launcher = wingman::util::spawn(
+      {kWingman, "run", edited_paper(dir, "paper.yaml", {}).string(), "--out", (dir / "run").string(),
+       "--domain", "81", "--run", run_id("sched"), "--clock", "realtime", "--rate", "10",
+       "--rt-priority", "7", "--plain"},
+      out.string());
+  const bool flying = wait_for_progress(out, 5.0, std::chrono::seconds(60));
+  std::vector<int> pids = descendants(launcher);
+  pids.push_back(launcher);
+  std::size_t threads = 0;
+  std::map<std::string, int> programs;  // comm -> processes
+  for (int pid : pids) {
+    std::string cmd = read(fs::path("/proc") / std::to_string(pid) / "comm");
+    if (!cmd.empty() && cmd.back() == '\n') cmd.pop_back();
+    ++programs[cmd];
+    for (const auto& [priority, policy] : thread_scheduling(pid)) {
+      ++threads;
+      EXPECT_EQ(policy, 2) << "pid " << pid << " (" << cmd << "): a thread not in SCHED_RR (2)";
+      EXPECT_EQ(priority, 7) << "pid " << pid << " (" << cmd << ")";
+    }
+  }
+  const auto done = wait_or_kill(launcher, std::chrono::seconds(120));
+  ASSERT_TRUE(flying) << read(out);
+  ASSERT_TRUE(done && WIFEXITED(*done)) << read(out);
+  EXPECT_EQ(WEXITSTATUS(*done), 0) << read(out);
+  for (const char* uav : {"lead", "wing"}) {
+    EXPECT_NE(read(dir / "run/logs" / (std::string(uav) + ".log")).find("scheduling: SCHED_RR priority 7"),
+              std::string::npos) << uav;
+  }
+  // The launcher, the monitor and two agents (the fork server ends once all are started), each
+  // with Fast DDS's threads.
+  EXPECT_EQ(programs["wingman"], 1);
+  EXPECT_EQ(programs["wingman-monitor"], 1);
+  EXPECT_EQ(programs["wingman-agent"], 2);
+  EXPECT_GE(threads, 4u * 3u);
+  EXPECT_TRUE(processes_with({"--run", run_id("sched")}).empty());
+  remove_if_passed(dir);
+}
+
+// Where SCHED_RR is refused: an explicit --rt-priority fails before anything starts, naming the
+// option and what it takes; the default (auto) says so once and runs the same, byte-identical.
+TEST(Scheduling, RefusedRoundRobinFailsAnExplicitPriorityAndTheDefaultRunsNormally) {
+  std::vector<std::string> refuse;  // the prefix that takes the right away
+  if (::geteuid() == 0) {
+    if (!fs::exists("/usr/bin/setpriv")) GTEST_SKIP() << "root without setpriv: SCHED_RR cannot be refused";
+    refuse = {"/usr/bin/setpriv", "--inh-caps=-sys_nice", "--bounding-set=-sys_nice"};
+  } else if (round_robin_permitted(20)) {
+    GTEST_SKIP() << "SCHED_RR is permitted to this user (RLIMIT_RTPRIO)";
+  }
+  const fs::path dir = temp_dir("nosched");
+  const std::string paper = (kSource / "scenarios/paper.yaml").string();
+  auto run = [&](const std::vector<std::string>& args) {
+    std::vector<std::string> argv = refuse;
+    argv.push_back(kWingman);
+    argv.insert(argv.end(), args.begin(), args.end());
+    return wingman::util::run_process(argv, "", std::chrono::seconds(120));
+  };
+  const ProcessResult bad = run({"run", paper, "--out", (dir / "bad").string(), "--domain", "82",
+                                 "--run", run_id("nosched-bad"), "--rt-priority", "20"});
+  EXPECT_EQ(bad.exit_code, 2) << bad.err;
+  EXPECT_NE(bad.err.find("--rt-priority 20: SCHED_RR priority 20 refused"), std::string::npos) << bad.err;
+  EXPECT_NE(bad.err.find("CAP_SYS_NICE"), std::string::npos) << bad.err;
+  EXPECT_FALSE(fs::exists(dir / "bad"));  // nothing started
+  const ProcessResult normal = run({"run", paper, "--out", (dir / "run").string(), "--domain", "82",
+                                    "--run", run_id("nosched")});
+  EXPECT_EQ(normal.exit_code, 0) << normal.out << normal.err;
+  EXPECT_NE(normal.err.find("note: SCHED_RR priority 10 refused"), std::string::npos) << normal.err;
+  EXPECT_NE(read(dir / "run/logs/wing.log").find("scheduling: normal (SCHED_RR priority 10 refused"),
+            std::string::npos);
+  EXPECT_TRUE(read(dir / "run/trajectory.csv") == sim_trajectory("scenarios/paper.yaml", dir));
+  EXPECT_TRUE(processes_with({"--run", run_id("nosched")}).empty());
   remove_if_passed(dir);
 }

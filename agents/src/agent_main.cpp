@@ -52,6 +52,8 @@ std::unique_ptr<CommandLine> g_prepared;
   int rc = 2;
   try {
     finish_options(o);
+    // Before the participant: its threads inherit the class (forked children start with one thread).
+    spdlog::info("scheduling: {}", apply_rt_priority(o.rt_priority).text);
     o.dds.identity = security::uav_identity(o.uav);  // used with --security
     Agent a(o);
     wingman::util::report_started();  // our DDS entities exist: the fork server may go on

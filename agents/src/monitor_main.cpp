@@ -4,6 +4,8 @@
 // never appeared, invalid input, or interrupted.
 #include <CLI/CLI.hpp>
 
+#include <spdlog/spdlog.h>
+
 #include <iostream>
 
 #include "wingman/agents/dds.h"
@@ -29,6 +31,7 @@ int main(int argc, char** argv) {
   int rc = 2;
   try {
     finish_options(o);
+    spdlog::debug("scheduling: {}", apply_rt_priority(o.rt_priority).text);  // its threads inherit it
     o.dds.identity = "monitor";  // used with --security
     Monitor m(o);
     rc = m.run();

@@ -6,9 +6,58 @@
 
 #include <filesystem>
 
+#include "wingman/util/process.h"
 #include "wingman/web/live_server.h"
 
 namespace wingman::agents {
+namespace {
+
+int parse_rt_priority(const std::string& v) {
+  if (v == "auto") return -1;
+  if (v == "off") return 0;
+  std::size_t end = 0;
+  int p = 0;
+  try {
+    p = std::stoi(v, &end);
+  } catch (const std::exception&) {
+    end = 0;
+  }
+  if (end == 0 || end != v.size() || p < 1 || p > 99)
+    throw std::invalid_argument("expected auto, off or a SCHED_RR priority 1..99, not '" + v + "'");
+  return p;
+}
+
+}  // namespace
+
+void add_rt_priority_option(CLI::App& app, int& target) {
+  app.add_option_function<std::string>(
+         "--rt-priority", [&target](const std::string& v) { target = parse_rt_priority(v); },
+         "auto (default: SCHED_RR priority " + std::to_string(kDefaultRtPriority) +
+             " when permitted, as root or with CAP_SYS_NICE or `ulimit -r`; normal scheduling "
+             "otherwise), off (normal scheduling) or 1..99 (SCHED_RR at that priority, or fail): "
+             "wake-ups preempt the running task instead of waiting for its slice")
+      ->check(CLI::Validator(
+          [](std::string& v) -> std::string {
+            try {
+              parse_rt_priority(v);
+              return {};
+            } catch (const std::invalid_argument& e) {
+              return e.what();
+            }
+          },
+          "auto|off|1..99"));
+}
+
+Scheduling apply_rt_priority(int rt_priority) {
+  if (rt_priority == 0) return {false, "normal (--rt-priority off)", {}};
+  const int p = rt_priority < 0 ? kDefaultRtPriority : rt_priority;
+  const std::string refused = util::set_round_robin(p);
+  if (refused.empty()) return {true, "SCHED_RR priority " + std::to_string(p), {}};
+  const std::string why = "SCHED_RR priority " + std::to_string(p) + " refused: " + refused +
+                          " (it takes root, CAP_SYS_NICE or `ulimit -r " + std::to_string(p) + "`)";
+  if (rt_priority > 0) throw std::invalid_argument("--rt-priority " + std::to_string(p) + ": " + why);
+  return {false, "normal (" + why + ")", why};
+}
 
 void add_common_options(CLI::App& app, AgentOptions& o) {
   app.add_option("--scenario", o.scenario, "scenario file (YAML)")->required();
@@ -79,6 +128,7 @@ void add_common_options(CLI::App& app, AgentOptions& o) {
       ->check(CLI::Range(1, 86400));
   app.add_option("--log-level", o.log_level, "trace|debug|info|warn|error (default: SPDLOG_LEVEL or info)")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "critical", "off"}));
+  add_rt_priority_option(app, o.rt_priority);
 }
 
 void add_agent_options(CLI::App& app, AgentOptions& o) {
@@ -145,6 +195,8 @@ std::vector<std::string> common_args(const AgentOptions& o, const std::string& s
   if (!o.dds.hosts.empty()) a.insert(a.end(), {"--hosts", o.dds.hosts});
   if (!o.log_level.empty()) a.insert(a.end(), {"--log-level", o.log_level});
   if (!o.dds.security_dir.empty()) a.insert(a.end(), {"--security", o.dds.security_dir});
+  if (o.rt_priority >= 0)
+    a.insert(a.end(), {"--rt-priority", o.rt_priority == 0 ? "off" : std::to_string(o.rt_priority)});
   return a;
 }
 

@@ -4,6 +4,7 @@
 
 #include <fcntl.h>
 #include <poll.h>
+#include <sched.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -84,6 +85,13 @@ pid_t fork_exec(const std::vector<std::string>& argv, const int (&child_fds)[3],
 }
 
 }  // namespace detail
+
+std::string set_round_robin(int priority) {
+  sched_param p{};
+  p.sched_priority = priority;
+  if (::sched_setscheduler(0, SCHED_RR, &p) != 0) return errno_text(errno);
+  return {};
+}
 
 using detail::fork_exec;
 

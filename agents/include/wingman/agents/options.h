@@ -27,11 +27,39 @@ struct AgentOptions {
   bool plain = false;       ///< monitor: line-per-interval output even on a terminal
   std::string http;         ///< monitor: "[ADDR:]PORT" to serve the dashboard on; empty: off
   bool http_keep = false;   ///< monitor: keep serving after the run until interrupted
+  /// --rt-priority: -1 auto (SCHED_RR at kDefaultRtPriority when permitted, normal scheduling
+  /// otherwise), 0 off (normal scheduling), 1..99 SCHED_RR at that priority or fail
+  int rt_priority = -1;
 };
+
+/// The SCHED_RR priority of --rt-priority auto: low among realtime tasks (the kernel's
+/// threaded interrupts run at 50), above every normal one.
+inline constexpr int kDefaultRtPriority = 10;
+
+/// --rt-priority auto|off|1..99 into `target` (-1, 0, N); the agent's, the monitor's and the
+/// launcher's.
+void add_rt_priority_option(CLI::App& app, int& target);
+
+/// What apply_rt_priority did.
+struct Scheduling {
+  bool round_robin = false;  ///< the calling thread is in SCHED_RR now
+  std::string text;          ///< for the log: "SCHED_RR priority 10", "normal (...)"
+  std::string refused;       ///< auto, refused: "SCHED_RR priority 10 refused: <why> (it takes ...)"
+};
+
+/// Applies --rt-priority to the calling thread. The threads it creates afterwards (a
+/// participant's) and the processes it starts inherit it, so call it before either. Why:
+/// agents and the monitor wake for every message and every realtime period; in the normal class
+/// a wake-up waits for the CPU's current task's slice, in SCHED_RR it preempts it. On the 2-core
+/// machine the 100-UAV realtime p99 lag went from 14 - 16 ms to 2 ms and lockstep runs took 20 -
+/// 40 % less wall time and CPU (BENCHMARKS.md, "Round-robin scheduling"). Auto falls back on
+/// normal scheduling when the kernel refuses (not root, no CAP_SYS_NICE, `ulimit -r` too low);
+/// throws std::invalid_argument naming --rt-priority when an explicit priority is refused.
+Scheduling apply_rt_priority(int rt_priority);
 
 /// --scenario, --domain, --run, --clock, --rate, --batch, --transport, --discovery, --hosts,
 /// --discovery-server, --participant-id, --stall-timeout,
-/// --start-timeout, --log-level (and --uav for the agent, --out/--plain for the monitor).
+/// --start-timeout, --log-level, --rt-priority (and --uav for the agent, --out/--plain for the monitor).
 void add_common_options(CLI::App& app, AgentOptions& o);
 void add_agent_options(CLI::App& app, AgentOptions& o);
 void add_monitor_options(CLI::App& app, AgentOptions& o);

@@ -37,6 +37,12 @@ int spawn(const std::vector<std::string>& argv, const std::string& log_path);
 /// any thread exists (setenv).
 void huge_pages_for_children();
 
+/// Puts the calling thread in the SCHED_RR class at `priority` (1..99). The threads it creates
+/// from then on and the programs it starts inherit the class (fork and exec keep it). Returns
+/// an empty string, or why the kernel refused ("Operation not permitted": it takes root,
+/// CAP_SYS_NICE or an RLIMIT_RTPRIO of at least `priority`, `ulimit -r`).
+std::string set_round_robin(int priority);
+
 /// Text for a waitpid() status: "exited with code 2", "killed by signal 9 (Killed)".
 std::string describe_exit(int status);
 
