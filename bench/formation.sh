@@ -15,8 +15,8 @@
 #  3. realtime at 100 Hz (every agent publishes 100 messages per wall second; dt = 1 ms, rate 1)
 #     with the 100-UAV tree for 30 s: the distribution of the lag of every chunk behind
 #     wall-clock time (each agent's p50 and p99; the worst), the last step's lag (a growing lag
-#     would show there), the samples the monitor had to hold, and the CPU time of agents and
-#     monitor.
+#     would show there), the samples the monitor had to hold, the CPU time of agents and
+#     monitor, their scheduling class (--rt-priority) and the UDP receive buffer overflows.
 #
 #  4. security: the paper pair, tree15 and a generated 50-UAV tree in lockstep with static
 #     discovery (the default), without --security and with protection none / sign / encrypt (wingman security
@@ -197,6 +197,8 @@ security() {
 echo
 echo "## Realtime, 100 Hz publishing (dt = 1 ms, rate 1), 100-UAV tree, 30 s"
 tree 100 "1 ms" -rt "30 s" "10 ms"
+rcvbuf_errors() { awk '/^Udp:/ { if (seen++) print $6 }' /proc/net/snmp; }  # whole machine
+e0=$(rcvbuf_errors)
 t0=$(now)
 rc=0
 # shellcheck disable=SC2086
@@ -226,6 +228,9 @@ fi
 # per-chunk figures above do not include.
 sed -n 's/.*START reached us \([0-9.]*\) ms after it was sent.*/\1/p' "$tmp"/rt/logs/*.log | sort -g |
   awk '{ v[NR] = $1 } END { if (NR) printf "START reached the agents after min %s / median %s / max %s ms\n", v[1], v[int((NR + 1) / 2)], v[NR] }'
+# The scheduling class the agents got (--rt-priority auto: SCHED_RR when permitted), and the UDP
+# datagrams the kernel dropped for full receive buffers during the run (the whole machine's).
+echo "agents' scheduling: $(sed -n 's/.*scheduling: //p' "$tmp"/rt/logs/*.log | sort | uniq -c | sed 's/^ *//' | paste -sd ';' -); UDP receive buffer errors during the run: $(( $(rcvbuf_errors) - e0 ))"
 held=$(sed -n 's/.*"held_steps": \([0-9]*\).*/\1/p' "$tmp/rt/summary.json")
 printf 'wall %.2f s (30 s simulated, after %s s to first step); worst step lag of any agent %s ms;\n' \
   "$(calc "$t1 - $t0")" "$(sed -n 's/.*ready after \([0-9.e-]*\) s.*/\1/p' "$tmp/rt.txt")" "$worst"
