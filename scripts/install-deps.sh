@@ -18,6 +18,8 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev clang libclang-rt-14-dev
   # drawing topologies, figures; bc for bench/formation.sh
   graphviz gnuplot-nox bc
+  # a lossy loopback in a network namespace (tests/hosts_test.cpp: iptables' statistic match)
+  iptables
   # containers (tests/container_test.cpp): podman with runc, podman-compose, and debootstrap for
   # the base image (no registry is reachable from CI)
   podman runc podman-compose debootstrap

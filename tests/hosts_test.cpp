@@ -609,3 +609,76 @@ TEST(Hosts, V7InRealtimeThroughDelayAndLossCompletesCloseToItsLeaders) {
   EXPECT_TRUE(processes_with({"--run", tag("hosts-lossyrt")}).empty());
   remove_if_passed(dir);
 }
+
+namespace {
+
+/// One network namespace whose loopback drops each UDP datagram to the RTPS ports with
+/// probability `loss` (iptables' statistic match): what a lossy link does to a whole formation
+/// on one host. Removed, with every process left in it, when this goes.
+class LossyLoopback {
+ public:
+  LossyLoopback(const std::string& name, const std::string& loss) : name_(name) {
+    must({"ip", "netns", "add", name_});
+    made_ = true;
+    must({"ip", "netns", "exec", name_, "ip", "link", "set", "lo", "up"});
+    must({"ip", "netns", "exec", name_, "iptables", "-A", "INPUT", "-i", "lo", "-p", "udp", "--dport",
+          "7400:65535", "-m", "statistic", "--mode", "random", "--probability", loss, "-j", "DROP"});
+  }
+  ~LossyLoopback() {
+    if (!made_) return;
+    ProcessResult r = wingman::util::run_process({"ip", "netns", "pids", name_}, "", std::chrono::seconds(10));
+    std::istringstream pids(r.out);
+    for (int pid = 0; pids >> pid;) ::kill(pid, SIGKILL);
+    wingman::util::run_process({"ip", "netns", "del", name_}, "", std::chrono::seconds(10));
+  }
+  LossyLoopback(const LossyLoopback&) = delete;
+  LossyLoopback& operator=(const LossyLoopback&) = delete;
+  /// Datagrams dropped so far (the rule's packet counter).
+  long long dropped() const {
+    const std::string out = must({"ip", "netns", "exec", name_, "iptables", "-L", "INPUT", "-v", "-n", "-x"});
+    std::istringstream lines(out);
+    std::string line;
+    while (std::getline(lines, line))
+      if (line.find("DROP") != std::string::npos) return std::strtoll(line.c_str(), nullptr, 10);
+    return -1;
+  }
+  std::vector<std::string> in(std::vector<std::string> argv) const {
+    argv.insert(argv.begin(), {"ip", "netns", "exec", name_});
+    return argv;
+  }
+
+ private:
+  std::string name_;
+  bool made_ = false;
+};
+
+}  // namespace
+
+// Lockstep through lost datagrams: a 5-UAV column whose links delay samples by 50 steps, every
+// follower subscribed to every UAV ahead of it (its candidates), 1 % of the datagrams lost. A
+// follower waiting for its leader's step took no other source meanwhile, so a candidate's batch
+// that came late (repaired) stayed untaken and uncredited, and the chain deadlocked: uav3 waited
+// for uav2, uav2 for uav1, uav1 for uav3's credit (every run of 7 before the fix, with --batch
+// 512). Now the run completes, byte-identical to `wingman sim`.
+TEST(Hosts, LockstepThroughOnePercentDatagramLossIsByteIdenticalToSim) {
+  const fs::path dir = temp_dir("lossylo");
+  const fs::path scenario = kSource / "scenarios/chain5_delay.yaml";
+  std::unique_ptr<LossyLoopback> lo;
+  try {
+    lo = std::make_unique<LossyLoopback>(tag("lossylo"), "0.01");
+  } catch (const std::exception& e) {
+    FAIL() << "cannot make a namespace with a lossy loopback (needs root, `ip netns` and iptables): " << e.what();
+  }
+  ProcessResult r = wingman::util::run_process(
+      lo->in({kWingman, "run", scenario.string(), "--out", (dir / "run").string(), "--domain", "66",
+              "--run", tag("lossylo"), "--batch", "512", "--stall-timeout", "30"}),
+      "", std::chrono::seconds(240));
+  EXPECT_FALSE(r.timed_out);
+  EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
+  EXPECT_GT(lo->dropped(), 10) << "the loopback lost too little to test anything";
+  EXPECT_TRUE(read(dir / "run/trajectory.csv") == sim_trajectory(scenario, dir)) << "trajectories differ";
+  std::cout << "[ hosts    ] lockstep chain5_delay through 1 % loss: " << lo->dropped() << " datagrams dropped\n";
+  lo.reset();
+  EXPECT_TRUE(processes_with({"--run", tag("lossylo")}).empty());
+  remove_if_passed(dir);
+}

@@ -354,6 +354,9 @@ struct Agent::Impl {
             throw Failure(fmt::format("readers took no samples for {} s: {}", patient.count(), lagging));
           }
           notifier_.wait_for(kIdleWait);
+          // Meanwhile take (and credit) what our sources sent up to our step: a producer of ours
+          // may be waiting for that credit while our reader waits for it (see LeaderInput::wait).
+          if (leader_) leader_->poll(last);
         }
       }
       write(writer_, out_, last);

@@ -177,8 +177,11 @@ void LeaderInput::wait(topology::UavIndex c, std::int64_t k, std::chrono::second
   if (!src) throw Failure(fmt::format("internal: no subscription to UAV {}", s_.formation.uav(c).id));
   const auto deadline = Clock_t::now() + patience;
   for (;;) {
-    while (src->taken < k && take(*src)) {
-    }
+    // Every source, not only c: a candidate whose messages came while we waited here must be
+    // taken (and credited) too. Taking only c deadlocked chain5_delay under 1 % datagram loss
+    // (BENCHMARKS.md, "Round-robin scheduling"): uav3's copy of uav1's batch came late (a
+    // repair), uav3 was already waiting for uav2, uav2 for uav1, and uav1 for uav3's credit.
+    poll(k);
     if (src->taken >= k || moot()) return;
     check_stop_();
     if (moot()) return;

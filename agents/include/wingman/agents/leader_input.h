@@ -51,7 +51,8 @@ class LeaderInput {
   /// Lockstep: takes what DDS holds of every source, up to (at least) step k; never waits.
   void poll(std::int64_t k);
   /// Lockstep: waits until source c's sample of step k is here, or `moot()` says it is no longer
-  /// needed. Failure after `patience` without a sample.
+  /// needed, taking what comes of every source up to step k meanwhile (their credits must go on:
+  /// a producer may be waiting for them). Failure after `patience` without a sample.
   void wait(topology::UavIndex c, std::int64_t k, std::chrono::seconds patience,
             const std::function<bool()>& moot);
   /// Realtime: takes every message DDS holds of every source and reports each step to `model`.
