@@ -285,11 +285,11 @@ int launch(agents::AgentOptions& o, bool discovery_given, bool fork_agents) {
     }
     agents::finish_options(o);
     // Ours, inherited by everything we start (Discovery Server, fork server, monitor, agents).
-    const agents::Scheduling sched = agents::apply_rt_priority(o.rt_priority, o.clock);
+    const agents::Scheduling sched = agents::apply_rt_priority(o.rt_priority);
     if (!sched.round_robin && !sched.refused.empty())
       std::cerr << "note: " << sched.refused
-                << ": normal scheduling, where a wake-up waits for the running task's slice: the "
-                   "agents lag more behind the wall clock (--rt-priority off silences this)\n";
+                << ": normal scheduling, where a wake-up waits for the running task's slice: "
+                   "lockstep runs take longer, realtime lags more (--rt-priority off silences this)\n";
     if (o.dds.discovery == Discovery::kStatic) {
       o.dds.id_base = claim_id_base(o.dds.domain, static_cast<int>(s.formation.size()) + 2, id_locks);
       warn_if_ephemeral(o.dds.domain, o.dds.id_base, static_cast<int>(s.formation.size()) + 2);

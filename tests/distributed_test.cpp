@@ -659,8 +659,8 @@ bool round_robin_permitted(int priority) {
 }  // namespace
 
 // --rt-priority N: the launcher, the monitor, the fork server and every agent run in SCHED_RR at
-// N, each of their threads (Fast DDS's included: they inherit it). The default leaves lockstep
-// in the normal class.
+// N, each of their threads (Fast DDS's included: they inherit it); the default (auto) is
+// SCHED_RR 10 in lockstep too.
 TEST(Scheduling, EveryThreadOfTheRunIsRoundRobinAtTheGivenPriority) {
   if (!round_robin_permitted(7)) GTEST_SKIP() << "SCHED_RR is not permitted here (chrt -r 7 true failed)";
   const fs::path dir = temp_dir("sched");
@@ -701,19 +701,19 @@ TEST(Scheduling, EveryThreadOfTheRunIsRoundRobinAtTheGivenPriority) {
   EXPECT_EQ(programs["wingman-agent"], 2);
   EXPECT_GE(threads, 4u * 3u);
   EXPECT_TRUE(processes_with({"--run", run_id("sched")}).empty());
-  // Lockstep by default (auto) stays in the normal class, and byte-identical.
+  // Lockstep by default (auto): SCHED_RR 10, no note, byte-identical.
   ProcessResult lock = run_wingman({"run", (kSource / "scenarios/paper.yaml").string(), "--out",
                                     (dir / "lockstep").string(), "--domain", "81", "--run", run_id("sched-l")},
                                    std::chrono::seconds(120));
   EXPECT_EQ(lock.exit_code, 0) << lock.err;
   EXPECT_EQ(lock.err.find("note:"), std::string::npos) << lock.err;
-  EXPECT_NE(read(dir / "lockstep/logs/lead.log").find("scheduling: normal (lockstep)"), std::string::npos);
+  EXPECT_NE(read(dir / "lockstep/logs/lead.log").find("scheduling: SCHED_RR priority 10"), std::string::npos);
   EXPECT_TRUE(read(dir / "lockstep/trajectory.csv") == sim_trajectory("scenarios/paper.yaml", dir));
   remove_if_passed(dir);
 }
 
 // Where SCHED_RR is refused: an explicit --rt-priority fails before anything starts, naming the
-// option and what it takes; the default (auto) in realtime says so once and runs normally.
+// option and what it takes; the default (auto) says so once and runs normally.
 TEST(Scheduling, RefusedRoundRobinFailsAnExplicitPriorityAndTheDefaultRunsNormally) {
   std::vector<std::string> refuse;  // the prefix that takes the right away
   if (::geteuid() == 0) {
@@ -736,7 +736,7 @@ TEST(Scheduling, RefusedRoundRobinFailsAnExplicitPriorityAndTheDefaultRunsNormal
   EXPECT_NE(bad.err.find("--rt-priority 20: SCHED_RR priority 20 refused"), std::string::npos) << bad.err;
   EXPECT_NE(bad.err.find("CAP_SYS_NICE"), std::string::npos) << bad.err;
   EXPECT_FALSE(fs::exists(dir / "bad"));  // nothing started
-  // Realtime (auto asks only there): 10 s of the paper at ten times the pace.
+  // Realtime: 10 s of the paper at ten times the pace.
   const fs::path scenario = edited_paper(dir, "paper10.yaml", {{"duration: 60 s", "duration: 10 s"}});
   const ProcessResult normal = run({"run", scenario.string(), "--out", (dir / "run").string(), "--domain", "82",
                                     "--run", run_id("nosched"), "--clock", "realtime", "--rate", "10"});

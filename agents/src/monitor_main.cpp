@@ -31,7 +31,7 @@ int main(int argc, char** argv) {
   int rc = 2;
   try {
     finish_options(o);
-    spdlog::debug("scheduling: {}", apply_rt_priority(o.rt_priority, o.clock).text);  // its threads inherit it
+    spdlog::debug("scheduling: {}", apply_rt_priority(o.rt_priority).text);  // its threads inherit it
     o.dds.identity = "monitor";  // used with --security
     Monitor m(o);
     rc = m.run();

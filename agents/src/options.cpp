@@ -32,10 +32,10 @@ int parse_rt_priority(const std::string& v) {
 void add_rt_priority_option(CLI::App& app, int& target) {
   app.add_option_function<std::string>(
          "--rt-priority", [&target](const std::string& v) { target = parse_rt_priority(v); },
-         "auto (default: with --clock realtime SCHED_RR priority " + std::to_string(kDefaultRtPriority) +
+         "auto (default: SCHED_RR priority " + std::to_string(kDefaultRtPriority) +
              " when permitted, as root or with CAP_SYS_NICE or `ulimit -r`, normal scheduling "
-             "otherwise; lockstep: normal), off (normal scheduling) or 1..99 (SCHED_RR at that "
-             "priority, or fail): wake-ups preempt the running task instead of waiting for its slice")
+             "otherwise), off (normal scheduling) or 1..99 (SCHED_RR at that priority, or fail): "
+             "wake-ups preempt the running task instead of waiting for its slice")
       ->check(CLI::Validator(
           [](std::string& v) -> std::string {
             try {
@@ -48,9 +48,8 @@ void add_rt_priority_option(CLI::App& app, int& target) {
           "auto|off|1..99"));
 }
 
-Scheduling apply_rt_priority(int rt_priority, Clock clock) {
+Scheduling apply_rt_priority(int rt_priority) {
   if (rt_priority == 0) return {false, "normal (--rt-priority off)", {}};
-  if (rt_priority < 0 && clock == Clock::kLockstep) return {false, "normal (lockstep)", {}};
   const int p = rt_priority < 0 ? kDefaultRtPriority : rt_priority;
   const std::string refused = util::set_round_robin(p);
   if (refused.empty()) return {true, "SCHED_RR priority " + std::to_string(p), {}};

@@ -27,9 +27,8 @@ struct AgentOptions {
   bool plain = false;       ///< monitor: line-per-interval output even on a terminal
   std::string http;         ///< monitor: "[ADDR:]PORT" to serve the dashboard on; empty: off
   bool http_keep = false;   ///< monitor: keep serving after the run until interrupted
-  /// --rt-priority: -1 auto (realtime: SCHED_RR at kDefaultRtPriority when permitted, normal
-  /// scheduling otherwise; lockstep: normal), 0 off (normal scheduling), 1..99 SCHED_RR at that
-  /// priority or fail
+  /// --rt-priority: -1 auto (SCHED_RR at kDefaultRtPriority when permitted, normal scheduling
+  /// otherwise), 0 off (normal scheduling), 1..99 SCHED_RR at that priority or fail
   int rt_priority = -1;
 };
 
@@ -52,14 +51,12 @@ struct Scheduling {
 /// participant's) and the processes it starts inherit it, so call it before either. Why:
 /// agents and the monitor wake for every message and every realtime period; in the normal class
 /// a wake-up waits for the CPU's current task's slice, in SCHED_RR it preempts it. On the 2-core
-/// machine the 100-UAV realtime p99 lag went from 8.6 - 13.2 ms to 1.1 - 3.7 ms (BENCHMARKS.md,
-/// "Round-robin scheduling"). Auto asks in realtime only: lockstep runs were 20 - 30 % faster
-/// too, but their producers then send faster than loopback receive buffers drain, and a
-/// lockstep run that loses a sample datagram can stall for good (Fast DDS 2.9.1; same section).
-/// Auto falls back on normal scheduling when the kernel refuses (not root, no CAP_SYS_NICE,
-/// `ulimit -r` too low); throws std::invalid_argument naming --rt-priority when an explicit
-/// priority is refused.
-Scheduling apply_rt_priority(int rt_priority, Clock clock);
+/// machine the 100-UAV realtime p99 lag went from 8.6 - 13.2 ms to 1.1 - 3.7 ms, and lockstep
+/// runs took 20 - 30 % less wall time and CPU (BENCHMARKS.md, "Round-robin scheduling"). Auto
+/// falls back on normal scheduling when the kernel refuses (not root, no CAP_SYS_NICE, `ulimit
+/// -r` too low); throws std::invalid_argument naming --rt-priority when an explicit priority is
+/// refused.
+Scheduling apply_rt_priority(int rt_priority);
 
 /// --scenario, --domain, --run, --clock, --rate, --batch, --transport, --discovery, --hosts,
 /// --discovery-server, --participant-id, --stall-timeout,
