@@ -124,6 +124,8 @@ done
 [ -n "$cases" ] && echo "(sim/run: wall time with start-up; first: time to the first step; steady x: sim
  seconds per wall second after START; agent CPU: mean user+sys per agent [s], the fork
  server's included, agent max: the largest agent's own; agent MB: the largest peak RSS of an agent; mon CPU: the monitor's user+sys [s])"
+[ -n "$cases" ] && echo "scheduling of the agents (--rt-priority auto): $(sed -n 's/.*scheduling: //p' \
+  "$tmp"/*-run/logs/*.log | sort | uniq -c | sed 's/^ *//' | paste -sd ';' -)"
 if [ -s "$tmp/slope.txt" ]; then  # agent CPU = a + b N, least squares over the trees
   awk '{ n++; sx += $1; sy += $2; sxx += $1 * $1; sxy += $1 * $2; x[n] = $1; y[n] = $2 }
     END { b = (n * sxy - sx * sy) / (n * sxx - sx * sx); a = (sy - b * sx) / n;

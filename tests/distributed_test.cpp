@@ -329,15 +329,16 @@ TEST(Distributed, RealtimeMonitorThatFellBehindHoldsOverWhatItMissedAndFinishes)
 TEST(Distributed, KillingAnAgentIsALossTheRunSurvives) {
   const fs::path dir = temp_dir("kill");
   const fs::path out = dir / "launcher.out";
-  // 300 s of sim time (3 - 4 s of wall time here): the kill comes right after START, and a run
+  // 300 s of sim time (1.3 - 4 s of wall time here): the kill comes right after START, and a run
   // of the scenario's 120 s was sometimes over before it (the live view prints about once a
   // second, so "t >= 1 s" was often first seen at t = 50 s or later).
   const int launcher = wingman::util::spawn(
       {kWingman, "run", tree15_lasting(dir, "300 s").string(), "--out", (dir / "run").string(),
        "--domain", "44", "--run", run_id("kill"), "--stall-timeout", "60"},
       out.string());
-  // Wait (bounded) until the run has started, then kill one agent.
-  const bool progressed = wait_for_progress(out, 0.0, std::chrono::seconds(60));
+  // Wait (bounded) until the run has started (the monitor's START line), then kill one agent. Not
+  // the first progress line: in SCHED_RR the 300 s take ~1.3 s, sometimes ended before one.
+  const bool progressed = wait_for_text(out, "; started (", std::chrono::seconds(60));
   const std::vector<int> victim = processes_with({"--run", run_id("kill"), "--uav", "b1"});
   if (!progressed || victim.size() != 1u) {
     ::kill(launcher, SIGTERM);
@@ -485,7 +486,7 @@ TEST(Distributed, CtrlCStopsEveryProcessAndKeepsTheRecords) {
       {kWingman, "run", tree15_lasting(dir, "300 s").string(), "--out", (dir / "run").string(),
        "--domain", "47", "--run", run_id("sigint")},
       out.string());
-  const bool progressed = wait_for_progress(out, 0.0, std::chrono::seconds(60));
+  const bool progressed = wait_for_text(out, "; started (", std::chrono::seconds(60));
   EXPECT_TRUE(progressed) << read(out);
   ::kill(launcher, SIGINT);  // what Ctrl-C sends
   const auto done = wait_or_kill(launcher, std::chrono::seconds(60));
