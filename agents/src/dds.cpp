@@ -675,7 +675,7 @@ std::string consumed_topic(const std::string& uav, const std::string& reader) {
 
 DataWriter* Dds::consumed_writer(const std::string& uav, const std::string& who) {
   // A lost credit holds its producer back until it is repaired: the streams' 100 ms heartbeat,
-  // not Fast DDS's 3 s (chain5_delay through 1 % loss took up to 18 s instead of 0.5 - 3.5).
+  // not Fast DDS's 3 s (chain5_delay through 1 % loss: 1.4 - 12.3 s with 3 s, 1.2 - 2.4 s now).
   DataWriterQos q = with(consumed_qos<DataWriterQos>, DATAWRITER_QOS_DEFAULT);
   q.reliable_writer_qos().times.heartbeatPeriod = kStreamHeartbeat;
   return writer(consumed_topic(uav, who), "wingman::msg::Consumed", q);
