@@ -124,8 +124,9 @@ done
 [ -n "$cases" ] && echo "(sim/run: wall time with start-up; first: time to the first step; steady x: sim
  seconds per wall second after START; agent CPU: mean user+sys per agent [s], the fork
  server's included, agent max: the largest agent's own; agent MB: the largest peak RSS of an agent; mon CPU: the monitor's user+sys [s])"
-[ -n "$cases" ] && echo "scheduling of the agents (--rt-priority auto): $(sed -n 's/.*scheduling: //p' \
-  "$tmp"/*-run/logs/*.log | sort | uniq -c | sed 's/^ *//' | paste -sd ';' -)"
+# "100 SCHED_RR priority 10": the scheduling class each agent logged (--rt-priority), counted.
+scheduling_of() { sed -n 's/.*scheduling: //p' "$@" | sort | uniq -c | sed 's/^ *//' | paste -sd ';' -; }
+[ -n "$cases" ] && echo "scheduling of the agents (--rt-priority auto): $(scheduling_of "$tmp"/*-run/logs/*.log)"
 if [ -s "$tmp/slope.txt" ]; then  # agent CPU = a + b N, least squares over the trees
   awk '{ n++; sx += $1; sy += $2; sxx += $1 * $1; sxy += $1 * $2; x[n] = $1; y[n] = $2 }
     END { b = (n * sxy - sx * sy) / (n * sxx - sx * sx); a = (sy - b * sx) / n;
@@ -232,7 +233,7 @@ sed -n 's/.*START reached us \([0-9.]*\) ms after it was sent.*/\1/p' "$tmp"/rt/
   awk '{ v[NR] = $1 } END { if (NR) printf "START reached the agents after min %s / median %s / max %s ms\n", v[1], v[int((NR + 1) / 2)], v[NR] }'
 # The scheduling class the agents got (--rt-priority auto: SCHED_RR when permitted), and the UDP
 # datagrams the kernel dropped for full receive buffers during the run (the whole machine's).
-echo "agents' scheduling: $(sed -n 's/.*scheduling: //p' "$tmp"/rt/logs/*.log | sort | uniq -c | sed 's/^ *//' | paste -sd ';' -); UDP receive buffer errors during the run: $(( $(rcvbuf_errors) - e0 ))"
+echo "agents' scheduling: $(scheduling_of "$tmp"/rt/logs/*.log); UDP receive buffer errors during the run: $(( $(rcvbuf_errors) - e0 ))"
 held=$(sed -n 's/.*"held_steps": \([0-9]*\).*/\1/p' "$tmp/rt/summary.json")
 printf 'wall %.2f s (30 s simulated, after %s s to first step); worst step lag of any agent %s ms;\n' \
   "$(calc "$t1 - $t0")" "$(sed -n 's/.*ready after \([0-9.e-]*\) s.*/\1/p' "$tmp/rt.txt")" "$worst"

@@ -286,7 +286,7 @@ int launch(agents::AgentOptions& o, bool discovery_given, bool fork_agents) {
     agents::finish_options(o);
     // Ours, inherited by everything we start (Discovery Server, fork server, monitor, agents).
     const agents::Scheduling sched = agents::apply_rt_priority(o.rt_priority);
-    if (!sched.round_robin && !sched.refused.empty())
+    if (!sched.refused.empty())
       std::cerr << "note: " << sched.refused
                 << ": normal scheduling, where a wake-up waits for the running task's slice: "
                    "lockstep runs take longer, realtime lags more (--rt-priority off silences this)\n";

@@ -609,20 +609,24 @@ TEST(Faults, KillingARandomAgentInRealtimeReparentsItsFollowers) {
 
 namespace {
 
+/// The fields of a /proc stat file from the third on (after the ")" that ends the command name,
+/// which may hold spaces): [0] is the state, [1] the ppid, [37] rt_priority, [38] the policy.
+std::vector<std::string> stat_fields(const fs::path& stat_file) {
+  const std::string stat = read(stat_file);
+  const auto close = stat.rfind(')');
+  if (close == std::string::npos) return {};
+  std::istringstream rest(stat.substr(close + 1));
+  return {std::istream_iterator<std::string>(rest), {}};
+}
+
 /// The pids of `root`'s descendants (children, their children, ...), from /proc/*/stat.
 std::vector<int> descendants(int root) {
   std::vector<std::pair<int, int>> parent_of;  // (pid, ppid)
   for (const auto& e : fs::directory_iterator("/proc")) {
     const std::string name = e.path().filename().string();
     if (name.find_first_not_of("0123456789") != std::string::npos) continue;
-    const std::string stat = read(e.path() / "stat");
-    const auto close = stat.rfind(')');
-    if (close == std::string::npos) continue;
-    std::istringstream rest(stat.substr(close + 1));
-    std::string state;
-    int ppid = 0;
-    rest >> state >> ppid;
-    parent_of.emplace_back(std::stoi(name), ppid);
+    const auto f = stat_fields(e.path() / "stat");
+    if (f.size() > 1) parent_of.emplace_back(std::stoi(name), std::stoi(f[1]));
   }
   std::vector<int> out{root};
   for (std::size_t i = 0; i < out.size(); ++i)
@@ -637,12 +641,8 @@ std::vector<std::pair<int, int>> thread_scheduling(int pid) {
   std::vector<std::pair<int, int>> out;
   std::error_code ec;
   for (const auto& t : fs::directory_iterator(fs::path("/proc") / std::to_string(pid) / "task", ec)) {
-    const std::string stat = read(t.path() / "stat");
-    const auto close = stat.rfind(')');
-    if (close == std::string::npos) continue;
-    std::istringstream rest(stat.substr(close + 1));
-    std::vector<std::string> f{std::istream_iterator<std::string>(rest), {}};
-    if (f.size() > 38) out.emplace_back(std::stoi(f[37]), std::stoi(f[38]));  // f[0] is field 3
+    const auto f = stat_fields(t.path() / "stat");
+    if (f.size() > 38) out.emplace_back(std::stoi(f[37]), std::stoi(f[38]));
   }
   return out;
 }

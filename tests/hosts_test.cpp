@@ -74,6 +74,15 @@ std::string must(const std::vector<std::string>& argv) {
   return r.out;
 }
 
+/// Kills every process left in namespace `name` (our own children: their owners reap them) and
+/// deletes it; deleting a namespace destroys its veth ends, and with them their peers.
+void remove_namespace(const std::string& name) {
+  ProcessResult r = wingman::util::run_process({"ip", "netns", "pids", name}, "", std::chrono::seconds(10));
+  std::istringstream pids(r.out);
+  for (int pid = 0; pids >> pid;) ::kill(pid, SIGKILL);
+  wingman::util::run_process({"ip", "netns", "del", name}, "", std::chrono::seconds(10));
+}
+
 
 
 /// Children of one test: whatever is not waited for by the end is killed and reaped.
@@ -170,14 +179,7 @@ class Network {
     made_.push_back(n);
   }
   void teardown() {
-    for (auto it = made_.rbegin(); it != made_.rend(); ++it) {
-      ProcessResult r =
-          wingman::util::run_process({"ip", "netns", "pids", *it}, "", std::chrono::seconds(10));
-      std::istringstream pids(r.out);
-      for (int pid = 0; pids >> pid;) ::kill(pid, SIGKILL);  // our own children: reaped by Children
-      // Deleting a namespace destroys its veth ends, and with them their peers.
-      wingman::util::run_process({"ip", "netns", "del", *it}, "", std::chrono::seconds(10));
-    }
+    for (auto it = made_.rbegin(); it != made_.rend(); ++it) remove_namespace(*it);
     made_.clear();
   }
 
@@ -625,11 +627,7 @@ class LossyLoopback {
           "7400:65535", "-m", "statistic", "--mode", "random", "--probability", loss, "-j", "DROP"});
   }
   ~LossyLoopback() {
-    if (!made_) return;
-    ProcessResult r = wingman::util::run_process({"ip", "netns", "pids", name_}, "", std::chrono::seconds(10));
-    std::istringstream pids(r.out);
-    for (int pid = 0; pids >> pid;) ::kill(pid, SIGKILL);
-    wingman::util::run_process({"ip", "netns", "del", name_}, "", std::chrono::seconds(10));
+    if (made_) remove_namespace(name_);
   }
   LossyLoopback(const LossyLoopback&) = delete;
   LossyLoopback& operator=(const LossyLoopback&) = delete;

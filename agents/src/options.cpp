@@ -49,14 +49,14 @@ void add_rt_priority_option(CLI::App& app, int& target) {
 }
 
 Scheduling apply_rt_priority(int rt_priority) {
-  if (rt_priority == 0) return {false, "normal (--rt-priority off)", {}};
+  if (rt_priority == 0) return {"normal (--rt-priority off)", {}};
   const int p = rt_priority < 0 ? kDefaultRtPriority : rt_priority;
   const std::string refused = util::set_round_robin(p);
-  if (refused.empty()) return {true, "SCHED_RR priority " + std::to_string(p), {}};
+  if (refused.empty()) return {"SCHED_RR priority " + std::to_string(p), {}};
   const std::string why = "SCHED_RR priority " + std::to_string(p) + " refused: " + refused +
                           " (it takes root, CAP_SYS_NICE or `ulimit -r " + std::to_string(p) + "`)";
   if (rt_priority > 0) throw std::invalid_argument("--rt-priority " + std::to_string(p) + ": " + why);
-  return {false, "normal (" + why + ")", why};
+  return {"normal (" + why + ")", why};
 }
 
 void add_common_options(CLI::App& app, AgentOptions& o) {

@@ -42,9 +42,8 @@ void add_rt_priority_option(CLI::App& app, int& target);
 
 /// What apply_rt_priority did.
 struct Scheduling {
-  bool round_robin = false;  ///< the calling thread is in SCHED_RR now
-  std::string text;          ///< for the log: "SCHED_RR priority 10", "normal (...)"
-  std::string refused;       ///< auto, refused: "SCHED_RR priority 10 refused: <why> (it takes ...)"
+  std::string text;     ///< for the log: "SCHED_RR priority 10", "normal (...)"
+  std::string refused;  ///< auto, refused: "SCHED_RR priority 10 refused: <why> (it takes ...)"
 };
 
 /// Applies --rt-priority to the calling thread. The threads it creates afterwards (a
