@@ -329,15 +329,17 @@ TEST(Distributed, RealtimeMonitorThatFellBehindHoldsOverWhatItMissedAndFinishes)
 TEST(Distributed, KillingAnAgentIsALossTheRunSurvives) {
   const fs::path dir = temp_dir("kill");
   const fs::path out = dir / "launcher.out";
-  // 300 s of sim time (1.3 - 4 s of wall time here): the kill comes right after START, and a run
+  // 300 s of sim time (3 - 4 s of wall time here): the kill comes right after START, and a run
   // of the scenario's 120 s was sometimes over before it (the live view prints about once a
   // second, so "t >= 1 s" was often first seen at t = 50 s or later).
   const int launcher = wingman::util::spawn(
       {kWingman, "run", tree15_lasting(dir, "300 s").string(), "--out", (dir / "run").string(),
-       "--domain", "44", "--run", run_id("kill"), "--stall-timeout", "60"},
+       "--domain", "44", "--run", run_id("kill"), "--stall-timeout", "60", "--rt-priority", "off"},
       out.string());
-  // Wait (bounded) until the run has started (the monitor's START line), then kill one agent. Not
-  // the first progress line: in SCHED_RR the 300 s take ~1.3 s, sometimes ended before one.
+  // Normal scheduling (--rt-priority off): a lockstep run in SCHED_RR takes both CPUs, and this
+  // test process, in the normal class, then woke too late to act before the run was over (a
+  // user's Ctrl-C comes from the kernel and needs no process of theirs to run). Wait (bounded)
+  // until the run has started (the monitor's START line), then kill one agent.
   const bool progressed = wait_for_text(out, "; started (", std::chrono::seconds(60));
   const std::vector<int> victim = processes_with({"--run", run_id("kill"), "--uav", "b1"});
   if (!progressed || victim.size() != 1u) {
@@ -416,7 +418,8 @@ TEST(Distributed, AnAgentLostBeforeStartFailsTheRunAtOnceNamingIt) {
   const fs::path out = dir / "launcher.out";
   const int launcher = wingman::util::spawn(
       {kWingman, "run", (kSource / "scenarios/paper.yaml").string(), "--out", (dir / "run").string(),
-       "--domain", "54", "--run", run_id("prestart"), "--start-timeout", "100"},
+       "--domain", "54", "--run", run_id("prestart"), "--start-timeout", "100",
+       "--rt-priority", "off"},  // this process must act before START: see the kill test
       out.string());
   std::vector<int> lead;
   for (int i = 0; i < 20000 && lead.empty(); ++i) {  // at most ~20 s
@@ -484,7 +487,7 @@ TEST(Distributed, CtrlCStopsEveryProcessAndKeepsTheRecords) {
   // 300 s of sim time, interrupted right after START (see the kill test above).
   const int launcher = wingman::util::spawn(
       {kWingman, "run", tree15_lasting(dir, "300 s").string(), "--out", (dir / "run").string(),
-       "--domain", "47", "--run", run_id("sigint")},
+       "--domain", "47", "--run", run_id("sigint"), "--rt-priority", "off"},  // see the kill test
       out.string());
   const bool progressed = wait_for_text(out, "; started (", std::chrono::seconds(60));
   EXPECT_TRUE(progressed) << read(out);
