@@ -9,7 +9,7 @@ wingman_warnings(wingman_bench)
 # wingman_dds_floor: Fast DDS latency and throughput between two processes for wingman's sample
 # type, on wingman's own DDS layer (the floor under `wingman run`; bench/formation.sh prints it).
 add_executable(wingman_dds_floor dds_floor.cpp)
-target_link_libraries(wingman_dds_floor PRIVATE wingman::dds wingman::util)
+target_link_libraries(wingman_dds_floor PRIVATE wingman::transport wingman::util)
 wingman_warnings(wingman_dds_floor)
 
 # wingman_vm_costs: what this machine's kernel charges for a page fault, a populated page, a

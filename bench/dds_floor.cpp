@@ -21,13 +21,17 @@
 #include <thread>
 #include <vector>
 
-#include "wingman/agents/dds.h"
+#include "wingman/protocol/codec.h"
+#include "wingman/protocol/topics.h"
+#include "wingman/transport/notifier.h"
+#include "wingman/transport/participant.h"
 #include "wingman/util/process.h"
 
 namespace {
 
 using namespace wingman;
-using namespace wingman::agents;
+using namespace wingman::transport;
+using namespace wingman::protocol;
 namespace fdds = eprosima::fastdds::dds;
 using Clock_t = std::chrono::steady_clock;
 using RC = eprosima::fastrtps::types::ReturnCode_t;

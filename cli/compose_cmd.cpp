@@ -28,9 +28,12 @@
 #include <sstream>
 
 #include "errors.h"
-#include "wingman/agents/dds.h"
-#include "wingman/agents/options.h"
-#include "wingman/agents/security.h"
+#include "wingman/transport/participant.h"
+#include "options.h"
+#include "wingman/protocol/codec.h"
+#include "wingman/runtime/options.h"
+#include "wingman/runtime/process.h"
+#include "wingman/security/security.h"
 #include "wingman/scenario/scenario.h"
 #include "wingman/util/process.h"
 #include "wingman/web/live_server.h"
@@ -46,7 +49,7 @@ const fs::path kRecordsDir = "/records";      ///< the monitor's output inside t
 const fs::path kSecurityDir = "/security";    ///< --security: this container's files only
 
 struct ComposeOptions {
-  agents::AgentOptions agent;  ///< scenario, domain, run, clock, transport, timeouts, out
+  runtime::MonitorOptions agent;  ///< scenario, domain, run, clock, transport, timeouts, out
   std::string output = "docker-compose.yml";
   std::string image = "wingman";
   std::string network = "bridge";  ///< bridge | host
@@ -121,7 +124,7 @@ std::string compose_text(const ComposeOptions& o, const scenario::Scenario& s) {
       topology_host.string() + ":" + topology_in.string() + ":ro"};
   // Security: each container mounts the CA, governance and its own identity folder only, at
   // /security, read-only; no container sees another's key or the CA's key.
-  agents::AgentOptions in_container = o.agent;
+  runtime::MonitorOptions in_container = o.agent;
   const bool secure = !o.agent.dds.security_dir.empty();
   const fs::path security_host = secure ? fs::absolute(o.agent.dds.security_dir).lexically_normal() : fs::path();
   if (secure) {
@@ -131,14 +134,14 @@ std::string compose_text(const ComposeOptions& o, const scenario::Scenario& s) {
   const auto security_volumes = [&](const std::string& identity) {
     std::vector<std::string> v;
     if (!secure) return v;
-    const auto f = agents::security::files(security_host.string(), identity);
-    agents::security::check(f);  // refuse a bad folder now, not in every container
+    const auto f = security::files(security_host.string(), identity);
+    security::check(f);  // refuse a bad folder now, not in every container
     for (const auto& file : {std::string("ca.pem"), std::string("governance.p7s")})
       v.push_back((security_host / file).string() + ":" + (kSecurityDir / file).string() + ":ro");
     v.push_back((security_host / identity).string() + ":" + (kSecurityDir / identity).string() + ":ro");
     return v;
   };
-  const auto args = agents::common_args(in_container, scenario_in.string());
+  const auto args = runtime::common_args(in_container, scenario_in.string());
   const bool host = o.network == "host";
 
   std::ostringstream y;
@@ -213,7 +216,7 @@ std::string compose_text(const ComposeOptions& o, const scenario::Scenario& s) {
     agent.insert(agent.end(), args.begin(), args.end());
     agent.insert(agent.end(), {"--uav", id});
     auto volumes = inputs;
-    for (const auto& v : security_volumes(agents::security::uav_identity(id))) volumes.push_back(v);
+    for (const auto& v : security_volumes(security::uav_identity(id))) volumes.push_back(v);
     service(name, agent, volumes);
   }
   return y.str();
@@ -225,22 +228,22 @@ int write_compose(ComposeOptions& o) {
   try {
     s = scenario::load_scenario(o.agent.scenario);
     scenario::plan_formation(s);  // a formation that cannot be designed would fail in every container
-    agents::lockstep_batch(agents::SampleCodec(s), s.record_every, o.agent.batch);  // so would a bad --batch
-    agents::finish_options(o.agent);
-    if (o.agent.dds.discovery == agents::Discovery::kStatic) {
+    protocol::lockstep_batch(protocol::SampleCodec(s), s.record_every, o.agent.batch);  // so would a bad --batch
+    cli::finish_monitor_options(o.agent);
+    if (o.agent.dds.discovery == transport::Discovery::kStatic) {
       if (o.network == "bridge" && o.agent.dds.hosts.empty())
         throw std::invalid_argument(
             "--discovery static on the bridge network needs --hosts (every container's address); "
             "use --network host, or simple discovery");
       // The map travels inline: a @FILE would not be inside the containers.
       std::string inline_hosts;
-      for (const auto& [name, e] : agents::parse_hosts(o.agent.dds.hosts))
+      for (const auto& [name, e] : transport::parse_hosts(o.agent.dds.hosts))
         inline_hosts += (inline_hosts.empty() ? "" : ",") + name + "=" + e.ip +
                         (e.participant_id >= 0 ? ":" + std::to_string(e.participant_id) : "");
       o.agent.dds.hosts = inline_hosts;
       // Refuse here what every container would: an unknown name, a missing peer, a clash.
-      agents::for_participant(o.agent.dds, s.formation, "monitor");
-      for (const auto& u : s.formation.uavs()) agents::for_participant(o.agent.dds, s.formation, u.id);
+      transport::for_participant(o.agent.dds, s.formation, "monitor");
+      for (const auto& u : s.formation.uavs()) transport::for_participant(o.agent.dds, s.formation, u.id);
     }
     if (o.agent.out.empty()) o.agent.out = "out/" + s.name;
     text = compose_text(o, s);
@@ -292,9 +295,9 @@ void add_compose_command(CLI::App& app, int& exit_code) {
   c->add_option_function<std::string>(
          "--discovery",
          [o](const std::string& v) {
-           o->agent.dds.discovery = v == "static"   ? agents::Discovery::kStatic
-                                    : v == "server" ? agents::Discovery::kServer
-                                                    : agents::Discovery::kSimple;
+           o->agent.dds.discovery = v == "static"   ? transport::Discovery::kStatic
+                                    : v == "server" ? transport::Discovery::kServer
+                                                    : transport::Discovery::kSimple;
          },
          "simple (default: multicast on the network), static (unicast from the topology; with "
          "--network host, or --hosts) or server (--discovery-server)")
@@ -315,7 +318,7 @@ void add_compose_command(CLI::App& app, int& exit_code) {
   c->add_option_function<std::string>(
          "--clock",
          [o](const std::string& v) {
-           o->agent.clock = v == "realtime" ? agents::Clock::kRealtime : agents::Clock::kLockstep;
+           o->agent.clock = v == "realtime" ? transport::Clock::kRealtime : transport::Clock::kLockstep;
          },
          "lockstep (default: deterministic) or realtime")
       ->check(CLI::IsMember({"lockstep", "realtime"}));
@@ -323,7 +326,7 @@ void add_compose_command(CLI::App& app, int& exit_code) {
       ->check(CLI::PositiveNumber)->capture_default_str();
   c->add_option("--batch", o->agent.batch, "lockstep: steps per DDS message (default 0: as many as one message holds, e.g. "
       "1462 for the Silver Fox recorded every 10 steps)")
-      ->check(CLI::Range(std::size_t{0}, agents::kMaxValues))->capture_default_str();
+      ->check(CLI::Range(std::size_t{0}, protocol::kMaxValues))->capture_default_str();
   c->add_option_function<int>(
          "--stall-timeout", [o](int v) { o->agent.stall_timeout = std::chrono::seconds(v); },
          "fail after this many seconds without progress (default 30)")
@@ -337,7 +340,7 @@ void add_compose_command(CLI::App& app, int& exit_code) {
   c->add_option("--user", o->user,
                 "UID:GID the containers run as (e.g. $(id -u):$(id -g) with Docker, so the "
                 "records belong to you; leave empty with rootless podman)");
-  agents::add_http_options(*c, o->agent);
+  cli::add_http_options(*c, o->agent);
   c->callback([o, &exit_code] { exit_code = write_compose(*o); });
 }
 

@@ -6,7 +6,7 @@
 #include <iostream>
 
 #include "compose_cmd.h"
-#include "wingman/agents/dds.h"
+#include "wingman/transport/participant.h"
 #include "plot_cmd.h"
 #include "run_cmd.h"
 #include "security_cmd.h"
@@ -38,5 +38,5 @@ int main(int argc, char** argv) {
   }
   // Every command has closed its files and deleted its participant (wingman run, compose) by
   // now: skip Fast DDS's 100 ms sleep at exit.
-  wingman::agents::leave_process(exit_code);
+  wingman::transport::leave_process(exit_code);
 }

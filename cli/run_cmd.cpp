@@ -24,9 +24,12 @@
 #include <memory>
 #include <thread>
 
-#include "wingman/agents/dds.h"
-#include "wingman/agents/options.h"
-#include "wingman/agents/security.h"
+#include "wingman/transport/participant.h"
+#include "options.h"
+#include "wingman/protocol/codec.h"
+#include "wingman/runtime/options.h"
+#include "wingman/runtime/process.h"
+#include "wingman/security/security.h"
 #include "wingman/scenario/scenario.h"
 #include "errors.h"
 #include "plot_cmd.h"
@@ -104,7 +107,7 @@ class LocalDiscoveryServer {
     address_ = "127.0.0.1:" + std::to_string(port);
     // Its profile (wingman's sync period and buffers) next to its log, for whoever looks.
     const fs::path xml = fs::path(log).replace_extension(".xml");
-    util::write_file_atomic(xml.string(), agents::discovery_server_xml());
+    util::write_file_atomic(xml.string(), transport::discovery_server_xml());
     pid_ = util::spawn({"fast-discovery-server", "-i", "0", "-l", "127.0.0.1", "-p",
                         std::to_string(port), "-x", xml.string()},
                        log.string());
@@ -240,7 +243,7 @@ bool agent_ended_well(int status) {
 /// (larger ones through a Discovery Server of its own, unless --security or --discovery says).
 constexpr std::size_t kStaticUpTo = 20;
 
-int launch(agents::AgentOptions& o, bool discovery_given, bool fork_agents) {
+int launch(runtime::MonitorOptions& o, bool discovery_given, bool fork_agents) {
   util::huge_pages_for_children();  // first: no thread of ours exists yet
   scenario::Scenario s;
   bool auto_server = false;
@@ -254,7 +257,7 @@ int launch(agents::AgentOptions& o, bool discovery_given, bool fork_agents) {
   try {  // refuse a bad scenario before anything starts
     s = scenario::load_scenario(o.scenario);
     scenario::plan_formation(s);
-    agents::lockstep_batch(agents::SampleCodec(s), s.record_every, o.batch);  // as every agent will
+    protocol::lockstep_batch(protocol::SampleCodec(s), s.record_every, o.batch);  // as every agent will
     // By default static discovery (from the topology: each agent meets only its leader, its
     // followers, the monitor and the launcher, by unicast) up to kStaticUpTo UAVs and with
     // security at any size; a Discovery Server of our own above that. Measured on a quiet
@@ -262,7 +265,7 @@ int launch(agents::AgentOptions& o, bool discovery_given, bool fork_agents) {
     // tree15 2.2 - 2.7 s against 3.5 s, but tree50 12.2 - 12.5 s against 10.4 s and tree100
     // 44 - 52 s against 26.8 s (the monitor and the launcher meet all N peers directly, and
     // every agent learns all of their endpoints). Simple discovery is O(N^2) (18 s for 50 UAVs).
-    using agents::Discovery;
+    using transport::Discovery;
     if (!discovery_given && o.dds.discovery_server.empty() && o.dds.security_dir.empty() && o.dds.hosts.empty() &&
         s.formation.size() > kStaticUpTo)
       o.dds.discovery = Discovery::kServer;
@@ -273,7 +276,7 @@ int launch(agents::AgentOptions& o, bool discovery_given, bool fork_agents) {
       o.dds.discovery_server.clear();
     } else if (!o.dds.discovery_server.empty()) {
       if (discovery_given && o.dds.discovery != Discovery::kServer)
-        throw std::invalid_argument("--discovery " + agents::to_string(o.dds.discovery) +
+        throw std::invalid_argument("--discovery " + transport::to_string(o.dds.discovery) +
                                     " and --discovery-server exclude each other");
       o.dds.discovery = Discovery::kServer;
       if (o.dds.discovery_server == "auto") {
@@ -283,9 +286,9 @@ int launch(agents::AgentOptions& o, bool discovery_given, bool fork_agents) {
     } else if (o.dds.discovery == Discovery::kServer) {
       auto_server = true;
     }
-    agents::finish_options(o);
+    cli::finish_monitor_options(o);
     // Ours, inherited by everything we start (Discovery Server, fork server, monitor, agents).
-    const agents::Scheduling sched = agents::apply_rt_priority(o.rt_priority);
+    const runtime::Scheduling sched = runtime::apply_rt_priority(o.rt_priority);
     if (!sched.refused.empty())
       std::cerr << "note: " << sched.refused
                 << ": normal scheduling, where a wake-up waits for the running task's slice: "
@@ -293,14 +296,14 @@ int launch(agents::AgentOptions& o, bool discovery_given, bool fork_agents) {
     if (o.dds.discovery == Discovery::kStatic) {
       o.dds.id_base = claim_id_base(o.dds.domain, static_cast<int>(s.formation.size()) + 2, id_locks);
       warn_if_ephemeral(o.dds.domain, o.dds.id_base, static_cast<int>(s.formation.size()) + 2);
-      agents::for_participant(o.dds, s.formation, "launcher");  // every port fits
+      transport::for_participant(o.dds, s.formation, "launcher");  // every port fits
     }
     if (!o.dds.security_dir.empty()) {  // every identity checked before anything starts
-      agents::security::check(agents::security::files(o.dds.security_dir, "launcher"));
-      agents::security::check(agents::security::files(o.dds.security_dir, "monitor"));
+      security::check(security::files(o.dds.security_dir, "launcher"));
+      security::check(security::files(o.dds.security_dir, "monitor"));
       for (topology::UavIndex i = 0; i < s.formation.size(); ++i)
-        agents::security::check(agents::security::files(
-            o.dds.security_dir, agents::security::uav_identity(s.formation.uav(i).id)));
+        security::check(security::files(
+            o.dds.security_dir, security::uav_identity(s.formation.uav(i).id)));
     }
   } catch (const std::exception& e) {
     print_error(e);
@@ -329,17 +332,17 @@ int launch(agents::AgentOptions& o, bool discovery_given, bool fork_agents) {
     }
 
   std::unique_ptr<LocalDiscoveryServer> server;
-  std::unique_ptr<agents::Dds> dds;
-  agents::dds::DataWriter* stop = nullptr;
+  std::unique_ptr<transport::Dds> dds;
+  transport::dds::DataWriter* stop = nullptr;
   try {
     if (auto_server) {
       server = std::make_unique<LocalDiscoveryServer>(logs / "discovery-server.log");
       o.dds.discovery_server = server->address();
     }
-    agents::DdsOptions mine = o.dds;
+    transport::DdsOptions mine = o.dds;
     mine.participant_id = o.dds.id_base;
     mine.identity = "launcher";
-    dds = std::make_unique<agents::Dds>(agents::for_participant(mine, s.formation, "launcher"),
+    dds = std::make_unique<transport::Dds>(transport::for_participant(mine, s.formation, "launcher"),
                                         "wingman-run");
     stop = dds->control_writer();
   } catch (const std::exception& e) {
@@ -359,7 +362,7 @@ int launch(agents::AgentOptions& o, bool discovery_given, bool fork_agents) {
   };
   std::string failure;
   try {
-    auto args = agents::common_args(o, o.scenario);
+    auto args = runtime::common_args(o, o.scenario);
     std::vector<std::string> margs = {monitor};
     margs.insert(margs.end(), args.begin(), args.end());
     // Distinct RTPS participant ids: 0 the launcher, 1 the monitor, 2... the agents (no probing
@@ -367,7 +370,7 @@ int launch(agents::AgentOptions& o, bool discovery_given, bool fork_agents) {
     int next_id = o.dds.id_base + 1;
     margs.insert(margs.end(), {"--out", dir, "--participant-id", std::to_string(next_id++)});
     if (o.plain) margs.push_back("--plain");
-    for (const auto& a : agents::http_args(o)) margs.push_back(a);
+    for (const auto& a : runtime::http_args(o)) margs.push_back(a);
     monitor_pid = util::spawn(margs, "");
     children[monitor_pid] = Child{"monitor", "", true, false, 0, {}, false};
     order.push_back(monitor_pid);
@@ -398,7 +401,7 @@ int launch(agents::AgentOptions& o, bool discovery_given, bool fork_agents) {
     if (forks) forks->close();
     failure = e.what();
     std::cerr << "error: " << failure << '\n';
-    agents::publish_control(stop, msg::RUN_STOP, failure);
+    transport::publish_control(stop, msg::RUN_STOP, failure);
   }
 
   // Until the monitor ends: reap, report a dead agent once, forward interrupts.
@@ -429,7 +432,7 @@ int launch(agents::AgentOptions& o, bool discovery_given, bool fork_agents) {
         failure = "the discovery server " + util::describe_exit(st) + " (log: " +
                   (logs / "discovery-server.log").string() + ")";
         std::cerr << "error: " << failure << '\n';
-        agents::publish_control(stop, msg::RUN_STOP, failure);
+        transport::publish_control(stop, msg::RUN_STOP, failure);
       }
       continue;
     }
@@ -451,7 +454,7 @@ int launch(agents::AgentOptions& o, bool discovery_given, bool fork_agents) {
       const std::string why = "agent " + util::describe_exit(st);
       std::cerr << "warning: UAV " << it->second.name << ": " << why << " (log: " << it->second.log
                 << "); the formation flies on without it\n";
-      agents::publish_control(stop, msg::RUN_LOST, why, it->second.name);
+      transport::publish_control(stop, msg::RUN_LOST, why, it->second.name);
       it->second.reported = true;
     }
   }
@@ -480,9 +483,9 @@ int launch(agents::AgentOptions& o, bool discovery_given, bool fork_agents) {
   // A monitor that failed has sent STOP, but agents still starting may not have matched it
   // yet: say it again at once (they leave with exit code 3), instead of waiting 10 s for them.
   if (monitor_pid > 0 && !(WIFEXITED(monitor_status) && WEXITSTATUS(monitor_status) != 2))
-    agents::publish_control(stop, msg::RUN_STOP, "the monitor failed");
+    transport::publish_control(stop, msg::RUN_STOP, "the monitor failed");
   if (!reap_for(std::chrono::seconds(10))) {
-    agents::publish_control(stop, msg::RUN_STOP, "the monitor has ended");
+    transport::publish_control(stop, msg::RUN_STOP, "the monitor has ended");
     stop_all(SIGTERM);
     if (!reap_for(std::chrono::seconds(3))) {
       stop_all(SIGKILL);
@@ -512,7 +515,7 @@ int launch(agents::AgentOptions& o, bool discovery_given, bool fork_agents) {
 }  // namespace
 
 void add_run_command(CLI::App& app, int& exit_code) {
-  auto o = std::make_shared<agents::AgentOptions>();
+  auto o = std::make_shared<runtime::MonitorOptions>();
   auto* run = app.add_subcommand(
       "run", "Run the formation distributed: one wingman-agent process per UAV and a monitor");
   run->add_option("SCENARIO", o->scenario, "scenario file (YAML)")->required();
@@ -522,7 +525,7 @@ void add_run_command(CLI::App& app, int& exit_code) {
   run->add_option_function<std::string>(
          "--clock",
          [o](const std::string& v) {
-           o->clock = v == "realtime" ? agents::Clock::kRealtime : agents::Clock::kLockstep;
+           o->clock = v == "realtime" ? transport::Clock::kRealtime : transport::Clock::kLockstep;
          },
          "lockstep (default: deterministic) or realtime")
       ->check(CLI::IsMember({"lockstep", "realtime"}));
@@ -537,18 +540,18 @@ void add_run_command(CLI::App& app, int& exit_code) {
       ->check(CLI::Range(0.0, 60000.0));
   run->add_option("--batch", o->batch, "lockstep: steps per DDS message (default 0: as many as one message holds, e.g. "
       "1462 for the Silver Fox recorded every 10 steps)")
-      ->check(CLI::Range(std::size_t{0}, agents::kMaxValues))->capture_default_str();
+      ->check(CLI::Range(std::size_t{0}, protocol::kMaxValues))->capture_default_str();
   run->add_option("--transport", o->dds.transport, "udp (default: UDPv4 only) or shm (Fast DDS built-in: shared memory between processes on one host, UDP otherwise)")
       ->check(CLI::IsMember({"udp", "shm"}))->capture_default_str();
   auto discovery_given = std::make_shared<bool>(false);
-  o->dds.discovery = agents::Discovery::kStatic;
+  o->dds.discovery = transport::Discovery::kStatic;
   run->add_option_function<std::string>(
          "--discovery",
          [o, discovery_given](const std::string& v) {
            *discovery_given = true;
-           o->dds.discovery = v == "simple"   ? agents::Discovery::kSimple
-                              : v == "server" ? agents::Discovery::kServer
-                                              : agents::Discovery::kStatic;
+           o->dds.discovery = v == "simple"   ? transport::Discovery::kSimple
+                              : v == "server" ? transport::Discovery::kServer
+                                              : transport::Discovery::kStatic;
          },
          "static (default up to 20 UAVs and with --security: every process meets by unicast only "
          "the participants the topology says it must), simple (SPDP over multicast, every one meets every other) or server "
@@ -571,9 +574,9 @@ void add_run_command(CLI::App& app, int& exit_code) {
                   "its own identity; works with --discovery static (default) and simple, not server")
       ->check(CLI::ExistingDirectory);
   run->add_option("--log-level", o->log_level, "agents' log level (trace..off)");
-  agents::add_rt_priority_option(*run, o->rt_priority);
+  cli::add_rt_priority_option(*run, o->rt_priority);
   run->add_flag("--plain", o->plain, "plain progress lines even on a terminal");
-  agents::add_http_options(*run, *o);
+  cli::add_http_options(*run, *o);
   auto spawn = std::make_shared<std::string>("fork");
   run->add_option("--spawn", *spawn,
                   "fork (default: the agents are forked from one wingman-agent that was started, "

@@ -13,7 +13,7 @@
 #include <iostream>
 
 #include "errors.h"
-#include "wingman/agents/security.h"
+#include "wingman/security/security.h"
 #include "wingman/scenario/scenario.h"
 #include "wingman/topology/formation.h"
 
@@ -29,9 +29,9 @@ struct InitArgs {
 
 int init(const InitArgs& a) {
   scenario::Scenario s;  // a bare topology: its formation, no faults
-  agents::security::InitOptions o;
+  security::InitOptions o;
   try {
-    o.protection = agents::security::parse_protection(a.protection);
+    o.protection = security::parse_protection(a.protection);
     o.days = a.days;
     if (fs::path(a.input).extension() == ".dot")
       s.formation = topology::load_topology(a.input);
@@ -42,9 +42,9 @@ int init(const InitArgs& a) {
     return 2;
   }
   try {
-    const auto r = agents::security::init(s, a.dir, o);
+    const auto r = security::init(s, a.dir, o);
     std::cout << "wrote " << a.dir << ": CA ca.pem, governance.p7s (protection "
-              << agents::security::to_string(o.protection) << "), " << r.identities.size()
+              << security::to_string(o.protection) << "), " << r.identities.size()
               << " identities (" << r.new_keys << " new keys, " << r.kept_keys << " kept; "
               << r.new_certificates << " certificates issued), permissions valid " << o.days
               << " days\n";

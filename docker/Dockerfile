@@ -43,8 +43,13 @@ COPY topology topology
 COPY scenario scenario
 COPY sim sim
 COPY idl idl
+COPY protocol protocol
+COPY security security
+COPY transport transport
+COPY runtime runtime
 COPY web web
 COPY agents agents
+COPY monitor monitor
 COPY cli cli
 COPY --from=web-vendor / web-vendor/
 ARG JOBS=2

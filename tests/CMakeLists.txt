@@ -85,7 +85,7 @@ gtest_discover_tests(hosts_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 180 RUN_
 # participant (tests/rogue.cpp) that forges, garbles and impersonates. Own domains 70-74; needs
 # the openssl tool (scripts/install-deps.sh) and fails, never skips, without it.
 add_executable(wingman_rogue rogue.cpp)
-target_link_libraries(wingman_rogue PRIVATE wingman::dds)
+target_link_libraries(wingman_rogue PRIVATE wingman::transport wingman::security)
 wingman_warnings(wingman_rogue)
 add_executable(security_test security_test.cpp)
 target_link_libraries(security_test PRIVATE wingman::util GTest::gtest_main)

@@ -33,14 +33,16 @@
 #include <thread>
 #include <vector>
 
-#include "wingman/agents/boundary.h"
-#include "wingman/agents/dds.h"
-#include "wingman/agents/security.h"
+#include "wingman/protocol/boundary.h"
+#include "wingman/protocol/topics.h"
+#include "wingman/transport/participant.h"
+#include "wingman/security/security.h"
 
 namespace msg = wingman::msg;
 namespace fdds = eprosima::fastdds::dds;
-namespace security = wingman::agents::security;
-using namespace wingman::agents;
+namespace security = wingman::security;
+using namespace wingman::transport;
+using namespace wingman::protocol;
 using Clock_t = std::chrono::steady_clock;
 
 namespace {

@@ -12,10 +12,12 @@
 #include <map>
 #include <thread>
 
-#include "wingman/agents/boundary.h"
-#include "wingman/agents/dds.h"
+#include "wingman/protocol/boundary.h"
+#include "wingman/transport/credits.h"
+#include "wingman/transport/participant.h"
+#include "wingman/protocol/topics.h"
 #include "wingman/agents/leader_input.h"
-#include "wingman/agents/runtime.h"
+#include "wingman/runtime/process.h"
 #include "wingman/sim/links.h"
 #include "wingman/sim/sim.h"
 
@@ -225,7 +227,7 @@ struct Agent::Impl {
     while (control_->take_next_sample(&c, &info) == kOk) {
       if (!info.valid_data) continue;
       if (const Verdict v = check_control(c, s_.formation)) {
-        boundary_.reject("wingman/control", info, v);
+        boundary_.reject(protocol::control_topic(), info, v);
         continue;
       }
       if (c.command() == msg::RUN_STOP) throw Stopped("stopped: " + c.reason().to_string());

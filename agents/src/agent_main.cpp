@@ -14,20 +14,20 @@
 #include <cstring>
 #include <memory>
 
+#include "options.h"
 #include "wingman/agents/agent.h"
-#include "wingman/agents/dds.h"
-#include "wingman/agents/options.h"
-#include "wingman/agents/runtime.h"
-#include "wingman/agents/security.h"
+#include "wingman/runtime/process.h"
+#include "wingman/security/security.h"
+#include "wingman/transport/participant.h"
 #include "wingman/util/fork_server.h"
 
 namespace {
 
 /// The command line: the options and the CLI11 parser that fills them.
 struct CommandLine {
-  wingman::agents::AgentOptions o;
+  wingman::runtime::AgentOptions o;
   CLI::App app{"wingman-agent: one UAV of a wingman formation, over DDS"};
-  CommandLine() { wingman::agents::add_agent_options(app, o); }
+  CommandLine() { wingman::cli::add_agent_options(app, o); }
 };
 
 /// The fork server's, built before it forks: each child parses its own arguments with its copy.
@@ -37,7 +37,9 @@ struct CommandLine {
 std::unique_ptr<CommandLine> g_prepared;
 
 [[noreturn]] void agent_main(int argc, char** argv) {
-  using namespace wingman::agents;
+  using namespace wingman::runtime;
+  using wingman::transport::leave_process;
+  namespace security = wingman::security;
   std::unique_ptr<CommandLine> cl = g_prepared ? std::move(g_prepared) : std::make_unique<CommandLine>();
   AgentOptions& o = cl->o;
   CLI::App& app = cl->app;
@@ -55,7 +57,7 @@ std::unique_ptr<CommandLine> g_prepared;
     // Before the participant: its threads inherit the class (forked children start with one thread).
     spdlog::info("scheduling: {}", apply_rt_priority(o.rt_priority).text);
     o.dds.identity = security::uav_identity(o.uav);  // used with --security
-    Agent a(o);
+    wingman::agents::Agent a(o);
     wingman::util::report_started();  // our DDS entities exist: the fork server may go on
     rc = a.run();
   } catch (const std::exception& e) {  // the agent (and its participant) is gone here
@@ -67,10 +69,10 @@ std::unique_ptr<CommandLine> g_prepared;
 }  // namespace
 
 int main(int argc, char** argv) {
-  wingman::agents::tune_malloc();
+  wingman::runtime::tune_malloc();
   if (argc > 1 && std::strcmp(argv[1], "--fork-server") == 0) {
     if (argc > 4 && std::strcmp(argv[3], "--preload") == 0) wingman::agents::preload_scenario(argv[4]);
-    wingman::agents::warm_up_for_forks();
+    wingman::transport::warm_up_for_forks();
     g_prepared = std::make_unique<CommandLine>();
     return wingman::util::serve_forks(argc, argv, [](int ac, char** av) -> int { agent_main(ac, av); });
   }

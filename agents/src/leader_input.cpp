@@ -6,7 +6,7 @@
 
 #include <algorithm>
 
-#include "wingman/agents/runtime.h"
+#include "wingman/runtime/process.h"
 #include "wingman/core/ring_queue.h"
 
 namespace wingman::agents {

@@ -9,9 +9,11 @@
 #include <memory>
 #include <string>
 
-#include "wingman/agents/options.h"
+#include "wingman/runtime/options.h"
 
 namespace wingman::agents {
+
+using runtime::AgentOptions;
 
 /// In a fork server (util/fork_server.h), before it forks: loads the scenario file `path` once,
 /// so that an agent forked from it for the same file starts with it read and checked (the same

@@ -1,0 +1,138 @@
+#include "options.h"
+
+#include <stdexcept>
+
+#include "wingman/protocol/codec.h"
+#include "wingman/runtime/process.h"
+#include "wingman/web/live_server.h"
+
+namespace wingman::cli {
+
+using runtime::kDefaultRtPriority;
+using runtime::parse_rt_priority;
+using transport::Clock;
+using transport::Discovery;
+
+void add_rt_priority_option(CLI::App& app, int& target) {
+  app.add_option_function<std::string>(
+         "--rt-priority", [&target](const std::string& v) { target = parse_rt_priority(v); },
+         "auto (default: SCHED_RR priority " + std::to_string(kDefaultRtPriority) +
+             " when permitted, as root or with CAP_SYS_NICE or `ulimit -r`, normal scheduling "
+             "otherwise), off (normal scheduling) or 1..99 (SCHED_RR at that priority, or fail): "
+             "wake-ups preempt the running task instead of waiting for its slice")
+      ->check(CLI::Validator(
+          [](std::string& v) -> std::string {
+            try {
+              parse_rt_priority(v);
+              return {};
+            } catch (const std::invalid_argument& e) {
+              return e.what();
+            }
+          },
+          "auto|off|1..99"));
+}
+
+
+void add_run_options(CLI::App& app, runtime::RunOptions& o) {
+  app.add_option("--scenario", o.scenario, "scenario file (YAML)")->required();
+  app.add_option("--domain", o.dds.domain, "DDS domain id (0..232)")->capture_default_str();
+  app.add_option("--run", o.dds.run, "run id: the DDS partition (default: the scenario file's stem)");
+  app.add_option_function<std::string>(
+         "--clock",
+         [&o](const std::string& v) { o.clock = v == "realtime" ? Clock::kRealtime : Clock::kLockstep; },
+         "lockstep (default: deterministic) or realtime (wall-clock paced)")
+      ->check(CLI::IsMember({"lockstep", "realtime"}));
+  app.add_option("--rate", o.rate, "realtime: sim seconds per wall second")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--publish-rate", o.publish_rate,
+                 "realtime: messages per wall second of each agent [Hz]; steps are computed in "
+                 "chunks of one period")
+      ->check(CLI::Range(1.0, 10000.0))
+      ->capture_default_str();
+  app.add_option("--playout", o.playout_ms,
+                 "realtime: a jitter buffer: fly on each leader's trajectory delayed by at least this "
+                 "[ms of wall time], more while its samples come later (a smooth reference instead of "
+                 "a staircase of held samples); 0: its newest sample as soon as it arrives; default: "
+                 "four publish periods")
+      ->check(CLI::Range(0.0, 60000.0));
+  app.add_option("--batch", o.batch, "lockstep: steps per DDS message (default 0: as many as one message holds, e.g. "
+      "1462 for the Silver Fox recorded every 10 steps)")
+      ->check(CLI::Range(std::size_t{0}, protocol::kMaxValues))
+      ->capture_default_str();
+  app.add_option("--transport", o.dds.transport, "udp (default: UDPv4 only) or shm (Fast DDS built-in: shared memory between processes on one host, UDP otherwise)")
+      ->check(CLI::IsMember({"udp", "shm"}))
+      ->capture_default_str();
+  app.add_option_function<std::string>(
+         "--discovery",
+         [&o](const std::string& v) {
+           o.dds.discovery = v == "static"   ? Discovery::kStatic
+                             : v == "server" ? Discovery::kServer
+                                             : Discovery::kSimple;
+         },
+         "simple (default: SPDP over multicast), static (unicast to the participants the topology "
+         "says this one must meet, no multicast; see --hosts) or server (--discovery-server)")
+      ->check(CLI::IsMember({"simple", "static", "server"}));
+  app.add_option("--hosts", o.dds.hosts,
+                 "static discovery: where every participant is, NAME=HOST[:ID],... (NAME a UAV, "
+                 "monitor or launcher; ID its participant id, default 0 launcher, 1 monitor, 2 + k "
+                 "the k-th UAV in topological order) or @FILE; default: all on 127.0.0.1");
+  app.add_option("--id-base", o.dds.id_base,
+                 "static discovery: added to the default participant ids (wingman run picks a "
+                 "free block per run)")
+      ->check(CLI::Range(0, 30000));
+  app.add_option("--discovery-server", o.dds.discovery_server,
+                 "HOST:PORT of a Fast DDS Discovery Server (fastdds discovery -i 0 ...); "
+                 "implies --discovery server");
+  app.add_option("--security", o.dds.security_dir,
+                 "DDS-Security folder (wingman security init): authenticate, check permissions and "
+                 "protect traffic; this process uses its own identity in it")
+      ->check(CLI::ExistingDirectory);
+  app.add_option("--participant-id", o.dds.participant_id,
+                 "RTPS participant id (default: the first free one; with static discovery, the "
+                 "host map's)")
+      ->check(CLI::Range(-1, 32000));
+  app.add_option_function<int>(
+         "--stall-timeout", [&o](int s) { o.stall_timeout = std::chrono::seconds(s); },
+         "fail after this many seconds without progress (default 30)")
+      ->check(CLI::Range(1, 86400));
+  app.add_option_function<int>(
+         "--start-timeout", [&o](int s) { o.start_timeout = std::chrono::seconds(s); },
+         "fail when the run has not started after this many seconds (default 120)")
+      ->check(CLI::Range(1, 86400));
+  app.add_option("--log-level", o.log_level, "trace|debug|info|warn|error (default: SPDLOG_LEVEL or info)")
+      ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "critical", "off"}));
+  add_rt_priority_option(app, o.rt_priority);
+}
+
+void add_agent_options(CLI::App& app, runtime::AgentOptions& o) {
+  add_run_options(app, o);
+  app.add_option("--uav", o.uav, "the UAV this agent flies (a topology node)")->required();
+}
+
+void add_monitor_options(CLI::App& app, runtime::MonitorOptions& o) {
+  add_run_options(app, o);
+  app.add_option("--out", o.out, "output folder for trajectory.csv and summary.json (default out/<scenario>)");
+  app.add_flag("--plain", o.plain, "plain line-per-interval progress even on a terminal");
+  add_http_options(app, o);
+}
+
+void add_http_options(CLI::App& app, runtime::MonitorOptions& o) {
+  app.add_option("--http", o.http,
+                 "[ADDR:]PORT: serve a live dashboard and the Foxglove WebSocket protocol there "
+                 "(default address 127.0.0.1; port 0: any free port; default: off)");
+  app.add_flag("--http-keep", o.http_keep,
+               "with --http: keep serving after the run has ended, until interrupted");
+}
+
+
+
+
+
+void finish_monitor_options(runtime::MonitorOptions& o) {
+  if (!o.http.empty()) web::parse_listen(o.http, "--http");  // a clear error before anything starts
+  if (o.http_keep && o.http.empty()) throw std::invalid_argument("--http-keep needs --http [ADDR:]PORT");
+  runtime::finish_options(o);
+}
+
+}  // namespace wingman::cli

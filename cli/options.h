@@ -1,0 +1,29 @@
+// The command-line options of wingman-agent, wingman-monitor and `wingman run` / `compose`,
+// bound to CLI11: the one place that knows both the options (runtime/options.h) and CLI11.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+#include "wingman/runtime/options.h"
+
+namespace wingman::cli {
+
+/// --rt-priority auto|off|1..99 into `target` (-1, 0, N).
+void add_rt_priority_option(CLI::App& app, int& target);
+
+/// --scenario, --domain, --run, --clock, --rate, --publish-rate, --playout, --batch,
+/// --transport, --discovery, --hosts, --id-base, --discovery-server, --security,
+/// --participant-id, --stall-timeout, --start-timeout, --log-level, --rt-priority.
+void add_run_options(CLI::App& app, runtime::RunOptions& o);
+/// The run's options and --uav.
+void add_agent_options(CLI::App& app, runtime::AgentOptions& o);
+/// The run's options, --out, --plain, --http, --http-keep.
+void add_monitor_options(CLI::App& app, runtime::MonitorOptions& o);
+/// --http [ADDR:]PORT and --http-keep (the monitor's, and passed through by the launchers).
+void add_http_options(CLI::App& app, runtime::MonitorOptions& o);
+
+/// runtime::finish_options and the checks of --http and --http-keep. Throws
+/// std::invalid_argument naming the option.
+void finish_monitor_options(runtime::MonitorOptions& o);
+
+}  // namespace wingman::cli

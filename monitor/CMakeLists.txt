@@ -1,0 +1,15 @@
+# wingman_monitor: the formation's observer: checks who takes part, starts the run, tracks every
+# follower, writes the records, shows the live view and feeds the dashboard (web/).
+# wingman-monitor is its main.
+find_package(spdlog REQUIRED)
+add_library(wingman_monitor STATIC src/monitor.cpp src/live_view.cpp src/web_feed.cpp)
+add_library(wingman::monitor ALIAS wingman_monitor)
+target_include_directories(wingman_monitor PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(wingman_monitor PUBLIC wingman::runtime wingman::sim
+                                      PRIVATE wingman::util wingman::web spdlog::spdlog)
+wingman_warnings(wingman_monitor)
+
+add_executable(wingman-monitor src/monitor_main.cpp)
+target_link_libraries(wingman-monitor PRIVATE wingman::monitor wingman::cli_options
+                                              wingman_tid_cache spdlog::spdlog)
+wingman_warnings(wingman-monitor)

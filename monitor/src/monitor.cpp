@@ -1,0 +1,554 @@
+#include "wingman/monitor/monitor.h"
+
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <unistd.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <iostream>
+#include <thread>
+
+#include "wingman/protocol/boundary.h"
+#include "wingman/protocol/codec.h"
+#include "wingman/protocol/topics.h"
+#include "wingman/transport/credits.h"
+#include "wingman/transport/notifier.h"
+#include "wingman/transport/participant.h"
+#include "wingman/monitor/live_view.h"
+#include "wingman/runtime/process.h"
+#include "wingman/core/ring_queue.h"
+#include "wingman/sim/links.h"
+#include "wingman/sim/sim.h"
+#include "wingman/util/process.h"
+#include "web_feed.h"
+
+namespace wingman::monitor {
+
+using protocol::Boundary;
+using protocol::Expect;
+using protocol::SampleCodec;
+using protocol::Verdict;
+using protocol::check_consumed;
+using protocol::check_control;
+using protocol::check_records;
+using protocol::check_samples;
+using protocol::check_status;
+using protocol::consumed_topic;
+using protocol::kLockstepWindow;
+using protocol::kMonitorReader;
+using protocol::record_topic;
+using protocol::sample_topic;
+using protocol::status_topic;
+using transport::kNotMatched;
+using transport::publish_consumed;
+using transport::publish_control;
+using transport::publish_status;
+using transport::CreditReporter;
+using protocol::to_string;
+using runtime::Failure;
+using runtime::kIdleWait;
+using runtime::stop_requested;
+using transport::Clock;
+using transport::Dds;
+using transport::Notifier;
+namespace dds = eprosima::fastdds::dds;
+
+namespace {
+namespace fs = std::filesystem;
+using Clock_t = std::chrono::steady_clock;
+using eprosima::fastrtps::types::ReturnCode_t;
+const ReturnCode_t kOk = ReturnCode_t::RETCODE_OK;
+/// When this process started: "ready after" counts loading, DDS set-up and discovery.
+const Clock_t::time_point g_process_start = Clock_t::now();
+/// Realtime: with nothing complete to write, the monitor sleeps this long instead of waking at
+/// each record that arrives. Agents send records at most every 100 ms, 100 agents some 1,000
+/// messages a second: woken by each, the monitor polled its 100 readers up to a thousand times
+/// a second (in a 100-UAV 30 s run 4.5 - 4.6 CPU s with the sleep, 5.1 - 5.6 s without;
+/// BENCHMARKS.md "Standby grandparents"). It only delays rows that are written 100 ms late
+/// anyway; lockstep keeps waking at once (credits pace the agents).
+constexpr std::chrono::milliseconds kRealtimeBatch{10};
+}  // namespace
+
+struct Monitor::Impl {
+  explicit Impl(const MonitorOptions& o)
+      : o_(o), s_(scenario::load_scenario(o.scenario)), codec_(s_) {
+    plans_ = scenario::plan_formation(s_);  // refuse a design that cannot hold before starting
+    dir_ = o.out.empty() ? "out/" + s_.name : o.out;
+    view_ = std::make_unique<LiveView>(s_, !o.plain && ::isatty(STDOUT_FILENO),
+                                       o.clock == Clock::kLockstep ? "lockstep" : "realtime",
+                                       o.dds.run);
+    if (!o.http.empty()) web_ = std::make_unique<WebFeed>(s_, o.http, o.http_keep, o.clock == Clock::kLockstep ? "lockstep" : "realtime");
+    dds_ = std::make_unique<Dds>(for_participant(o.dds, s_.formation, "monitor"), "wingman-monitor");
+    status_w_ = dds_->status_writer("");
+    control_w_ = dds_->control_writer();
+    control_r_ = dds_->control_reader(&notifier_);
+    const auto n = s_.formation.size();
+    readers_.resize(n);
+    queues_.resize(n);
+    state_.assign(n, msg::AGENT_STARTING);
+    seen_.assign(n, false);
+    next_.assign(n, 0);
+    last_.resize(n);
+    through_.assign(n, -1);
+    last_outside_.assign(n, -1);
+    lost_at_.assign(n, -1);
+    no_reference_.assign(n, 0);
+    leaders_.resize(n);
+    for (topology::UavIndex i = 0; i < n; ++i)
+      if (const auto l = s_.formation.uav(i).leader) leaders_[i].push_back({0, *l});
+    for (topology::UavIndex i = 0; i < n; ++i) {
+      readers_[i] = dds_->record_reader(s_.formation.uav(i).id, o.clock, &notifier_);
+      status_r_.push_back(dds_->status_reader(s_.formation.uav(i).id, &notifier_));
+    }
+    if (o.clock == Clock::kLockstep)
+      for (topology::UavIndex i = 0; i < n; ++i) {
+        const std::string& id = s_.formation.uav(i).id;
+        credits_.emplace_back(dds_->consumed_writer(id, kMonitorReader), kMonitorReader, id, s_.steps);
+      }
+  }
+
+  int run() {
+    const auto t0 = g_process_start;
+    publish_status(status_w_, "monitor", msg::AGENT_STARTING, -1);
+    sim::RunInfo info;
+    info.controller = sim::controller_name(plans_);
+    info.mode = o_.clock == Clock::kLockstep ? "lockstep" : "realtime";
+    info.steps = s_.steps;
+    fs::create_directories(dir_);
+    sim::TrajectoryWriter writer(s_, (fs::path(dir_) / "trajectory.csv").string());
+    sim::FormationTracker tracker(s_);
+    int code = 2;
+    try {
+      wait_for_agents();
+      publish_control(control_w_, msg::RUN_START);
+      started_ = true;
+      publish_status(status_w_, "monitor", msg::AGENT_RUNNING, -1);
+      start_ = Clock_t::now();
+      view_->begin();
+      std::cout << s_.name << ": all " << s_.formation.size() << " UAVs ready after "
+                << std::chrono::duration<double>(start_ - t0).count() << " s; started ("
+                << info.mode << ", run " << o_.dds.run << ", domain " << o_.dds.domain << ")\n"
+                << std::flush;
+      follow(writer, tracker, info);
+      info.last_step = s_.steps;
+      wait_done(std::chrono::seconds(2));
+      code = tracker.all_converged() ? 0 : 1;
+      if (unplanned_ > 0) code = 3;  // completed, but a UAV was lost without a plan
+    } catch (const std::exception& e) {
+      info.error = e.what();
+      publish_control(control_w_, msg::RUN_STOP, info.error);
+      std::cerr << "error: " << info.error << '\n';
+    }
+    info.wall_time_s = std::chrono::duration<double>(Clock_t::now() - t0).count();
+    fill_links(info);
+    try {
+      writer.finish();  // what was recorded so far is kept
+      util::write_file_atomic((fs::path(dir_) / "summary.json").string(),
+                              sim::summary_json(s_, info, tracker.tracking()));
+    } catch (const std::exception& e) {
+      std::cerr << "error: " << e.what() << '\n';
+      code = 2;
+    }
+    if (info.error.empty()) std::cout << sim::final_table(s_, info, tracker.tracking());
+    if (boundary_.dropped() > 0) std::cerr << "warning: " << boundary_.summary() << '\n';
+    std::cout << "wrote " << dir_ << "/trajectory.csv, " << dir_ << "/summary.json\n" << std::flush;
+    if (unplanned_ > 0 && started_)
+      std::cerr << "warning: " << unplanned_
+                << " UAV(s) lost without a plan; their followers flew on (see the events in "
+                << dir_ << "/summary.json)\n";
+    publish_status(status_w_, "monitor", code == 2 ? msg::AGENT_FAILED : msg::AGENT_DONE, s_.steps,
+                   info.error);
+    // A STOP must reach the agents before we leave. After a run that completed there is nothing
+    // to deliver (every agent took START, or it could not have finished), and the wait only
+    // waited, for 2 s, on the readers of agents that had already left without acknowledging
+    // START (short runs; their removal travels slowly through a Discovery Server).
+    if (!info.error.empty()) control_w_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
+    if (web_) web_->finish(info.error, [] { return stop_requested(); });
+    return code;
+  }
+
+  void check_signal() {
+    if (stop_requested()) throw Failure("interrupted");
+  }
+
+  /// Reads statuses and control; throws on a failed agent or a STOP.
+  void poll_status(bool running) {
+    msg::AgentStatus st;
+    dds::SampleInfo info;
+    for (topology::UavIndex i = 0; i < status_r_.size(); ++i) {
+      const std::string& id = s_.formation.uav(i).id;
+      const std::string topic = status_topic(id);
+      while (status_r_[i]->take_next_sample(&st, &info) == kOk) {
+        if (!info.valid_data) continue;
+        const Verdict v = check_status(st, id, s_.steps);
+        if (v || !boundary_.from_writer(topic, info)) {
+          if (v) boundary_.reject(topic, info, v);
+          continue;
+        }
+        boundary_.accept(topic, info);
+        seen_[i] = true;
+        state_[i] = st.state();
+        const std::string reason = st.reason().to_string();
+        const std::string stopped = "stopped: ";
+        // Interrupted ourselves (Ctrl-C reaches the agents too, or the launcher forwards it):
+        // that is the cause, not the agent that said so first (seen under load).
+        if (st.state() == msg::AGENT_FAILED) check_signal();
+        if (st.state() == msg::AGENT_FAILED && reason.rfind(stopped, 0) == 0)
+          throw Failure(reason.substr(stopped.size()));  // it obeyed a STOP: report the cause
+        if (st.state() == msg::AGENT_FAILED)
+          throw Failure("UAV " + id + " failed" +
+                        (st.step() >= 0 ? " after step " + std::to_string(st.step()) : "") + ": " +
+                        reason);
+      }
+    }
+    msg::RunControl c;
+    while (control_r_->take_next_sample(&c, &info) == kOk) {
+      if (!info.valid_data) continue;
+      if (const Verdict v = check_control(c, s_.formation)) {
+        boundary_.reject(protocol::control_topic(), info, v);
+        continue;
+      }
+      if (c.command() == msg::RUN_LOST) lost_notice(c.uav().to_string(), c.reason().to_string());
+      if (c.command() == msg::RUN_STOP && c.reason().size() > 0 &&
+          info.sample_identity.writer_guid() != control_w_->guid())
+        throw Failure(c.reason().to_string());
+    }
+    if (!running) return;
+    for (topology::UavIndex i = 0; i < readers_.size(); ++i) {
+      if (next_[i] > s_.steps) continue;
+      dds::LivelinessChangedStatus live;
+      readers_[i]->get_liveliness_changed_status(live);
+      if (live.not_alive_count > 0 && live.alive_count == 0)
+        throw Failure("UAV " + s_.formation.uav(i).id +
+                      " vanished after step " + std::to_string(through_[i]) +
+                      " (its DDS writer is no longer alive: the agent died or lost the network)");
+    }
+  }
+
+  /// After the last record: stay (at most `timeout`) until every agent has said DONE, so that
+  /// an agent's wait for its DONE to be acknowledged ends at once instead of waiting for the
+  /// monitor's participant to vanish (slow through a Discovery Server).
+  void wait_done(std::chrono::seconds timeout) {
+    const auto deadline = Clock_t::now() + timeout;
+    while (Clock_t::now() < deadline) {
+      poll_status(false);
+      bool all = true;
+      for (topology::UavIndex i = 0; i < state_.size(); ++i)
+        all = all && (state_[i] == msg::AGENT_DONE || lost_at_[i] >= 0);
+      if (all) return;
+      notifier_.wait_for(kIdleWait);
+    }
+  }
+
+  void wait_for_agents() {
+    const auto deadline = Clock_t::now() + o_.start_timeout;
+    auto next_report = Clock_t::now() + std::chrono::seconds(5);
+    for (;;) {
+      check_signal();
+      poll_status(false);
+      // A UAV whose agent died before START (the launcher's RUN_LOST) can never be ready: say
+      // so now, not after the start timeout (seen: every agent refusing a bad option).
+      for (const auto& e : events_)
+        if (e.kind == "lost")
+          throw Failure("UAV " + e.uav + " was lost before the run started (" + e.cause +
+                        "); its log says why");
+      std::vector<std::string> missing;
+      for (topology::UavIndex i = 0; i < s_.formation.size(); ++i) {
+        dds::SubscriptionMatchedStatus m;
+        readers_[i]->get_subscription_matched_status(m);
+        // In lockstep an agent starts once it is ready: running, done or lost (as planned)
+        // count as ready too.
+        const bool up = state_[i] == msg::AGENT_READY || state_[i] == msg::AGENT_RUNNING ||
+                        state_[i] == msg::AGENT_DONE || state_[i] == msg::AGENT_LOST;
+        // Lockstep: our side of its records matched, we say hello (an agent writes nothing
+        // before every reader of its has, CreditReporter).
+        if (m.current_count >= 1 && !credits_.empty()) credits_[i].hello();
+        if (!up || m.current_count < 1)
+          missing.push_back(s_.formation.uav(i).id + (seen_[i] ? " (" + to_string(state_[i]) + ")"
+                                                               : " (never appeared)"));
+      }
+      if (missing.empty()) return;
+      std::string list;
+      for (const auto& m : missing) list += (list.empty() ? "" : ", ") + m;
+      if (Clock_t::now() > next_report) {
+        std::cout << "waiting for " << missing.size() << " UAV(s): " << list << '\n' << std::flush;
+        next_report += std::chrono::seconds(5);
+      }
+      if (Clock_t::now() > deadline)
+        throw Failure("not ready after " + std::to_string(o_.start_timeout.count()) +
+                      " s: " + list);
+      notifier_.wait_for(kIdleWait);
+    }
+  }
+
+  /// The recorded step after step k; s_.steps + 1 after the last one.
+  std::int64_t next_recorded(std::int64_t k) const {
+    if (k >= s_.steps) return s_.steps + 1;
+    return std::min(s_.steps, (k / s_.record_every + 1) * s_.record_every);
+  }
+
+  /// Realtime: queues `from` again as UAV i's record of step next_[i] (its sample did not come)
+  /// and moves on to the next recorded step; counted in held_steps.
+  void hold(topology::UavIndex i, const core::Sample& from) {
+    core::Sample h = from;
+    h.step = next_[i];
+    h.t = static_cast<double>(h.step) * s_.dt;
+    queues_[i].push_back(std::move(h));
+    next_[i] = next_recorded(next_[i]);
+    ++held_;
+  }
+
+  /// Takes one record message of UAV i into its queue; false when none was available.
+  bool take(topology::UavIndex i) {
+    dds::SampleInfo info;
+    if (readers_[i]->take_next_sample(&in_, &info) != kOk) return false;
+    if (!info.valid_data) return true;
+    const std::string& id = s_.formation.uav(i).id;
+    const std::string topic = record_topic(id);
+    boundary_.check_matched(topic, readers_[i]);
+    Verdict v = check_records(in_, id, {&codec_, s_.dt, s_.steps, &s_.formation}, s_.record_every);
+    if (!v && !boundary_.from_writer(topic, info)) return true;
+    // Lockstep loses nothing: the first recorded step is the next one expected, and `through`
+    // never goes back. Realtime may skip (held over) or repeat (skipped below).
+    if (!v && o_.clock == Clock::kLockstep &&
+        ((!in_.steps().empty() && in_.steps().front() != next_[i]) || in_.through() < through_[i]))
+      v = {"sequence", "records of steps from " +
+                           (in_.steps().empty() ? std::string("(none)") : std::to_string(in_.steps().front())) +
+                           " through " + std::to_string(in_.through()) + ", expected step " +
+                           std::to_string(next_[i]) + " next"};
+    if (v) {
+      boundary_.reject(topic, info, v);
+      return true;
+    }
+    boundary_.accept(topic, info);
+    for (std::size_t r = 0; r < in_.steps().size(); ++r) {
+      const std::int64_t step = in_.steps()[r];
+      if (step < next_[i]) continue;
+      if (step > next_[i]) {
+        if (o_.clock == Clock::kLockstep)
+          throw Failure("UAV " + id + " sent step " + std::to_string(step) +
+                        ", expected step " + std::to_string(next_[i]));
+        // Realtime: hold the previous sample over the gap (before the first one: this one), so
+        // that the queue stays one sample per recorded step. Skipping the gap when the queue was
+        // empty paired later samples with earlier rows and, at the end, left the frontier
+        // waiting for steps already passed: the monitor never finished.
+        core::Sample fill;
+        if (next_[i] == 0) codec_.read(in_.values(), r, step, fill);
+        const core::Sample& over = next_[i] == 0 ? fill : last_[i];
+        while (next_[i] < step) hold(i, over);
+      }
+      if (!s_.recorded(step))
+        throw Failure("UAV " + id + " sent step " + std::to_string(step) +
+                      " as a record, but it is not a recorded step");
+      core::Sample x;
+      codec_.read(in_.values(), r, step, x);
+      last_[i] = x;
+      queues_[i].push_back(std::move(x));
+      next_[i] = next_recorded(step);
+    }
+    for (const auto& m : in_.events()) {
+      sim::Event e;
+      e.step = m.step();
+      e.t = static_cast<double>(e.step) * s_.dt;
+      e.kind = m.kind().to_string();
+      e.uav = id;
+      e.from = m.from().to_string();
+      e.to = m.to().to_string();
+      e.cause = m.cause().to_string();
+      if (e.kind == "lost") lost_at_[i] = e.step;
+      if (e.kind == "switch") {
+        const auto to = s_.formation.find(e.to);
+        if (!to) throw Failure("UAV " + id + " reported a switch to an unknown UAV '" + e.to + "'");
+        leaders_[i].push_back({e.step, *to});
+      }
+      std::cout << "event: " << sim::to_string(e) << '\n' << std::flush;
+      events_.push_back(std::move(e));
+    }
+    no_reference_[i] = in_.no_reference_steps();
+    const std::int64_t span = in_.through() - through_[i];
+    through_[i] = std::max(through_[i], in_.through());
+    last_outside_[i] = in_.last_outside();
+    if (!credits_.empty() && span > 0) credits_[i].taken(through_[i], static_cast<std::size_t>(span));
+    last_progress_ = Clock_t::now();
+    return true;
+  }
+
+  /// What the live view shows of each UAV.
+  std::vector<LiveUav> live_uavs() const {
+    std::vector<LiveUav> v(s_.formation.size());
+    for (topology::UavIndex i = 0; i < v.size(); ++i) {
+      switch (state_[i]) {
+        case msg::AGENT_STARTING: v[i].state = LiveUav::State::kStarting; break;
+        case msg::AGENT_READY: v[i].state = LiveUav::State::kReady; break;
+        case msg::AGENT_RUNNING: v[i].state = LiveUav::State::kRunning; break;
+        case msg::AGENT_DONE: v[i].state = LiveUav::State::kDone; break;
+        case msg::AGENT_FAILED: v[i].state = LiveUav::State::kFailed; break;
+        case msg::AGENT_LOST: v[i].state = LiveUav::State::kLost; break;
+      }
+      for (Eigen::Index c = 0; c < last_[i].gain_norm.size(); ++c)
+        v[i].gain_norm = std::max(v[i].gain_norm, last_[i].gain_norm[c]);
+      if (s_.formation.uav(i).leader) v[i].leader = leaders_[i].back().second;
+      if (lost_at_[i] >= 0) v[i].state = LiveUav::State::kLost;
+    }
+    return v;
+  }
+
+  /// UAV i has left the formation by recorded step k.
+  bool absent(topology::UavIndex i, std::int64_t k) const { return lost_at_[i] >= 0 && k >= lost_at_[i]; }
+
+  /// Follower i's leader at step k (its nominal one, then its reported switches).
+  topology::UavIndex leader_at(topology::UavIndex i, std::int64_t k) const {
+    topology::UavIndex l = leaders_[i].front().second;
+    for (const auto& [step, to] : leaders_[i])
+      if (step <= k) l = to;
+    return l;
+  }
+
+  /// The launcher saw UAV `id` die without a plan: what it sent is all there will be.
+  void lost_notice(const std::string& id, const std::string& why) {
+    const auto i = s_.formation.find(id);
+    if (!i || lost_at_[*i] >= 0) return;
+    while (take(*i)) {
+    }
+    lost_at_[*i] = through_[*i] + 1;
+    ++unplanned_;
+    sim::Event e;
+    e.step = lost_at_[*i];
+    e.t = static_cast<double>(e.step) * s_.dt;
+    e.kind = "lost";
+    e.uav = id;
+    e.cause = why;
+    std::cout << "event: " << sim::to_string(e) << '\n' << std::flush;
+    events_.push_back(std::move(e));
+  }
+
+  /// The run's events, final leaders and losses, for summary.json and the final table (as
+  /// sim::fill_links does in-process).
+  void fill_links(sim::RunInfo& info) const {
+    info.events = events_;
+    sim::sort_events(s_, info.events);
+    info.unplanned_losses = unplanned_;
+    if (!s_.faults.configured && events_.empty() && unplanned_ == 0) return;
+    const auto n = s_.formation.size();
+    info.final_leader.assign(n, "");
+    info.lost_at = lost_at_;
+    info.no_reference_steps = no_reference_;
+    for (topology::UavIndex i = 0; i < n; ++i)
+      if (s_.formation.uav(i).leader) info.final_leader[i] = s_.formation.uav(leaders_[i].back().second).id;
+  }
+
+  void follow(sim::TrajectoryWriter& writer, sim::FormationTracker& tracker, sim::RunInfo& info) {
+    const auto n = s_.formation.size();
+    std::vector<const core::Sample*> samples(n), refs(n, nullptr);
+    last_progress_ = Clock_t::now();
+    const auto interval = view_->interval();
+    auto next_print = Clock_t::now() + interval;
+    std::int64_t k = 0;
+    while (k <= s_.steps) {
+      check_signal();
+      poll_status(true);
+      // Take only from the UAVs that hold the frontier back: the others stay in DDS, so their
+      // writers feel the back-pressure and memory stays bounded.
+      bool took = false;
+      for (topology::UavIndex i = 0; i < n; ++i)
+        if (queues_[i].empty() && !absent(i, k)) took = take(i) || took;
+      auto complete = [&] {
+        for (topology::UavIndex i = 0; i < n; ++i)
+          if (queues_[i].empty() && !absent(i, k)) return false;
+        return true;
+      };
+      bool all = complete();
+      // k runs over the recorded steps only: that is all the monitor receives.
+      while (all && k <= s_.steps) {
+        for (topology::UavIndex i = 0; i < n; ++i)
+          samples[i] = absent(i, k) ? nullptr : &queues_[i].front();
+        for (topology::UavIndex i = 0; i < n; ++i) {
+          if (!s_.formation.uav(i).leader) continue;
+          const topology::UavIndex l = leader_at(i, k);
+          refs[i] = samples[l] ? samples[l] : &last_[l];  // a leader that left: its last record
+        }
+        tracker.observe_against(k, samples, refs, &last_outside_);
+        writer.write(k, samples);
+        if (web_) web_->observe(k, samples, refs, state_, events_);
+        info.last_step = k;
+        for (topology::UavIndex i = 0; i < n; ++i)
+          if (samples[i]) queues_[i].pop_front();
+        k = next_recorded(k);
+        all = complete();
+      }
+      if (Clock_t::now() >= next_print) {
+        view_->show(info.last_step + 1, tracker.tracking(), live_uavs(), events_);
+        next_print = Clock_t::now() + interval;
+      }
+      if (k > s_.steps) break;
+      if (!took && !all) {
+        // A UAV that is done but whose last samples never came: realtime holds its last sample
+        // to the end (and counts it); lockstep cannot lose data, so that is an error.
+        for (topology::UavIndex i = 0; i < n; ++i) {
+          if (!queues_[i].empty() || absent(i, k) || state_[i] != msg::AGENT_DONE || take(i)) continue;
+          if (o_.clock == Clock::kLockstep || next_[i] == 0)
+            throw Failure("UAV " + s_.formation.uav(i).id + " is done but its samples from step " +
+                          std::to_string(next_[i]) + " on never arrived");
+          // It is done: nothing more will come. Hold its last sample over every step left at
+          // once (one a round took 10 ms a recorded step: minutes for a long lost tail).
+          while (next_[i] <= s_.steps) hold(i, last_[i]);
+          last_progress_ = Clock_t::now();
+        }
+        if (Clock_t::now() - last_progress_ > o_.stall_timeout) {
+          std::string waiting;
+          for (topology::UavIndex i = 0; i < n; ++i)
+            if (queues_[i].empty() && !absent(i, k))
+              waiting += (waiting.empty() ? "" : ", ") + s_.formation.uav(i).id;
+          throw Failure("no progress for " + std::to_string(o_.stall_timeout.count()) +
+                        " s; waiting for step " + std::to_string(k) + " of " + waiting);
+        }
+        if (o_.clock == Clock::kRealtime)
+          std::this_thread::sleep_for(kRealtimeBatch);  // see kRealtimeBatch
+        else
+          notifier_.wait_for(std::chrono::milliseconds(20));
+      }
+    }
+    info.held_steps = held_;
+  }
+
+  MonitorOptions o_;
+  scenario::Scenario s_;
+  SampleCodec codec_;
+  std::vector<scenario::UavPlan> plans_;
+  std::string dir_;
+  Notifier notifier_;
+  std::unique_ptr<Dds> dds_;
+  dds::DataWriter* status_w_ = nullptr;
+  std::vector<dds::DataReader*> status_r_;  ///< per UAV: wingman/status/<uav>
+  Boundary boundary_;                      ///< what the monitor drops of what it takes
+  dds::DataWriter* control_w_ = nullptr;
+  bool started_ = false;  ///< START published
+  dds::DataReader* control_r_ = nullptr;
+  std::vector<CreditReporter> credits_;  ///< lockstep: per UAV
+  std::vector<dds::DataReader*> readers_;
+  std::vector<core::RingQueue<core::Sample>> queues_;
+  std::vector<msg::AgentState> state_;
+  std::vector<bool> seen_;
+  std::vector<std::int64_t> next_;
+  std::vector<core::Sample> last_;  ///< newest sample of each UAV (realtime hold)
+  msg::UavRecords in_;
+  std::vector<std::int64_t> through_;       ///< per UAV: steps covered by its records so far
+  std::vector<std::int64_t> last_outside_;  ///< per follower: its own tracking (UavRecords)
+  Clock_t::time_point start_, last_progress_;
+  std::vector<std::int64_t> lost_at_;      ///< per UAV: the step it left at (-1: flying)
+  std::vector<std::int64_t> no_reference_;  ///< per follower: steps without a usable sample
+  /// Per follower: (step, leader) from its nominal leader on, one entry per reported switch.
+  std::vector<std::vector<std::pair<std::int64_t, topology::UavIndex>>> leaders_;
+  std::size_t unplanned_ = 0;               ///< UAVs lost without a plan (launcher's notices)
+  std::unique_ptr<LiveView> view_;
+  std::vector<sim::Event> events_;  ///< the run's events so far
+  std::unique_ptr<WebFeed> web_;    ///< --http
+  std::int64_t held_ = 0;
+};
+
+
+Monitor::Monitor(const MonitorOptions& o) : impl_(std::make_unique<Impl>(o)) {}
+Monitor::~Monitor() = default;
+int Monitor::run() { return impl_->run(); }
+
+}  // namespace wingman::monitor

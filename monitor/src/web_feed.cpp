@@ -1,0 +1,108 @@
+#include "web_feed.h"
+
+#include <cmath>
+#include <iostream>
+#include <thread>
+
+#include "wingman/protocol/codec.h"
+#include "wingman/sim/sim.h"
+
+namespace wingman::monitor {
+
+using protocol::to_string;
+
+namespace {
+constexpr std::chrono::milliseconds kPeriod{100};  ///< at most 10 updates a second
+}
+
+WebFeed::WebFeed(const scenario::Scenario& s, const std::string& listen, bool keep, std::string mode)
+    : s_(s), keep_(keep), mode_(std::move(mode)) {
+  web::Options o = web::parse_listen(listen, "--http");
+  o.keep_serving = keep;
+  server_ = std::make_unique<web::LiveServer>(s, o);
+  for (topology::UavIndex i = 0; i < s.formation.size(); ++i) leader_.push_back(s.formation.uav(i).leader);
+  inside_.assign(s.formation.size(), 0);
+  lost_.assign(s.formation.size(), 0);
+  std::cout << "dashboard: " << server_->url() << "  (Foxglove: ws://" << server_->url().substr(7)
+            << ")\n"
+            << std::flush;
+}
+
+web::Snapshot WebFeed::snapshot(std::int64_t k, const std::vector<const core::Sample*>& samples,
+                                const std::vector<const core::Sample*>& refs,
+                                const std::vector<msg::AgentState>& state) {
+  web::Snapshot sn;
+  sn.status = "running";
+  sn.mode = mode_;
+  sn.step = k;
+  sn.steps = s_.steps;
+  sn.t = static_cast<double>(k) * s_.dt;
+  sn.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  sn.rtf = sn.wall_s > 0 ? sn.t / sn.wall_s : 0;
+  const auto n = s_.formation.size();
+  sn.uavs.resize(n);
+  for (topology::UavIndex i = 0; i < n; ++i) {
+    auto& u = sn.uavs[i];
+    u.id = s_.formation.uav(i).id;
+    u.leader = leader_[i] ? s_.formation.uav(*leader_[i]).id : "";
+    u.status = lost_[i] ? "lost" : to_string(state[i]);
+    const core::Sample* x = samples[i];
+    if (!x) continue;
+    u.has_data = true;
+    u.x.assign(x->x.data(), x->x.data() + x->x.size());
+    u.u.assign(x->u.data(), x->u.data() + x->u.size());
+    u.gain_norm.assign(x->gain_norm.data(), x->gain_norm.data() + x->gain_norm.size());
+    if (!leader_[i] || i >= refs.size() || !refs[i]) continue;
+    const core::VectorXd e = x->x - refs[i]->x;
+    u.error.assign(e.data(), e.data() + e.size());
+    u.error_norm = e.norm();
+    u.converged = sim::within_tolerance(e, s_.tolerance);
+  }
+  return sn;
+}
+
+void WebFeed::observe(std::int64_t k, const std::vector<const core::Sample*>& samples,
+                      const std::vector<const core::Sample*>& refs,
+                      const std::vector<msg::AgentState>& state, const std::vector<sim::Event>& events) {
+  const auto now = std::chrono::steady_clock::now();
+  if (!started_) {
+    started_ = true;
+    start_ = next_ = now;
+    server_->event({0.0, "started", "", "", "", mode_});
+  }
+  for (; events_sent_ < events.size(); ++events_sent_) {
+    const sim::Event& e = events[events_sent_];
+    server_->event({e.t, e.kind, e.uav, e.from, e.to, e.cause});
+  }
+  // Events arrive with records taken ahead of step k: they take effect at their own step.
+  for (; events_applied_ < events.size() && events[events_applied_].step <= k; ++events_applied_) {
+    const sim::Event& e = events[events_applied_];
+    const auto i = s_.formation.find(e.uav);
+    if (i && e.kind == "switch") leader_[*i] = e.to.empty() ? std::nullopt : s_.formation.find(e.to);
+    if (i && e.kind == "lost") lost_[*i] = 1;
+  }
+  if (k != s_.steps && now < next_) return;
+  next_ = now + kPeriod;
+  last_ = snapshot(k, samples, refs, state);
+  for (topology::UavIndex i = 0; i < last_.uavs.size(); ++i) {
+    const auto& u = last_.uavs[i];
+    if (u.error.empty() || static_cast<bool>(inside_[i]) == u.converged) continue;
+    inside_[i] = u.converged;
+    server_->event({last_.t, u.converged ? "converged" : "left tolerance", u.id, "", "",
+                    "against " + u.leader});
+  }
+  server_->update(last_);
+}
+
+void WebFeed::finish(const std::string& error, const std::function<bool()>& stop) {
+  last_.status = error.empty() ? "completed" : "failed";
+  if (last_.uavs.empty()) last_.steps = s_.steps;
+  server_->event({last_.t, last_.status, "", "", "", error});
+  server_->update(last_);
+  server_->finish();
+  if (!keep_) return;
+  std::cout << "serving " << server_->url() << " until interrupted (Ctrl-C)\n" << std::flush;
+  while (!stop()) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+}
+
+}  // namespace wingman::monitor

@@ -1,0 +1,90 @@
+// wingman/runtime/process.h: what the agent, the monitor and the launcher share as processes: the
+// stop request (set by SIGINT/SIGTERM in the mains, checked by every wait of the runtime, each at
+// most kIdleWait long), the exception types that end a run, the exit codes, scheduling, logging.
+#pragma once
+
+#include <chrono>
+#include <stdexcept>
+#include <string>
+
+namespace wingman::runtime {
+
+/// The longest a wait on a Notifier sleeps before it looks again: everything such a wait waits
+/// for (data, credits, matches, START/STOP/LOST) notifies it, so this only bounds how late a
+/// signal or a deadline is seen. It was 20 - 50 ms: 20 - 50 wake-ups a second in every idle
+/// agent, a cost that grew with the run's wall time and so with N (BENCHMARKS.md, "Idle
+/// wake-ups").
+inline constexpr std::chrono::milliseconds kIdleWait{200};
+
+/// Asks the runtime to stop (async-signal-safe: a lock-free atomic store).
+void request_stop() noexcept;
+/// Whether request_stop() was called.
+bool stop_requested() noexcept;
+/// Installs SIGINT and SIGTERM handlers that call request_stop().
+void stop_on_signals();
+
+/// Tells glibc's malloc to fault in as few pages as it can. A page fault costs 10 - 19 us in this
+/// project's VMs (a first touch 10 - 13, a copy-on-write in a forked child 14 - 19), about a
+/// sixth of an agent's CPU before this (BENCHMARKS.md, "One malloc arena"). So:
+/// - freed memory stays in the process: no trimming of the heap's top, and no mmap for large
+///   blocks (a 160 KB sample buffer was an mmap, 40 first-touch page faults and a munmap each
+///   time, until malloc's dynamic threshold moved; freed heap tops were given back and faulted
+///   in again; "Page faults, the Discovery Server's period, gettid");
+/// - one arena: every thread allocates from the main heap. By default each of Fast DDS's
+///   threads that allocates gets an arena of its own (a fresh 64 MiB mapping it faults in page
+///   by page), and a sample buffer that a receive thread allocated and the main thread frees
+///   goes back to the receive thread's arena. One arena halved an agent's page faults and took
+///   ~10 % of its CPU; the few allocations per message do not contend (small ones come from
+///   each thread's tcache).
+/// An agent's RSS stays bounded by its peak use. Call it first in main, before any thread
+/// exists (the fork server's children inherit it).
+void tune_malloc();
+
+/// A failure that ends the run; the agent publishes it as its FAILED status with this reason,
+/// the monitor reports it as the run's error.
+struct Failure : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+/// The run ends because a STOP command said so (another process failed): an agent exits with
+/// code 3, not 2, so that the launcher does not take it for a UAV lost.
+struct Stopped : Failure {
+  using Failure::Failure;
+};
+
+/// The exit codes of wingman-agent, wingman-monitor and `wingman run`.
+enum class Exit : int {
+  kOk = 0,            ///< completed (the monitor and the launcher: and converged)
+  kNotConverged = 1,  ///< the monitor and the launcher: ran to the end, not converged
+  kFailed = 2,        ///< invalid input, a failure, a UAV lost or never seen, interrupted
+  kStopped = 3,       ///< an agent obeyed a STOP (another process failed)
+};
+constexpr int code(Exit e) { return static_cast<int>(e); }
+
+/// The SCHED_RR priority of --rt-priority auto: low among realtime tasks (the kernel's
+/// threaded interrupts run at 50), above every normal one.
+inline constexpr int kDefaultRtPriority = 10;
+
+/// What apply_rt_priority did.
+struct Scheduling {
+  std::string text;     ///< for the log: "SCHED_RR priority 10", "normal (...)"
+  std::string refused;  ///< auto, refused: "SCHED_RR priority 10 refused: <why> (it takes ...)"
+};
+
+/// Parses --rt-priority: "auto" -1, "off" 0, "1".."99" that priority. Throws
+/// std::invalid_argument saying what was expected.
+int parse_rt_priority(const std::string& v);
+
+/// Applies --rt-priority to the calling thread. The threads it creates afterwards (a
+/// participant's) and the processes it starts inherit it, so call it before either. Why:
+/// agents and the monitor wake for every message and every realtime period; in the normal class
+/// a wake-up waits for the CPU's current task's slice, in SCHED_RR it preempts it
+/// (docs/performance.md, "Scheduling"). Auto falls back on normal scheduling when the kernel
+/// refuses (not root, no CAP_SYS_NICE, `ulimit -r` too low); throws std::invalid_argument naming
+/// --rt-priority when an explicit priority is refused.
+Scheduling apply_rt_priority(int rt_priority);
+
+/// spdlog to stderr, "[time] [name] [level] message"; level from `level`, else SPDLOG_LEVEL.
+void setup_logging(const std::string& name, const std::string& level);
+
+}  // namespace wingman::runtime

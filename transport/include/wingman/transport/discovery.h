@@ -1,0 +1,127 @@
+// wingman/transport/discovery.h: how the participants of a run find each other: the options of
+// a participant (domain, run, transport, discovery, security identity), the host map, static
+// discovery from the topology, and RTPS's port formula (the one place it is written).
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "wingman/topology/formation.h"
+
+namespace wingman::transport {
+
+/// How a participant finds the others (README, "Discovery").
+enum class Discovery {
+  /// SPDP over multicast (239.255.0.1, port 7400 + 250 D): every participant of the domain meets
+  /// every other, O(N^2) for the formation.
+  kSimple,
+  /// A Fast DDS Discovery Server (DdsOptions::discovery_server): one central process.
+  kServer,
+  /// Discovery from the topology: unicast announcements to exactly the participants this one
+  /// must meet (DdsOptions::peers: leader, backups, followers, the monitor, the launcher; the
+  /// monitor and the launcher meet every UAV), at the ports their participant ids give; no
+  /// multicast at all.
+  kStatic,
+};
+
+/// A participant to meet by unicast (static discovery).
+struct Peer {
+  std::string name;        ///< UAV id, "monitor" or "launcher"
+  std::string ip;          ///< its IPv4 address
+  int participant_id = 0;  ///< it listens on 7410 + 250 D + 2 id (discovery) and the next port
+};
+
+struct DdsOptions {
+  int domain = 0;             ///< DDS domain id (0..232)
+  std::string run;            ///< run id: the partition "wingman/<run>"
+  /// "udp" (UDPv4 only, the default) or "shm" (Fast DDS's built-in transports: shared memory
+  /// between participants on one host, UDPv4 otherwise). UDP is the default because it measured
+  /// cheaper here at every size (BENCHMARKS.md, "Transport"): with both, 100 realtime agents
+  /// spent 1.84 CPU s each against 1.39 s, and lagged 42 ms at p99 against 11 ms.
+  std::string transport = "udp";
+  Discovery discovery = Discovery::kSimple;
+  /// kServer: "HOST:PORT" of a Fast DDS Discovery Server with server id 0 (`fastdds discovery
+  /// -i 0`): this participant is its CLIENT and learns only of the participants it shares a topic
+  /// with.
+  std::string discovery_server;
+  /// kStatic: where every participant of the run is, as `NAME=HOST[:ID]` items (NAME a UAV id,
+  /// `monitor` or `launcher`; ID its participant id, default the launcher's numbering, see
+  /// default_participant_id) separated by commas or white space, or `@FILE` holding them (one
+  /// or more a line, `#` starts a comment). Empty: every process on this host (127.0.0.1) with
+  /// the launcher's numbering.
+  std::string hosts;
+  /// kStatic: added to the launcher's numbering (default_participant_id), so that several runs
+  /// on one host and domain use disjoint ids: `wingman run` claims a free block of ids.
+  int id_base = 0;
+  /// kStatic: the participants to meet (resolve_static_discovery fills it from the topology).
+  std::vector<Peer> peers;
+  /// RTPS participant id (its UDP ports are 7410 + 250 * domain + 2 * id and the next one);
+  /// -1: Fast DDS picks the first free one. The launcher numbers its processes 0, 1, 2, ...
+  int participant_id = -1;
+  /// DDS-Security (security.h): the security folder (empty: no security) and this process's
+  /// identity in it ("uav/<id>", "monitor", "launcher").
+  std::string security_dir;
+  std::string identity;
+};
+
+/// Refuses options Fast DDS 2.9 cannot combine (a Discovery Server with security). Throws
+/// std::invalid_argument saying why and what works instead.
+void check_dds_options(const DdsOptions& o);
+/// "simple", "server", "static".
+std::string to_string(Discovery d);
+
+/// The launcher's numbering of a run's participants, which static discovery assumes when the
+/// host map gives no id: 0 the launcher, 1 the monitor, 2 + k the UAV at position k of the
+/// topological order. Throws std::invalid_argument for a name that is none of these.
+int default_participant_id(const topology::Formation& f, const std::string& name);
+
+/// Where each participant of a run is: its IPv4 address and participant id.
+struct HostEntry {
+  std::string ip;
+  int participant_id = -1;  ///< -1: default_participant_id
+};
+
+/// Parses a DdsOptions::hosts map (empty text: an empty map). Throws std::invalid_argument
+/// naming the bad item and what was expected.
+std::map<std::string, HostEntry> parse_hosts(const std::string& text);
+
+/// Static discovery for participant `self` (a UAV id, "monitor" or "launcher") of formation `f`:
+/// sets o.peers to the participants it must meet (a UAV: its leader, backup leaders, followers,
+/// the UAVs it is a backup leader of, the monitor and the launcher; the monitor: every UAV and
+/// the launcher;
+/// the launcher, which every agent also meets for its control messages: the monitor and every UAV)
+/// and o.participant_id to its own id, from o.hosts (or this host and
+/// the launcher's numbering when o.hosts is empty). A launcher missing from the map is no peer
+/// (runs started by hand have none). Throws std::invalid_argument naming a UAV or the monitor
+/// missing from the map, a name the topology does not know, two participants on one port, an
+/// --participant-id that contradicts the map, or a port beyond 65535.
+/// `also`: further UAVs it must meet (an agent: every UAV it may take samples from and every
+/// UAV that may take samples from it, scenario::leader_candidates, beyond the topology's links).
+void resolve_static_discovery(DdsOptions& o, const topology::Formation& f, const std::string& self,
+                              const std::vector<std::string>& also = {});
+
+/// `o` ready for participant `self`: with static discovery resolved, otherwise `o` unchanged.
+DdsOptions for_participant(DdsOptions o, const topology::Formation& f, const std::string& self,
+                           const std::vector<std::string>& also = {});
+
+/// An IPv4 address and UDP port.
+struct ServerAddress {
+  std::string ip;  ///< dotted quad
+  std::uint16_t port = 0;
+};
+
+/// Parses "HOST:PORT" (HOST an IPv4 address or a name resolved to one). Throws
+/// std::invalid_argument naming `what` (e.g. "--discovery-server") and what was expected.
+ServerAddress parse_server_address(const std::string& text, const std::string& what);
+
+/// The metatraffic (discovery) unicast port of participant `id` in `domain` under RTPS's
+/// default mapping (port base 7400, domain gain 250, participant gain 2, offset 10); its data
+/// port is the next one. Ids above 119 run into the next domain's block. Throws
+/// std::invalid_argument naming `who` when the port would pass 65535 (Fast DDS would exit the
+/// process).
+std::uint32_t discovery_port(int domain, int id, const std::string& who);
+
+
+}  // namespace wingman::transport

@@ -1,0 +1,213 @@
+#include "wingman/transport/discovery.h"
+
+#include <arpa/inet.h>
+#include <netdb.h>
+
+#include <algorithm>
+#include <fstream>
+#include <optional>
+#include <sstream>
+#include <stdexcept>
+
+namespace wingman::transport {
+
+/// The metatraffic (discovery) unicast port of participant `id` in `domain` under RTPS's
+/// default mapping (port base 7400, domain gain 250, participant gain 2, offset 10); its data
+/// port is the next one. Ids above 119 run into the next domain's block (README, "Ports").
+/// Throws std::invalid_argument naming `who` when the port would pass 65535 (Fast DDS would
+/// exit the process).
+std::uint32_t discovery_port(int domain, int id, const std::string& who) {
+  const long port = 7410L + 250L * domain + 2L * id;
+  if (id < 0 || port + 1 > 65535)
+    throw std::invalid_argument("participant id " + std::to_string(id) + " of " + who +
+                                " on domain " + std::to_string(domain) + " needs UDP port " +
+                                std::to_string(port + 1) +
+                                ": expected ids with 7411 + 250 * domain + 2 * id <= 65535");
+  return static_cast<std::uint32_t>(port);
+}
+
+void check_dds_options(const DdsOptions& o) {
+  if (!o.security_dir.empty() && (o.discovery == Discovery::kServer || !o.discovery_server.empty()))
+    throw std::invalid_argument(
+        "--security with a Discovery Server (--discovery server" +
+        (o.discovery_server.empty() ? std::string(")") : " " + o.discovery_server + ")") +
+        ": Fast DDS 2.9 cannot secure a Discovery Server (its support starts in 2.10); use --discovery static "
+        "(the default of wingman run: unicast peers from the topology) or --discovery simple, "
+        "which work with security");
+}
+
+/// HOST (an IPv4 address or a name resolved to one) as a dotted quad; `bad` makes the error.
+template <class Bad>
+std::string resolve_ipv4(const std::string& host, const Bad& bad) {
+  in_addr v4{};
+  if (::inet_pton(AF_INET, host.c_str(), &v4) == 1) return host;
+  addrinfo hints{};
+  hints.ai_family = AF_INET;
+  hints.ai_socktype = SOCK_DGRAM;
+  addrinfo* res = nullptr;
+  const int rc = ::getaddrinfo(host.c_str(), nullptr, &hints, &res);
+  if (rc != 0 || !res) throw bad("cannot resolve " + host + " to an IPv4 address (" + ::gai_strerror(rc) + ")");
+  char buf[INET_ADDRSTRLEN] = {};
+  ::inet_ntop(AF_INET, &reinterpret_cast<sockaddr_in*>(res->ai_addr)->sin_addr, buf, sizeof buf);
+  ::freeaddrinfo(res);
+  return buf;
+}
+
+ServerAddress parse_server_address(const std::string& text, const std::string& what) {
+  const auto colon = text.rfind(':');
+  const auto bad = [&](const std::string& why) {
+    return std::invalid_argument(what + " " + text + ": " + why);
+  };
+  if (colon == std::string::npos || colon == 0 || colon + 1 == text.size())
+    throw bad("expected HOST:PORT (e.g. 127.0.0.1:11811)");
+  const std::string host = text.substr(0, colon), port = text.substr(colon + 1);
+  if (port.find_first_not_of("0123456789") != std::string::npos || port.size() > 5 ||
+      std::stoi(port) < 1 || std::stoi(port) > 65535)
+    throw bad("the port must be a number in 1..65535");
+  ServerAddress a;
+  a.port = static_cast<std::uint16_t>(std::stoi(port));
+  a.ip = resolve_ipv4(host, bad);
+  return a;
+}
+
+std::string to_string(Discovery d) {
+  switch (d) {
+    case Discovery::kSimple: return "simple";
+    case Discovery::kServer: return "server";
+    case Discovery::kStatic: return "static";
+  }
+  return "?";
+}
+
+int default_participant_id(const topology::Formation& f, const std::string& name) {
+  if (name == "launcher") return 0;
+  if (name == "monitor") return 1;
+  const auto i = f.find(name);
+  if (!i)
+    throw std::invalid_argument("'" + name + "' is no UAV of the topology " + f.name() +
+                                " (nor monitor or launcher)");
+  const auto& order = f.topological_order();
+  return 2 + static_cast<int>(std::find(order.begin(), order.end(), *i) - order.begin());
+}
+
+std::map<std::string, HostEntry> parse_hosts(const std::string& text) {
+  std::string items = text;
+  std::string where = "--hosts";
+  if (!text.empty() && text[0] == '@') {
+    where = "--hosts file " + text.substr(1);
+    std::ifstream in(text.substr(1));
+    if (!in) throw std::invalid_argument("--hosts " + text + ": cannot read " + text.substr(1));
+    items.clear();
+    for (std::string line; std::getline(in, line);) items += line.substr(0, line.find('#')) + "\n";
+  }
+  for (char& c : items)
+    if (c == ',' || c == '\n' || c == '\t' || c == '\r') c = ' ';
+  std::map<std::string, HostEntry> map;
+  std::istringstream words(items);
+  for (std::string item; words >> item;) {
+    const auto bad = [&](const std::string& why) {
+      return std::invalid_argument(where + ": '" + item + "': " + why);
+    };
+    const auto eq = item.find('=');
+    if (eq == std::string::npos || eq == 0 || eq + 1 == item.size())
+      throw bad("expected NAME=HOST or NAME=HOST:ID (NAME a UAV id, monitor or launcher)");
+    const std::string name = item.substr(0, eq);
+    std::string host = item.substr(eq + 1);
+    HostEntry e;
+    const auto colon = host.rfind(':');
+    if (colon != std::string::npos) {
+      const std::string id = host.substr(colon + 1);
+      if (id.empty() || id.size() > 5 || id.find_first_not_of("0123456789") != std::string::npos)
+        throw bad("the participant id after ':' must be a number 0..32000");
+      e.participant_id = std::stoi(id);
+      host = host.substr(0, colon);
+      if (host.empty()) throw bad("expected a host before ':'");
+    }
+    e.ip = resolve_ipv4(host, bad);
+    if (!map.emplace(name, e).second) throw bad(name + " is given twice");
+  }
+  return map;
+}
+
+void resolve_static_discovery(DdsOptions& o, const topology::Formation& f, const std::string& self,
+                              const std::vector<std::string>& also) {
+  const auto map = parse_hosts(o.hosts);
+  for (const auto& [name, e] : map) default_participant_id(f, name);  // every name known
+  // Where a participant is; `must`: missing from a given map is an error (else: no peer).
+  const auto locate = [&](const std::string& name, bool must) -> std::optional<Peer> {
+    Peer p{name, "127.0.0.1", o.id_base + default_participant_id(f, name)};
+    if (!map.empty()) {
+      const auto it = map.find(name);
+      if (it == map.end()) {
+        if (!must) return std::nullopt;
+        const std::string what = name == "monitor" ? "the monitor" : "UAV " + name;
+        throw std::invalid_argument(
+            "--hosts: " + what + " is missing from the host map" +
+            (name == self ? "" : " (a peer of " + self + ")") +
+            ": expected an item " + name + "=HOST[:ID] for every UAV and the monitor");
+      }
+      p.ip = it->second.ip;
+      if (it->second.participant_id >= 0) p.participant_id = it->second.participant_id;
+    }
+    discovery_port(o.domain, p.participant_id, name);
+    return p;
+  };
+  // Two participants on one host and id would share their ports.
+  std::map<std::pair<std::string, int>, std::string> ports;
+  for (const std::string& name : [&] {
+         std::vector<std::string> all = {"launcher", "monitor"};
+         for (const auto& u : f.uavs()) all.push_back(u.id);
+         return all;
+       }()) {
+    const auto p = locate(name, false);
+    if (!p) continue;
+    const auto [it, fresh] = ports.emplace(std::make_pair(p->ip, p->participant_id), name);
+    if (!fresh)
+      throw std::invalid_argument("--hosts: " + it->second + " and " + name +
+                                  " have the same host and participant id (" + p->ip + ":" +
+                                  std::to_string(p->participant_id) + "): they would share ports");
+  }
+  const int mine = locate(self, true)->participant_id;
+  if (o.participant_id >= 0 && o.participant_id != mine)
+    throw std::invalid_argument("--participant-id " + std::to_string(o.participant_id) + " of " +
+                                self + " contradicts static discovery, which gives it id " +
+                                std::to_string(mine));
+  o.participant_id = mine;
+  std::vector<std::string> names;
+  if (self == "launcher") {
+    // The launcher's control messages (STOP, and RUN_LOST when an agent dies, which the agents
+    // act on) go to every agent: it meets N too, with its one writer.
+    names.push_back("monitor");
+    for (const auto& u : f.uavs()) names.push_back(u.id);
+  } else if (self == "monitor") {
+    names.push_back("launcher");
+    for (const auto& u : f.uavs()) names.push_back(u.id);
+  } else {
+    default_participant_id(f, self);
+    const topology::UavIndex me = *f.find(self);
+    const auto& u = f.uav(me);
+    names.push_back("monitor");
+    names.push_back("launcher");
+    if (u.leader) names.push_back(f.uav(*u.leader).id);
+    for (auto b : u.backups) names.push_back(f.uav(b).id);
+    for (auto c : u.children) names.push_back(f.uav(c).id);
+    for (topology::UavIndex j = 0; j < f.size(); ++j)  // the UAVs we are a backup leader of
+      for (auto b : f.uav(j).backups)
+        if (b == me) names.push_back(f.uav(j).id);
+    names.insert(names.end(), also.begin(), also.end());
+  }
+  o.peers.clear();
+  for (const auto& n : names) {
+    if (std::any_of(o.peers.begin(), o.peers.end(), [&](const Peer& p) { return p.name == n; }))
+      continue;
+    if (auto p = locate(n, n != "launcher")) o.peers.push_back(*p);
+  }
+}
+
+DdsOptions for_participant(DdsOptions o, const topology::Formation& f, const std::string& self,
+                           const std::vector<std::string>& also) {
+  if (o.discovery == Discovery::kStatic) resolve_static_discovery(o, f, self, also);
+  return o;
+}
+
+}  // namespace wingman::transport
