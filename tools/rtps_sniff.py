@@ -1,11 +1,11 @@
+#!/usr/bin/env python3
 # rtps_sniff.py SECONDS: counts the RTPS submessages crossing the loopback for SECONDS, per UDP
 # source -> destination port (and HEARTBEAT / ACKNACK / DATA / GAP per writer entity and sequence
 # number). Root (an AF_PACKET socket on lo); run it inside the namespace of the run, e.g.
-#   ip netns exec X python3 wip/rtps_sniff.py 3
+#   ip netns exec X python3 tools/rtps_sniff.py 3
 # What it tells: during a stall, traffic of user endpoints (HEARTBEAT, ACKNACK, DATA) means DDS is
 # still repairing something; silence (only SPDP, entity 000100c2) means everything sent was
-# delivered and the processes wait for each other (how the lockstep deadlock of 18 December 2026
-# was told apart from a DDS problem: BENCHMARKS.md, "Round-robin scheduling").
+# delivered and the processes wait for each other (docs/performance.md#lockstep-deadlock-on-a-late-repair).
 import socket, struct, sys, time, collections
 s = socket.socket(socket.AF_PACKET, socket.SOCK_RAW, socket.ntohs(0x0003))
 s.bind(("lo", 0))
