@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# bench/formation.sh: every distributed figure of BENCHMARKS.md in one run.
+# bench/formation.sh: every distributed figure of docs/performance.md in one run.
 #
 #  1. the floor: Fast DDS one-way latency and throughput between two processes for wingman's
 #     sample type, on wingman's own DDS layer (wingman_dds_floor), shared memory and UDP, and
@@ -23,10 +23,17 @@
 #     init); the floor's one-way latency and throughput under each protection; a realtime paper
 #     run at 100 Hz without and with encryption (worst step lag, convergence).
 #
+# Besides the tables on stdout, the raw figures go to one dated JSON file,
+# $RESULTS/formation-<UTC time>.json (default RESULTS=bench/results; RESULTS= writes none): the
+# machine, and per case the sim and run wall times, the time until every UAV was ready, CPU per
+# agent and of the monitor, whether the trajectory is byte-identical, the scheduling class the
+# agents logged; the security rows; the realtime lag figures. "complete": false when the bench
+# stopped early.
+#
 # Usage: bench/formation.sh [BUILD_DIR]       (default build; DDS domain $DOMAIN, default 60)
 # Environment: SIZES="50 100 200" (generated trees), SKIP_LOCKSTEP=1, SKIP_REALTIME=1,
 #   SKIP_SECURITY=1, ONLY_SECURITY=1 (sections 1-3 skipped),
-#   RUN_ARGS="..." (added to every `wingman run`, e.g. "--discovery server").
+#   RUN_ARGS="..." (added to every `wingman run`, e.g. "--discovery server"), RESULTS=DIR.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 bin=${1:-$root/build}/bin
@@ -34,7 +41,41 @@ domain=${DOMAIN:-60}
 sizes=${SIZES:-"50 100 200"}
 run_args=${RUN_ARGS:-}
 tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
+results=${RESULTS-$root/bench/results}
+started=$(date -u +%Y-%m-%dT%H:%M:%SZ)
+complete=false
+
+# ---- the JSON record ------------------------------------------------------------------------
+# Each section appends one JSON object a line to $tmp/<section>.jsonl; write_results assembles
+# them at exit (also after a failure, then with "complete": false).
+jstr() { printf '"%s"' "$(printf '%s' "$1" | sed -e 's/\\/\\\\/g' -e 's/"/\\"/g' | tr -d '\000-\037')"; }
+jnum() {  # a number as JSON (bc's ".5" is 0.5), or null when it is none
+  local v=$1
+  [[ $v =~ ^(-?)\.([0-9].*)$ ]] && v="${BASH_REMATCH[1]}0.${BASH_REMATCH[2]}"
+  if [[ $v =~ ^-?[0-9]+(\.[0-9]+)?([eE][-+]?[0-9]+)?$ ]]; then printf '%.6g' "$v"; else printf null; fi
+}
+jbool() { [ "$1" = identical ] && printf true || printf false; }
+jarray() { [ -s "$1" ] && paste -sd, "$1" || true; }  # the lines of a .jsonl file, comma-joined
+write_results() {
+  [ -n "$results" ] || return 0
+  mkdir -p "$results"
+  local f
+  f="$results/formation-$(date -u -d "$started" +%Y%m%dT%H%M%SZ).json"
+  {
+    printf '{"bench":"formation","started":%s,"finished":%s,"complete":%s,\n' "$(jstr "$started")" \
+      "$(jstr "$(date -u +%Y-%m-%dT%H:%M:%SZ)")" "$complete"
+    printf ' "commit":%s,"command":%s,\n' "$(jstr "$(git -C "$root" describe --always --dirty 2>/dev/null || echo unknown)")" \
+      "$(jstr "SIZES=\"$sizes\" SKIP_LOCKSTEP=${SKIP_LOCKSTEP:-0} SKIP_REALTIME=${SKIP_REALTIME:-0} SKIP_SECURITY=${SKIP_SECURITY:-0} ONLY_SECURITY=${ONLY_SECURITY:-0} RUN_ARGS=\"$run_args\" DOMAIN=$domain bench/formation.sh")"
+    printf ' "machine":{"cores":%s,"cpu":%s,"kernel":%s,"memory_kib":%s,"rt_runtime_us":%s},\n' "$(nproc)" \
+      "$(jstr "$(sed -n 's/^model name[[:space:]]*: //p' /proc/cpuinfo | head -1)")" "$(jstr "$(uname -r)")" \
+      "$(jnum "$(awk '/^MemTotal:/ { print $2 }' /proc/meminfo)")" "$(jnum "$(cat /proc/sys/kernel/sched_rt_runtime_us 2>/dev/null)")"
+    printf ' "lockstep":[%s],\n' "$(jarray "$tmp/lockstep.jsonl")"
+    printf ' "lockstep_slope":%s,\n' "$(cat "$tmp/slope.json" 2>/dev/null || echo null)"
+    printf ' "security":[%s],\n' "$(jarray "$tmp/security.jsonl")"
+    printf ' "realtime":%s}\n' "$(cat "$tmp/realtime.json" 2>/dev/null || echo null)"
+  } > "$f.partial" && mv "$f.partial" "$f" && echo "raw figures: $f"
+}
+trap 'write_results; rm -rf "$tmp"' EXIT
 for tool in wingman wingman-agent wingman-monitor wingman_dds_floor; do
   [ -x "$bin/$tool" ] || { echo "error: $bin/$tool not found (./build.sh build)" >&2; exit 2; }
 done
@@ -90,6 +131,8 @@ for n in $sizes; do tree "$n" "1 ms"; cases="$cases tree$n"; done
 [ "${SKIP_LOCKSTEP:-0}" = 1 ] || [ "${ONLY_SECURITY:-0}" = 1 ] && cases=""
 
 now() { date +%s.%N; }
+# "100 SCHED_RR priority 10": the scheduling class each agent logged (--rt-priority), counted.
+scheduling_of() { sed -n 's/.*scheduling: //p' "$@" | sort | uniq -c | sed 's/^ *//' | paste -sd ';' -; }
 calc() { echo "$1" | bc -l; }
 [ -n "$cases" ] && echo "## Lockstep, 60 s at dt = 1 ms"
 [ -n "$cases" ] && printf '%-8s %4s %9s %9s %10s %10s %10s %10s %9s %9s %7s  %s\n' case UAVs "sim [s]" "run [s]" \
@@ -117,6 +160,10 @@ for c in $cases; do
     END { printf "%d %.3f %.3f %.1f %.3f\n", n, (sum + fs) / n, max, rss / 1024, mon }' "$tmp/$c-run/processes.csv")
   same=$(cmp -s "$tmp/$c-sim/trajectory.csv" "$tmp/$c-run/trajectory.csv" && echo identical || echo DIFFERENT)
   [ "$c" != paper ] && echo "$n $cpu" >> "$tmp/slope.txt"
+  printf '{"case":%s,"uavs":%s,"sim_s":%s,"run_s":%s,"ready_s":%s,"steady_x":%s,"cpu_per_agent_s":%s,"cpu_agent_max_s":%s,"agent_peak_mb":%s,"monitor_cpu_s":%s,"byte_identical":%s,"scheduling":%s}\n' \
+    "$(jstr "$c")" "$(jnum "$n")" "$(jnum "$wall_sim")" "$(jnum "$wall_run")" "$(jnum "$first")" "$(jnum "$steady")" \
+    "$(jnum "$cpu")" "$(jnum "$cpumax")" "$(jnum "$rss")" "$(jnum "$mon")" "$(jbool "$same")" \
+    "$(jstr "$(scheduling_of "$tmp/$c-run"/logs/*.log)")" >> "$tmp/lockstep.jsonl"
   printf '%-8s %4d %9.3f %9.3f %10.3f %10.1f %10.3f %10.3f %9.1f %9.3f %7.1f  %s\n' "$c" "$n" \
     "$wall_sim" "$wall_run" "$first" "$steady" "$cpu" "$cpumax" "$rss" "$mon" \
     "$(calc "$wall_run / $wall_sim")" "$same"
@@ -124,14 +171,17 @@ done
 [ -n "$cases" ] && echo "(sim/run: wall time with start-up; first: time to the first step; steady x: sim
  seconds per wall second after START; agent CPU: mean user+sys per agent [s], the fork
  server's included, agent max: the largest agent's own; agent MB: the largest peak RSS of an agent; mon CPU: the monitor's user+sys [s])"
-# "100 SCHED_RR priority 10": the scheduling class each agent logged (--rt-priority), counted.
-scheduling_of() { sed -n 's/.*scheduling: //p' "$@" | sort | uniq -c | sed 's/^ *//' | paste -sd ';' -; }
 [ -n "$cases" ] && echo "scheduling of the agents (--rt-priority auto): $(scheduling_of "$tmp"/*-run/logs/*.log)"
 if [ -s "$tmp/slope.txt" ]; then  # agent CPU = a + b N, least squares over the trees
   awk '{ n++; sx += $1; sy += $2; sxx += $1 * $1; sxy += $1 * $2; x[n] = $1; y[n] = $2 }
     END { b = (n * sxy - sx * sy) / (n * sxx - sx * sx); a = (sy - b * sx) / n;
           printf "CPU per agent against N (trees): %.4f s + %.5f s x N, i.e. %+.1f ms per 100 more UAVs;", a, b, 100000 * b;
           printf " largest tree / tree15: %.2f\n", y[n] / y[1] }' "$tmp/slope.txt"
+  awk '{ n++; sx += $1; sy += $2; sxx += $1 * $1; sxy += $1 * $2; y[n] = $2 }
+    END { if (n < 2) { print "null"; exit }
+          b = (n * sxy - sx * sy) / (n * sxx - sx * sx); a = (sy - b * sx) / n;
+          printf "{\"cpu_per_agent_s_at_0\":%.4f,\"ms_per_100_uavs\":%.2f,\"largest_over_tree15\":%.3f}\n", a, 100000 * b, y[n] / y[1] }' \
+    "$tmp/slope.txt" > "$tmp/slope.json"
 fi
 
 # ---- 4. security -----------------------------------------------------------------------------
@@ -162,6 +212,9 @@ security() {
       same=$(cmp -s "$tmp/$c-ssim/trajectory.csv" "$out/trajectory.csv" && echo identical || echo DIFFERENT)
       printf '%-8s %-8s %9.3f %10.3f %10.1f %10.3f %9.3f  %s\n' "$c" "$p" "$(calc "$t1 - $t0")" "$first" \
         "$(calc "60 / ($y - $first)")" "$cpu" "$mon" "$same"
+      printf '{"case":%s,"protection":%s,"run_s":%s,"ready_s":%s,"steady_x":%s,"cpu_per_agent_s":%s,"monitor_cpu_s":%s,"byte_identical":%s,"scheduling":%s}\n' \
+        "$(jstr "$c")" "$(jstr "$p")" "$(jnum "$(calc "$t1 - $t0")")" "$(jnum "$first")" "$(jnum "$(calc "60 / ($y - $first)")")" \
+        "$(jnum "$cpu")" "$(jnum "$mon")" "$(jbool "$same")" "$(jstr "$(scheduling_of "$out"/logs/*.log)")" >> "$tmp/security.jsonl"
     done
   done
   echo "(security off: no --security; none: authentication and access control, no message"
@@ -196,7 +249,7 @@ security() {
 }
 [ "${SKIP_SECURITY:-0}" = 1 ] || security
 
-[ "${SKIP_REALTIME:-0}" = 1 ] || [ "${ONLY_SECURITY:-0}" = 1 ] && exit 0
+if [ "${SKIP_REALTIME:-0}" = 1 ] || [ "${ONLY_SECURITY:-0}" = 1 ]; then complete=true; exit 0; fi
 echo
 echo "## Realtime, 100 Hz publishing (dt = 1 ms, rate 1), 100-UAV tree, 30 s"
 tree 100 "1 ms" -rt "30 s" "10 ms"
@@ -212,6 +265,9 @@ if [ "$rc" -eq 2 ]; then  # a result, not a failure of this command: say what ha
   awk -F, 'NR > 1 && $1 == "fork-server" { sum += $3 + $4; next }
     NR > 1 && $1 != "monitor" { n++; sum += $3 + $4 } END { printf "CPU: %.1f s in all %d agents\n", sum, n }' \
     "$tmp/rt/processes.csv"
+  printf '{"completed":false,"error":%s,"scheduling":%s}\n' "$(jstr "$(grep -m1 '^error:' "$tmp/rt.txt" || tail -1 "$tmp/rt.txt")")" \
+    "$(jstr "$(scheduling_of "$tmp"/rt/logs/*.log)")" > "$tmp/realtime.json"
+  complete=true
   exit 0
 fi
 t1=$(now)
@@ -221,32 +277,54 @@ read -r worst last < <(sed -n 's/.*worst lag \([0-9.]*\) ms, last step.s lag \([
 # agents stay under one publish period (10 ms) at p99.
 sed -n 's/.*lag p50 \([0-9.]*\) ms, p99 \([0-9.]*\) ms over \([0-9]*\) chunks.*/\1 \2 \3/p' "$tmp"/rt/logs/*.log \
   > "$tmp/lags.txt"
+p50="" p99="" p99worst="" under="" lagged=""
 if [ -s "$tmp/lags.txt" ]; then
   p50=$(sort -k1 -g "$tmp/lags.txt" | awk '{ v[NR] = $1 } END { print v[int((NR + 1) / 2)] }')
-  sort -k2 -g "$tmp/lags.txt" | awk -v p50="$p50" '{ v[NR] = $2; if ($2 < 10) under++ }
-    END { printf "lag behind the wall clock, per agent over its chunks: p50 median %s ms, p99 median %.3f ms, p99 worst %.3f ms; p99 under one period (10 ms): %d of %d agents\n",
-                 p50, v[int((NR + 1) / 2)], v[NR], under, NR }'
+  read -r p99 p99worst under lagged < <(sort -k2 -g "$tmp/lags.txt" | awk '{ v[NR] = $2; if ($2 < 10) under++ }
+    END { printf "%.3f %.3f %d %d\n", v[int((NR + 1) / 2)], v[NR], under, NR }')
+  echo "lag behind the wall clock, per agent over its chunks: p50 median $p50 ms, p99 median $p99 ms, p99 worst $p99worst ms; p99 under one period (10 ms): $under of $lagged agents"
 fi
 # How far behind the monitor's clock each agent's step 0 is (START's delivery): a lag the
 # per-chunk figures above do not include.
-sed -n 's/.*START reached us \([0-9.]*\) ms after it was sent.*/\1/p' "$tmp"/rt/logs/*.log | sort -g |
-  awk '{ v[NR] = $1 } END { if (NR) printf "START reached the agents after min %s / median %s / max %s ms\n", v[1], v[int((NR + 1) / 2)], v[NR] }'
+read -r start_min start_med start_max < <(sed -n 's/.*START reached us \([0-9.]*\) ms after it was sent.*/\1/p' \
+  "$tmp"/rt/logs/*.log | sort -g | awk '{ v[NR] = $1 } END { if (NR) print v[1], v[int((NR + 1) / 2)], v[NR]; else print "- - -" }')
+[ "$start_min" = - ] || echo "START reached the agents after min $start_min / median $start_med / max $start_max ms"
 # The scheduling class the agents got (--rt-priority auto: SCHED_RR when permitted), and the UDP
 # datagrams the kernel dropped for full receive buffers during the run (the whole machine's).
-echo "agents' scheduling: $(scheduling_of "$tmp"/rt/logs/*.log); UDP receive buffer errors during the run: $(( $(rcvbuf_errors) - e0 ))"
+rt_scheduling=$(scheduling_of "$tmp"/rt/logs/*.log)
+rcv=$(( $(rcvbuf_errors) - e0 ))
+echo "agents' scheduling: $rt_scheduling; UDP receive buffer errors during the run: $rcv"
 held=$(sed -n 's/.*"held_steps": \([0-9]*\).*/\1/p' "$tmp/rt/summary.json")
+rt_wall=$(calc "$t1 - $t0")
+rt_first=$(sed -n 's/.*ready after \([0-9.e-]*\) s.*/\1/p' "$tmp/rt.txt")
 printf 'wall %.2f s (30 s simulated, after %s s to first step); worst step lag of any agent %s ms;\n' \
-  "$(calc "$t1 - $t0")" "$(sed -n 's/.*ready after \([0-9.e-]*\) s.*/\1/p' "$tmp/rt.txt")" "$worst"
+  "$rt_wall" "$rt_first" "$worst"
 printf 'largest lag at the last step %s ms; samples the monitor held: %s\n' "$last" "${held:-0}"
-awk -F, 'NR > 1 && $1 == "monitor" { mon = $3 + $4; next } NR > 1 && $1 == "fork-server" { sum += $3 + $4; next }
-  NR > 1 { n++; sum += $3 + $4 }
-  END { printf "CPU: %.3f s per agent (mean), monitor %.3f s, all %d agents %.1f s over 30 s\n", sum / n, mon, n, sum }' \
-  "$tmp/rt/processes.csv"
-grep -E "converged:" "$tmp/rt.txt" || true
+read -r rt_cpu rt_mon rt_n rt_all < <(awk -F, 'NR > 1 && $1 == "monitor" { mon = $3 + $4; next }
+  NR > 1 && $1 == "fork-server" { sum += $3 + $4; next } NR > 1 { n++; sum += $3 + $4 }
+  END { printf "%.3f %.3f %d %.1f\n", sum / n, mon, n, sum }' "$tmp/rt/processes.csv")
+echo "CPU: $rt_cpu s per agent (mean), monitor $rt_mon s, all $rt_n agents $rt_all s over 30 s"
+converged=$(grep -E "converged:" "$tmp/rt.txt" || true)
+[ -z "$converged" ] || echo "$converged"
 # When the followers came within the tolerance to stay (the table's last column), against the
 # in-process run of the same scenario: a jitter buffer too shallow for the machine shows here
-# first (BENCHMARKS.md, "Realtime: the playout's default").
+# first (docs/performance.md#playout-default).
 after() { awk '$1 ~ /^uav/ && $(NF-1) == "yes" { print $NF }' "$1" | sort -g |
-  awk '{ v[NR] = $1 } END { if (NR) printf "min %s / median %s / max %s s (%d followers)", v[1], v[int((NR + 1) / 2)], v[NR], NR }'; }
+  awk '{ v[NR] = $1 } END { if (NR) print v[1], v[int((NR + 1) / 2)], v[NR], NR; else print "- - - 0" }'; }
 "$bin/wingman" sim "$tmp/tree100-rt.yaml" --out "$tmp/rt-sim" > "$tmp/rt-sim.txt" 2>&1 || true
-echo "converged after: $(after "$tmp/rt.txt"); in process: $(after "$tmp/rt-sim.txt")"
+read -r a_min a_med a_max a_n < <(after "$tmp/rt.txt")
+read -r s_min s_med s_max s_n < <(after "$tmp/rt-sim.txt")
+echo "converged after: min $a_min / median $a_med / max $a_max s ($a_n followers); in process: min $s_min / median $s_med / max $s_max s ($s_n followers)"
+printf '{"completed":true,"uavs":100,"publish_rate_hz":100,"sim_s":30,"wall_s":%s,"ready_s":%s,"scheduling":%s,' \
+  "$(jnum "$rt_wall")" "$(jnum "$rt_first")" "$(jstr "$rt_scheduling")" > "$tmp/realtime.json"
+printf '"lag_ms":{"p50_median_agent":%s,"p99_median_agent":%s,"p99_worst_agent":%s,"agents_p99_under_10ms":%s,"agents":%s,"worst_step":%s,"last_step_worst":%s},' \
+  "$(jnum "$p50")" "$(jnum "$p99")" "$(jnum "$p99worst")" "$(jnum "$under")" "$(jnum "$lagged")" "$(jnum "$worst")" \
+  "$(jnum "$last")" >> "$tmp/realtime.json"
+printf '"start_delay_ms":{"min":%s,"median":%s,"max":%s},"udp_rcvbuf_errors":%s,"monitor_held_samples":%s,' \
+  "$(jnum "$start_min")" "$(jnum "$start_med")" "$(jnum "$start_max")" "$(jnum "$rcv")" "$(jnum "${held:-0}")" >> "$tmp/realtime.json"
+printf '"cpu_per_agent_s":%s,"monitor_cpu_s":%s,"converged":%s,' "$(jnum "$rt_cpu")" "$(jnum "$rt_mon")" "$(jstr "$converged")" \
+  >> "$tmp/realtime.json"
+printf '"converged_after_s":{"min":%s,"median":%s,"max":%s,"followers":%s},"in_process_converged_after_s":{"min":%s,"median":%s,"max":%s,"followers":%s}}\n' \
+  "$(jnum "$a_min")" "$(jnum "$a_med")" "$(jnum "$a_max")" "$(jnum "$a_n")" \
+  "$(jnum "$s_min")" "$(jnum "$s_med")" "$(jnum "$s_max")" "$(jnum "$s_n")" >> "$tmp/realtime.json"
+complete=true

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# bench/web.sh: what --http costs the monitor (BENCHMARKS.md, "Watching from a browser").
+# bench/web.sh: what --http costs the monitor (docs/performance.md#dashboard-cost).
 #
 # For the 15-UAV tree of scenarios/ and a generated 50-UAV tree (3 children each, the template
 # of bench/formation.sh), lockstep and realtime (rate 1), the monitor's CPU time (user + sys, as

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# bench/web_cold.sh: what the dashboard adds to a cold `./build.sh test` (README, Quick start;
-# BENCHMARKS.md, "Watching from a browser: the cold install").
+# bench/web_cold.sh: what the dashboard adds to a cold `./build.sh test`
+# (docs/performance.md#cold-install).
 #
 #   apt  for each package set, in a fresh `debootstrap --variant=minbase bookworm` chroot (with
 #        bookworm-updates and bookworm-security, as a CI machine has them):

@@ -11,8 +11,8 @@ time:
   record_interval: 10 ms
 
 # The paper's Am = A, Bm = B: no parametric uncertainty in its simulation case, which is what
-# its fixed-control errors imply (they match -Ae^-1 B (d - dm) of the exact model, see the
-# README). Uncertain plants are exercised by the other scenarios.
+# its fixed-control errors imply (they match -Ae^-1 B (d - dm) of the exact model, see
+# docs/paper.md). Uncertain plants are exercised by the other scenarios.
 
 defaults:
   airframe: silver_fox
@@ -20,7 +20,7 @@ defaults:
   design:
     longitudinal:
       # chosen: LQ weights behind k1* (SI units, radians). Fitted so that the fixed law's steady
-      # error, -Ae^-1 B (d - dm), matches the paper's table (fit: README, "Reproducing the paper").
+      # error, -Ae^-1 B (d - dm), matches the paper's table (fit: docs/paper.md).
       lq_Q: [0.032, 0.21, 0.094, 0.076]
       lq_R: [1, 0.77]
       lyapunov_Q: [1, 1, 1, 1]      # chosen: Q of Ae'P + P Ae = -Q
@@ -42,7 +42,7 @@ uavs:
       longitudinal: [5 deg, 0.05]
       lateral: [-2 deg, -1 deg]
     # dm(t) = dm0 + dm_1 f_1(t): the paper's "1 * [..]" read as a constant basis function
-    # f_1 = 1 with coefficient 1 x [..]; angular components read in degrees (chosen: README).
+    # f_1 = 1 with coefficient 1 x [..]; angular components read in degrees (chosen: docs/paper.md).
     disturbance:
       longitudinal:
         offset: [1.8 deg, 0.05]
