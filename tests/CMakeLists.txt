@@ -137,3 +137,10 @@ target_compile_definitions(web_test PRIVATE
 add_dependencies(web_test wingman wingman-agent wingman-monitor web_test_npm)
 wingman_warnings(web_test)
 gtest_discover_tests(web_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+
+# README's commands run as written (readme_test.sh: the ```sh blocks after <!-- test -->, from a
+# temporary folder, checking the lines README marks #>): the tour's sim, run, faults, security,
+# dashboard (port 8080) and compare. DDS domain 0, as README's commands (no other test uses it).
+add_test(NAME readme_commands
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/readme_test.sh ${PROJECT_SOURCE_DIR}/README.md ${PROJECT_BINARY_DIR})
+set_tests_properties(readme_commands PROPERTIES RUN_SERIAL TRUE TIMEOUT 300)
