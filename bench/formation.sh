@@ -43,6 +43,7 @@ run_args=${RUN_ARGS:-}
 tmp=$(mktemp -d)
 results=${RESULTS-$root/bench/results}
 started=$(date -u +%Y-%m-%dT%H:%M:%SZ)
+load_at_start=$(cut -d' ' -f1-3 /proc/loadavg)  # other work on the machine moves every figure
 complete=false
 
 # ---- the JSON record ------------------------------------------------------------------------
@@ -52,7 +53,9 @@ jstr() { printf '"%s"' "$(printf '%s' "$1" | sed -e 's/\\/\\\\/g' -e 's/"/\\"/g'
 jnum() {  # a number as JSON (bc's ".5" is 0.5), or null when it is none
   local v=$1
   [[ $v =~ ^(-?)\.([0-9].*)$ ]] && v="${BASH_REMATCH[1]}0.${BASH_REMATCH[2]}"
-  if [[ $v =~ ^-?[0-9]+(\.[0-9]+)?([eE][-+]?[0-9]+)?$ ]]; then printf '%.6g' "$v"; else printf null; fi
+  if [[ $v =~ ^-?[0-9]+$ ]]; then printf '%s' "$v"
+  elif [[ $v =~ ^-?[0-9]+(\.[0-9]+)?([eE][-+]?[0-9]+)?$ ]]; then printf '%.6g' "$v"
+  else printf null; fi
 }
 jbool() { [ "$1" = identical ] && printf true || printf false; }
 jarray() { [ -s "$1" ] && paste -sd, "$1" || true; }  # the lines of a .jsonl file, comma-joined
@@ -66,9 +69,11 @@ write_results() {
       "$(jstr "$(date -u +%Y-%m-%dT%H:%M:%SZ)")" "$complete"
     printf ' "commit":%s,"command":%s,\n' "$(jstr "$(git -C "$root" describe --always --dirty 2>/dev/null || echo unknown)")" \
       "$(jstr "SIZES=\"$sizes\" SKIP_LOCKSTEP=${SKIP_LOCKSTEP:-0} SKIP_REALTIME=${SKIP_REALTIME:-0} SKIP_SECURITY=${SKIP_SECURITY:-0} ONLY_SECURITY=${ONLY_SECURITY:-0} RUN_ARGS=\"$run_args\" DOMAIN=$domain bench/formation.sh")"
-    printf ' "machine":{"cores":%s,"cpu":%s,"kernel":%s,"memory_kib":%s,"rt_runtime_us":%s},\n' "$(nproc)" \
+    printf ' "machine":{"cores":%s,"cpu":%s,"kernel":%s,"memory_kib":%s,"rt_runtime_us":%s,' "$(nproc)" \
       "$(jstr "$(sed -n 's/^model name[[:space:]]*: //p' /proc/cpuinfo | head -1)")" "$(jstr "$(uname -r)")" \
       "$(jnum "$(awk '/^MemTotal:/ { print $2 }' /proc/meminfo)")" "$(jnum "$(cat /proc/sys/kernel/sched_rt_runtime_us 2>/dev/null)")"
+    printf '"load_average_at_start":%s,"load_average_at_end":%s},\n' "$(jstr "$load_at_start")" \
+      "$(jstr "$(cut -d' ' -f1-3 /proc/loadavg)")"
     printf ' "lockstep":[%s],\n' "$(jarray "$tmp/lockstep.jsonl")"
     printf ' "lockstep_slope":%s,\n' "$(cat "$tmp/slope.json" 2>/dev/null || echo null)"
     printf ' "security":[%s],\n' "$(jarray "$tmp/security.jsonl")"
@@ -174,11 +179,12 @@ done
 [ -n "$cases" ] && echo "scheduling of the agents (--rt-priority auto): $(scheduling_of "$tmp"/*-run/logs/*.log)"
 if [ -s "$tmp/slope.txt" ]; then  # agent CPU = a + b N, least squares over the trees
   awk '{ n++; sx += $1; sy += $2; sxx += $1 * $1; sxy += $1 * $2; x[n] = $1; y[n] = $2 }
-    END { b = (n * sxy - sx * sy) / (n * sxx - sx * sx); a = (sy - b * sx) / n;
+    END { if (n * sxx - sx * sx == 0) { print "CPU per agent against N: needs trees of two sizes"; exit }
+          b = (n * sxy - sx * sy) / (n * sxx - sx * sx); a = (sy - b * sx) / n;
           printf "CPU per agent against N (trees): %.4f s + %.5f s x N, i.e. %+.1f ms per 100 more UAVs;", a, b, 100000 * b;
           printf " largest tree / tree15: %.2f\n", y[n] / y[1] }' "$tmp/slope.txt"
   awk '{ n++; sx += $1; sy += $2; sxx += $1 * $1; sxy += $1 * $2; y[n] = $2 }
-    END { if (n < 2) { print "null"; exit }
+    END { if (n * sxx - sx * sx == 0) { print "null"; exit }
           b = (n * sxy - sx * sy) / (n * sxx - sx * sx); a = (sy - b * sx) / n;
           printf "{\"cpu_per_agent_s_at_0\":%.4f,\"ms_per_100_uavs\":%.2f,\"largest_over_tree15\":%.3f}\n", a, 100000 * b, y[n] / y[1] }' \
     "$tmp/slope.txt" > "$tmp/slope.json"
