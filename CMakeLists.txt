@@ -42,6 +42,7 @@ add_subdirectory(runtime)
 add_subdirectory(web)
 add_subdirectory(agents)
 add_subdirectory(monitor)
+add_subdirectory(launcher)
 add_subdirectory(cli)
 
 if(WINGMAN_TESTS)

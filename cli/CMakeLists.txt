@@ -10,7 +10,7 @@ wingman_warnings(wingman_cli_options)
 find_package(nlohmann_json 3 REQUIRED)
 add_executable(wingman main.cpp topology_cmd.cpp sim_cmd.cpp run_cmd.cpp plot_cmd.cpp compose_cmd.cpp
                        security_cmd.cpp)
-target_link_libraries(wingman PRIVATE wingman::cli_options wingman::runtime wingman::transport
+target_link_libraries(wingman PRIVATE wingman::cli_options wingman::launcher wingman::runtime wingman::transport
                                       wingman::security wingman::sim wingman::scenario
                                       wingman::topology wingman::util wingman::web CLI11::CLI11
                                       nlohmann_json::nlohmann_json wingman_tid_cache)

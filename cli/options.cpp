@@ -16,10 +16,11 @@ using transport::Discovery;
 void add_rt_priority_option(CLI::App& app, int& target) {
   app.add_option_function<std::string>(
          "--rt-priority", [&target](const std::string& v) { target = parse_rt_priority(v); },
-         "auto (default: SCHED_RR priority " + std::to_string(kDefaultRtPriority) +
+         "auto (default: realtime runs in SCHED_RR priority " + std::to_string(kDefaultRtPriority) +
              " when permitted, as root or with CAP_SYS_NICE or `ulimit -r`, normal scheduling "
-             "otherwise), off (normal scheduling) or 1..99 (SCHED_RR at that priority, or fail): "
-             "wake-ups preempt the running task instead of waiting for its slice")
+             "otherwise; lockstep runs in normal scheduling), off (normal scheduling) or 1..99 "
+             "(SCHED_RR at that priority, or fail): wake-ups preempt the running task instead of "
+             "waiting for its slice")
       ->check(CLI::Validator(
           [](std::string& v) -> std::string {
             try {
@@ -35,7 +36,9 @@ void add_rt_priority_option(CLI::App& app, int& target) {
 
 void add_run_options(CLI::App& app, runtime::RunOptions& o) {
   app.add_option("--scenario", o.scenario, "scenario file (YAML)")->required();
-  app.add_option("--domain", o.dds.domain, "DDS domain id (0..232)")->capture_default_str();
+  app.add_option("--domain", o.dds.domain, "DDS domain id (0..232)")
+      ->check(CLI::Range(0, transport::kMaxDomain))
+      ->capture_default_str();
   app.add_option("--run", o.dds.run, "run id: the DDS partition (default: the scenario file's stem)");
   app.add_option_function<std::string>(
          "--clock",
@@ -129,9 +132,13 @@ void add_http_options(CLI::App& app, runtime::MonitorOptions& o) {
 
 
 
-void finish_monitor_options(runtime::MonitorOptions& o) {
+void check_http_options(const runtime::MonitorOptions& o) {
   if (!o.http.empty()) web::parse_listen(o.http, "--http");  // a clear error before anything starts
   if (o.http_keep && o.http.empty()) throw std::invalid_argument("--http-keep needs --http [ADDR:]PORT");
+}
+
+void finish_monitor_options(runtime::MonitorOptions& o) {
+  check_http_options(o);
   runtime::finish_options(o);
 }
 

@@ -22,7 +22,11 @@ void add_monitor_options(CLI::App& app, runtime::MonitorOptions& o);
 /// --http [ADDR:]PORT and --http-keep (the monitor's, and passed through by the launchers).
 void add_http_options(CLI::App& app, runtime::MonitorOptions& o);
 
-/// runtime::finish_options and the checks of --http and --http-keep. Throws
+/// --http parses as [ADDR:]PORT and --http-keep comes with it. Throws std::invalid_argument
+/// naming the option.
+void check_http_options(const runtime::MonitorOptions& o);
+
+/// runtime::finish_options and check_http_options. Throws
 /// std::invalid_argument naming the option.
 void finish_monitor_options(runtime::MonitorOptions& o);
 

@@ -50,6 +50,7 @@ COPY runtime runtime
 COPY web web
 COPY agents agents
 COPY monitor monitor
+COPY launcher launcher
 COPY cli cli
 COPY --from=web-vendor / web-vendor/
 ARG JOBS=2

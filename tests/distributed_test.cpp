@@ -664,7 +664,7 @@ bool round_robin_permitted(int priority) {
 
 // --rt-priority N: the launcher, the monitor, the fork server and every agent run in SCHED_RR at
 // N, each of their threads (Fast DDS's included: they inherit it); the default (auto) is
-// SCHED_RR 10 in lockstep too.
+// SCHED_RR 10 in realtime and the normal class in lockstep.
 TEST(Scheduling, EveryThreadOfTheRunIsRoundRobinAtTheGivenPriority) {
   if (!round_robin_permitted(7)) GTEST_SKIP() << "SCHED_RR is not permitted here (chrt -r 7 true failed)";
   const fs::path dir = temp_dir("sched");
@@ -705,14 +705,25 @@ TEST(Scheduling, EveryThreadOfTheRunIsRoundRobinAtTheGivenPriority) {
   EXPECT_EQ(programs["wingman-agent"], 2);
   EXPECT_GE(threads, 4u * 3u);
   EXPECT_TRUE(processes_with({"--run", run_id("sched")}).empty());
-  // Lockstep by default (auto): SCHED_RR 10, no note, byte-identical.
+  // Lockstep by default (auto): the normal class in every thread (a batch run leaves the machine
+  // to its user), no note, byte-identical.
   ProcessResult lock = run_wingman({"run", (kSource / "scenarios/paper.yaml").string(), "--out",
                                     (dir / "lockstep").string(), "--domain", "81", "--run", run_id("sched-l")},
                                    std::chrono::seconds(120));
   EXPECT_EQ(lock.exit_code, 0) << lock.err;
   EXPECT_EQ(lock.err.find("note:"), std::string::npos) << lock.err;
-  EXPECT_NE(read(dir / "lockstep/logs/lead.log").find("scheduling: SCHED_RR priority 10"), std::string::npos);
+  EXPECT_NE(read(dir / "lockstep/logs/lead.log").find("scheduling: normal (lockstep"), std::string::npos)
+      << read(dir / "lockstep/logs/lead.log");
   EXPECT_TRUE(read(dir / "lockstep/trajectory.csv") == sim_trajectory("scenarios/paper.yaml", dir));
+  // Realtime by default (auto): SCHED_RR 10 (10 s of the paper at ten times the pace).
+  const fs::path short_paper = edited_paper(dir, "paper10.yaml", {{"duration: 60 s", "duration: 10 s"}});
+  ProcessResult rt = run_wingman({"run", short_paper.string(), "--out", (dir / "realtime").string(),
+                                  "--domain", "81", "--run", run_id("sched-r"), "--clock", "realtime",
+                                  "--rate", "10"},
+                                 std::chrono::seconds(120));
+  EXPECT_TRUE(rt.exit_code == 0 || rt.exit_code == 1) << rt.err;  // 1: not converged in 10 s
+  EXPECT_NE(read(dir / "realtime/logs/lead.log").find("scheduling: SCHED_RR priority 10"), std::string::npos)
+      << read(dir / "realtime/logs/lead.log");
   remove_if_passed(dir);
 }
 

@@ -55,7 +55,7 @@ std::unique_ptr<CommandLine> g_prepared;
   try {
     finish_options(o);
     // Before the participant: its threads inherit the class (forked children start with one thread).
-    spdlog::info("scheduling: {}", apply_rt_priority(o.rt_priority).text);
+    spdlog::info("scheduling: {}", apply_rt_priority(o.rt_priority, o.clock == wingman::transport::Clock::kRealtime).text);
     o.dds.identity = security::uav_identity(o.uav);  // used with --security
     wingman::agents::Agent a(o);
     wingman::util::report_started();  // our DDS entities exist: the fork server may go on

@@ -32,7 +32,7 @@ int main(int argc, char** argv) {
   int rc = 2;
   try {
     wingman::cli::finish_monitor_options(o);
-    spdlog::debug("scheduling: {}", apply_rt_priority(o.rt_priority).text);  // its threads inherit it
+    spdlog::debug("scheduling: {}", apply_rt_priority(o.rt_priority, o.clock == wingman::transport::Clock::kRealtime).text);  // its threads inherit it
     o.dds.identity = "monitor";  // used with --security
     wingman::monitor::Monitor m(o);
     rc = m.run();

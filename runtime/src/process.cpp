@@ -46,8 +46,9 @@ int parse_rt_priority(const std::string& v) {
   return p;
 }
 
-Scheduling apply_rt_priority(int rt_priority) {
+Scheduling apply_rt_priority(int rt_priority, bool realtime) {
   if (rt_priority == 0) return {"normal (--rt-priority off)", {}};
+  if (rt_priority < 0 && !realtime) return {"normal (lockstep: --rt-priority N for SCHED_RR)", {}};
   const int p = rt_priority < 0 ? kDefaultRtPriority : rt_priority;
   const std::string refused = util::set_round_robin(p);
   if (refused.empty()) return {"SCHED_RR priority " + std::to_string(p), {}};

@@ -11,18 +11,16 @@
 
 namespace wingman::transport {
 
-/// The metatraffic (discovery) unicast port of participant `id` in `domain` under RTPS's
-/// default mapping (port base 7400, domain gain 250, participant gain 2, offset 10); its data
-/// port is the next one. Ids above 119 run into the next domain's block (README, "Ports").
-/// Throws std::invalid_argument naming `who` when the port would pass 65535 (Fast DDS would
-/// exit the process).
 std::uint32_t discovery_port(int domain, int id, const std::string& who) {
-  const long port = 7410L + 250L * domain + 2L * id;
+  const long port = rtps_port(domain, id);
   if (id < 0 || port + 1 > 65535)
     throw std::invalid_argument("participant id " + std::to_string(id) + " of " + who +
                                 " on domain " + std::to_string(domain) + " needs UDP port " +
                                 std::to_string(port + 1) +
-                                ": expected ids with 7411 + 250 * domain + 2 * id <= 65535");
+                                ": expected ids whose data port " + std::to_string(kRtpsPortBase) + " + " +
+                                std::to_string(kRtpsDomainGain) + " domain + " +
+                                std::to_string(kRtpsUnicastOffset + 1) + " + " +
+                                std::to_string(kRtpsParticipantGain) + " id is at most 65535");
   return static_cast<std::uint32_t>(port);
 }
 

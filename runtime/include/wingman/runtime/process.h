@@ -79,10 +79,12 @@ int parse_rt_priority(const std::string& v);
 /// participant's) and the processes it starts inherit it, so call it before either. Why:
 /// agents and the monitor wake for every message and every realtime period; in the normal class
 /// a wake-up waits for the CPU's current task's slice, in SCHED_RR it preempts it
-/// (docs/performance.md, "Scheduling"). Auto falls back on normal scheduling when the kernel
-/// refuses (not root, no CAP_SYS_NICE, `ulimit -r` too low); throws std::invalid_argument naming
-/// --rt-priority when an explicit priority is refused.
-Scheduling apply_rt_priority(int rt_priority);
+/// (docs/performance.md#round-robin-scheduling). Auto asks for SCHED_RR in a `realtime` run
+/// only: a realtime run is about timing, while a lockstep run is a batch computation, which in
+/// SCHED_RR would take the machine from every other process for its length. Auto falls back on
+/// normal scheduling when the kernel refuses (not root, no CAP_SYS_NICE, `ulimit -r` too low);
+/// throws std::invalid_argument naming --rt-priority when an explicit priority is refused.
+Scheduling apply_rt_priority(int rt_priority, bool realtime);
 
 /// spdlog to stderr, "[time] [name] [level] message"; level from `level`, else SPDLOG_LEVEL.
 void setup_logging(const std::string& name, const std::string& level);

@@ -116,11 +116,21 @@ struct ServerAddress {
 /// std::invalid_argument naming `what` (e.g. "--discovery-server") and what was expected.
 ServerAddress parse_server_address(const std::string& text, const std::string& what);
 
-/// The metatraffic (discovery) unicast port of participant `id` in `domain` under RTPS's
-/// default mapping (port base 7400, domain gain 250, participant gain 2, offset 10); its data
-/// port is the next one. Ids above 119 run into the next domain's block. Throws
-/// std::invalid_argument naming `who` when the port would pass 65535 (Fast DDS would exit the
-/// process).
+/// RTPS's default port mapping (the one place it is written): participant `id` of `domain`
+/// listens for discovery (metatraffic unicast) on rtps_port(domain, id) and for data on the next
+/// port. Ids above 119 run into the next domain's block. Unchecked: see discovery_port.
+inline constexpr long kRtpsPortBase = 7400;
+inline constexpr long kRtpsDomainGain = 250;
+inline constexpr long kRtpsParticipantGain = 2;
+inline constexpr long kRtpsUnicastOffset = 10;
+constexpr long rtps_port(int domain, int id) {
+  return kRtpsPortBase + kRtpsDomainGain * domain + kRtpsUnicastOffset + kRtpsParticipantGain * id;
+}
+/// The largest DDS domain id (the port mapping's: 232 keeps domain 0's ids 0..119 in range).
+inline constexpr int kMaxDomain = 232;
+
+/// rtps_port(domain, id), checked: throws std::invalid_argument naming `who` when id is negative
+/// or the data port would pass 65535 (Fast DDS would exit the process).
 std::uint32_t discovery_port(int domain, int id, const std::string& who);
 
 
