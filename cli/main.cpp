@@ -12,6 +12,7 @@
 #include "security_cmd.h"
 #include "sim_cmd.h"
 #include "topology_cmd.h"
+#include "wingman/util/cli_suggest.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"wingman: adaptive (MRAC) consensus of UAV formations, one process per UAV"};
@@ -25,13 +26,8 @@ int main(int argc, char** argv) {
   wingman::cli::add_security_command(app, exit_code);
   try {
     app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::CallForAllHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    app.exit(e);  // prints the message and usage hint
-    return 2;
+  } catch (const CLI::ParseError& e) {  // help: 0; else the message (a typo: the closest names)
+    return wingman::util::report_parse_error(app, e, argc, argv);
   } catch (const std::exception& e) {
     std::cerr << "error: " << e.what() << '\n';
     return 1;

@@ -62,7 +62,17 @@ Run load_run(const fs::path& dir, const scenario::Scenario& s) {
   return r;
 }
 
-std::string q(const fs::path& p) { return "'" + p.string() + "'"; }
+/// `text` as a gnuplot single-quoted string (no backslash escapes; a quote is doubled).
+/// Everything that prints a name (titles, legends, labels) is also set `noenhanced`: gnuplot's
+/// enhanced text would turn "v7_switch" into "v7" with a subscript "switch". Only the axis
+/// labels with formulas (x_m, ||Theta||_F) are `enhanced` (the flag of a label persists).
+std::string gs(const std::string& text) {
+  std::string out = "'";
+  for (char c : text) out += c == '\'' ? std::string("''") : std::string(1, c);
+  return out + "'";
+}
+
+std::string q(const fs::path& p) { return gs(p.string()); }
 
 /// Writes `rows` of one UAV in display units: t, then the selected columns.
 void write_tsv(const fs::path& p, const std::vector<std::vector<double>>& rows,
@@ -122,18 +132,18 @@ std::vector<std::string> make_plots(const std::string& dir_text) {
                     const std::vector<std::string>& units, int first_col) {
     figures.push_back("plots/" + file);
     gp << "set output " << q(plots / (file + ".EXT")) << "\n"
-       << "set multiplot layout " << (names.size() + 1) / 2 << ",2 title \"" << title << " ("
-       << controller << ")\"\n";
+       << "set multiplot layout " << (names.size() + 1) / 2 << ",2 title "
+       << gs(title + " (" + controller + ")") << " noenhanced\n";
     for (std::size_t k = 0; k < names.size(); ++k) {
       const int col = first_col + static_cast<int>(k);
-      gp << "set xlabel 't [s]'\nset ylabel '" << names[k] << " ["
-         << sim::display_unit(units[k]).first << "]'\n"
-         << "plot " << q(data / (f + ".tsv")) << " u 1:" << col << " w l lw 1.5 t '" << f
-         << (comparison ? " adaptive" : "") << "', " << q(data / (l + ".tsv")) << " u 1:" << col
-         << " w l dt 2 lw 1.5 t '" << l << " (leader)'";
+      gp << "set xlabel 't [s]'\nset ylabel "
+         << gs(names[k] + " [" + sim::display_unit(units[k]).first + "]") << " noenhanced\n"
+         << "plot " << q(data / (f + ".tsv")) << " u 1:" << col << " w l lw 1.5 t "
+         << gs(f + (comparison ? " adaptive" : "")) << " noenhanced, " << q(data / (l + ".tsv"))
+         << " u 1:" << col << " w l dt 2 lw 1.5 t " << gs(l + " (leader)") << " noenhanced";
       if (comparison)
-        gp << ", " << q(data / (f + "_fixed.tsv")) << " u 1:" << col << " w l dt 3 lw 1.5 t '" << f
-           << " fixed'";
+        gp << ", " << q(data / (f + "_fixed.tsv")) << " u 1:" << col << " w l dt 3 lw 1.5 t "
+           << gs(f + " fixed") << " noenhanced";
       gp << "\n";
     }
     gp << "unset multiplot\n";
@@ -174,8 +184,9 @@ std::vector<std::string> make_plots(const std::string& dir_text) {
   };
   figures.push_back("plots/error");
   gp << "set output " << q(plots / "error.EXT") << "\nset logscale y\nset format y '10^{%L}'\n"
-     << "set title \"" << s.name << ": tracking error of every follower against its leader ("
-     << controller << ")\"\nset xlabel 't [s]'\nset ylabel '||x - x_m|| (SI: m/s, rad, rad/s)'\n";
+     << "set title "
+     << gs(s.name + ": tracking error of every follower against its leader (" + controller + ")")
+     << " noenhanced\nset xlabel 't [s]'\nset ylabel '||x - x_m|| (SI: m/s, rad, rad/s)' enhanced\n";
   int mark = 0;
   for (const auto& e : events) {
     const double t = e.at("t").get<double>();
@@ -186,34 +197,35 @@ std::vector<std::string> make_plots(const std::string& dir_text) {
              e.at("kind").get<std::string>();
     ++mark;
     gp << "set arrow from " << t << ", graph 0 to " << t << ", graph 1 nohead dt 2 lc rgb '#888888'\n"
-       << "set label " << mark << " \"" << what << "\" at " << t << ", graph " << 0.98 - 0.04 * (mark % 6)
-       << " left offset 0.5,0 font ',8' tc rgb '#555555'\n";
+       << "set label " << mark << " " << gs(what) << " at " << t << ", graph " << 0.98 - 0.04 * (mark % 6)
+       << " left offset 0.5,0 font ',8' tc rgb '#555555' noenhanced\n";
   }
   gp << "plot ";
   for (std::size_t n = 0; n < followers.size(); ++n) {
     const auto i = followers[n];
     error_file(run, i, "");
-    gp << (n ? ", " : "") << q(data / (s.formation.uav(i).id + "_error.tsv")) << " u 1:2 w l lw 1.2 t '"
-       << s.formation.uav(i).id << (comparison ? " adaptive" : "") << "'";
+    gp << (n ? ", " : "") << q(data / (s.formation.uav(i).id + "_error.tsv")) << " u 1:2 w l lw 1.2 t "
+       << gs(s.formation.uav(i).id + (comparison ? " adaptive" : "")) << " noenhanced";
     if (comparison) {
       error_file(fixed, i, "_fixed");
-      gp << ", " << q(data / (s.formation.uav(i).id + "_error_fixed.tsv")) << " u 1:2 w l dt 3 t '"
-         << s.formation.uav(i).id << " fixed'";
+      gp << ", " << q(data / (s.formation.uav(i).id + "_error_fixed.tsv")) << " u 1:2 w l dt 3 t "
+         << gs(s.formation.uav(i).id + " fixed") << " noenhanced";
     }
   }
   gp << "\nunset logscale y\nset format y '%g'\nunset title\nunset arrow\nunset label\n";
 
   // (d) adaptive gain norms
   figures.push_back("plots/gains");
-  gp << "set output " << q(plots / "gains.EXT") << "\nset title \"" << s.name
-     << ": adaptive gain norms ||Theta||_F\"\nset xlabel 't [s]'\nset ylabel '||Theta||_F'\nplot ";
+  gp << "set output " << q(plots / "gains.EXT") << "\nset title "
+     << gs(s.name + ": adaptive gain norms ||Theta||_F") << " noenhanced\n"
+     << "set xlabel 't [s]'\nset ylabel '||Theta||_F' enhanced\nplot ";
   bool first = true;
   for (topology::UavIndex i : followers) {
     const std::string f = s.formation.uav(i).id;
     write_tsv(data / (f + "_gains.tsv"), run.gains.at(f), std::vector<double>(s.channel_names.size(), 1.0));
     for (std::size_t c = 0; c < s.channel_names.size(); ++c) {
-      gp << (first ? "" : ", ") << q(data / (f + "_gains.tsv")) << " u 1:" << c + 2 << " w l t '" << f << " "
-         << s.channel_names[c] << "'";
+      gp << (first ? "" : ", ") << q(data / (f + "_gains.tsv")) << " u 1:" << c + 2 << " w l t "
+         << gs(f + " " + s.channel_names[c]) << " noenhanced";
       first = false;
     }
   }

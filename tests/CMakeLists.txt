@@ -20,6 +20,12 @@ add_dependencies(cli_test wingman)
 wingman_warnings(cli_test)
 gtest_discover_tests(cli_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 
+# util: "did you mean" suggestions, and CLI11 parse errors explained with them.
+add_executable(util_test util_test.cpp)
+target_link_libraries(util_test PRIVATE wingman::util CLI11::CLI11 GTest::gtest_main)
+wingman_warnings(util_test)
+gtest_discover_tests(util_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 60)
+
 # Core numerics: solvers, design, the step function against exact solutions.
 add_executable(core_test core_test.cpp)
 target_link_libraries(core_test PRIVATE wingman::core GTest::gtest_main)
@@ -137,3 +143,8 @@ target_compile_definitions(web_test PRIVATE
 add_dependencies(web_test wingman wingman-agent wingman-monitor web_test_npm)
 wingman_warnings(web_test)
 gtest_discover_tests(web_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+# The dashboard's number formatter, the very file the page loads, in Node.
+add_test(NAME WebFormat.NumbersKeepIntegerZerosAndLoseTrailingDecimalZeros
+         COMMAND ${WINGMAN_NODE_EXE} ${CMAKE_CURRENT_SOURCE_DIR}/web/format_test.js
+                 ${PROJECT_SOURCE_DIR}/web/page/format.js)
+set_tests_properties(WebFormat.NumbersKeepIntegerZerosAndLoseTrailingDecimalZeros PROPERTIES TIMEOUT 60)

@@ -266,6 +266,61 @@ TEST(CliPlot, PlotEveryExampleScenarioAndRefuseAFolderWithoutRecords) {
   EXPECT_NE(bad.err.find("summary.json"), std::string::npos) << bad.err;
 }
 
+TEST(CliPlot, FigureTitlesLegendsAndLabelsKeepUnderscoresInNames) {
+  // gnuplot's enhanced text would print "v7_switch" as "v7" and a subscript "switch", i.e.
+  // <text><tspan>v7</tspan><tspan dy=...>s</tspan>... in the SVG.
+  TempDir tmp;
+  const fs::path out = tmp / "v7s";
+  ProcessResult r = run_wingman({"sim", (kSource / "scenarios/v7_switch.yaml").string(), "--out",
+                                 out.string(), "--plots"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string error = read(out / "plots/error.svg");
+  EXPECT_NE(error.find("<text>v7_switch: tracking error of every follower against its leader (mrac)</text>"),
+            std::string::npos);
+  EXPECT_NE(error.find("<text>left3 switch to right2</text>"), std::string::npos);  // an event label
+  EXPECT_NE(read(out / "plots/gains.svg").find("<text>v7_switch: adaptive gain norms"), std::string::npos);
+  EXPECT_NE(read(out / "plots/states_left3.svg").find("<text>v7_switch: left3 and its leader left2 (mrac)</text>"),
+            std::string::npos);
+  for (const char* f : {"error", "gains", "states_left3", "inputs_left3"})
+    EXPECT_EQ(read(out / "plots" / (std::string(f) + ".svg")).find(">v7</tspan>"), std::string::npos) << f;
+}
+
+// ---- mistyped commands and options ------------------------------------------------------------
+
+TEST(Cli, AnUnknownCommandOrOptionNamesTheClosestKnownOnes) {
+  const std::string v7 = (kSource / "scenarios/v7.yaml").string();
+  const std::string hint = "\nRun with --help for more information.\n";
+  ProcessResult r = run_wingman({"simm", v7});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.err, "'simm' is not a command of wingman (did you mean 'sim'?)" + hint);
+  r = run_wingman({"topology", "chek", (kSource / "topology/paper.dot").string()});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.err, "'chek' is not a command of wingman topology (did you mean 'check'?)" + hint);
+  r = run_wingman({"sim", v7, "--contoller", "fixed"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.err, "--contoller is not an option of wingman sim (did you mean '--controller'?)" + hint);
+  r = run_wingman({"fly"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.err, "'fly' is not a command of wingman (the commands: topology, check, sim, compare, "
+                   "design, run, plot, compose, security)" + hint);
+  EXPECT_TRUE(r.out.empty()) << r.out;
+  // help is still help, and a good command line is not second-guessed
+  r = run_wingman({"sim", "--help"});
+  EXPECT_EQ(r.exit_code, 0);
+  EXPECT_NE(r.out.find("--controller"), std::string::npos);
+  r = run_wingman({"topology", "check", (kSource / "topology/paper.dot").string()});
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+}
+
+TEST(Cli, AValueOutOfRangeNamesTheOptionAndTheRange) {
+  TempDir tmp;
+  ProcessResult r = run_wingman({"compose", (kSource / "scenarios/v7.yaml").string(), "-o",
+                                 (tmp / "c.yml").string(), "--domain", "300"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.err, "--domain: Value 300 not in range 0 to 232\nRun with --help for more information.\n");
+  EXPECT_FALSE(fs::exists(tmp / "c.yml"));
+}
+
 TEST(CliCompose, OneServicePerUavWithTheFilesMountedWhereTheScenarioFindsThem) {
   TempDir tmp;
   const std::string file = (tmp / "compose.yml").string();
