@@ -66,6 +66,7 @@ set(page ${CMAKE_CURRENT_SOURCE_DIR}/page)
 set(assets
   "/|html|${page}/index.html"
   "/app.js|js|${page}/app.js"
+  "/format.js|js|${page}/format.js"
   "/style.css|css|${page}/style.css"
   "/vendor/uPlot.iife.min.js|js|${vendor}/uPlot.iife.min.js"
   "/vendor/uPlot.min.css|css|${vendor}/uPlot.min.css"

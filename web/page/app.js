@@ -30,12 +30,7 @@ function display(unit) {
   if (unit === "rad/s") return ["deg/s", 180 / Math.PI];
   return [unit, 1];
 }
-function fmt(v, digits = 4) {
-  if (v === undefined || v === null || Number.isNaN(v)) return "-";
-  const a = Math.abs(v);
-  if (a !== 0 && (a < 1e-3 || a >= 1e5)) return v.toExponential(digits - 1);
-  return v.toPrecision(digits).replace(/\.?0+$/, "");
-}
+const fmt = window.wingmanFormat.fmt;  // format.js
 
 function colourOf(u) {
   if (u.status === "failed" || u.status === "lost") return FAILED;
