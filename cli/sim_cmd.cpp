@@ -264,7 +264,7 @@ void add_sim_commands(CLI::App& app, int& exit_code) {
     const std::string dir = out->empty() ? "out/" + l->s.name : *out;
     try {
       const sim::SimResult r = sim::run_inprocess(l->s, l->plans, dir);
-      std::cout << sim::final_table(l->s, r.info, r.tracking);
+      std::cout << sim::final_table(l->s, r.info, r.tracking) << sim::event_lines(r.info);
       std::cout << "wrote " << dir << "/trajectory.csv, gains.csv, summary.json\n";
       if (*plots) std::cout << "wrote " << make_plots(dir).size() << " figures in " << dir << "/plots\n";
       exit_code = r.converged ? kOk : kNotConverged;

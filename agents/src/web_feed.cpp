@@ -10,6 +10,7 @@ namespace wingman::agents {
 
 namespace {
 constexpr std::chrono::milliseconds kPeriod{100};  ///< at most 10 updates a second
+constexpr double kSettle = 1.0;  ///< [s] of sim time within tolerance before "converged"
 }
 
 WebFeed::WebFeed(const scenario::Scenario& s, const std::string& listen, bool keep, std::string mode)
@@ -19,6 +20,7 @@ WebFeed::WebFeed(const scenario::Scenario& s, const std::string& listen, bool ke
   server_ = std::make_unique<web::LiveServer>(s, o);
   for (topology::UavIndex i = 0; i < s.formation.size(); ++i) leader_.push_back(s.formation.uav(i).leader);
   inside_.assign(s.formation.size(), 0);
+  entered_.assign(s.formation.size(), std::nan(""));
   lost_.assign(s.formation.size(), 0);
   std::cout << "dashboard: " << server_->url() << "  (Foxglove: ws://" << server_->url().substr(7)
             << ")\n"
@@ -78,23 +80,49 @@ void WebFeed::observe(std::int64_t k, const std::vector<const core::Sample*>& sa
     if (i && e.kind == "switch") leader_[*i] = e.to.empty() ? std::nullopt : s_.formation.find(e.to);
     if (i && e.kind == "lost") lost_[*i] = 1;
   }
+  // Every recorded step: the history point and the tolerance crossings, at this step's time.
+  t_ = static_cast<double>(k) * s_.dt;
+  norms_.clear();
+  for (topology::UavIndex i = 0; i < s_.formation.size(); ++i) {
+    if (!s_.formation.uav(i).leader) continue;
+    const core::Sample* x = samples[i];
+    const core::Sample* r = i < refs.size() ? refs[i] : nullptr;
+    if (!x || !r || !leader_[i]) {
+      norms_.push_back(std::nan(""));
+      continue;
+    }
+    const core::VectorXd e = x->x - r->x;
+    norms_.push_back(e.norm());
+    const auto against = "against " + s_.formation.uav(*leader_[i]).id;
+    if (!sim::within_tolerance(e, s_.tolerance)) {
+      entered_[i] = std::nan("");
+      if (inside_[i]) server_->event({t_, "left tolerance", s_.formation.uav(i).id, "", "", against});
+      inside_[i] = 0;
+      continue;
+    }
+    if (inside_[i]) continue;
+    if (std::isnan(entered_[i])) entered_[i] = t_;
+    if (t_ - entered_[i] < kSettle && k != s_.steps) continue;
+    server_->event({entered_[i], "converged", s_.formation.uav(i).id, "", "", against});
+    inside_[i] = 1;
+    entered_[i] = std::nan("");
+  }
+  server_->history(t_, norms_);
   if (k != s_.steps && now < next_) return;
   next_ = now + kPeriod;
   last_ = snapshot(k, samples, refs, state);
-  for (topology::UavIndex i = 0; i < last_.uavs.size(); ++i) {
-    const auto& u = last_.uavs[i];
-    if (u.error.empty() || static_cast<bool>(inside_[i]) == u.converged) continue;
-    inside_[i] = u.converged;
-    server_->event({last_.t, u.converged ? "converged" : "left tolerance", u.id, "", "",
-                    "against " + u.leader});
-  }
   server_->update(last_);
 }
 
 void WebFeed::finish(const std::string& error, const std::function<bool()>& stop) {
+  // A stay within tolerance shorter than kSettle that lasted to the last step observed.
+  for (topology::UavIndex i = 0; i < s_.formation.size(); ++i)
+    if (!std::isnan(entered_[i]) && !inside_[i] && leader_[i])
+      server_->event({entered_[i], "converged", s_.formation.uav(i).id, "", "",
+                      "against " + s_.formation.uav(*leader_[i]).id});
   last_.status = error.empty() ? "completed" : "failed";
   if (last_.uavs.empty()) last_.steps = s_.steps;
-  server_->event({last_.t, last_.status, "", "", "", error});
+  server_->event({t_, last_.status, "", "", "", error});
   server_->update(last_);
   server_->finish();
   if (!keep_) return;

@@ -341,6 +341,11 @@ std::string final_table(const scenario::Scenario& s, const RunInfo& info,
   os += std::string(all ? "converged: " : "NOT converged: ") + std::to_string(ok) + " of " +
         std::to_string(followers) + " followers within tolerance" +
         (lost ? " (" + std::to_string(lost) + " lost)" : "") + "\n";
+  return os;
+}
+
+std::string event_lines(const RunInfo& info) {
+  std::string os;
   for (const auto& e : info.events) os += "event: " + to_string(e) + "\n";
   return os;
 }

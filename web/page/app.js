@@ -1,7 +1,8 @@
 // wingman dashboard: the formation as its graph (Graphviz layout by @viz-js/viz), coloured live by
 // each UAV's tracking error; progress; a log-scale plot of every follower's error norm; details
 // of one UAV; events. Data: GET /api/formation once, then the WebSocket /ws (JSON snapshots, at
-// most 10 a second, and events). Everything is served by the monitor itself.
+// most 10 a second, and events; on connecting, the run's error history and every event so far,
+// and the whole history again when the run ends). Everything is served by the monitor itself.
 "use strict";
 
 const GREEN = "#9be39b", ORANGE = "#ffc46b", RED = "#ff7b7b";  // as `wingman plot`'s topology figure
@@ -13,6 +14,7 @@ const PALETTE = ["#d62728", "#1f77b4", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b
 // State shared with tests (puppeteer reads window.wingman).
 const W = window.wingman = {
   status: "connecting", snapshots: 0, nodes: 0, colours: {}, last: null, events: [],
+  histories: 0, plotData: () => plotData,
 };
 let F = null;              // /api/formation
 let nodeShapes = {};       // id -> [svg shapes]
@@ -129,6 +131,17 @@ function addPoint(s) {
   for (const el of $("worst").querySelectorAll("span")) el.addEventListener("click", () => select(el.dataset.uav));
 }
 
+// The server's error history (every recorded step, decimated): the plot starts over from it.
+function applyHistory(h) {
+  const column = {};
+  h.ids.forEach((id, i) => { column[id] = h.e[i]; });
+  plotData = [h.t.slice()].concat(followers.map((id) =>
+    (column[id] || h.t.map(() => null)).map((v) => (v === null ? null : Math.max(v, 1e-15)))));
+  W.histories += 1;
+  W.historyEnd = h.t.length ? h.t[h.t.length - 1] : null;
+  plot.setData(plotData);
+}
+
 function applySnapshot(s) {
   W.snapshots += 1;
   W.last = s;
@@ -198,22 +211,40 @@ function showDetails(id) {
   box.innerHTML = h + "</table>";
 }
 
+// Events in the order of their own sim time (a "converged" is sent once the stay within
+// tolerance has lasted a while, with the time it began); the newest 500 are listed.
+let eventsDrawn = true;
 function addEvent(e) {
-  W.events.push(e);
-  const li = document.createElement("li");
-  const who = e.uav ? ` ${e.uav}` : "";
-  const link = e.from || e.to ? ` (${e.from || "-"} → ${e.to || "-"})` : "";
-  li.textContent = `t = ${e.t.toFixed(2)} s  ${e.kind}${who}${link}${e.detail ? ": " + e.detail : ""}`;
-  $("events").prepend(li);
-  while ($("events").children.length > 500) $("events").lastChild.remove();
+  let at = W.events.length;
+  while (at > 0 && W.events[at - 1].t > e.t) at -= 1;
+  W.events.splice(at, 0, e);
+  if (eventsDrawn) requestAnimationFrame(drawEvents);
+  eventsDrawn = false;
+}
+
+function drawEvents() {
+  eventsDrawn = true;
+  const items = W.events.slice(-500).reverse().map((e) => {
+    const li = document.createElement("li");
+    const who = e.uav ? ` ${e.uav}` : "";
+    const link = e.from || e.to ? ` (${e.from || "-"} → ${e.to || "-"})` : "";
+    li.textContent = `t = ${fmt(e.t, 7)} s  ${e.kind}${who}${link}${e.detail ? ": " + e.detail : ""}`;
+    return li;
+  });
+  $("events").replaceChildren(...items);
 }
 
 function connect() {
   const ws = new WebSocket(`ws://${location.host}/ws`);
+  ws.onopen = () => {  // the server sends every event again
+    W.events = [];
+    drawEvents();
+  };
   ws.onmessage = (m) => {
     const msg = JSON.parse(m.data);
     if (msg.type === "snapshot") applySnapshot(msg);
     else if (msg.type === "event") addEvent(msg);
+    else if (msg.type === "history") applyHistory(msg);
   };
   ws.onclose = () => {
     const ended = W.status === "completed" || W.status === "failed";

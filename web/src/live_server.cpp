@@ -1,11 +1,13 @@
 #include "wingman/web/live_server.h"
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <boost/asio.hpp>
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
 #include <boost/beast/websocket.hpp>
+#include <charconv>
 #include <cmath>
 #include <condition_variable>
 #include <deque>
@@ -141,6 +143,8 @@ struct LiveServer::Impl {
   void ensure_channels();
   std::string snapshot_json(const Snapshot& s) const;
   std::string event_json(const Event& e) const;
+  /// The history message (LiveServer::history()); copies the points under m.
+  std::string history_json();
   void prune();
 
   const scenario::Scenario& s;
@@ -154,6 +158,14 @@ struct LiveServer::Impl {
   std::vector<Event> pending_events;
   bool posted = false;         ///< a flush is posted and has not run yet
   std::int64_t in_flight = 0;  ///< messages queued or being written, over every client
+  struct HistoryPoint {
+    double t;
+    std::vector<double> e;  ///< per follower (history_ids)
+  };
+  std::vector<HistoryPoint> history;         ///< calls number 0, stride, 2 stride, ...
+  std::optional<HistoryPoint> history_tail;  ///< the newest call when not one of those
+  std::size_t history_calls = 0, history_stride = 1;
+  bool history_pending = false;  ///< the next flush sends the history to every dashboard client
 
   struct Counters {
     std::atomic<std::uint64_t> connections{0}, open{0}, refused{0}, bad_requests{0}, dropped{0},
@@ -167,6 +179,8 @@ struct LiveServer::Impl {
   std::thread thread;
   std::future<void> ended;
   std::uint16_t bound_port = 0;
+
+  std::vector<std::string> history_ids;  ///< the followers, in formation order (constant)
 
   // Server thread only.
   std::string formation;          ///< /api/formation
@@ -260,6 +274,7 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
       send(std::make_shared<const std::string>(srv_.server_info), false);
       send(std::make_shared<const std::string>(srv_.advertise), false);
     } else {
+      send(std::make_shared<const std::string>(srv_.history_json()), false);
       for (const auto& e : srv_.events) send(e, false);
       send(std::make_shared<const std::string>(srv_.latest), false);
     }
@@ -435,6 +450,8 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
       res = make(http::status::ok, "application/json", srv_.formation, req.version(), keep);
     } else if (path == "/api/snapshot") {
       res = make(http::status::ok, "application/json", srv_.latest, req.version(), keep);
+    } else if (path == "/api/history") {
+      res = make(http::status::ok, "application/json", srv_.history_json(), req.version(), keep);
     } else if (path == "/api/events") {
       std::string list = "[";
       for (const auto& e : srv_.events) list += (list.size() > 1 ? "," : "") + *e;
@@ -512,6 +529,7 @@ LiveServer::Impl::Impl(const scenario::Scenario& sc, Options opt) : s(sc), o(std
     const auto& u = f.uav(i);
     json backups = json::array();
     for (auto b : u.backups) backups.push_back(f.uav(b).id);
+    if (u.leader) history_ids.push_back(u.id);
     uavs.push_back({{"id", u.id},
                     {"leader", u.leader ? json(f.uav(*u.leader).id) : json(nullptr)},
                     {"backups", backups},
@@ -706,10 +724,12 @@ void LiveServer::Impl::prune() {
 void LiveServer::Impl::flush() {
   std::optional<Snapshot> snap;
   std::vector<Event> evs;
+  bool send_history = false;
   {
     std::lock_guard<std::mutex> l(m);
     snap.swap(pending);
     evs.swap(pending_events);
+    std::swap(send_history, history_pending);
     posted = false;
   }
   prune();
@@ -721,6 +741,11 @@ void LiveServer::Impl::flush() {
       if (auto p = w.lock(); p && !p->foxglove()) p->send(text, false);
   }
   if (snap) broadcast_snapshot(std::move(*snap));
+  if (send_history) {
+    auto text = std::make_shared<const std::string>(history_json());
+    for (auto& w : sessions)
+      if (auto p = w.lock(); p && !p->foxglove()) p->send(text, false);
+  }
   std::lock_guard<std::mutex> l(m);
   if (in_flight <= 0 && !posted) cv.notify_all();
 }
@@ -728,6 +753,51 @@ void LiveServer::Impl::flush() {
 std::string LiveServer::Impl::event_json(const Event& e) const {
   return text(json{{"type", "event"}, {"t", e.t},     {"kind", e.kind},    {"uav", e.uav},
               {"from", e.from},  {"to", e.to},   {"detail", e.detail}});
+}
+
+namespace {
+/// `v` in the shortest form that reads back to the same double, or with `digits` significant
+/// digits; null for NaN and infinities (JSON has no such numbers).
+void append_number(std::string& out, double v, int digits = 0) {
+  if (!std::isfinite(v)) {
+    out += "null";
+    return;
+  }
+  std::array<char, 32> buf{};
+  const auto r = digits > 0 ? std::to_chars(buf.data(), buf.data() + buf.size(), v,
+                                            std::chars_format::general, digits)
+                            : std::to_chars(buf.data(), buf.data() + buf.size(), v);
+  out.append(buf.data(), r.ptr);
+}
+}  // namespace
+
+std::string LiveServer::Impl::history_json() {
+  std::vector<HistoryPoint> points;
+  std::size_t stride = 1;
+  {
+    std::lock_guard<std::mutex> l(m);
+    points.reserve(history.size() + 1);
+    points = history;
+    if (history_tail) points.push_back(*history_tail);
+    stride = history_stride;
+  }
+  std::string out = R"({"type":"history","stride":)" + std::to_string(stride) + R"(,"ids":)" +
+                    text(json(history_ids)) + R"(,"t":[)";
+  out.reserve(out.size() + points.size() * (12 + 8 * history_ids.size()));
+  for (std::size_t k = 0; k < points.size(); ++k) {
+    if (k) out += ',';
+    append_number(out, points[k].t);
+  }
+  out += "],\"e\":[";
+  for (std::size_t i = 0; i < history_ids.size(); ++i) {
+    out += i ? ",[" : "[";
+    for (std::size_t k = 0; k < points.size(); ++k) {
+      if (k) out += ',';
+      append_number(out, i < points[k].e.size() ? points[k].e[i] : std::nan(""), 4);
+    }
+    out += ']';
+  }
+  return out + "]}";
 }
 
 std::string LiveServer::Impl::snapshot_json(const Snapshot& sn) const {
@@ -880,7 +950,31 @@ void LiveServer::event(Event e) {
   impl_->post_flush();
 }
 
+void LiveServer::history(double t, const std::vector<double>& error_norms) {
+  auto& h = *impl_;
+  std::lock_guard<std::mutex> l(h.m);
+  const std::size_t call = h.history_calls++;
+  if (call % h.history_stride != 0) {
+    h.history_tail = Impl::HistoryPoint{t, error_norms};
+    return;
+  }
+  h.history_tail.reset();
+  h.history.push_back({t, error_norms});
+  if (h.history.size() <= kHistoryPoints) return;
+  // Twice the stride: keep the even positions (calls at multiples of the new stride); the
+  // newest, if dropped, stays as the tail.
+  h.history_stride *= 2;
+  if (h.history.size() % 2 == 0) h.history_tail = std::move(h.history.back());
+  std::size_t kept = 0;
+  for (std::size_t k = 0; k < h.history.size(); k += 2) h.history[kept++] = std::move(h.history[k]);
+  h.history.resize(kept);
+}
+
 void LiveServer::finish(std::chrono::milliseconds flush) {
+  {
+    std::lock_guard<std::mutex> l(impl_->m);
+    impl_->history_pending = true;
+  }
   impl_->post_flush();
   std::unique_lock<std::mutex> l(impl_->m);
   impl_->cv.wait_for(l, flush, [this] { return !impl_->posted && impl_->in_flight <= 0; });

@@ -146,9 +146,12 @@ std::string number(double v, int width = 11);
 std::string pad(const std::string& s, std::size_t width);
 
 /// The table printed at the end of a run (sim and monitor alike): per follower its leader, the
-/// final error of every state in display units (m/s, deg, deg/s), converged and when.
+/// final error of every state in display units (m/s, deg, deg/s), converged and when. Not the
+/// events: the monitor prints each as it comes, `wingman sim` after the table (event_lines).
 std::string final_table(const scenario::Scenario& s, const RunInfo& info,
                         const std::vector<Tracking>& tracking);
+/// "event: <to_string(e)>\n" for each of the run's events.
+std::string event_lines(const RunInfo& info);
 
 /// summary.json (SI units), see README.md.
 std::string summary_json(const scenario::Scenario& s, const RunInfo& info,

@@ -7,7 +7,10 @@
 //                         and units, tolerances, and the DOT text of its drawing (JSON)
 //   GET /api/snapshot     the newest snapshot (JSON, the dashboard's format)
 //   GET /api/events       every event so far (JSON array, at most kMaxEvents)
-//   WebSocket /ws         the dashboard's stream: the newest snapshot and events, as JSON text
+//   GET /api/history      the run's error history so far (JSON, see LiveServer::history())
+//   WebSocket /ws         the dashboard's stream, as JSON text: on connecting the error history,
+//                         every event so far and the newest snapshot; then new events and
+//                         snapshots; after finish() the whole history once more
 //   WebSocket, subprotocol foxglove.websocket.v1 (any path): the Foxglove WebSocket protocol,
 //                         JSON encoding with JSON schemas: one channel per UAV (topic = its id:
 //                         state, input, gain_norm, error against its current leader) and the
@@ -90,6 +93,9 @@ struct Event {
 };
 
 inline constexpr std::size_t kMaxEvents = 1000;  ///< kept for late clients; older ones dropped
+/// Points of the error history kept per follower: the first, every 2^j-th history() call up to
+/// this many, and the newest (at most kHistoryPoints + 2 points).
+inline constexpr std::size_t kHistoryPoints = 2000;
 
 class LiveServer {
  public:
@@ -108,9 +114,22 @@ class LiveServer {
   /// client. Call it at most ~10 times a second: every call is serialized and sent to every
   /// client.
   void update(Snapshot s);
-  /// Appends to the event list and sends it to every dashboard client.
+  /// Appends to the event list and sends it to every dashboard client. `e.t` is the event's own
+  /// sim time; the page lists events in the order of t.
   void event(Event e);
-  /// Sends everything pending and waits, at most `flush`, until every client has received it.
+  /// One point of the error history: sim time `t` [s] and, for each follower (the formation's
+  /// UAVs with a nominal leader, in formation order), its error norm against its current
+  /// leader [SI] (NaN: no sample). Call it for every recorded step, in increasing t; cheap (a
+  /// copy under the mutex, nothing is sent). The history is decimated by stride: it keeps the
+  /// calls whose index is a multiple of a stride that doubles (1, 2, 4, ...) whenever more than
+  /// kHistoryPoints are kept, and always the newest; so a run of any length stays within
+  /// (kHistoryPoints + 2) x (followers + 1) doubles (at 200 UAVs: 3.2 MB). Clients get it on
+  /// connecting and once more after finish(); JSON {"type": "history", "stride": recorded steps
+  /// between kept points, "ids": [followers], "t": [s], "e": [[per follower, 4 significant
+  /// digits, null for NaN]]}.
+  void history(double t, const std::vector<double>& error_norms);
+  /// Sends everything pending, then the whole history to every dashboard client, and waits, at
+  /// most `flush`, until every client has received it.
   void finish(std::chrono::milliseconds flush = std::chrono::milliseconds(2000));
 
   /// Counters, for tests and logs.
