@@ -6,13 +6,15 @@
 // snapshot, a thousand connects and disconnects leave it serving.
 // WebRun.*: real runs. A real Foxglove client (@foxglove/ws-protocol in Node) against `wingman
 // run --http`, compared with trajectory.csv; the dashboard in headless Chromium (puppeteer-core)
-// while a 15-UAV formation converges. Node, its packages (npm ci at build time) and chromium
-// are needed: without them these tests fail, never skip. Own DDS domains 61-62.
+// while a 15-UAV formation converges, and opened after a finished run (the error history and
+// the events against summary.json). Node, its packages (npm ci at build time) and chromium
+// are needed: without them these tests fail, never skip. Own DDS domains 61-62 and 68.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <boost/asio.hpp>
 #include <boost/beast/core.hpp>
@@ -162,7 +164,7 @@ TEST_F(WebServer, ServesThePageTheFormationAndAnswersBadRequestsWith4xx) {
   auto page = get(port, "/");
   EXPECT_EQ(page.result_int(), 200u);
   EXPECT_NE(page.body().find("/vendor/uPlot.iife.min.js"), std::string::npos);
-  for (const char* asset : {"/app.js", "/style.css", "/vendor/uPlot.iife.min.js", "/vendor/uPlot.min.css",
+  for (const char* asset : {"/app.js", "/format.js", "/style.css", "/vendor/uPlot.iife.min.js", "/vendor/uPlot.min.css",
                             "/vendor/viz-global.js"}) {
     auto r = get(port, asset);
     EXPECT_EQ(r.result_int(), 200u) << asset;
@@ -184,6 +186,43 @@ TEST_F(WebServer, ServesThePageTheFormationAndAnswersBadRequestsWith4xx) {
             400);
   EXPECT_GE(srv.stats().bad_requests, 7u);
   EXPECT_EQ(get(port, "/api/snapshot").result_int(), 200u);  // still serving
+}
+
+TEST_F(WebServer, TheErrorHistoryIsStrideDecimatedBoundedAndKeepsTheFirstAndTheNewestPoint) {
+  wingman::web::LiveServer srv(s_, {});
+  const std::size_t followers = s_.formation.size() - 1;
+  auto history = [&] { return json::parse(get(srv.port(), "/api/history").body()); };
+  json h = history();
+  EXPECT_EQ(h["type"], "history");
+  EXPECT_EQ(h["ids"].size(), followers);
+  EXPECT_EQ(h["t"].size(), 0u);
+  // 12001 recorded steps (tree15: 120 s every 10 ms); follower j's error is j + t, follower 0
+  // has no sample at step 0.
+  const std::size_t calls = 12001;
+  for (std::size_t k = 0; k < calls; ++k) {
+    std::vector<double> e(followers);
+    for (std::size_t j = 0; j < followers; ++j) e[j] = static_cast<double>(j) + 0.01 * static_cast<double>(k);
+    if (k == 0) e[0] = std::nan("");
+    srv.history(0.01 * static_cast<double>(k), e);
+  }
+  h = history();
+  const auto& t = h["t"];
+  EXPECT_EQ(h["stride"].get<std::size_t>(), 8u);  // 12001 / 4 > 2000 >= 12001 / 8
+  EXPECT_EQ(t.size(), 1501u);                     // calls 0, 8, ..., 12000
+  EXPECT_LE(t.size(), wingman::web::kHistoryPoints + 2);
+  EXPECT_EQ(t.front().get<double>(), 0.0);
+  EXPECT_EQ(t.back().get<double>(), 0.01 * 12000);
+  EXPECT_EQ(t[1].get<double>(), 0.01 * 8);
+  ASSERT_EQ(h["e"].size(), followers);
+  EXPECT_TRUE(h["e"][0][0].is_null());  // NaN
+  EXPECT_EQ(h["e"][3][1].get<double>(), 3.08);
+  EXPECT_EQ(h["e"][3].back().get<double>(), 123.0);
+  // One more call, not on the stride: kept as the newest point.
+  srv.history(0.01 * 12001, std::vector<double>(followers, 5e-7));
+  h = history();
+  EXPECT_EQ(h["t"].size(), 1502u);
+  EXPECT_EQ(h["t"].back().get<double>(), 0.01 * 12001);
+  EXPECT_EQ(h["e"][2].back().get<double>(), 5e-7);
 }
 
 TEST_F(WebServer, ClientsThatNeverReadOrFloodAreDroppedAndUpdatesKeepFlowing) {
@@ -532,6 +571,90 @@ TEST(WebRun, TheDashboardInHeadlessChromiumShowsEveryUavAndItsColoursChange) {
   EXPECT_TRUE(fs::exists(dir / "dashboard.png"));
   EXPECT_GT(fs::file_size(dir / "dashboard.png"), 10000u);
   EXPECT_EQ(monitor.interrupt(30s), 0) << monitor.log();
+}
+
+/// The dashboard_check.js result line of `page`.
+json page_result(const Child& page) {
+  std::istringstream lines(page.log());
+  json r;
+  for (std::string l; std::getline(lines, l);)
+    if (!l.empty() && l[0] == '{') r = json::parse(l);
+  return r;
+}
+
+TEST(WebRun, APageOpenedAfterTheRunShowsTheWholeErrorHistoryAndTheEventsAtTheirOwnTimes) {
+  require_tools();
+  ASSERT_TRUE(fs::exists(WINGMAN_CHROMIUM)) << WINGMAN_CHROMIUM << " missing (scripts/install-deps.sh installs chromium)";
+  const fs::path dir = out_dir("late_page");
+  const fs::path scenario = kSource / "scenarios/v7_switch.yaml";  // switches, a cut, a restore
+  const auto s = wingman::scenario::load_scenario(scenario.string());
+  Child run({(kBin / "wingman").string(), "run", scenario.string(), "--out", (dir / "run").string(),
+             "--domain", "68", "--plain", "--http", "127.0.0.1:0", "--http-keep"},
+            dir / "run.log");
+  const std::string url = url_in(run.wait_line("dashboard: http://", 60s));
+  ASSERT_FALSE(url.empty()) << run.log();
+  ASSERT_FALSE(run.wait_line("serving ", 180s).empty()) << run.log();  // the run has ended
+  Child page({WINGMAN_NODE, (kSource / "tests/web/dashboard_check.js").string(), url, dir.string(), "120", WINGMAN_CHROMIUM},
+             dir / "page.log");
+  ASSERT_EQ(page.wait(150s), 0) << page.log() << "\n" << run.log();
+  const json r = page_result(page);
+  ASSERT_TRUE(r.is_object()) << page.log();
+  EXPECT_EQ(r["console"].size(), 0u) << r["console"].dump(1);
+  EXPECT_EQ(r["status"], "completed");
+  const json summary = json::parse(read(dir / "run/summary.json"));
+  ASSERT_TRUE(summary["converged"].get<bool>());
+
+  // The whole run, from the first recorded step to the last, decimated to what the plot shows
+  // (9001 recorded steps: every 8th, 1126 points).
+  const json& plot = r["plot"];
+  const auto points = plot["points"].get<std::size_t>();
+  EXPECT_GT(points, 1000u);
+  EXPECT_LE(points, wingman::web::kHistoryPoints + 2);
+  EXPECT_EQ(plot["first"].get<double>(), 0.0);
+  EXPECT_EQ(plot["last"].get<double>(), s.duration);
+  ASSERT_EQ(plot["filled"].size(), s.formation.size() - 1);
+  for (const auto& n : plot["filled"]) EXPECT_GE(n.get<std::size_t>(), points - 1);  // step 0 may lack a leader sample
+
+  // Every event of summary.json at its exact time, and nothing from a snapshot's.
+  const json& ev = r["events"];
+  ASSERT_GE(ev.size(), 2u) << ev.dump(1);
+  EXPECT_EQ(ev.front()["kind"], "started");
+  EXPECT_EQ(ev.front()["t"].get<double>(), 0.0);
+  EXPECT_EQ(ev.back()["kind"], "completed");
+  EXPECT_EQ(ev.back()["t"].get<double>(), s.duration);
+  for (std::size_t k = 1; k < ev.size(); ++k)
+    EXPECT_LE(ev[k - 1]["t"].get<double>(), ev[k]["t"].get<double>()) << "listed by time: " << ev.dump(1);
+  ASSERT_EQ(summary["events"].size(), 4u);
+  for (const auto& e : summary["events"]) {
+    const auto hit = std::find_if(ev.begin(), ev.end(), [&](const json& p) {
+      return p["kind"] == e["kind"] && p["uav"] == e["uav"] && p["t"].get<double>() == e["t"].get<double>();
+    });
+    EXPECT_NE(hit, ev.end()) << e.dump() << " missing in " << ev.dump(1);
+  }
+  // A follower's last tolerance crossing is "converged", on the recorded step where its final
+  // stay within tolerance begins as the monitor sees it: at most one record_interval after
+  // summary.json's converge_time (the agent's, over every step).
+  const double record_interval = static_cast<double>(s.record_every) * s.dt;
+  for (const auto& a : summary["agents"]) {
+    if (a["leader"].is_null()) continue;
+    const std::string id = a["id"].get<std::string>();
+    const json* last = nullptr;
+    for (const auto& p : ev)
+      if (p["uav"] == id && (p["kind"] == "converged" || p["kind"] == "left tolerance")) last = &p;
+    ASSERT_NE(last, nullptr) << id << ": " << ev.dump(1);
+    EXPECT_EQ((*last)["kind"], "converged") << id;
+    EXPECT_LE((*last)["t"].get<double>(), a["converge_time"].get<double>() + record_interval + 1e-9) << id;
+  }
+  // The list shows the times as the events carry them (fmt, 7 digits): "t = 45.5 s  restored ...".
+  bool restored = false;
+  for (const auto& line : r["shown"]) restored = restored || line.get<std::string>().rfind("t = 45.5 s  restored right1", 0) == 0;
+  EXPECT_TRUE(restored) << r["shown"].dump(1);
+  // The real-time factor as a number, every digit kept (fmt(310) is "310", not "31").
+  const double rtf = r["rtf"]["value"].get<double>();
+  const std::string shown = r["rtf"]["shown"].get<std::string>();
+  ASSERT_GT(rtf, 0) << shown;
+  EXPECT_NEAR(std::stod(shown) / rtf, 1.0, 0.01) << shown << " for " << rtf;
+  EXPECT_EQ(run.interrupt(30s), 0) << run.log();
 }
 
 }  // namespace

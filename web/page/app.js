@@ -113,16 +113,17 @@ function setupPlot() {
 
 function addPoint(s) {
   const last = plotData[0].length ? plotData[0][plotData[0].length - 1] : -1;
-  if (s.step < 0 || s.t <= last) return;
-  const byId = {};
-  for (const u of s.uavs) byId[u.id] = u;
-  plotData[0].push(s.t);
-  followers.forEach((id, i) => {
-    const u = byId[id];
-    plotData[i + 1].push(u && u.e ? Math.max(u.en, 1e-15) : null);
-  });
-  if (plotData[0].length > MAX_POINTS)  // keep the whole run, at half the resolution
-    plotData = plotData.map((a) => a.filter((_, k) => k % 2 === 0 || k === a.length - 1));
+  if (s.step >= 0 && s.t > last) {  // not yet in the plot (the history may hold it already)
+    const byId = {};
+    for (const u of s.uavs) byId[u.id] = u;
+    plotData[0].push(s.t);
+    followers.forEach((id, i) => {
+      const u = byId[id];
+      plotData[i + 1].push(u && u.e ? Math.max(u.en, 1e-15) : null);
+    });
+    if (plotData[0].length > MAX_POINTS)  // keep the whole run, at half the resolution
+      plotData = plotData.map((a) => a.filter((_, k) => k % 2 === 0 || k === a.length - 1));
+  }
   const ranked = s.uavs.filter((u) => u.e).sort((a, b) => b.en - a.en).slice(0, N_WORST);
   worstNow = ranked.map((u) => u.id);
   plot.setData(plotData);
