@@ -655,6 +655,12 @@ TEST(WebRun, APageOpenedAfterTheRunShowsTheWholeErrorHistoryAndTheEventsAtTheirO
   ASSERT_GT(rtf, 0) << shown;
   EXPECT_NEAR(std::stod(shown) / rtf, 1.0, 0.01) << shown << " for " << rtf;
   EXPECT_EQ(run.interrupt(30s), 0) << run.log();
+  // The terminal prints each event once (as it comes), not again after the final table.
+  const std::string log = run.log();
+  std::size_t lines = 0;
+  for (std::size_t at = 0; (at = log.find("event: t = 45.5 s: link lead -> right1 restored", at)) != std::string::npos; ++at)
+    ++lines;
+  EXPECT_EQ(lines, 1u) << log;
 }
 
 }  // namespace
