@@ -20,18 +20,19 @@ TEST(Suggest, EditDistanceCountsInsertionsDeletionsSubstitutionsAndAdjacentSwaps
   EXPECT_EQ(edit_distance("sim", "sim"), 0u);
   EXPECT_EQ(edit_distance("", "sim"), 3u);
   EXPECT_EQ(edit_distance("sim", ""), 3u);
-  EXPECT_EQ(edit_distance("simm", "sim"), 1u);         // insertion
-  EXPECT_EQ(edit_distance("chek", "check"), 1u);       // deletion
-  EXPECT_EQ(edit_distance("rander", "render"), 1u);    // substitution
-  EXPECT_EQ(edit_distance("cehck", "check"), 1u);      // adjacent swap (Levenshtein: 2)
+  EXPECT_EQ(edit_distance("simm", "sim"), 1u);       // insertion
+  EXPECT_EQ(edit_distance("chek", "check"), 1u);     // deletion
+  EXPECT_EQ(edit_distance("rander", "render"), 1u);  // substitution
+  EXPECT_EQ(edit_distance("cehck", "check"), 1u);    // adjacent swap (Levenshtein: 2)
   EXPECT_EQ(edit_distance("--contoller", "--controller"), 1u);
   EXPECT_EQ(edit_distance("kitten", "sitting"), 3u);
-  EXPECT_EQ(edit_distance("ca", "abc"), 3u);           // optimal string alignment, not 2
-  EXPECT_EQ(edit_distance("Sim", "sim"), 1u);          // case counts
+  EXPECT_EQ(edit_distance("ca", "abc"), 3u);   // optimal string alignment, not 2
+  EXPECT_EQ(edit_distance("Sim", "sim"), 1u);  // case counts
 }
 
 TEST(Suggest, ClosestNamesTheNearestWithinAThirdOfTheWordThenAbbreviations) {
-  const V commands = {"topology", "check", "sim", "compare", "design", "run", "plot", "compose", "security"};
+  const V commands = {"topology", "check", "sim",     "compare", "design",
+                      "run",      "plot",  "compose", "security"};
   EXPECT_EQ(closest("simm", commands), V{"sim"});
   EXPECT_EQ(closest("comprae", commands), V{"compare"});
   EXPECT_EQ(closest("compse", commands), V{"compose"});
@@ -42,7 +43,7 @@ TEST(Suggest, ClosestNamesTheNearestWithinAThirdOfTheWordThenAbbreviations) {
   EXPECT_EQ(closest("rn", commands), V{"run"});         // 1 edit is always allowed
   // ties keep the candidates' order; the nearest come first; at most `max`
   EXPECT_EQ(closest("comprae", V{"compose", "compare"}), V{"compare"});  // 1 edit beats 2
-  EXPECT_EQ(closest("abcdefghi", V{"abcdefgxx"}), V{"abcdefgxx"});        // 2 of 9 is close
+  EXPECT_EQ(closest("abcdefghi", V{"abcdefgxx"}), V{"abcdefgxx"});       // 2 of 9 is close
   EXPECT_EQ(closest("cat", V{"bat", "cut", "car", "cart"}), (V{"bat", "cut", "car"}));  // max 3
   EXPECT_EQ(closest("cat", V{"bat", "cut"}, 1), V{"bat"});
   EXPECT_EQ(closest("", V{"a", "bb"}), V{"a"});

@@ -56,8 +56,10 @@ std::string unknown_name(const CLI::App& app, const std::vector<std::string>& ar
       where += " " + sub->get_name();
       continue;
     }
-    const auto subs = cur->get_subcommands([](const CLI::App* s) { return !s->get_name().empty(); });
-    const bool positionals = !cur->get_options([](const CLI::Option* o) { return o->get_positional(); }).empty();
+    const auto subs =
+        cur->get_subcommands([](const CLI::App* s) { return !s->get_name().empty(); });
+    const bool positionals =
+        !cur->get_options([](const CLI::Option* o) { return o->get_positional(); }).empty();
     if (subs.empty() || positionals) continue;  // a positional argument
     std::vector<std::string> names;
     for (const CLI::App* s : subs) names.push_back(s->get_name());
@@ -74,7 +76,8 @@ int report_parse_error(const CLI::App& app, const CLI::ParseError& e, int argc,
                        const char* const* argv) {
   if (e.get_exit_code() == 0) return app.exit(e);  // --help, --help-all, --version
   std::string program = argc > 0 && argv[0] ? argv[0] : "";
-  if (const auto slash = program.rfind('/'); slash != std::string::npos) program.erase(0, slash + 1);
+  if (const auto slash = program.rfind('/'); slash != std::string::npos)
+    program.erase(0, slash + 1);
   const std::vector<std::string> args(argv + (argc > 0 ? 1 : 0), argv + argc);
   const std::string why = unknown_name(app, args, program);
   if (why.empty()) {
