@@ -209,7 +209,7 @@ TEST_F(WebServer, TheErrorHistoryIsStrideDecimatedBoundedAndKeepsTheFirstAndTheN
   const auto& t = h["t"];
   EXPECT_EQ(h["stride"].get<std::size_t>(), 8u);  // 12001 / 4 > 2000 >= 12001 / 8
   EXPECT_EQ(t.size(), 1501u);                     // calls 0, 8, ..., 12000
-  EXPECT_LE(t.size(), wingman::web::kHistoryPoints + 2);
+  EXPECT_LE(t.size(), wingman::web::kHistoryPoints + 1);
   EXPECT_EQ(t.front().get<double>(), 0.0);
   EXPECT_EQ(t.back().get<double>(), 0.01 * 12000);
   EXPECT_EQ(t[1].get<double>(), 0.01 * 8);
@@ -609,7 +609,7 @@ TEST(WebRun, APageOpenedAfterTheRunShowsTheWholeErrorHistoryAndTheEventsAtTheirO
   const json& plot = r["plot"];
   const auto points = plot["points"].get<std::size_t>();
   EXPECT_GT(points, 1000u);
-  EXPECT_LE(points, wingman::web::kHistoryPoints + 2);
+  EXPECT_LE(points, wingman::web::kHistoryPoints + 1);
   EXPECT_EQ(plot["first"].get<double>(), 0.0);
   EXPECT_EQ(plot["last"].get<double>(), s.duration);
   ASSERT_EQ(plot["filled"].size(), s.formation.size() - 1);

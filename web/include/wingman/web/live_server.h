@@ -94,7 +94,7 @@ struct Event {
 
 inline constexpr std::size_t kMaxEvents = 1000;  ///< kept for late clients; older ones dropped
 /// Points of the error history kept per follower: the first, every 2^j-th history() call up to
-/// this many, and the newest (at most kHistoryPoints + 2 points).
+/// this many, and the newest (at most kHistoryPoints + 1 points).
 inline constexpr std::size_t kHistoryPoints = 2000;
 
 class LiveServer {
@@ -123,7 +123,7 @@ class LiveServer {
   /// copy under the mutex, nothing is sent). The history is decimated by stride: it keeps the
   /// calls whose index is a multiple of a stride that doubles (1, 2, 4, ...) whenever more than
   /// kHistoryPoints are kept, and always the newest; so a run of any length stays within
-  /// (kHistoryPoints + 2) x (followers + 1) doubles (at 200 UAVs: 3.2 MB). Clients get it on
+  /// (kHistoryPoints + 1) x (followers + 1) doubles (at 200 UAVs: 3.2 MB). Clients get it on
   /// connecting and once more after finish(); JSON {"type": "history", "stride": recorded steps
   /// between kept points, "ids": [followers], "t": [s], "e": [[per follower, 4 significant
   /// digits, null for NaN]]}.
