@@ -20,6 +20,12 @@ add_dependencies(cli_test wingman)
 wingman_warnings(cli_test)
 gtest_discover_tests(cli_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 
+# util: "did you mean" suggestions, and CLI11 parse errors explained with them.
+add_executable(util_test util_test.cpp)
+target_link_libraries(util_test PRIVATE wingman::util CLI11::CLI11 GTest::gtest_main)
+wingman_warnings(util_test)
+gtest_discover_tests(util_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 60)
+
 # Core numerics: solvers, design, the step function against exact solutions.
 add_executable(core_test core_test.cpp)
 target_link_libraries(core_test PRIVATE wingman::core GTest::gtest_main)
@@ -144,3 +150,9 @@ gtest_discover_tests(web_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 RUN_SE
 add_test(NAME readme_commands
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/readme_test.sh ${PROJECT_SOURCE_DIR}/README.md ${PROJECT_BINARY_DIR})
 set_tests_properties(readme_commands PROPERTIES RUN_SERIAL TRUE TIMEOUT 300)
+
+# The dashboard's number formatter, the very file the page loads, in Node.
+add_test(NAME WebFormat.NumbersKeepIntegerZerosAndLoseTrailingDecimalZeros
+         COMMAND ${WINGMAN_NODE_EXE} ${CMAKE_CURRENT_SOURCE_DIR}/web/format_test.js
+                 ${PROJECT_SOURCE_DIR}/web/page/format.js)
+set_tests_properties(WebFormat.NumbersKeepIntegerZerosAndLoseTrailingDecimalZeros PROPERTIES TIMEOUT 60)

@@ -1,7 +1,8 @@
 // wingman dashboard: the formation as its graph (Graphviz layout by @viz-js/viz), coloured live by
 // each UAV's tracking error; progress; a log-scale plot of every follower's error norm; details
 // of one UAV; events. Data: GET /api/formation once, then the WebSocket /ws (JSON snapshots, at
-// most 10 a second, and events). Everything is served by the monitor itself.
+// most 10 a second, and events; on connecting, the run's error history and every event so far,
+// and the whole history again when the run ends). Everything is served by the monitor itself.
 "use strict";
 
 const GREEN = "#9be39b", ORANGE = "#ffc46b", RED = "#ff7b7b";  // as `wingman plot`'s topology figure
@@ -13,6 +14,7 @@ const PALETTE = ["#d62728", "#1f77b4", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b
 // State shared with tests (puppeteer reads window.wingman).
 const W = window.wingman = {
   status: "connecting", snapshots: 0, nodes: 0, colours: {}, last: null, events: [],
+  histories: 0, plotData: () => plotData,
 };
 let F = null;              // /api/formation
 let nodeShapes = {};       // id -> [svg shapes]
@@ -30,12 +32,7 @@ function display(unit) {
   if (unit === "rad/s") return ["deg/s", 180 / Math.PI];
   return [unit, 1];
 }
-function fmt(v, digits = 4) {
-  if (v === undefined || v === null || Number.isNaN(v)) return "-";
-  const a = Math.abs(v);
-  if (a !== 0 && (a < 1e-3 || a >= 1e5)) return v.toExponential(digits - 1);
-  return v.toPrecision(digits).replace(/\.?0+$/, "");
-}
+const fmt = window.wingmanFormat.fmt;  // format.js
 
 function colourOf(u) {
   if (u.status === "failed" || u.status === "lost") return FAILED;
@@ -116,22 +113,34 @@ function setupPlot() {
 
 function addPoint(s) {
   const last = plotData[0].length ? plotData[0][plotData[0].length - 1] : -1;
-  if (s.step < 0 || s.t <= last) return;
-  const byId = {};
-  for (const u of s.uavs) byId[u.id] = u;
-  plotData[0].push(s.t);
-  followers.forEach((id, i) => {
-    const u = byId[id];
-    plotData[i + 1].push(u && u.e ? Math.max(u.en, 1e-15) : null);
-  });
-  if (plotData[0].length > MAX_POINTS)  // keep the whole run, at half the resolution
-    plotData = plotData.map((a) => a.filter((_, k) => k % 2 === 0 || k === a.length - 1));
+  if (s.step >= 0 && s.t > last) {  // not yet in the plot (the history may hold it already)
+    const byId = {};
+    for (const u of s.uavs) byId[u.id] = u;
+    plotData[0].push(s.t);
+    followers.forEach((id, i) => {
+      const u = byId[id];
+      plotData[i + 1].push(u && u.e ? Math.max(u.en, 1e-15) : null);
+    });
+    if (plotData[0].length > MAX_POINTS)  // keep the whole run, at half the resolution
+      plotData = plotData.map((a) => a.filter((_, k) => k % 2 === 0 || k === a.length - 1));
+  }
   const ranked = s.uavs.filter((u) => u.e).sort((a, b) => b.en - a.en).slice(0, N_WORST);
   worstNow = ranked.map((u) => u.id);
   plot.setData(plotData);
   $("worst").innerHTML = "worst now: " + ranked.map((u, i) =>
     `<span style="color:${PALETTE[i % PALETTE.length]}" data-uav="${u.id}">${u.id} ${fmt(u.en, 3)}</span>`).join("");
   for (const el of $("worst").querySelectorAll("span")) el.addEventListener("click", () => select(el.dataset.uav));
+}
+
+// The server's error history (every recorded step, decimated): the plot starts over from it.
+function applyHistory(h) {
+  const column = {};
+  h.ids.forEach((id, i) => { column[id] = h.e[i]; });
+  plotData = [h.t.slice()].concat(followers.map((id) =>
+    (column[id] || h.t.map(() => null)).map((v) => (v === null ? null : Math.max(v, 1e-15)))));
+  W.histories += 1;
+  W.historyEnd = h.t.length ? h.t[h.t.length - 1] : null;
+  plot.setData(plotData);
 }
 
 function applySnapshot(s) {
@@ -203,22 +212,40 @@ function showDetails(id) {
   box.innerHTML = h + "</table>";
 }
 
+// Events in the order of their own sim time (a "converged" is sent once the stay within
+// tolerance has lasted a while, with the time it began); the newest 500 are listed.
+let eventsDrawn = true;
 function addEvent(e) {
-  W.events.push(e);
-  const li = document.createElement("li");
-  const who = e.uav ? ` ${e.uav}` : "";
-  const link = e.from || e.to ? ` (${e.from || "-"} → ${e.to || "-"})` : "";
-  li.textContent = `t = ${e.t.toFixed(2)} s  ${e.kind}${who}${link}${e.detail ? ": " + e.detail : ""}`;
-  $("events").prepend(li);
-  while ($("events").children.length > 500) $("events").lastChild.remove();
+  let at = W.events.length;
+  while (at > 0 && W.events[at - 1].t > e.t) at -= 1;
+  W.events.splice(at, 0, e);
+  if (eventsDrawn) requestAnimationFrame(drawEvents);
+  eventsDrawn = false;
+}
+
+function drawEvents() {
+  eventsDrawn = true;
+  const items = W.events.slice(-500).reverse().map((e) => {
+    const li = document.createElement("li");
+    const who = e.uav ? ` ${e.uav}` : "";
+    const link = e.from || e.to ? ` (${e.from || "-"} → ${e.to || "-"})` : "";
+    li.textContent = `t = ${fmt(e.t, 7)} s  ${e.kind}${who}${link}${e.detail ? ": " + e.detail : ""}`;
+    return li;
+  });
+  $("events").replaceChildren(...items);
 }
 
 function connect() {
   const ws = new WebSocket(`ws://${location.host}/ws`);
+  ws.onopen = () => {  // the server sends every event again
+    W.events = [];
+    drawEvents();
+  };
   ws.onmessage = (m) => {
     const msg = JSON.parse(m.data);
     if (msg.type === "snapshot") applySnapshot(msg);
     else if (msg.type === "event") addEvent(msg);
+    else if (msg.type === "history") applyHistory(msg);
   };
   ws.onclose = () => {
     const ended = W.status === "completed" || W.status === "failed";
