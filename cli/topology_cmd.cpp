@@ -1,11 +1,14 @@
 #include "topology_cmd.h"
 
+#include <csignal>
+#include <filesystem>
 #include <iostream>
 #include <memory>
 
 #include "wingman/topology/formation.h"
 #include "wingman/topology/generate.h"
 #include "wingman/util/process.h"
+#include "wingman/web/editor_server.h"
 
 namespace wingman::cli {
 namespace topo = wingman::topology;
@@ -106,6 +109,58 @@ int render(const std::string& path, const std::string& out) {
   return kOk;
 }
 
+/// Serves the editor until SIGINT or SIGTERM.
+int edit(const std::string& path, const std::string& listen, const std::string& shape,
+         topo::GenerateOptions gen) {
+  web::EditorOptions o;
+  std::error_code ec;
+  const bool exists = std::filesystem::exists(path, ec);
+  try {
+    if (!listen.empty()) o = web::parse_editor_listen(listen, "--http", o);
+    if (!shape.empty()) {
+      if (exists) {
+        std::cerr << "error: --shape starts a new file, and " << path
+                  << " exists; open it without --shape, or name a new file\n";
+        return kInvalid;
+      }
+      gen.shape = *topo::parse_shape(shape);
+      o.new_text = topo::generate_dot(gen);
+    }
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << '\n';
+    return kInvalid;
+  }
+  // The server thread inherits this mask: the signals reach sigwait below, not a handler.
+  sigset_t stop;
+  sigemptyset(&stop);
+  sigaddset(&stop, SIGINT);
+  sigaddset(&stop, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &stop, nullptr);
+  std::unique_ptr<web::EditorServer> server;
+  try {
+    server = std::make_unique<web::EditorServer>(path, o);
+  } catch (const topo::TopologyError& e) {
+    for (const auto& p : e.problems()) std::cerr << "error: " << p.to_string() << '\n';
+    std::cerr << path << ": cannot be opened in the editor; fix it in a text editor "
+              << "(wingman topology check " << path << ")\n";
+    return kInvalid;
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "error: " << e.what() << '\n';
+    return kInvalid;
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << '\n';
+    return 1;
+  }
+  std::cout << "editing " << path << (exists ? "" : " (a new file)") << " at " << server->url()
+            << " (Ctrl-C to stop)" << std::endl;
+  int sig = 0;
+  sigwait(&stop, &sig);
+  const auto saves = server->saves();
+  server.reset();
+  std::cout << "stopped (" << saves << " save" << (saves == 1 ? "" : "s") << ")" << std::endl;
+  return kOk;
+}
+
 }  // namespace
 
 void add_topology_commands(CLI::App& app, int& exit_code) {
@@ -138,6 +193,24 @@ void add_topology_commands(CLI::App& app, int& exit_code) {
 
   auto shape = std::make_shared<std::string>();
   auto opts = std::make_shared<topo::GenerateOptions>();
+  auto listen = std::make_shared<std::string>();
+  auto* ed = topology->add_subcommand(
+      "edit", "Edit a topology in the browser, checked as you go (serves a page on loopback)");
+  ed->add_option("FILE", *file, "topology file to edit (a new one is started when it does not exist)")
+      ->required();
+  ed->add_option("--http", *listen,
+                 "[ADDR:]PORT to serve the editor on (default 127.0.0.1:" +
+                     std::to_string(web::kDefaultEditorPort) + "; 0: any free port)");
+  ed->add_option("--shape", *shape, "start a new FILE from this shape: chain|star|tree|v|random")
+      ->check(CLI::IsMember({"chain", "star", "tree", "v", "random"}));
+  ed->add_option("--n", opts->n, "with --shape: UAVs including the lead")->capture_default_str();
+  ed->add_option("--branching", opts->branching, "with --shape tree: children per UAV")
+      ->capture_default_str();
+  ed->add_option("--seed", opts->seed, "with --shape random: the seed")->capture_default_str();
+  ed->callback([file, listen, shape, opts, &exit_code] {
+    exit_code = edit(*file, *listen, *shape, *opts);
+  });
+
   auto* gen = topology->add_subcommand("generate", "Write a valid topology of a given shape");
   gen->add_option("--shape", *shape, "chain|star|tree|v|random")
       ->required()

@@ -10,6 +10,13 @@ target_compile_definitions(topology_test PRIVATE
 wingman_warnings(topology_test)
 gtest_discover_tests(topology_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
 
+# The editable topology document behind `wingman topology edit`.
+add_executable(editor_test editor_test.cpp)
+target_link_libraries(editor_test PRIVATE wingman::topology GTest::gtest_main)
+target_compile_definitions(editor_test PRIVATE WINGMAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+wingman_warnings(editor_test)
+gtest_discover_tests(editor_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+
 # CLI tests: the real `wingman` executable as a child process (exit codes, stderr, drawings).
 add_executable(cli_test cli_test.cpp)
 target_link_libraries(cli_test PRIVATE wingman::util GTest::gtest_main)

@@ -1,6 +1,7 @@
 # wingman_web: the live dashboard and the Foxglove WebSocket protocol, served over HTTP and
-# WebSocket (Boost.Beast, header-only in libboost-dev) from inside the monitor. Knows the
-# formation description (scenario, topology) and nothing of DDS.
+# WebSocket (Boost.Beast, header-only in libboost-dev) from inside the monitor, and the topology
+# editor (wingman topology edit). Knows the formation description (scenario, topology) and
+# nothing of DDS.
 #
 # Front-end libraries come from npm at build time, pinned by web/package-lock.json, and are
 # embedded into the library with the page itself (assembler .incbin), so the monitor is one
@@ -67,6 +68,9 @@ set(assets
   "/|html|${page}/index.html"
   "/app.js|js|${page}/app.js"
   "/style.css|css|${page}/style.css"
+  "/editor/|html|${page}/editor.html"
+  "/editor/editor.js|js|${page}/editor.js"
+  "/editor/editor.css|css|${page}/editor.css"
   "/vendor/uPlot.iife.min.js|js|${vendor}/uPlot.iife.min.js"
   "/vendor/uPlot.min.css|css|${vendor}/uPlot.min.css"
   "/vendor/viz-global.js|js|${vendor}/viz-global.js")
@@ -111,10 +115,12 @@ const std::vector<Asset>& assets() {
 " @ONLY)
 set_source_files_properties(${assets_cpp} PROPERTIES OBJECT_DEPENDS "${files};${vendor_stamp}")
 
-add_library(wingman_web STATIC src/live_server.cpp src/assets.cpp ${assets_cpp} ${vendor_stamp})
+add_library(wingman_web STATIC src/live_server.cpp src/editor_server.cpp src/http_common.cpp
+                              src/assets.cpp ${assets_cpp} ${vendor_stamp})
 add_library(wingman::web ALIAS wingman_web)
 target_include_directories(wingman_web PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                        PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(wingman_web PUBLIC wingman::scenario
-                                  PRIVATE Boost::boost nlohmann_json::nlohmann_json Threads::Threads)
+                                  PRIVATE wingman::util Boost::boost nlohmann_json::nlohmann_json
+                                          Threads::Threads)
 wingman_warnings(wingman_web)

@@ -19,6 +19,7 @@
 #include <thread>
 
 #include "assets.h"
+#include "http_common.h"
 #include "wingman/topology/generate.h"
 
 namespace wingman::web {
@@ -39,14 +40,6 @@ constexpr std::size_t kWsMessageMax = 64 << 10;  ///< one client WebSocket messa
 constexpr double kClientBurst = 1000;           ///< client messages in a burst at most
 constexpr double kClientRate = 200;             ///< client messages per second, sustained
 constexpr const char* kFoxglove = "foxglove.websocket.v1";
-
-std::uint16_t parse_port(const std::string& p, const std::string& what, const std::string& text) {
-  if (p.empty() || p.size() > 5 || p.find_first_not_of("0123456789") != std::string::npos ||
-      std::stoul(p) > 65535)
-    throw std::invalid_argument(what + " " + text + ": the port must be a number 0..65535 "
-                                "(0: any free port), as [ADDR:]PORT");
-  return static_cast<std::uint16_t>(std::stoul(p));
-}
 
 /// True when the comma-separated header value lists `token`.
 bool lists(std::string_view header, std::string_view token) {
@@ -87,30 +80,7 @@ json number_schema(const std::vector<std::string>& names, const std::string& wha
 }  // namespace
 
 Options parse_listen(const std::string& text, const std::string& what, Options base) {
-  std::string addr, port = text;
-  if (!text.empty() && text.front() == '[') {
-    const auto close = text.find(']');
-    if (close == std::string::npos || close + 1 >= text.size() || text[close + 1] != ':')
-      throw std::invalid_argument(what + " " + text + ": expected [IPV6]:PORT");
-    addr = text.substr(1, close - 1);
-    port = text.substr(close + 2);
-  } else if (const auto colon = text.find(':'); colon != std::string::npos) {
-    if (text.find(':', colon + 1) != std::string::npos)
-      throw std::invalid_argument(what + " " + text + ": write an IPv6 address as [ADDR]:PORT");
-    addr = text.substr(0, colon);
-    port = text.substr(colon + 1);
-    if (addr.empty()) throw std::invalid_argument(what + " " + text + ": empty address before ':'");
-  }
-  base.port = parse_port(port, what, text);
-  if (!addr.empty()) {
-    if (addr == "localhost") addr = "127.0.0.1";
-    boost::system::error_code ec;
-    net::ip::make_address(addr, ec);
-    if (ec)
-      throw std::invalid_argument(what + " " + text + ": '" + addr +
-                                  "' is not an IP address (e.g. 127.0.0.1, 0.0.0.0, [::1])");
-    base.address = addr;
-  }
+  detail::parse_listen(text, what, base.address, base.port);
   return base;
 }
 
@@ -439,7 +409,8 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
       std::string list = "[";
       for (const auto& e : srv_.events) list += (list.size() > 1 ? "," : "") + *e;
       res = make(http::status::ok, "application/json", list + "]", req.version(), keep);
-    } else if (const detail::Asset* a = detail::find_asset(path)) {
+    } else if (const detail::Asset* a = detail::find_asset(path);
+               a && path.rfind("/editor/", 0) != 0) {  // the editor's page is the editor's
       res = make(http::status::ok, a->type, std::string(a->data()), req.version(), keep);
     } else {
       ++srv_.counters.bad_requests;
@@ -457,15 +428,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   std::shared_ptr<http::response<http::string_body>> make(http::status st, std::string_view type,
                                                          std::string body, unsigned version,
                                                          bool keep) {
-    auto res = std::make_shared<http::response<http::string_body>>(st, version);
-    res->set(http::field::server, "wingman-monitor");
-    res->set(http::field::content_type, std::string(type));
-    res->set(http::field::cache_control, "no-store");
-    res->set("X-Content-Type-Options", "nosniff");
-    res->keep_alive(keep);
-    res->body() = std::move(body);
-    res->prepare_payload();
-    return res;
+    return detail::make_response(st, type, std::move(body), version, keep, "wingman-monitor");
   }
 
   void reply_error(http::status st, const std::string& why) {
@@ -616,15 +579,7 @@ LiveServer::Impl::Impl(const scenario::Scenario& sc, Options opt) : s(sc), o(std
   }
   latest = snapshot_json(initial);
 
-  boost::system::error_code ec;
-  const auto address = net::ip::make_address(o.address, ec);
-  if (ec) throw std::invalid_argument("--http: '" + o.address + "' is not an IP address");
-  const tcp::endpoint ep(address, o.port);
-  const std::string where = o.address + ":" + std::to_string(o.port);
-  if (acceptor.open(ep.protocol(), ec) || acceptor.set_option(net::socket_base::reuse_address(true), ec) ||
-      acceptor.bind(ep, ec) || acceptor.listen(net::socket_base::max_listen_connections, ec))
-    throw std::runtime_error("cannot listen on " + where + ": " + ec.message());
-  bound_port = acceptor.local_endpoint().port();
+  bound_port = detail::listen(acceptor, o.address, o.port);
 }
 
 void LiveServer::Impl::start() {
@@ -856,11 +811,7 @@ LiveServer::~LiveServer() { impl_->stop(); }
 
 std::uint16_t LiveServer::port() const { return impl_->bound_port; }
 
-std::string LiveServer::url() const {
-  const bool v6 = impl_->o.address.find(':') != std::string::npos;
-  return "http://" + (v6 ? "[" + impl_->o.address + "]" : impl_->o.address) + ":" +
-         std::to_string(impl_->bound_port) + "/";
-}
+std::string LiveServer::url() const { return detail::url(impl_->o.address, impl_->bound_port); }
 
 void LiveServer::update(Snapshot s) {
   {

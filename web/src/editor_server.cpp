@@ -1,0 +1,561 @@
+#include "wingman/web/editor_server.h"
+
+#include <atomic>
+#include <boost/asio.hpp>
+#include <boost/beast/core.hpp>
+#include <boost/beast/http.hpp>
+#include <filesystem>
+#include <fstream>
+#include <future>
+#include <list>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <stdexcept>
+#include <thread>
+#include <vector>
+
+#include "assets.h"
+#include "http_common.h"
+#include "wingman/topology/dot_document.h"
+#include "wingman/topology/formation.h"
+#include "wingman/topology/generate.h"
+#include "wingman/util/process.h"
+
+namespace wingman::web {
+
+namespace beast = boost::beast;
+namespace http = beast::http;
+namespace net = boost::asio;
+namespace topo = wingman::topology;
+using tcp = net::ip::tcp;
+using json = nlohmann::json;
+
+namespace {
+
+constexpr std::size_t kHeaderLimit = 8192;
+constexpr std::size_t kUndoDepth = 1000;  ///< steps kept for undo
+constexpr const char* kServer = "wingman-topology-edit";
+
+/// A refusal: HTTP status and the text answered.
+struct Refusal {
+  http::status status;
+  std::string why;
+};
+
+std::string text(const json& j) { return j.dump(-1, ' ', false, json::error_handler_t::replace); }
+
+/// The file's bytes, or empty when it does not exist. Throws TopologyError naming the file when
+/// it cannot be read or is over the limit.
+std::optional<std::string> read_if_exists(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) return std::nullopt;
+  if (std::filesystem::is_directory(path, ec))
+    throw topo::TopologyError({topo::Problem{path, 0, "is a directory; expected a DOT topology file"}});
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw topo::TopologyError({topo::Problem{path, 0, "cannot open file for reading"}});
+  std::string s;
+  char block[1 << 16];
+  while (s.size() <= topo::kMaxFileBytes) {
+    in.read(block, static_cast<std::streamsize>(sizeof block));
+    s.append(block, static_cast<std::size_t>(in.gcount()));
+    if (!in) break;
+  }
+  if (in.bad()) throw topo::TopologyError({topo::Problem{path, 0, "read error"}});
+  if (s.size() > topo::kMaxFileBytes)
+    throw topo::TopologyError({topo::Problem{
+        path, 0, "file is larger than " + std::to_string(topo::kMaxFileBytes) + " bytes"}});
+  return s;
+}
+
+std::string quote(const std::string& s) {
+  std::string q = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') q += '\\';
+    q += c;
+  }
+  return q + "\"";
+}
+
+/// A drawing in draw_dot's style of a document whose formation is not valid (draw_dot needs a
+/// valid one): the one UAV without a leader drawn as the lead, nominal edges solid, backups
+/// dashed.
+std::string draw_document(const topo::DotDocument& d) {
+  std::string dot = "digraph formation {\n";
+  dot += "  graph [label=" + quote(d.name()) +
+         ", labelloc=t, fontname=\"Helvetica\", rankdir=TB, nodesep=0.3, ranksep=0.5];\n";
+  dot += "  node [shape=ellipse, style=filled, fillcolor=\"#dbe9f6\", fontname=\"Helvetica\"];\n";
+  dot += "  edge [fontname=\"Helvetica\", fontsize=9];\n";
+  std::vector<std::string> roots;
+  for (const auto& n : d.nodes()) {
+    bool led = false;
+    for (const auto& e : d.edges()) led = led || e.to == n.id;
+    if (!led) roots.push_back(n.id);
+  }
+  for (const auto& n : d.nodes()) {
+    dot += "  " + quote(n.id) + " [label=" + quote(n.id);
+    if (roots.size() == 1 && roots[0] == n.id)
+      dot += ", shape=doubleoctagon, penwidth=2, fillcolor=\"gold\"";
+    dot += "];\n";
+  }
+  for (const auto& e : d.edges()) {
+    dot += "  " + quote(e.from) + " -> " + quote(e.to);
+    dot += e.nominal ? " [role=nominal, penwidth=1.6];\n"
+                     : " [role=backup, style=dashed, color=gray50, fontcolor=gray40, "
+                       "label=\"backup\", constraint=false];\n";
+  }
+  return dot + "}\n";
+}
+
+}  // namespace
+
+EditorOptions parse_editor_listen(const std::string& text_, const std::string& what,
+                                  EditorOptions base) {
+  detail::parse_listen(text_, what, base.address, base.port);
+  return base;
+}
+
+class EditorHttpSession;
+
+struct EditorServer::Impl {
+  Impl(std::string p, EditorOptions opt);
+  void start();
+  void stop();
+  void accept();
+
+  // --- the editing session (server thread only) ---
+  std::shared_ptr<detail::Response> handle(const http::request<http::string_body>& req);
+  json state() const;
+  /// Replaces the document's text as one undoable step.
+  void step(topo::DotDocument next);
+  void edit(const json& j);
+  json save(const json& j);
+
+  std::string path;
+  EditorOptions o;
+  std::optional<std::string> disk;  ///< the file as loaded or last saved (empty: did not exist)
+  std::optional<topo::DotDocument> doc;
+  std::vector<std::string> undo, redo;  ///< texts
+  std::atomic<std::uint64_t> save_count{0};
+  std::atomic<std::size_t> open{0};
+
+  net::io_context ioc{1};
+  std::optional<net::executor_work_guard<net::io_context::executor_type>> work;
+  tcp::acceptor acceptor{ioc};
+  net::steady_timer accept_retry{ioc};
+  std::thread thread;
+  std::future<void> ended;
+  std::uint16_t bound_port = 0;
+  std::list<std::weak_ptr<EditorHttpSession>> sessions;
+};
+
+/// One HTTP connection: requests answered in turn until it closes.
+class EditorHttpSession : public std::enable_shared_from_this<EditorHttpSession> {
+ public:
+  EditorHttpSession(EditorServer::Impl& srv, tcp::socket&& socket)
+      : srv_(srv), stream_(std::move(socket)) {}
+  ~EditorHttpSession() { --srv_.open; }
+  void start() { read(); }
+  void close() {
+    beast::error_code ec;
+    stream_.socket().close(ec);
+  }
+
+ private:
+  void read() {
+    parser_.emplace();
+    parser_->header_limit(kHeaderLimit);
+    parser_->body_limit(kMaxEditorBody);
+    stream_.expires_after(srv_.o.request_timeout);
+    http::async_read(stream_, buffer_, *parser_,
+                     [self = shared_from_this()](beast::error_code ec, std::size_t) { self->on_read(ec); });
+  }
+
+  void on_read(beast::error_code ec) {
+    if (ec == http::error::end_of_stream || ec == beast::error::timeout) return shutdown();
+    if (ec == http::error::header_limit)
+      return reply_error(http::status::request_header_fields_too_large, "request headers over 8 KiB");
+    if (ec == http::error::body_limit)
+      return reply_error(http::status::payload_too_large,
+                         "request body over " + std::to_string(kMaxEditorBody) + " bytes");
+    if (ec && ec.category() == http::make_error_code(http::error::bad_target).category())
+      return reply_error(http::status::bad_request, "malformed HTTP request: " + ec.message());
+    if (ec) return shutdown();
+    const auto req = parser_->release();
+    write(srv_.handle(req));
+  }
+
+  void reply_error(http::status st, const std::string& why) {
+    write(detail::make_response(st, "text/plain; charset=utf-8", why + "\n", 11, false, kServer));
+  }
+
+  void write(std::shared_ptr<detail::Response> res) {
+    const bool close_after = !res->keep_alive();
+    stream_.expires_after(srv_.o.request_timeout);
+    http::async_write(stream_, *res,
+                      [self = shared_from_this(), res, close_after](beast::error_code ec, std::size_t) {
+                        if (ec || close_after) return self->shutdown();
+                        self->read();
+                      });
+  }
+
+  void shutdown() {
+    beast::error_code ec;
+    stream_.socket().shutdown(tcp::socket::shutdown_both, ec);
+    stream_.close();
+  }
+
+  EditorServer::Impl& srv_;
+  beast::tcp_stream stream_;
+  beast::flat_buffer buffer_;
+  std::optional<http::request_parser<http::string_body>> parser_;
+};
+
+EditorServer::Impl::Impl(std::string p, EditorOptions opt) : path(std::move(p)), o(std::move(opt)) {
+  disk = read_if_exists(path);
+  std::string initial;
+  if (disk) {
+    initial = *disk;
+  } else if (!o.new_text.empty()) {
+    initial = o.new_text;
+  } else {
+    topo::GenerateOptions g;
+    g.shape = topo::Shape::kChain;
+    g.n = 2;
+    initial = topo::generate_dot(g);
+  }
+  doc.emplace(initial, path);
+  bound_port = detail::listen(acceptor, o.address, o.port);
+}
+
+json EditorServer::Impl::state() const {
+  const topo::DotDocument& d = *doc;
+  json nodes = json::array(), edges = json::array(), problems = json::array();
+  for (const auto& n : d.nodes()) nodes.push_back({{"id", n.id}, {"line", n.line}});
+  for (const auto& e : d.edges())
+    edges.push_back({{"from", e.from},
+                     {"to", e.to},
+                     {"role", topo::role_name(e.role)},
+                     {"nominal", e.nominal},
+                     {"line", e.line}});
+  const auto found = d.check();
+  for (const auto& p : found) {
+    json pe = json::array();
+    for (const auto& [a, b] : p.edges) pe.push_back({a, b});
+    problems.push_back({{"line", p.problem.line},
+                        {"message", p.problem.message},
+                        {"text", p.problem.to_string()},
+                        {"uavs", p.uavs},
+                        {"edges", pe}});
+  }
+  std::string dot, lead;
+  if (found.empty()) {
+    const topo::Formation f = topo::parse_topology(d.text(), d.name());
+    dot = topo::draw_dot(f);
+    lead = f.uav(f.lead()).id;
+  } else {
+    dot = draw_document(d);
+  }
+  return {{"file", path},
+          {"text", d.text()},
+          {"dirty", !disk || *disk != d.text()},
+          {"exists", disk.has_value()},
+          {"can_undo", !undo.empty()},
+          {"can_redo", !redo.empty()},
+          {"nodes", nodes},
+          {"edges", edges},
+          {"problems", problems},
+          {"lead", lead},
+          {"dot", dot}};
+}
+
+void EditorServer::Impl::step(topo::DotDocument next) {
+  if (next.text() == doc->text()) return;
+  undo.push_back(doc->text());
+  if (undo.size() > kUndoDepth) undo.erase(undo.begin());
+  redo.clear();
+  doc.emplace(std::move(next));
+}
+
+namespace {
+
+std::string field(const json& j, const char* name) {
+  if (!j.contains(name) || !j[name].is_string())
+    throw Refusal{http::status::bad_request,
+                  std::string("expected a string field '") + name + "' in the JSON object"};
+  return j[name].get<std::string>();
+}
+
+void known(const topo::DotDocument& d, const std::string& id) {
+  if (!d.has_node(id))
+    throw Refusal{http::status::not_found, "no UAV '" + id + "' in " + d.name()};
+}
+
+void known_edge(const topo::DotDocument& d, const std::string& from, const std::string& to) {
+  known(d, from);
+  known(d, to);
+  if (!d.has_edge(from, to))
+    throw Refusal{http::status::not_found, "no edge " + from + " -> " + to + " in " + d.name()};
+}
+
+topo::Role role_field(const json& j) {
+  const std::string r = j.contains("role") ? field(j, "role") : std::string();
+  if (r == "nominal") return topo::Role::kNominal;
+  if (r == "backup") return topo::Role::kBackup;
+  if (r.empty()) return topo::Role::kUnmarked;
+  throw Refusal{http::status::bad_request,
+                "role '" + r + "': expected \"nominal\", \"backup\" or \"\" (unmarked)"};
+}
+
+}  // namespace
+
+void EditorServer::Impl::edit(const json& j) {
+  const std::string op = field(j, "op");
+  topo::DotDocument next = *doc;
+  try {
+    if (op == "add_uav") {
+      next.add_uav(field(j, "id"));
+    } else if (op == "remove_uav") {
+      const auto id = field(j, "id");
+      known(next, id);
+      next.remove_uav(id);
+    } else if (op == "rename_uav") {
+      const auto id = field(j, "id");
+      known(next, id);
+      next.rename_uav(id, field(j, "to"));
+    } else if (op == "add_edge") {
+      const auto from = field(j, "from"), to = field(j, "to");
+      known(next, from);
+      known(next, to);
+      next.add_edge(from, to, role_field(j));
+    } else if (op == "remove_edge") {
+      const auto from = field(j, "from"), to = field(j, "to");
+      known_edge(next, from, to);
+      next.remove_edge(from, to);
+    } else if (op == "retarget_edge") {
+      const auto from = field(j, "from"), to = field(j, "to");
+      const auto nf = field(j, "new_from"), nt = field(j, "new_to");
+      known_edge(next, from, to);
+      known(next, nf);
+      known(next, nt);
+      next.retarget_edge(from, to, nf, nt);
+    } else if (op == "set_role") {
+      const auto from = field(j, "from"), to = field(j, "to");
+      known_edge(next, from, to);
+      next.set_role(from, to, role_field(j));
+    } else {
+      throw Refusal{http::status::bad_request,
+                    "unknown op '" + op +
+                        "'; expected add_uav, remove_uav, rename_uav, add_edge, remove_edge, "
+                        "retarget_edge or set_role"};
+    }
+  } catch (const topo::EditError& e) {
+    throw Refusal{http::status::unprocessable_entity, e.what()};
+  }
+  step(std::move(next));
+}
+
+json EditorServer::Impl::save(const json& j) {
+  const bool force = j.contains("force") && j["force"].is_boolean() && j["force"].get<bool>();
+  if (j.contains("force") && !j["force"].is_boolean())
+    throw Refusal{http::status::bad_request, "'force' must be true or false"};
+  std::optional<std::string> now;
+  try {
+    now = read_if_exists(path);
+  } catch (const std::exception& e) {
+    throw Refusal{http::status::conflict, std::string(e.what()) + "; nothing written"};
+  }
+  if (now != disk)
+    throw Refusal{http::status::conflict,
+                  path + (disk ? (now ? " changed on disk" : " was deleted") : " was created") +
+                      " since it was loaded; nothing written (reload it, or save elsewhere)"};
+  const auto problems = doc->check();
+  if (!problems.empty() && !force) {
+    std::string why = "not saved: " + std::to_string(problems.size()) + " problem" +
+                      (problems.size() == 1 ? "" : "s") + " (save with force to write it anyway)";
+    for (const auto& p : problems) why += "\n" + p.problem.to_string();
+    throw Refusal{http::status::unprocessable_entity, why};
+  }
+  try {
+    util::write_file_atomic(path, doc->text());
+  } catch (const std::exception& e) {
+    throw Refusal{http::status::internal_server_error, e.what()};
+  }
+  disk = doc->text();
+  ++save_count;
+  json s = state();
+  s["saved"] = doc->text().size();
+  return s;
+}
+
+std::shared_ptr<detail::Response> EditorServer::Impl::handle(const http::request<http::string_body>& req) {
+  std::string target(req.target());
+  if (const auto q = target.find('?'); q != std::string::npos) target.resize(q);
+  const bool keep = req.keep_alive();
+  const unsigned v = req.version();
+  auto reply = [&](http::status st, std::string_view type, std::string body) {
+    auto res = detail::make_response(st, type, std::move(body), v, keep, kServer);
+    if (req.method() == http::verb::head) {
+      const auto size = res->body().size();
+      res->body().clear();
+      res->content_length(size);
+    }
+    return res;
+  };
+  const bool get = req.method() == http::verb::get || req.method() == http::verb::head;
+  const bool api_post = target == "/api/edit" || target == "/api/undo" || target == "/api/redo" ||
+                        target == "/api/new" || target == "/api/reload" || target == "/api/save";
+  if (api_post && req.method() != http::verb::post) {
+    auto res = reply(http::status::method_not_allowed, "text/plain; charset=utf-8", "only POST\n");
+    res->set(http::field::allow, "POST");
+    return res;
+  }
+  if (!api_post && !get) {
+    auto res = reply(http::status::method_not_allowed, "text/plain; charset=utf-8",
+                     "only GET and HEAD\n");
+    res->set(http::field::allow, "GET, HEAD");
+    return res;
+  }
+  try {
+    if (target == "/api/state") return reply(http::status::ok, "application/json", text(state()));
+    if (api_post) {
+      json body = json::object();
+      if (!req.body().empty()) {
+        body = json::parse(req.body(), nullptr, false);
+        if (body.is_discarded() || !body.is_object())
+          throw Refusal{http::status::bad_request, "malformed JSON: expected a JSON object"};
+      }
+      if (target == "/api/edit") {
+        edit(body);
+      } else if (target == "/api/undo" || target == "/api/redo") {
+        auto& from = target == "/api/undo" ? undo : redo;
+        auto& to = target == "/api/undo" ? redo : undo;
+        if (from.empty())
+          throw Refusal{http::status::conflict,
+                        std::string("nothing to ") + (target == "/api/undo" ? "undo" : "redo")};
+        to.push_back(doc->text());
+        doc.emplace(from.back(), path);
+        from.pop_back();
+      } else if (target == "/api/new") {
+        const std::string shape = field(body, "shape");
+        topo::GenerateOptions g;
+        const auto s = topo::parse_shape(shape);
+        if (!s)
+          throw Refusal{http::status::bad_request,
+                        "shape '" + shape + "': expected chain, star, tree, v or random"};
+        g.shape = *s;
+        auto number = [&](const char* name, std::uint64_t& out) {
+          if (!body.contains(name)) return;
+          if (!body[name].is_number_unsigned())
+            throw Refusal{http::status::bad_request, std::string("'") + name + "' must be a whole number"};
+          out = body[name].get<std::uint64_t>();
+        };
+        std::uint64_t n = g.n, branching = g.branching;
+        number("n", n);
+        number("branching", branching);
+        number("seed", g.seed);
+        g.n = static_cast<std::size_t>(n);
+        g.branching = static_cast<std::size_t>(branching);
+        try {
+          step(topo::DotDocument(topo::generate_dot(g), path));
+        } catch (const std::invalid_argument& e) {
+          throw Refusal{http::status::unprocessable_entity, e.what()};
+        }
+      } else if (target == "/api/reload") {
+        std::optional<std::string> now;
+        try {
+          now = read_if_exists(path);
+          if (!now) throw Refusal{http::status::not_found, path + " does not exist"};
+          step(topo::DotDocument(*now, path));
+        } catch (const topo::TopologyError& e) {
+          throw Refusal{http::status::unprocessable_entity, e.what()};
+        }
+        disk = now;
+      } else if (target == "/api/save") {
+        return reply(http::status::ok, "application/json", text(save(body)));
+      }
+      return reply(http::status::ok, "application/json", text(state()));
+    }
+    std::string asset = target == "/" || target == "/index.html" ? "/editor/" : target;
+    const detail::Asset* a = nullptr;
+    if (asset.rfind("/editor/", 0) == 0 || asset.rfind("/vendor/viz", 0) == 0)
+      a = detail::find_asset(asset);
+    if (a) return reply(http::status::ok, a->type, std::string(a->data()));
+    return reply(http::status::not_found, "text/plain; charset=utf-8",
+                 "not found: " + target.substr(0, 200) + "\n");
+  } catch (const Refusal& r) {
+    return reply(r.status, "text/plain; charset=utf-8", r.why + "\n");
+  } catch (const std::exception& e) {  // a bug: answer it rather than lose the connection
+    return reply(http::status::internal_server_error, "text/plain; charset=utf-8",
+                 std::string("internal error: ") + e.what() + "\n");
+  }
+}
+
+void EditorServer::Impl::start() {
+  work.emplace(ioc.get_executor());
+  accept();
+  std::promise<void> done;
+  ended = done.get_future();
+  thread = std::thread([this, done = std::move(done)]() mutable {
+    for (;;) {
+      try {
+        ioc.run();
+        break;
+      } catch (...) {  // a handler threw (should not happen): keep serving
+      }
+    }
+    done.set_value();
+  });
+}
+
+void EditorServer::Impl::stop() {
+  net::post(ioc, [this] {
+    beast::error_code ec;
+    acceptor.close(ec);
+    accept_retry.cancel();
+    for (auto& w : sessions)
+      if (auto p = w.lock()) p->close();
+    sessions.clear();
+    work.reset();
+  });
+  if (ended.wait_for(std::chrono::seconds(2)) != std::future_status::ready) ioc.stop();
+  thread.join();
+}
+
+void EditorServer::Impl::accept() {
+  acceptor.async_accept(ioc, [this](beast::error_code ec, tcp::socket socket) {
+    if (ec == net::error::operation_aborted) return;
+    if (ec) {
+      accept_retry.expires_after(std::chrono::milliseconds(100));
+      accept_retry.async_wait([this](beast::error_code e) {
+        if (!e) accept();
+      });
+      return;
+    }
+    if (open >= o.max_clients) {
+      beast::error_code ignored;
+      socket.close(ignored);
+    } else {
+      ++open;
+      auto s = std::make_shared<EditorHttpSession>(*this, std::move(socket));
+      sessions.remove_if([](const std::weak_ptr<EditorHttpSession>& w) { return w.expired(); });
+      sessions.push_back(s);
+      s->start();
+    }
+    accept();
+  });
+}
+
+EditorServer::EditorServer(std::string path, EditorOptions o)
+    : impl_(std::make_unique<Impl>(std::move(path), std::move(o))) {
+  impl_->start();
+}
+
+EditorServer::~EditorServer() { impl_->stop(); }
+
+std::uint16_t EditorServer::port() const { return impl_->bound_port; }
+
+std::string EditorServer::url() const { return detail::url(impl_->o.address, impl_->bound_port); }
+
+std::uint64_t EditorServer::saves() const { return impl_->save_count; }
+
+}  // namespace wingman::web
