@@ -144,3 +144,19 @@ target_compile_definitions(web_test PRIVATE
 add_dependencies(web_test wingman wingman-agent wingman-monitor web_test_npm)
 wingman_warnings(web_test)
 gtest_discover_tests(web_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+
+# wingman topology edit: the real executable over HTTP (bad requests, stale files, saves) and
+# its page in headless chromium (tests/web/editor_check.js, the Node packages of web_test). No DDS.
+add_executable(editor_web_test editor_web_test.cpp)
+target_link_libraries(editor_web_test PRIVATE wingman::topology wingman::util Boost::boost
+                                              nlohmann_json::nlohmann_json GTest::gtest_main)
+target_compile_definitions(editor_web_test PRIVATE
+  WINGMAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  WINGMAN_BIN="$<TARGET_FILE:wingman>"
+  WINGMAN_NODE="${WINGMAN_NODE_EXE}"
+  WINGMAN_CHROMIUM="${WINGMAN_CHROMIUM_EXE}"
+  WINGMAN_TEST_NODE_MODULES="${test_npm}/node_modules"
+  WINGMAN_TEST_OUT_DIR="${CMAKE_CURRENT_BINARY_DIR}/editor-out")
+add_dependencies(editor_web_test wingman web_test_npm)
+wingman_warnings(editor_web_test)
+gtest_discover_tests(editor_web_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)

@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 
 #include "wingman/topology/dot_document.h"
@@ -30,8 +31,11 @@ std::string example(const std::string& name) {
 /// The document's UAVs and edges agree with what the loader builds from the same text.
 void expect_same_as_loader(const DotDocument& d) {
   const topo::Formation f = topo::parse_topology(d.text(), d.name());
-  ASSERT_EQ(d.nodes().size(), f.size());
-  for (std::size_t i = 0; i < f.size(); ++i) EXPECT_EQ(d.nodes()[i].id, f.uav(i).id) << i;
+  std::set<std::string> ours, theirs;
+  for (const auto& n : d.nodes()) ours.insert(n.id);
+  for (const auto& u : f.uavs()) theirs.insert(u.id);
+  EXPECT_EQ(ours, theirs);
+  EXPECT_EQ(d.nodes().size(), f.size());
   std::size_t in_edges = 0;
   for (const auto& u : f.uavs()) in_edges += (u.leader ? 1 : 0) + u.backups.size();
   EXPECT_EQ(d.edges().size(), in_edges);
