@@ -151,7 +151,9 @@ int edit(const std::string& path, const std::string& listen, const std::string& 
     std::cerr << "error: " << e.what() << '\n';
     return 1;
   }
-  std::cout << "editing " << path << (exists ? "" : " (a new file)") << " at " << server->url()
+  std::cout << "editing " << server->file()
+            << (server->scenario().empty() ? "" : " (the topology of " + server->scenario() + ")")
+            << (exists ? "" : " (a new file)") << " at " << server->url()
             << " (Ctrl-C to stop)" << std::endl;
   int sig = 0;
   sigwait(&stop, &sig);
@@ -196,7 +198,9 @@ void add_topology_commands(CLI::App& app, int& exit_code) {
   auto listen = std::make_shared<std::string>();
   auto* ed = topology->add_subcommand(
       "edit", "Edit a topology in the browser, checked as you go (serves a page on loopback)");
-  ed->add_option("FILE", *file, "topology file to edit (a new one is started when it does not exist)")
+  ed->add_option("FILE", *file,
+                 "topology file to edit (a new one is started when it does not exist), or a "
+                 "scenario (.yaml): its topology, with its uavs: kept in step")
       ->required();
   ed->add_option("--http", *listen,
                  "[ADDR:]PORT to serve the editor on (default 127.0.0.1:" +

@@ -148,7 +148,7 @@ gtest_discover_tests(web_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 RUN_SE
 # wingman topology edit: the real executable over HTTP (bad requests, stale files, saves) and
 # its page in headless chromium (tests/web/editor_check.js, the Node packages of web_test). No DDS.
 add_executable(editor_web_test editor_web_test.cpp)
-target_link_libraries(editor_web_test PRIVATE wingman::topology wingman::util Boost::boost
+target_link_libraries(editor_web_test PRIVATE wingman::scenario wingman::util Boost::boost
                                               nlohmann_json::nlohmann_json GTest::gtest_main)
 target_compile_definitions(editor_web_test PRIVATE
   WINGMAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

@@ -18,6 +18,7 @@
 #include <nlohmann/json.hpp>
 
 #include "test_support.h"
+#include "wingman/scenario/scenario.h"
 #include "wingman/topology/formation.h"
 #include "wingman/util/process.h"
 
@@ -50,7 +51,8 @@ void write(const fs::path& p, const std::string& text) { wingman::util::write_fi
 /// `wingman topology edit FILE --http 127.0.0.1:0` (any free port), stopped with SIGINT.
 class Editor {
  public:
-  explicit Editor(const fs::path& file, const fs::path& dir) : log_(dir / "editor.log") {
+  Editor(const fs::path& file, const fs::path& dir, const std::string& log_name = "editor.log") : log_(dir / log_name) {
+    fs::remove(log_);
     pid_ = wingman::util::spawn({kWingman.string(), "topology", "edit", file.string(), "--http", "127.0.0.1:0"},
                                 log_.string());
     if (!wingman::testing::wait_for_text(log_, " (Ctrl-C to stop)", 60s)) return;
@@ -272,6 +274,68 @@ TEST(EditorHttp, ANewFileStartsFromAShapeAndAnUnreadableOneIsRefused) {
   EXPECT_TRUE(st && WIFEXITED(*st) && WEXITSTATUS(*st) == 0);
 }
 
+TEST(EditorHttp, AScenariosUavsFollowARenameAndANewUavIsNamedAsMissingUnlessStarCoversIt) {
+  const fs::path dir = out_dir("scenario");
+  fs::create_directories(dir / "scenarios");
+  fs::create_directories(dir / "topology");
+  for (const char* f : {"topology/v7.dot", "scenarios/v7_switch.yaml", "topology/backup9.dot",
+                        "scenarios/backup9_lost.yaml"})
+    write(dir / f, read(kSource / f));
+  const fs::path yaml = dir / "scenarios/v7_switch.yaml";
+  const std::string dot0 = read(dir / "topology/v7.dot"), yaml0 = read(yaml);
+  {
+    Editor ed(yaml, dir);
+    ASSERT_NE(ed.port(), 0) << ed.log();
+    EXPECT_NE(ed.log().find("(the topology of "), std::string::npos) << ed.log();
+    const auto p = ed.port();
+    json s = request(p, http::verb::get, "/api/state").state();
+    EXPECT_EQ(fs::path(s["file"].get<std::string>()), (dir / "topology/v7.dot").lexically_normal());
+    EXPECT_TRUE(s["problems"].empty()) << s["problems"].dump(1);
+
+    Answer a = post(p, "/api/edit", {{"op", "rename_uav"}, {"id", "left3"}, {"to", "port3"}});
+    ASSERT_EQ(a.status, 200) << a.body;
+    s = a.state();
+    EXPECT_TRUE(s["problems"].empty()) << s["problems"].dump(1);
+    std::string y = s["scenario_text"].get<std::string>();
+    EXPECT_NE(y.find("\n  port3:\n"), std::string::npos) << y;
+    EXPECT_NE(y.find("{at: 30 s, switch: port3, to: right2}"), std::string::npos) << y;
+    EXPECT_NE(y.find("{at: 60 s, switch: port3, to: left2}"), std::string::npos) << y;
+    EXPECT_EQ(y.find("left3:"), std::string::npos) << y;
+
+    ASSERT_EQ(post(p, "/api/edit", {{"op", "add_uav"}, {"id", "extra"}}).status, 200);
+    a = post(p, "/api/edit", {{"op", "add_edge"}, {"from", "right3"}, {"to", "extra"}});
+    ASSERT_EQ(a.status, 200) << a.body;
+    s = a.state();
+    ASSERT_EQ(s["problems"].size(), 1u) << s["problems"].dump(1);
+    EXPECT_NE(s["problems"][0]["message"].get<std::string>().find("UAV 'extra' of the topology has no entry under uavs:"),
+              std::string::npos) << s["problems"].dump(1);
+    EXPECT_EQ(s["problems"][0]["uavs"], json::array({"extra"}));
+    a = post(p, "/api/save", json::object());
+    EXPECT_EQ(a.status, 422) << a.body;
+    EXPECT_EQ(read(yaml), yaml0);
+    EXPECT_EQ(read(dir / "topology/v7.dot"), dot0);
+    ASSERT_EQ(post(p, "/api/undo", json::object()).status, 200);
+    ASSERT_EQ(post(p, "/api/undo", json::object()).status, 200);
+    a = post(p, "/api/save", json::object());
+    ASSERT_EQ(a.status, 200) << a.body;
+    EXPECT_EQ(ed.stop(), 0) << ed.log();
+  }
+  // Both files written, and the scenario loader (wingman sim's) accepts them.
+  const auto sc = wingman::scenario::load_scenario(yaml.string());
+  EXPECT_TRUE(sc.formation.find("port3").has_value());
+  EXPECT_NE(read(yaml).find("switch: port3"), std::string::npos);
+  EXPECT_EQ(read(yaml).size(), yaml0.size());
+
+  // With a "*" entry, a new UAV is covered by it.
+  Editor ed(dir / "scenarios/backup9_lost.yaml", dir, "editor2.log");
+  ASSERT_NE(ed.port(), 0) << ed.log();
+  ASSERT_EQ(post(ed.port(), "/api/edit", {{"op", "add_uav"}, {"id", "extra"}}).status, 200);
+  const Answer a = post(ed.port(), "/api/edit", {{"op", "add_edge"}, {"from", "sweep2"}, {"to", "extra"}});
+  ASSERT_EQ(a.status, 200) << a.body;
+  EXPECT_TRUE(a.state()["problems"].empty()) << a.state()["problems"].dump(1);
+  EXPECT_EQ(ed.stop(), 0) << ed.log();
+}
+
 TEST(EditorBrowser, AChainBuiltIntoATreeByClicksRefusesACycleAndSavesAFileTheCheckerAccepts) {
   require_tools();
   const fs::path dir = out_dir("tree");
@@ -293,6 +357,7 @@ TEST(EditorBrowser, AChainBuiltIntoATreeByClicksRefusesACycleAndSavesAFileTheChe
   for (const auto& e : r["cycle"]["marked"]) marked.insert(e.get<std::string>());
   EXPECT_TRUE(marked.count("uav1->uav2") && marked.count("uav2->uav1")) << r["cycle"].dump(1);
   EXPECT_NE(r["cycle"]["title"].get<std::string>().find(cycle), std::string::npos) << r["cycle"].dump(1);
+  EXPECT_NE(r["cycle"]["panel"].get<std::string>().find(cycle), std::string::npos) << r["cycle"].dump(1);
   EXPECT_NE(r["refusal"].get<std::string>().find("not saved"), std::string::npos) << r["refusal"];
   EXPECT_NE(r["refusal"].get<std::string>().find(cycle), std::string::npos) << r["refusal"];
   EXPECT_NE(r["refusal"].get<std::string>().find("HTTP 422"), std::string::npos) << r["refusal"];

@@ -33,7 +33,7 @@ const timeoutMs = 1000 * Number(timeoutText || 120);
   }, timeoutMs);
   try {
     const page = await browser.newPage();
-    await page.setViewport({ width: 1300, height: 820 });
+    await page.setViewport({ width: 1200, height: 620 });
     page.on("console", (m) => { if (m.type() === "error" && !/status of 4\d\d/.test(m.text())) problems.push("console: " + m.text()); });
     page.on("pageerror", (e) => problems.push("pageerror: " + e.message));
     page.on("requestfailed", (r) => problems.push("requestfailed: " + r.url()));
@@ -93,6 +93,8 @@ const timeoutMs = 1000 * Number(timeoutText || 120);
                  listed: [...document.querySelectorAll("#problems li")].map((li) => li.textContent) };
       });
       result.cycle.problems = cycle.problems;
+      await edge("uav2->uav1");  // its problem in the side panel too
+      result.cycle.panel = await page.evaluate(() => document.querySelector("#selection").textContent);
       await page.screenshot({ path: path.join(outDir, "editor.png") });
       result.refusal = await message(() => button("save"));
       await changes("undo", () => button("undo"));

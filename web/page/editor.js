@@ -49,7 +49,7 @@ const key = (from, to) => from + "->" + to;
 
 async function show(s) {
   S = E.state = s;
-  $("file").textContent = s.file;
+  $("file").textContent = s.file + (s.scenario ? " (the topology of " + s.scenario + ")" : "");
   $("dirty").hidden = !s.dirty;
   const v = $("verdict");
   v.textContent = s.problems.length ? s.problems.length + " problem" + (s.problems.length > 1 ? "s" : "") : "valid";
@@ -58,6 +58,8 @@ async function show(s) {
   $("redo").disabled = !s.can_redo;
   $("force").hidden = !s.problems.length;
   $("text").textContent = s.text;
+  $("scenario-box").hidden = !s.scenario;
+  $("scenario-text").textContent = s.scenario_text || "";
   if (selected && selected.uav && !s.nodes.some((n) => n.id === selected.uav)) selected = null;
   if (selected && selected.edge && !s.edges.some((e) => e.from === selected.edge[0] && e.to === selected.edge[1])) selected = null;
   picking = null;

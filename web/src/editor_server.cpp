@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "assets.h"
+#include "editor_scenario.h"
 #include "http_common.h"
 #include "wingman/topology/dot_document.h"
 #include "wingman/topology/formation.h"
@@ -79,9 +80,9 @@ std::string quote(const std::string& s) {
 /// A drawing in draw_dot's style of a document whose formation is not valid (draw_dot needs a
 /// valid one): the one UAV without a leader drawn as the lead, nominal edges solid, backups
 /// dashed.
-std::string draw_document(const topo::DotDocument& d) {
+std::string draw_document(const topo::DotDocument& d, const std::string& title) {
   std::string dot = "digraph formation {\n";
-  dot += "  graph [label=" + quote(d.name()) +
+  dot += "  graph [label=" + quote(title) +
          ", labelloc=t, fontname=\"Helvetica\", rankdir=TB, nodesep=0.3, ranksep=0.5];\n";
   dot += "  node [shape=ellipse, style=filled, fillcolor=\"#dbe9f6\", fontname=\"Helvetica\"];\n";
   dot += "  edge [fontname=\"Helvetica\", fontsize=9];\n";
@@ -130,11 +131,32 @@ struct EditorServer::Impl {
   void edit(const json& j);
   json save(const json& j);
 
-  std::string path;
+  /// Both texts of one undo step.
+  struct Texts {
+    std::string dot, yaml;
+  };
+  Texts texts() const { return {doc->text(), yaml}; }
+  void restore(const Texts& t) {
+    doc.emplace(t.dot, path);
+    yaml = t.yaml;
+  }
+  /// The scenario's own problems: a UAV without an entry (and no "*"), an entry without a UAV.
+  std::vector<topo::LocatedProblem> scenario_problems() const;
+  std::vector<topo::LocatedProblem> problems() const {
+    auto p = doc->check();
+    const auto q = scenario_problems();
+    p.insert(p.end(), q.begin(), q.end());
+    return p;
+  }
+
+  std::string path;  ///< the topology file
   EditorOptions o;
   std::optional<std::string> disk;  ///< the file as loaded or last saved (empty: did not exist)
   std::optional<topo::DotDocument> doc;
-  std::vector<std::string> undo, redo;  ///< texts
+  std::string scenario;            ///< the scenario file opened, if one was (else empty)
+  std::optional<std::string> yaml_disk;  ///< the scenario as loaded or last saved
+  std::string yaml;                ///< the scenario's text, kept in step
+  std::vector<Texts> undo, redo;
   std::atomic<std::uint64_t> save_count{0};
   std::atomic<std::size_t> open{0};
 
@@ -211,6 +233,21 @@ class EditorHttpSession : public std::enable_shared_from_this<EditorHttpSession>
 };
 
 EditorServer::Impl::Impl(std::string p, EditorOptions opt) : path(std::move(p)), o(std::move(opt)) {
+  const std::string ext = std::filesystem::path(path).extension().string();
+  if (ext == ".yaml" || ext == ".yml") {  // a scenario: edit its topology, keep its uavs: in step
+    scenario = path;
+    yaml_disk = read_if_exists(scenario);
+    if (!yaml_disk) throw std::invalid_argument(scenario + ": no such scenario file");
+    yaml = *yaml_disk;
+    const auto t = detail::scenario_topology(yaml);
+    if (!t) throw std::invalid_argument(scenario + ": no top-level 'topology:' naming the topology file");
+    std::filesystem::path tp = *t;
+    if (tp.is_relative()) tp = std::filesystem::path(scenario).parent_path() / tp;
+    path = tp.lexically_normal().string();
+    detail::scenario_uav_keys(yaml, scenario);  // refuses a form it cannot keep in step
+    if (!std::filesystem::exists(path))
+      throw std::invalid_argument(scenario + ": its topology " + path + " does not exist");
+  }
   disk = read_if_exists(path);
   std::string initial;
   if (disk) {
@@ -229,7 +266,7 @@ EditorServer::Impl::Impl(std::string p, EditorOptions opt) : path(std::move(p)),
 
 json EditorServer::Impl::state() const {
   const topo::DotDocument& d = *doc;
-  json nodes = json::array(), edges = json::array(), problems = json::array();
+  json nodes = json::array(), edges = json::array(), listed = json::array();
   for (const auto& n : d.nodes()) nodes.push_back({{"id", n.id}, {"line", n.line}});
   for (const auto& e : d.edges())
     edges.push_back({{"from", e.from},
@@ -237,43 +274,77 @@ json EditorServer::Impl::state() const {
                      {"role", topo::role_name(e.role)},
                      {"nominal", e.nominal},
                      {"line", e.line}});
-  const auto found = d.check();
+  const auto found = problems();
   for (const auto& p : found) {
     json pe = json::array();
     for (const auto& [a, b] : p.edges) pe.push_back({a, b});
-    problems.push_back({{"line", p.problem.line},
+    listed.push_back({{"line", p.problem.line},
                         {"message", p.problem.message},
                         {"text", p.problem.to_string()},
                         {"uavs", p.uavs},
                         {"edges", pe}});
   }
   std::string dot, lead;
-  if (found.empty()) {
+  if (d.check().empty()) {
     const topo::Formation f = topo::parse_topology(d.text(), d.name());
-    dot = topo::draw_dot(f);
+    topo::DrawOptions draw;
+    draw.title = std::filesystem::path(path).filename().string();
+    dot = topo::draw_dot(f, draw);
     lead = f.uav(f.lead()).id;
   } else {
-    dot = draw_document(d);
+    dot = draw_document(d, std::filesystem::path(path).filename().string());
   }
   return {{"file", path},
           {"text", d.text()},
-          {"dirty", !disk || *disk != d.text()},
+          {"scenario", scenario.empty() ? json(nullptr) : json(scenario)},
+          {"scenario_text", yaml},
+          {"dirty", !disk || *disk != d.text() || (!scenario.empty() && yaml != *yaml_disk)},
           {"exists", disk.has_value()},
           {"can_undo", !undo.empty()},
           {"can_redo", !redo.empty()},
           {"nodes", nodes},
           {"edges", edges},
-          {"problems", problems},
+          {"problems", listed},
           {"lead", lead},
           {"dot", dot}};
 }
 
 void EditorServer::Impl::step(topo::DotDocument next) {
   if (next.text() == doc->text()) return;
-  undo.push_back(doc->text());
+  undo.push_back(texts());
   if (undo.size() > kUndoDepth) undo.erase(undo.begin());
   redo.clear();
   doc.emplace(std::move(next));
+}
+
+std::vector<topo::LocatedProblem> EditorServer::Impl::scenario_problems() const {
+  std::vector<topo::LocatedProblem> out;
+  if (scenario.empty()) return out;
+  std::vector<detail::UavKey> keys;
+  try {
+    keys = detail::scenario_uav_keys(yaml, scenario);
+  } catch (const std::invalid_argument& e) {
+    out.push_back({topo::Problem{scenario, 0, e.what()}, {}, {}});
+    return out;
+  }
+  bool wildcard = false;
+  for (const auto& k : keys) wildcard = wildcard || k.id == "*";
+  for (const auto& k : keys)
+    if (k.id != "*" && !doc->has_node(k.id))
+      out.push_back({topo::Problem{scenario, k.line,
+                                   "uavs." + k.id + ": no UAV '" + k.id + "' in the topology " + path},
+                     {}, {}});
+  if (!wildcard)
+    for (const auto& n : doc->nodes()) {
+      bool listed = false;
+      for (const auto& k : keys) listed = listed || k.id == n.id;
+      if (!listed)
+        out.push_back({topo::Problem{scenario, 0,
+                                     "UAV '" + n.id + "' of the topology has no entry under uavs: "
+                                     "(and there is no \"*\" entry for the others)"},
+                       {n.id}, {}});
+    }
+  return out;
 }
 
 namespace {
@@ -321,7 +392,15 @@ void EditorServer::Impl::edit(const json& j) {
     } else if (op == "rename_uav") {
       const auto id = field(j, "id");
       known(next, id);
-      next.rename_uav(id, field(j, "to"));
+      const auto to = field(j, "to");
+      next.rename_uav(id, to);
+      if (!scenario.empty()) {  // a renamed UAV keeps its entry and its events
+        undo.push_back(texts());
+        redo.clear();
+        doc.emplace(std::move(next));
+        yaml = detail::rename_in_scenario(yaml, id, to);
+        return;
+      }
     } else if (op == "add_edge") {
       const auto from = field(j, "from"), to = field(j, "to");
       known(next, from);
@@ -364,23 +443,38 @@ json EditorServer::Impl::save(const json& j) {
   } catch (const std::exception& e) {
     throw Refusal{http::status::conflict, std::string(e.what()) + "; nothing written"};
   }
-  if (now != disk)
-    throw Refusal{http::status::conflict,
-                  path + (disk ? (now ? " changed on disk" : " was deleted") : " was created") +
-                      " since it was loaded; nothing written (reload it, or save elsewhere)"};
-  const auto problems = doc->check();
-  if (!problems.empty() && !force) {
-    std::string why = "not saved: " + std::to_string(problems.size()) + " problem" +
-                      (problems.size() == 1 ? "" : "s") + " (save with force to write it anyway)";
-    for (const auto& p : problems) why += "\n" + p.problem.to_string();
+  auto stale = [](const std::string& file, const std::optional<std::string>& then,
+                  const std::optional<std::string>& now_) {
+    if (now_ != then)
+      throw Refusal{http::status::conflict,
+                    file + (then ? (now_ ? " changed on disk" : " was deleted") : " was created") +
+                        " since it was loaded; nothing written (reload it, or save elsewhere)"};
+  };
+  stale(path, disk, now);
+  if (!scenario.empty()) {
+    try {
+      stale(scenario, yaml_disk, read_if_exists(scenario));
+    } catch (const topo::TopologyError& e) {
+      throw Refusal{http::status::conflict, std::string(e.what()) + "; nothing written"};
+    }
+  }
+  const auto found = problems();
+  if (!found.empty() && !force) {
+    std::string why = "not saved: " + std::to_string(found.size()) + " problem" +
+                      (found.size() == 1 ? "" : "s") + " (save with force to write it anyway)";
+    for (const auto& p : found) why += "\n" + p.problem.to_string();
     throw Refusal{http::status::unprocessable_entity, why};
   }
   try {
     util::write_file_atomic(path, doc->text());
+    disk = doc->text();
+    if (!scenario.empty() && yaml != *yaml_disk) {
+      util::write_file_atomic(scenario, yaml);
+      yaml_disk = yaml;
+    }
   } catch (const std::exception& e) {
     throw Refusal{http::status::internal_server_error, e.what()};
   }
-  disk = doc->text();
   ++save_count;
   json s = state();
   s["saved"] = doc->text().size();
@@ -432,8 +526,8 @@ std::shared_ptr<detail::Response> EditorServer::Impl::handle(const http::request
         if (from.empty())
           throw Refusal{http::status::conflict,
                         std::string("nothing to ") + (target == "/api/undo" ? "undo" : "redo")};
-        to.push_back(doc->text());
-        doc.emplace(from.back(), path);
+        to.push_back(texts());
+        restore(from.back());
         from.pop_back();
       } else if (target == "/api/new") {
         const std::string shape = field(body, "shape");
@@ -465,7 +559,19 @@ std::shared_ptr<detail::Response> EditorServer::Impl::handle(const http::request
         try {
           now = read_if_exists(path);
           if (!now) throw Refusal{http::status::not_found, path + " does not exist"};
-          step(topo::DotDocument(*now, path));
+          std::optional<std::string> y;
+          if (!scenario.empty()) {
+            y = read_if_exists(scenario);
+            if (!y) throw Refusal{http::status::not_found, scenario + " does not exist"};
+          }
+          topo::DotDocument next(*now, path);
+          if (next.text() != doc->text() || (y && *y != yaml)) {
+            undo.push_back(texts());
+            redo.clear();
+            doc.emplace(std::move(next));
+            if (y) yaml = *y;
+          }
+          yaml_disk = y;
         } catch (const topo::TopologyError& e) {
           throw Refusal{http::status::unprocessable_entity, e.what()};
         }
@@ -555,6 +661,10 @@ EditorServer::~EditorServer() { impl_->stop(); }
 std::uint16_t EditorServer::port() const { return impl_->bound_port; }
 
 std::string EditorServer::url() const { return detail::url(impl_->o.address, impl_->bound_port); }
+
+std::string EditorServer::file() const { return impl_->path; }
+
+std::string EditorServer::scenario() const { return impl_->scenario; }
 
 std::uint64_t EditorServer::saves() const { return impl_->save_count; }
 

@@ -22,6 +22,12 @@
 // "nominal", "line"}], "problems": [{"line", "message", "text" (file:line: message), "uavs",
 // "edges": [[from, to]]}], "dot" (the drawing), "lead"}.
 //
+// A scenario file can be opened instead: its topology is edited, and its `uavs:` entries are kept
+// in step. A renamed UAV keeps its entry (and its mentions in `events:`); a UAV without an entry
+// is a problem unless a "*" entry covers it, and so is an entry naming no UAV. Save writes both
+// files (each only when changed, each refused when stale). State adds "scenario" (its path or
+// null) and "scenario_text".
+//
 // Refusals change nothing and answer text naming the cause: malformed JSON or a missing field
 // 400; an unknown UAV or edge 404; an edit that cannot be applied (an id that is not valid or is
 // taken, an edge that exists) 422; a save while the file changed on disk since it was loaded or
@@ -65,7 +71,8 @@ EditorOptions parse_editor_listen(const std::string& text, const std::string& wh
 class EditorServer {
  public:
   /// Loads `path` (or starts a new file when it does not exist), listens, and starts the server
-  /// thread.
+  /// thread. A `path` ending in .yaml or .yml is a scenario: its `topology:` file is edited and
+  /// its `uavs:` kept in step (see above).
   EditorServer(std::string path, EditorOptions o);
   ~EditorServer();  ///< closes every connection and joins the server thread
   EditorServer(const EditorServer&) = delete;
@@ -74,6 +81,9 @@ class EditorServer {
   std::uint16_t port() const;
   /// "http://ADDR:PORT/".
   std::string url() const;
+  /// The topology file edited, and the scenario file kept in step (empty: none).
+  std::string file() const;
+  std::string scenario() const;
   /// Saves done so far (for logs).
   std::uint64_t saves() const;
 
