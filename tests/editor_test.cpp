@@ -240,3 +240,23 @@ TEST(DotDocument, OneLineGraphsGetStatementsInsideTheBraces) {
   EXPECT_EQ(d.text(), "digraph g { a -> b c; b -> c; }");
   EXPECT_TRUE(d.check().empty());
 }
+
+TEST(DotDocument, AnEdgeSplitOffAStatementKeepsItsAttributes) {
+  DotDocument d("digraph g {\n  lead -> { a b } [color=red];\n  b -> c;\n}\n", "g");
+  d.set_role("lead", "b", Role::kNominal);
+  EXPECT_EQ(d.text(),
+            "digraph g {\n  lead -> { a } [color=red];\n  b -> c;\n  lead -> b [color=red, role=nominal];\n}\n");
+  d.retarget_edge("lead", "a", "b", "a");
+  EXPECT_EQ(d.text(),
+            "digraph g {\n  a;\n  b -> c;\n  lead -> b [color=red, role=nominal];\n  b -> a [color=red];\n}\n");
+  EXPECT_TRUE(d.check().empty());
+  expect_same_as_loader(d);
+}
+
+TEST(DotDocument, IdsThatNeedQuotesAreQuotedInWhatTheEditorWrites) {
+  DotDocument d("digraph g {\n  \"lead one\" -> \"wing 2\";\n  x;\n}\n", "g");
+  d.add_edge("wing 2", "x");
+  EXPECT_TRUE(contains(d.text(), "  \"wing 2\" -> x;\n}")) << d.text();
+  EXPECT_EQ(d.edges().size(), 2u);
+  EXPECT_FALSE(d.check().empty());  // not valid UAV ids: the checker says so
+}

@@ -387,8 +387,19 @@ std::size_t edge_index(const DotDocument& d, const std::string& from, const std:
   throw EditError("no edge " + display_id(from) + " -> " + display_id(to) + " in " + d.name());
 }
 
+/// `id` as DOT writes it: bare when it is a plain identifier, else quoted.
+std::string dot_id(const std::string& id) {
+  bool plain = !id.empty() && !(id[0] >= '0' && id[0] <= '9') && !is_dot_keyword(id);
+  for (char c : id)
+    plain = plain && ((c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_');
+  if (plain) return id;
+  std::string q = "\"";
+  for (char c : id) q += c == '"' ? std::string("\\\"") : std::string(1, c);
+  return q + "\"";
+}
+
 std::string statement(const std::string& from, const std::string& to, Role role) {
-  std::string s = from + " -> " + to;
+  std::string s = dot_id(from) + " -> " + dot_id(to);
   if (role != Role::kUnmarked) s += std::string(" [role=") + role_name(role) + "]";
   return s + ";";
 }
@@ -484,7 +495,7 @@ struct Editor {
     const std::string attrs = attrs_text(s);
     auto vanish_text = [&](const std::vector<std::string>& ids) {
       std::string t;
-      for (const auto& id : ids) t += (t.empty() ? "" : " ") + id + ";";
+      for (const auto& id : ids) t += (t.empty() ? "" : " ") + dot_id(id) + ";";
       return t;
     };
     // Which ids of s are still written by what replaces it decides what must be kept.
@@ -542,7 +553,7 @@ struct Editor {
         for (auto f : from)
           for (auto t : to) {
             if (f == src.from_tok && t == src.to_tok) continue;
-            pieces.push_back(im.toks[f].text + " -> " + im.toks[t].text + attrs + ";");
+            pieces.push_back(dot_id(im.toks[f].text) + " -> " + dot_id(im.toks[t].text) + attrs + ";");
             written.insert(im.toks[f].text);
             written.insert(im.toks[t].text);
           }
@@ -552,7 +563,7 @@ struct Editor {
     for (const auto& id : ids)
       if (!written.count(id)) dropped.insert(id);
     const auto v = only_in(s, dropped);
-    for (const auto& id : v) pieces.push_back(id + ";");
+    for (const auto& id : v) pieces.push_back(dot_id(id) + ";");
     if (pieces.empty()) return splice_text(text, {deletion(text, begin(s), end(s))});
     const std::string indent = indent_at(text, begin(s));
     std::string t;
@@ -625,12 +636,14 @@ void DotDocument::set_role(const std::string& from, const std::string& to, Role 
   Editor ed{text_, *impl_};
   const bool single = s.ops.size() == 2 && s.ops[0].id != kNone && s.ops[1].id != kNone;
   if (single) return commit(ed.set_role(s, role), "set role of " + from + " -> " + to);
-  // Written with other edges: split it off into a statement of its own.
+  // Written with other edges: split it off into a statement of its own, with its attributes.
+  const std::string split = dot_id(from) + " -> " + dot_id(to) + ed.attrs_text(s) + ";";
   DotDocument copy = *this;
   copy.remove_edge(from, to);
   Editor ed2{copy.text_, *copy.impl_};
-  commit(splice_text(copy.text_, {ed2.append(statement(from, to, role))}),
-         "set role of " + from + " -> " + to);
+  copy.commit(splice_text(copy.text_, {ed2.append(split)}), "set role of " + from + " -> " + to);
+  copy.set_role(from, to, role);
+  commit(copy.text_, "set role of " + from + " -> " + to);
 }
 
 void DotDocument::retarget_edge(const std::string& from, const std::string& to,
@@ -657,15 +670,22 @@ void DotDocument::retarget_edge(const std::string& from, const std::string& to,
     if (new_from != from) left.insert(from);
     if (new_to != to) left.insert(to);
     std::string keep;
-    for (const auto& id : ed.only_in(s, left)) keep += (keep.empty() ? "" : " ") + id + ";";
+    for (const auto& id : ed.only_in(s, left)) keep += (keep.empty() ? "" : " ") + dot_id(id) + ";";
     if (!keep.empty()) sp.push_back(ed.after(s, keep));
     return commit(splice_text(text_, sp), what);
   }
-  const Role role = edges_[k].role;
+  // Written with other edges: removed there, added as a statement of its own with the
+  // statement's attributes (and its role, when that came from an `edge [...]` default).
+  std::string moved = dot_id(new_from) + " -> " + dot_id(new_to) + ed.attrs_text(s) + ";";
+  const bool own_role = std::any_of(s.attrs.begin(), s.attrs.end(), [&](const Impl::Attr& a) {
+    return a.value != kNone && impl_->toks[a.key].text == "role";
+  });
+  if (!own_role && edges_[k].role != Role::kUnmarked)
+    moved = statement(new_from, new_to, edges_[k].role);
   DotDocument copy = *this;
   copy.remove_edge(from, to);
   Editor ed2{copy.text_, *copy.impl_};
-  commit(splice_text(copy.text_, {ed2.append(statement(new_from, new_to, role))}), what);
+  commit(splice_text(copy.text_, {ed2.append(moved)}), what);
 }
 
 void DotDocument::rename_uav(const std::string& id, const std::string& to) {
