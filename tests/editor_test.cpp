@@ -260,3 +260,75 @@ TEST(DotDocument, IdsThatNeedQuotesAreQuotedInWhatTheEditorWrites) {
   EXPECT_EQ(d.edges().size(), 2u);
   EXPECT_FALSE(d.check().empty());  // not valid UAV ids: the checker says so
 }
+
+// Seeded random edits on every example: each applied edit leaves text the document reads back to
+// the same UAVs and edges, every comment line of the file in place, and, whenever the checker
+// accepts the text, the same formation as the loader's.
+TEST(DotDocument, RandomEditSequencesStayReadableKeepCommentsAndAgreeWithTheLoader) {
+  std::uint64_t state = 12345;
+  auto next = [&](std::size_t n) {
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    return static_cast<std::size_t>((state >> 33) % n);
+  };
+  std::size_t applied = 0, refused = 0, valid = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(
+           std::filesystem::path(WINGMAN_SOURCE_DIR) / "topology")) {
+    if (entry.path().extension() != ".dot") continue;
+    const std::string text = read(entry.path());
+    std::vector<std::string> comments;
+    std::istringstream lines(text);
+    for (std::string l; std::getline(lines, l);)
+      if (l.rfind("//", 0) == 0) comments.push_back(l);
+    DotDocument d(text, entry.path().string());
+    for (int k = 0; k < 150; ++k) {
+      const auto& nodes = d.nodes();
+      const auto& edges = d.edges();
+      const std::string a = nodes[next(nodes.size())].id, b = nodes[next(nodes.size())].id;
+      const Role role = static_cast<Role>(next(3));
+      try {
+        switch (next(edges.empty() ? 3 : 7)) {
+          case 0: d.add_uav("n" + std::to_string(k)); break;
+          case 1: d.add_edge(a, b, role); break;
+          case 2:
+            if (nodes.size() > 2) d.remove_uav(a);
+            else d.rename_uav(a, "r" + std::to_string(k));
+            break;
+          case 3: {
+            const auto e = edges[next(edges.size())];
+            d.remove_edge(e.from, e.to);
+            break;
+          }
+          case 4: {
+            const auto e = edges[next(edges.size())];
+            d.retarget_edge(e.from, e.to, next(2) ? a : e.from, next(2) ? e.to : b);
+            break;
+          }
+          case 5: {
+            const auto e = edges[next(edges.size())];
+            d.set_role(e.from, e.to, role);
+            break;
+          }
+          default: d.rename_uav(a, "r" + std::to_string(k)); break;
+        }
+        ++applied;
+      } catch (const topo::EditError& e) {
+        ++refused;
+        const std::string why = e.what();
+        EXPECT_TRUE(contains(why, "exists already") || contains(why, "receive from itself"))
+            << why;  // every other edit applies
+      }
+      const DotDocument again(d.text(), "again");
+      ASSERT_EQ(again.nodes().size(), d.nodes().size()) << d.text();
+      ASSERT_EQ(again.edges().size(), d.edges().size()) << d.text();
+      for (const auto& c : comments) ASSERT_TRUE(contains(d.text(), c + "\n")) << c << "\n" << d.text();
+      if (d.check().empty()) {
+        ++valid;
+        expect_same_as_loader(d);
+      }
+      if (::testing::Test::HasFatalFailure()) return;
+    }
+  }
+  EXPECT_GT(applied, 500u);
+  EXPECT_GT(valid, 10u);
+  std::cout << applied << " edits applied, " << refused << " refused, " << valid << " valid\n";
+}

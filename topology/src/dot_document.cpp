@@ -404,9 +404,7 @@ std::string statement(const std::string& from, const std::string& to, Role role)
   return s + ";";
 }
 
-}  // namespace
-
-/// Text edits that need the statement tree (friends of nothing: they work on the Impl).
+/// Text edits that need the statement tree.
 struct Editor {
   const std::string& text;
   const DotDocument::Impl& im;
@@ -607,6 +605,8 @@ struct Editor {
     return splice_text(text, {{at, at, " [" + attr + "]"}});
   }
 };
+
+}  // namespace
 
 void DotDocument::add_uav(const std::string& id) {
   need_new_id(*this, id);
