@@ -274,7 +274,10 @@ json EditorServer::Impl::state() const {
                      {"role", topo::role_name(e.role)},
                      {"nominal", e.nominal},
                      {"line", e.line}});
-  const auto found = problems();
+  const auto checked = d.check();  // the loader's verdict, once: it dominates an edit's time
+  auto found = checked;
+  const auto own = scenario_problems();
+  found.insert(found.end(), own.begin(), own.end());
   for (const auto& p : found) {
     json pe = json::array();
     for (const auto& [a, b] : p.edges) pe.push_back({a, b});
@@ -285,7 +288,7 @@ json EditorServer::Impl::state() const {
                         {"edges", pe}});
   }
   std::string dot, lead;
-  if (d.check().empty()) {
+  if (checked.empty()) {
     const topo::Formation f = topo::parse_topology(d.text(), d.name());
     topo::DrawOptions draw;
     draw.title = std::filesystem::path(path).filename().string();
