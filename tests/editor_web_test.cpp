@@ -347,8 +347,8 @@ TEST(EditorBrowser, AChainBuiltIntoATreeByClicksRefusesACycleAndSavesAFileTheChe
   const json r = browse(ed, dir, "tree");
   ASSERT_TRUE(r.is_object());
   EXPECT_EQ(r["console"].size(), 0u) << r["console"].dump(1);
-  ASSERT_EQ(r["steps"].size(), 6u) << r.dump(1);
-  for (std::size_t k : {0u, 1u, 2u, 4u, 5u}) EXPECT_TRUE(r["steps"][k]["problems"].empty()) << r["steps"][k].dump();
+  ASSERT_EQ(r["steps"].size(), 7u) << r.dump(1);
+  for (std::size_t k : {0u, 1u, 2u, 4u, 5u, 6u}) EXPECT_TRUE(r["steps"][k]["problems"].empty()) << r["steps"][k].dump();
 
   // The cycle: the checker's own message, on both edges of it, in the page and in the refusal.
   const std::string cycle = "nominal edges uav1 -> uav2 -> uav1 form a cycle, cut off from the lead 'lead'";
@@ -370,10 +370,11 @@ TEST(EditorBrowser, AChainBuiltIntoATreeByClicksRefusesACycleAndSavesAFileTheChe
   auto leader = [&](const std::string& id) { return f.uav(*f.uav(*f.find(id)).leader).id; };
   EXPECT_EQ(leader("uav1"), "lead");
   EXPECT_EQ(leader("uav2"), "uav1");
-  EXPECT_EQ(leader("uav3"), "uav1");
+  EXPECT_EQ(leader("uav3"), "uav2");  // marked nominal by a click
   EXPECT_EQ(leader("tail"), "lead");
   ASSERT_EQ(f.uav(*f.find("uav3")).backups.size(), 1u);
-  EXPECT_EQ(f.uav(f.uav(*f.find("uav3")).backups[0]).id, "uav2");
+  EXPECT_EQ(f.uav(f.uav(*f.find("uav3")).backups[0]).id, "uav1");
+  EXPECT_NE(read(file).find("uav2 -> uav3 [role=nominal];"), std::string::npos) << read(file);
   const std::string saved = read(file);
   EXPECT_EQ(saved.rfind("// A 5-UAV chain (column): each UAV tracks the one in front of it.\n", 0), 0u) << saved;
   EXPECT_NE(saved.find("  rankdir=LR;\n"), std::string::npos) << saved;

@@ -4,7 +4,8 @@
 //   tree:      on chain5 (lead -> uav1 -> uav2 -> uav3 -> uav4): moves uav3 under uav1 and uav4
 //              under the lead (edge, "Change leader…", UAV), adds a backup edge uav2 -> uav3,
 //              makes a cycle (lead -> uav1 becomes uav2 -> uav1), screenshots it (editor.png),
-//              tries to save (refused), undoes, renames uav4 to tail, saves.
+//              tries to save (refused), undoes, marks uav2 -> uav3 nominal (uav1 -> uav3 becomes
+//              the backup), renames uav4 to tail, saves.
 //   unchanged: clicks Save at once.
 //
 // Output: {steps: [{what, problems: [messages], edges: ["a->b"]}], cycle: {message, marked:
@@ -98,6 +99,10 @@ const timeoutMs = 1000 * Number(timeoutText || 120);
       await page.screenshot({ path: path.join(outDir, "editor.png") });
       result.refusal = await message(() => button("save"));
       await changes("undo", () => button("undo"));
+      await changes("mark uav2 -> uav3 nominal", async () => {
+        await edge("uav2->uav3");
+        await button("mark-nominal");
+      });
       await changes("rename uav4 to tail", async () => {
         await node("uav4");
         await page.click("#rename-to", { clickCount: 3 });
