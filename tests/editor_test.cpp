@@ -85,7 +85,8 @@ TEST(DotDocument, RenameChangesEveryMentionAndNothingElse) {
   DotDocument d(text, "backup9.dot");
   d.rename_uav("left1", "port1");
   std::string want = text;
-  for (std::size_t at; (at = want.find("left1 ->")) != std::string::npos;) want.replace(at, 5, "port1");
+  for (std::size_t at; (at = want.find("left1 ->")) != std::string::npos;)
+    want.replace(at, 5, "port1");
   EXPECT_EQ(d.text(), want);
   EXPECT_TRUE(contains(d.text(), "// left2 and right2 can fall back to the lead"));
   EXPECT_TRUE(d.check().empty());
@@ -133,13 +134,16 @@ TEST(DotDocument, RemovingAStarMemberDropsItFromTheListAndKeepsTheUav) {
 TEST(DotDocument, RetargetKeepsTheEdgesAttributesAndComments) {
   DotDocument d(example("backup9.dot"), "backup9.dot");
   d.retarget_edge("left1", "sweep", "right1", "sweep");
-  EXPECT_TRUE(contains(d.text(), "  right1 -> sweep [role=backup];\n  sweep -> sweep2")) << d.text();
+  EXPECT_TRUE(contains(d.text(), "  right1 -> sweep [role=backup];\n  sweep -> sweep2"))
+      << d.text();
   EXPECT_TRUE(contains(d.text(), "// the sweep UAV flies behind the slot"));
   EXPECT_TRUE(d.check().empty());
 }
 
 TEST(DotDocument, SetRoleEditsTheAttributeList) {
-  DotDocument d("digraph g {\n  a -> b;\n  a -> c [color=red];\n  b -> c [role=nominal, color=blue];\n}\n", "g");
+  DotDocument d(
+      "digraph g {\n  a -> b;\n  a -> c [color=red];\n  b -> c [role=nominal, color=blue];\n}\n",
+      "g");
   d.set_role("a", "c", Role::kBackup);
   EXPECT_TRUE(contains(d.text(), "a -> c [color=red, role=backup];")) << d.text();
   d.set_role("b", "c", Role::kUnmarked);
@@ -207,7 +211,8 @@ TEST(DotDocument, RemovingAUavRemovesItsEdgesAndMentions) {
   EXPECT_TRUE(d.has_node("b21"));
   const auto problems = d.check();
   ASSERT_EQ(problems.size(), 1u);
-  EXPECT_TRUE(contains(problems[0].problem.message, "have no leader")) << problems[0].problem.message;
+  EXPECT_TRUE(contains(problems[0].problem.message, "have no leader"))
+      << problems[0].problem.message;
 }
 
 TEST(DotDocument, BadEditsThrowAndChangeNothing) {
@@ -245,10 +250,12 @@ TEST(DotDocument, AnEdgeSplitOffAStatementKeepsItsAttributes) {
   DotDocument d("digraph g {\n  lead -> { a b } [color=red];\n  b -> c;\n}\n", "g");
   d.set_role("lead", "b", Role::kNominal);
   EXPECT_EQ(d.text(),
-            "digraph g {\n  lead -> { a } [color=red];\n  b -> c;\n  lead -> b [color=red, role=nominal];\n}\n");
+            "digraph g {\n  lead -> { a } [color=red];\n  b -> c;\n  lead -> b [color=red, "
+            "role=nominal];\n}\n");
   d.retarget_edge("lead", "a", "b", "a");
   EXPECT_EQ(d.text(),
-            "digraph g {\n  a;\n  b -> c;\n  lead -> b [color=red, role=nominal];\n  b -> a [color=red];\n}\n");
+            "digraph g {\n  a;\n  b -> c;\n  lead -> b [color=red, role=nominal];\n  b -> a "
+            "[color=red];\n}\n");
   EXPECT_TRUE(d.check().empty());
   expect_same_as_loader(d);
 }
@@ -287,11 +294,17 @@ TEST(DotDocument, RandomEditSequencesStayReadableKeepCommentsAndAgreeWithTheLoad
       const Role role = static_cast<Role>(next(3));
       try {
         switch (next(edges.empty() ? 3 : 7)) {
-          case 0: d.add_uav("n" + std::to_string(k)); break;
-          case 1: d.add_edge(a, b, role); break;
+          case 0:
+            d.add_uav("n" + std::to_string(k));
+            break;
+          case 1:
+            d.add_edge(a, b, role);
+            break;
           case 2:
-            if (nodes.size() > 2) d.remove_uav(a);
-            else d.rename_uav(a, "r" + std::to_string(k));
+            if (nodes.size() > 2)
+              d.remove_uav(a);
+            else
+              d.rename_uav(a, "r" + std::to_string(k));
             break;
           case 3: {
             const auto e = edges[next(edges.size())];
@@ -308,7 +321,9 @@ TEST(DotDocument, RandomEditSequencesStayReadableKeepCommentsAndAgreeWithTheLoad
             d.set_role(e.from, e.to, role);
             break;
           }
-          default: d.rename_uav(a, "r" + std::to_string(k)); break;
+          default:
+            d.rename_uav(a, "r" + std::to_string(k));
+            break;
         }
         ++applied;
       } catch (const topo::EditError& e) {
@@ -320,7 +335,8 @@ TEST(DotDocument, RandomEditSequencesStayReadableKeepCommentsAndAgreeWithTheLoad
       const DotDocument again(d.text(), "again");
       ASSERT_EQ(again.nodes().size(), d.nodes().size()) << d.text();
       ASSERT_EQ(again.edges().size(), d.edges().size()) << d.text();
-      for (const auto& c : comments) ASSERT_TRUE(contains(d.text(), c + "\n")) << c << "\n" << d.text();
+      for (const auto& c : comments)
+        ASSERT_TRUE(contains(d.text(), c + "\n")) << c << "\n" << d.text();
       if (d.check().empty()) {
         ++valid;
         expect_same_as_loader(d);

@@ -46,15 +46,19 @@ fs::path out_dir(const std::string& name) {
   return d;
 }
 
-void write(const fs::path& p, const std::string& text) { wingman::util::write_file_atomic(p.string(), text); }
+void write(const fs::path& p, const std::string& text) {
+  wingman::util::write_file_atomic(p.string(), text);
+}
 
 /// `wingman topology edit FILE --http 127.0.0.1:0` (any free port), stopped with SIGINT.
 class Editor {
  public:
-  Editor(const fs::path& file, const fs::path& dir, const std::string& log_name = "editor.log") : log_(dir / log_name) {
+  Editor(const fs::path& file, const fs::path& dir, const std::string& log_name = "editor.log")
+      : log_(dir / log_name) {
     fs::remove(log_);
-    pid_ = wingman::util::spawn({kWingman.string(), "topology", "edit", file.string(), "--http", "127.0.0.1:0"},
-                                log_.string());
+    pid_ = wingman::util::spawn(
+        {kWingman.string(), "topology", "edit", file.string(), "--http", "127.0.0.1:0"},
+        log_.string());
     if (!wingman::testing::wait_for_text(log_, " (Ctrl-C to stop)", 60s)) return;
     const std::string log = read(log_);
     const auto at = log.find("http://127.0.0.1:");
@@ -89,7 +93,8 @@ struct Answer {
   json state() const { return json::parse(body); }
 };
 
-Answer request(std::uint16_t port, http::verb verb, const std::string& target, const std::string& body = "") {
+Answer request(std::uint16_t port, http::verb verb, const std::string& target,
+               const std::string& body = "") {
   net::io_context ioc;
   beast::tcp_stream s(ioc);
   s.connect(tcp::endpoint(net::ip::make_address("127.0.0.1"), port));
@@ -116,19 +121,21 @@ std::string text_of(std::uint16_t port) {
 
 void require_tools() {
   ::setenv("NODE_PATH", kNodeModules.c_str(), 1);  // the script lives in the source tree
-  ASSERT_TRUE(fs::exists(WINGMAN_NODE)) << "node not found at " << WINGMAN_NODE
-                                        << " (scripts/install-deps.sh installs nodejs)";
+  ASSERT_TRUE(fs::exists(WINGMAN_NODE))
+      << "node not found at " << WINGMAN_NODE << " (scripts/install-deps.sh installs nodejs)";
   ASSERT_TRUE(fs::exists(kNodeModules / "puppeteer-core"))
       << "puppeteer-core missing in " << kNodeModules << " (the build runs npm ci in tests/web)";
-  ASSERT_TRUE(fs::exists(WINGMAN_CHROMIUM)) << WINGMAN_CHROMIUM << " missing (scripts/install-deps.sh installs chromium)";
+  ASSERT_TRUE(fs::exists(WINGMAN_CHROMIUM))
+      << WINGMAN_CHROMIUM << " missing (scripts/install-deps.sh installs chromium)";
 }
 
 /// Runs editor_check.js in `mode`; its JSON line.
 json browse(const Editor& ed, const fs::path& dir, const std::string& mode) {
   const fs::path log = dir / "page.log";
-  const int pid = wingman::util::spawn({WINGMAN_NODE, (kSource / "tests/web/editor_check.js").string(), ed.url(),
-                                        dir.string(), mode, "150", WINGMAN_CHROMIUM},
-                                       log.string());
+  const int pid =
+      wingman::util::spawn({WINGMAN_NODE, (kSource / "tests/web/editor_check.js").string(),
+                            ed.url(), dir.string(), mode, "150", WINGMAN_CHROMIUM},
+                           log.string());
   const auto st = wingman::testing::wait_or_kill(pid, 180s);
   EXPECT_TRUE(st && WIFEXITED(*st) && WEXITSTATUS(*st) == 0) << read(log);
   std::istringstream lines(read(log));
@@ -173,8 +180,8 @@ TEST(EditorHttp, BadRequestsGet4xxAndChangeNothing) {
       {R"({"op": "add_edge", "from": "lead", "to": "left1"})", 422, "exists already"},
       {R"({"op": "remove_edge", "from": "left1", "to": "lead"})", 404, "no edge left1 -> lead"},
       {R"({"op": "set_role", "from": "lead", "to": "left1", "role": "boss"})", 400, "role 'boss'"},
-      {R"({"op": "retarget_edge", "from": "lead", "to": "left1", "new_from": "lead", "new_to": "nobody"})", 404,
-       "no UAV 'nobody'"},
+      {R"({"op": "retarget_edge", "from": "lead", "to": "left1", "new_from": "lead", "new_to": "nobody"})",
+       404, "no UAV 'nobody'"},
   };
   for (const auto& b : bad) {
     const Answer a = request(p, http::verb::post, "/api/edit", b.body);
@@ -186,8 +193,12 @@ TEST(EditorHttp, BadRequestsGet4xxAndChangeNothing) {
   EXPECT_EQ(text_of(p), original);
 
   // A cycle: the checker's message, on its edges; saving is refused, then forced.
-  Answer a = post(p, "/api/edit", {{"op", "retarget_edge"}, {"from", "lead"}, {"to", "left1"},
-                                   {"new_from", "left3"}, {"new_to", "left1"}});
+  Answer a = post(p, "/api/edit",
+                  {{"op", "retarget_edge"},
+                   {"from", "lead"},
+                   {"to", "left1"},
+                   {"new_from", "left3"},
+                   {"new_to", "left1"}});
   ASSERT_EQ(a.status, 200) << a.body;
   const json s = a.state();
   ASSERT_FALSE(s["problems"].empty());
@@ -219,14 +230,16 @@ TEST(EditorHttp, BadRequestsGet4xxAndChangeNothing) {
   ASSERT_EQ(post(p, "/api/redo", json::object()).status, 200);
   EXPECT_EQ(text_of(p), theirs);
   EXPECT_EQ(post(p, "/api/redo", json::object()).status, 409);
-  ASSERT_EQ(post(p, "/api/edit", {{"op", "rename_uav"}, {"id", "right3"}, {"to", "tail"}}).status, 200);
+  ASSERT_EQ(post(p, "/api/edit", {{"op", "rename_uav"}, {"id", "right3"}, {"to", "tail"}}).status,
+            200);
   a = post(p, "/api/save", json::object());
   ASSERT_EQ(a.status, 200) << a.body;
   EXPECT_FALSE(a.state()["dirty"].get<bool>());
   const std::string saved = read(file);
   EXPECT_NE(saved.find("right2 -> tail;"), std::string::npos) << saved;
   EXPECT_NE(saved.find("// changed by someone else"), std::string::npos) << saved;
-  const auto check = wingman::util::run_process({kWingman.string(), "topology", "check", file.string()}, "", 60s);
+  const auto check =
+      wingman::util::run_process({kWingman.string(), "topology", "check", file.string()}, "", 60s);
   EXPECT_EQ(check.exit_code, 0) << check.err;
 
   // A new file from a generator's shape.
@@ -243,26 +256,33 @@ TEST(EditorHttp, BadRequestsGet4xxAndChangeNothing) {
 TEST(EditorHttp, ANewFileStartsFromAShapeAndAnUnreadableOneIsRefused) {
   const fs::path dir = out_dir("new");
   using wingman::util::run_process;
-  auto r = run_process({kWingman.string(), "topology", "edit", (kSource / "topology/v7.dot").string(), "--shape",
-                        "star", "--http", "127.0.0.1:0"}, "", 60s);
+  auto r =
+      run_process({kWingman.string(), "topology", "edit", (kSource / "topology/v7.dot").string(),
+                   "--shape", "star", "--http", "127.0.0.1:0"},
+                  "", 60s);
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("--shape starts a new file"), std::string::npos) << r.err;
   write(dir / "broken.dot", "digraph g { a -> \n");
-  r = run_process({kWingman.string(), "topology", "edit", (dir / "broken.dot").string(), "--http", "127.0.0.1:0"},
+  r = run_process({kWingman.string(), "topology", "edit", (dir / "broken.dot").string(), "--http",
+                   "127.0.0.1:0"},
                   "", 60s);
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("broken.dot:1: the '{' opened here is never closed"), std::string::npos) << r.err;
-  r = run_process({kWingman.string(), "topology", "edit", (dir / "x.dot").string(), "--http", "nope"}, "", 60s);
+  EXPECT_NE(r.err.find("broken.dot:1: the '{' opened here is never closed"), std::string::npos)
+      << r.err;
+  r = run_process(
+      {kWingman.string(), "topology", "edit", (dir / "x.dot").string(), "--http", "nope"}, "", 60s);
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("--http nope: the port must be a number"), std::string::npos) << r.err;
 
   const fs::path file = dir / "fresh.dot";
-  const int pid = wingman::util::spawn({kWingman.string(), "topology", "edit", file.string(), "--shape", "v",
-                                        "--n", "5", "--http", "127.0.0.1:0"},
+  const int pid = wingman::util::spawn({kWingman.string(), "topology", "edit", file.string(),
+                                        "--shape", "v", "--n", "5", "--http", "127.0.0.1:0"},
                                        (dir / "editor.log").string());
-  ASSERT_TRUE(wingman::testing::wait_for_text(dir / "editor.log", "(a new file)", 60s)) << read(dir / "editor.log");
+  ASSERT_TRUE(wingman::testing::wait_for_text(dir / "editor.log", "(a new file)", 60s))
+      << read(dir / "editor.log");
   const std::string log = read(dir / "editor.log");
-  const auto port = static_cast<std::uint16_t>(std::stoi(log.substr(log.find("http://127.0.0.1:") + 17)));
+  const auto port =
+      static_cast<std::uint16_t>(std::stoi(log.substr(log.find("http://127.0.0.1:") + 17)));
   const json s = request(port, http::verb::get, "/api/state").state();
   EXPECT_EQ(s["nodes"].size(), 5u);
   EXPECT_FALSE(s["exists"].get<bool>());
@@ -307,8 +327,10 @@ TEST(EditorHttp, AScenariosUavsFollowARenameAndANewUavIsNamedAsMissingUnlessStar
     ASSERT_EQ(a.status, 200) << a.body;
     s = a.state();
     ASSERT_EQ(s["problems"].size(), 1u) << s["problems"].dump(1);
-    EXPECT_NE(s["problems"][0]["message"].get<std::string>().find("UAV 'extra' of the topology has no entry under uavs:"),
-              std::string::npos) << s["problems"].dump(1);
+    EXPECT_NE(s["problems"][0]["message"].get<std::string>().find(
+                  "UAV 'extra' of the topology has no entry under uavs:"),
+              std::string::npos)
+        << s["problems"].dump(1);
     EXPECT_EQ(s["problems"][0]["uavs"], json::array({"extra"}));
     a = post(p, "/api/save", json::object());
     EXPECT_EQ(a.status, 422) << a.body;
@@ -330,7 +352,8 @@ TEST(EditorHttp, AScenariosUavsFollowARenameAndANewUavIsNamedAsMissingUnlessStar
   Editor ed(dir / "scenarios/backup9_lost.yaml", dir, "editor2.log");
   ASSERT_NE(ed.port(), 0) << ed.log();
   ASSERT_EQ(post(ed.port(), "/api/edit", {{"op", "add_uav"}, {"id", "extra"}}).status, 200);
-  const Answer a = post(ed.port(), "/api/edit", {{"op", "add_edge"}, {"from", "sweep2"}, {"to", "extra"}});
+  const Answer a =
+      post(ed.port(), "/api/edit", {{"op", "add_edge"}, {"from", "sweep2"}, {"to", "extra"}});
   ASSERT_EQ(a.status, 200) << a.body;
   EXPECT_TRUE(a.state()["problems"].empty()) << a.state()["problems"].dump(1);
   EXPECT_EQ(ed.stop(), 0) << ed.log();
@@ -348,23 +371,29 @@ TEST(EditorBrowser, AChainBuiltIntoATreeByClicksRefusesACycleAndSavesAFileTheChe
   ASSERT_TRUE(r.is_object());
   EXPECT_EQ(r["console"].size(), 0u) << r["console"].dump(1);
   ASSERT_EQ(r["steps"].size(), 7u) << r.dump(1);
-  for (std::size_t k : {0u, 1u, 2u, 4u, 5u, 6u}) EXPECT_TRUE(r["steps"][k]["problems"].empty()) << r["steps"][k].dump();
+  for (std::size_t k : {0u, 1u, 2u, 4u, 5u, 6u})
+    EXPECT_TRUE(r["steps"][k]["problems"].empty()) << r["steps"][k].dump();
 
   // The cycle: the checker's own message, on both edges of it, in the page and in the refusal.
-  const std::string cycle = "nominal edges uav1 -> uav2 -> uav1 form a cycle, cut off from the lead 'lead'";
-  EXPECT_NE(r["cycle"]["message"].get<std::string>().find(cycle), std::string::npos) << r["cycle"].dump(1);
+  const std::string cycle =
+      "nominal edges uav1 -> uav2 -> uav1 form a cycle, cut off from the lead 'lead'";
+  EXPECT_NE(r["cycle"]["message"].get<std::string>().find(cycle), std::string::npos)
+      << r["cycle"].dump(1);
   std::set<std::string> marked;
   for (const auto& e : r["cycle"]["marked"]) marked.insert(e.get<std::string>());
   EXPECT_TRUE(marked.count("uav1->uav2") && marked.count("uav2->uav1")) << r["cycle"].dump(1);
-  EXPECT_NE(r["cycle"]["title"].get<std::string>().find(cycle), std::string::npos) << r["cycle"].dump(1);
-  EXPECT_NE(r["cycle"]["panel"].get<std::string>().find(cycle), std::string::npos) << r["cycle"].dump(1);
+  EXPECT_NE(r["cycle"]["title"].get<std::string>().find(cycle), std::string::npos)
+      << r["cycle"].dump(1);
+  EXPECT_NE(r["cycle"]["panel"].get<std::string>().find(cycle), std::string::npos)
+      << r["cycle"].dump(1);
   EXPECT_NE(r["refusal"].get<std::string>().find("not saved"), std::string::npos) << r["refusal"];
   EXPECT_NE(r["refusal"].get<std::string>().find(cycle), std::string::npos) << r["refusal"];
   EXPECT_NE(r["refusal"].get<std::string>().find("HTTP 422"), std::string::npos) << r["refusal"];
 
   EXPECT_NE(r["saved"].get<std::string>().find("saved"), std::string::npos) << r["saved"];
   EXPECT_FALSE(r["final"]["dirty"].get<bool>());
-  const auto check = wingman::util::run_process({kWingman.string(), "topology", "check", file.string()}, "", 60s);
+  const auto check =
+      wingman::util::run_process({kWingman.string(), "topology", "check", file.string()}, "", 60s);
   EXPECT_EQ(check.exit_code, 0) << check.err << read(file);
   const topo::Formation f = topo::load_topology(file.string());
   auto leader = [&](const std::string& id) { return f.uav(*f.uav(*f.find(id)).leader).id; };
@@ -376,7 +405,9 @@ TEST(EditorBrowser, AChainBuiltIntoATreeByClicksRefusesACycleAndSavesAFileTheChe
   EXPECT_EQ(f.uav(f.uav(*f.find("uav3")).backups[0]).id, "uav1");
   EXPECT_NE(read(file).find("uav2 -> uav3 [role=nominal];"), std::string::npos) << read(file);
   const std::string saved = read(file);
-  EXPECT_EQ(saved.rfind("// A 5-UAV chain (column): each UAV tracks the one in front of it.\n", 0), 0u) << saved;
+  EXPECT_EQ(saved.rfind("// A 5-UAV chain (column): each UAV tracks the one in front of it.\n", 0),
+            0u)
+      << saved;
   EXPECT_NE(saved.find("  rankdir=LR;\n"), std::string::npos) << saved;
   EXPECT_TRUE(fs::exists(dir / "editor.png"));
   EXPECT_GT(fs::file_size(dir / "editor.png"), 10000u);

@@ -19,9 +19,12 @@ using detail::Token;
 
 const char* role_name(Role r) {
   switch (r) {
-    case Role::kNominal: return "nominal";
-    case Role::kBackup: return "backup";
-    case Role::kUnmarked: break;
+    case Role::kNominal:
+      return "nominal";
+    case Role::kBackup:
+      return "backup";
+    case Role::kUnmarked:
+      break;
   }
   return "";
 }
@@ -66,7 +69,7 @@ struct DotDocument::Impl {
   };
 
   std::vector<Token> toks;
-  std::vector<Body> bodies;  ///< 0: the graph's body
+  std::vector<Body> bodies;     ///< 0: the graph's body
   std::vector<Source> sources;  ///< parallel to DotDocument::edges_
   /// Node id tokens, and the statement that holds each.
   struct Mention {
@@ -232,8 +235,14 @@ struct DotDocument::Impl {
       const Role role = own ? *own : def ? *def : Role::kUnmarked;
       for (std::size_t p = 0; p + 1 < s.ops.size(); ++p) {
         std::vector<std::size_t> from, to;
-        if (s.ops[p].id != kNone) from.push_back(s.ops[p].id); else members(s.ops[p].body, from);
-        if (s.ops[p + 1].id != kNone) to.push_back(s.ops[p + 1].id); else members(s.ops[p + 1].body, to);
+        if (s.ops[p].id != kNone)
+          from.push_back(s.ops[p].id);
+        else
+          members(s.ops[p].body, from);
+        if (s.ops[p + 1].id != kNone)
+          to.push_back(s.ops[p + 1].id);
+        else
+          members(s.ops[p + 1].body, to);
         for (std::size_t f : from)
           for (std::size_t t : to) {
             DotDocument::Edge e;
@@ -318,7 +327,8 @@ void DotDocument::reparse() {
   for (;;) {
     impl->toks.push_back(lex.next());
     if (impl->toks.back().kind == Kind::End) break;
-    if (impl->toks.back().kind == Kind::Error) impl->fail(impl->toks.size() - 1, impl->toks.back().text);
+    if (impl->toks.back().kind == Kind::Error)
+      impl->fail(impl->toks.size() - 1, impl->toks.back().text);
   }
   impl->parse();
   std::vector<Edge> edges;
@@ -391,7 +401,8 @@ std::size_t edge_index(const DotDocument& d, const std::string& from, const std:
 std::string dot_id(const std::string& id) {
   bool plain = !id.empty() && !(id[0] >= '0' && id[0] <= '9') && !is_dot_keyword(id);
   for (char c : id)
-    plain = plain && ((c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_');
+    plain = plain && ((c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
+                      c == '_');
   if (plain) return id;
   std::string q = "\"";
   for (char c : id) q += c == '"' ? std::string("\\\"") : std::string(1, c);
@@ -546,12 +557,19 @@ struct Editor {
                           "editor does not split: change that line in a text editor");
       for (std::size_t p = 0; p + 1 < ops.size(); ++p) {
         std::vector<std::size_t> from, to;
-        if (ops[p].id != kNone) from.push_back(ops[p].id); else im.members(ops[p].body, from);
-        if (ops[p + 1].id != kNone) to.push_back(ops[p + 1].id); else im.members(ops[p + 1].body, to);
+        if (ops[p].id != kNone)
+          from.push_back(ops[p].id);
+        else
+          im.members(ops[p].body, from);
+        if (ops[p + 1].id != kNone)
+          to.push_back(ops[p + 1].id);
+        else
+          im.members(ops[p + 1].body, to);
         for (auto f : from)
           for (auto t : to) {
             if (f == src.from_tok && t == src.to_tok) continue;
-            pieces.push_back(dot_id(im.toks[f].text) + " -> " + dot_id(im.toks[t].text) + attrs + ";");
+            pieces.push_back(dot_id(im.toks[f].text) + " -> " + dot_id(im.toks[t].text) + attrs +
+                             ";");
             written.insert(im.toks[f].text);
             written.insert(im.toks[t].text);
           }
@@ -589,7 +607,8 @@ struct Editor {
         return splice_text(text, {{b, e, ""}});
       }
       if (index + 1 < s.attrs.size())
-        return splice_text(text, {{im.toks[found->key].offset, im.toks[s.attrs[index + 1].key].offset, ""}});
+        return splice_text(
+            text, {{im.toks[found->key].offset, im.toks[s.attrs[index + 1].key].offset, ""}});
       const auto& prev = s.attrs[index - 1];
       const std::size_t b = im.toks[prev.value != kNone ? prev.value : prev.key].end;
       return splice_text(text, {{b, im.toks[found->value].end, ""}});
@@ -617,10 +636,12 @@ void DotDocument::add_uav(const std::string& id) {
 void DotDocument::add_edge(const std::string& from, const std::string& to, Role role) {
   need_node(*this, from);
   need_node(*this, to);
-  if (from == to) throw EditError("edge " + from + " -> " + to + ": a UAV cannot receive from itself");
+  if (from == to)
+    throw EditError("edge " + from + " -> " + to + ": a UAV cannot receive from itself");
   if (has_edge(from, to)) throw EditError("edge " + from + " -> " + to + " exists already");
   Editor ed{text_, *impl_};
-  commit(splice_text(text_, {ed.append(statement(from, to, role))}), "add edge " + from + " -> " + to);
+  commit(splice_text(text_, {ed.append(statement(from, to, role))}),
+         "add edge " + from + " -> " + to);
 }
 
 void DotDocument::remove_edge(const std::string& from, const std::string& to) {
@@ -653,9 +674,9 @@ void DotDocument::retarget_edge(const std::string& from, const std::string& to,
   need_node(*this, new_to);
   const std::string what = "edge " + from + " -> " + to + " to " + new_from + " -> " + new_to;
   if (from == new_from && to == new_to) return;
-  if (new_from == new_to)
-    throw EditError(what + ": a UAV cannot receive from itself");
-  if (has_edge(new_from, new_to)) throw EditError(what + ": " + new_from + " -> " + new_to + " exists already");
+  if (new_from == new_to) throw EditError(what + ": a UAV cannot receive from itself");
+  if (has_edge(new_from, new_to))
+    throw EditError(what + ": " + new_from + " -> " + new_to + " exists already");
   const auto& src = impl_->sources[k];
   const auto& s = impl_->bodies[src.body].stmts[src.stmt];
   Editor ed{text_, *impl_};
@@ -699,10 +720,12 @@ void DotDocument::rename_uav(const std::string& id, const std::string& to) {
   }
   // The graph attribute lead, as `lead=x` or `graph [lead=x]` at the top level.
   for (const auto& s : impl_->bodies[0].stmts) {
-    if (s.type != Impl::Type::kGraphAttr && !(s.type == Impl::Type::kDefault && s.default_of == "graph"))
+    if (s.type != Impl::Type::kGraphAttr &&
+        !(s.type == Impl::Type::kDefault && s.default_of == "graph"))
       continue;
     for (const auto& a : s.attrs)
-      if (a.value != kNone && impl_->toks[a.key].text == "lead" && impl_->toks[a.value].text == id) {
+      if (a.value != kNone && impl_->toks[a.key].text == "lead" &&
+          impl_->toks[a.value].text == id) {
         const Token& v = impl_->toks[a.value];
         sp.push_back({v.offset, v.end, quote_like(v, to)});
       }
@@ -724,7 +747,8 @@ void DotDocument::remove_uav(const std::string& id) {
   for (const auto& m : copy.impl_->mentions.at(id)) {
     const auto& s = copy.impl_->bodies[m.body].stmts[m.stmt];
     if (s.type != Impl::Type::kNode)
-      throw EditError("UAV " + id + " is written at line " + std::to_string(copy.impl_->toks[m.tok].line) +
+      throw EditError("UAV " + id + " is written at line " +
+                      std::to_string(copy.impl_->toks[m.tok].line) +
                       " in a statement the editor does not take apart: change it in a text editor");
     if (!done.insert({m.body, m.stmt}).second) continue;
     const auto& body = copy.impl_->bodies[m.body];
@@ -732,7 +756,8 @@ void DotDocument::remove_uav(const std::string& id) {
       sp.push_back({copy.impl_->toks[s.first].offset, copy.impl_->toks[s.last].end, ""});
       continue;
     }
-    sp.push_back(deletion(copy.text_, copy.impl_->toks[s.first].offset, copy.impl_->toks[s.last].end));
+    sp.push_back(
+        deletion(copy.text_, copy.impl_->toks[s.first].offset, copy.impl_->toks[s.last].end));
   }
   commit(splice_text(copy.text_, sp), "remove UAV " + id);
 }
@@ -746,9 +771,11 @@ std::vector<LocatedProblem> DotDocument::check() const {
     for (const Problem& p : e.problems()) out.push_back(LocatedProblem{p, {}, {}});
   }
   static const std::regex edge_re(R"(edge ([A-Za-z0-9_]+) -> ([A-Za-z0-9_]+))");
-  static const std::regex cycle_re(R"(nominal edges ((?:[A-Za-z0-9_]+ -> )+[A-Za-z0-9_]+) form a cycle)");
+  static const std::regex cycle_re(
+      R"(nominal edges ((?:[A-Za-z0-9_]+ -> )+[A-Za-z0-9_]+) form a cycle)");
   static const std::regex uav_re(R"(^UAV ([A-Za-z0-9_]+))");
-  static const std::regex list_re(R"((?:have no leader \(|along nominal edges: )([A-Za-z0-9_, ]+))");
+  static const std::regex list_re(
+      R"((?:have no leader \(|along nominal edges: )([A-Za-z0-9_, ]+))");
   static const std::regex quoted_re(R"('([A-Za-z0-9_]+)')");
   for (LocatedProblem& lp : out) {
     const std::string& msg = lp.problem.message;
@@ -759,7 +786,8 @@ std::vector<LocatedProblem> DotDocument::check() const {
       std::vector<std::string> ids;
       const std::string chain = m[1];
       static const std::regex id_re("[A-Za-z0-9_]+");
-      for (auto it = std::sregex_iterator(chain.begin(), chain.end(), id_re); it != std::sregex_iterator(); ++it)
+      for (auto it = std::sregex_iterator(chain.begin(), chain.end(), id_re);
+           it != std::sregex_iterator(); ++it)
         ids.push_back(it->str());
       for (std::size_t k = 0; k + 1 < ids.size(); ++k) edges.insert({ids[k], ids[k + 1]});
     } else if (std::regex_search(msg, m, edge_re)) {
@@ -770,11 +798,13 @@ std::vector<LocatedProblem> DotDocument::check() const {
     if (std::regex_search(msg, m, list_re)) {
       const std::string list = m[1];
       static const std::regex id_re("[A-Za-z0-9_]+");
-      for (auto it = std::sregex_iterator(list.begin(), list.end(), id_re); it != std::sregex_iterator(); ++it)
+      for (auto it = std::sregex_iterator(list.begin(), list.end(), id_re);
+           it != std::sregex_iterator(); ++it)
         if (has_node(it->str())) uavs.insert(it->str());
     }
     if (msg.rfind("UAV ids ", 0) == 0)
-      for (auto it = std::sregex_iterator(msg.begin(), msg.end(), quoted_re); it != std::sregex_iterator(); ++it)
+      for (auto it = std::sregex_iterator(msg.begin(), msg.end(), quoted_re);
+           it != std::sregex_iterator(); ++it)
         if (has_node((*it)[1].str())) uavs.insert((*it)[1].str());
     if (uavs.empty() && edges.empty() && lp.problem.line > 0) {  // what is written on its line
       for (const Edge& e : edges_)

@@ -85,7 +85,8 @@ std::vector<UavKey> scenario_uav_keys(const std::string& yaml, const std::string
     throw std::invalid_argument(name + ": no top-level 'uavs:'; expected one entry per UAV");
   const auto text = rest.substr(0, rest.find('#'));
   if (text.find_first_not_of(" \t\r\n") != std::string::npos)
-    throw std::invalid_argument(name + ": 'uavs:' is not a block mapping (one '  id:' line per "
+    throw std::invalid_argument(name +
+                                ": 'uavs:' is not a block mapping (one '  id:' line per "
                                 "UAV); the editor keeps only that form in step");
   std::vector<UavKey> keys;
   std::size_t indent = 0;
@@ -99,7 +100,8 @@ std::vector<UavKey> scenario_uav_keys(const std::string& yaml, const std::string
   return keys;
 }
 
-std::string rename_in_scenario(const std::string& yaml, const std::string& from, const std::string& to) {
+std::string rename_in_scenario(const std::string& yaml, const std::string& from,
+                               const std::string& to) {
   auto lines = lines_of(yaml);
   std::size_t first = 0, end = 0;
   std::string rest;

@@ -26,6 +26,7 @@ std::vector<UavKey> scenario_uav_keys(const std::string& yaml, const std::string
 
 /// The text with the entry `uavs.<from>` renamed to `to` (its key only), and every mention of
 /// `from` in the `events:` block (`switch: from`, `to: from`, `cut: a -> from`, ...) renamed.
-std::string rename_in_scenario(const std::string& yaml, const std::string& from, const std::string& to);
+std::string rename_in_scenario(const std::string& yaml, const std::string& from,
+                               const std::string& to);
 
 }  // namespace wingman::web::detail

@@ -51,7 +51,8 @@ std::optional<std::string> read_if_exists(const std::string& path) {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) return std::nullopt;
   if (std::filesystem::is_directory(path, ec))
-    throw topo::TopologyError({topo::Problem{path, 0, "is a directory; expected a DOT topology file"}});
+    throw topo::TopologyError(
+        {topo::Problem{path, 0, "is a directory; expected a DOT topology file"}});
   std::ifstream in(path, std::ios::binary);
   if (!in) throw topo::TopologyError({topo::Problem{path, 0, "cannot open file for reading"}});
   std::string s;
@@ -153,9 +154,9 @@ struct EditorServer::Impl {
   EditorOptions o;
   std::optional<std::string> disk;  ///< the file as loaded or last saved (empty: did not exist)
   std::optional<topo::DotDocument> doc;
-  std::string scenario;            ///< the scenario file opened, if one was (else empty)
+  std::string scenario;                  ///< the scenario file opened, if one was (else empty)
   std::optional<std::string> yaml_disk;  ///< the scenario as loaded or last saved
-  std::string yaml;                ///< the scenario's text, kept in step
+  std::string yaml;                      ///< the scenario's text, kept in step
   std::vector<Texts> undo, redo;
   std::atomic<std::uint64_t> save_count{0};
   std::atomic<std::size_t> open{0};
@@ -188,14 +189,16 @@ class EditorHttpSession : public std::enable_shared_from_this<EditorHttpSession>
     parser_->header_limit(kHeaderLimit);
     parser_->body_limit(kMaxEditorBody);
     stream_.expires_after(srv_.o.request_timeout);
-    http::async_read(stream_, buffer_, *parser_,
-                     [self = shared_from_this()](beast::error_code ec, std::size_t) { self->on_read(ec); });
+    http::async_read(
+        stream_, buffer_, *parser_,
+        [self = shared_from_this()](beast::error_code ec, std::size_t) { self->on_read(ec); });
   }
 
   void on_read(beast::error_code ec) {
     if (ec == http::error::end_of_stream || ec == beast::error::timeout) return shutdown();
     if (ec == http::error::header_limit)
-      return reply_error(http::status::request_header_fields_too_large, "request headers over 8 KiB");
+      return reply_error(http::status::request_header_fields_too_large,
+                         "request headers over 8 KiB");
     if (ec == http::error::body_limit)
       return reply_error(http::status::payload_too_large,
                          "request body over " + std::to_string(kMaxEditorBody) + " bytes");
@@ -213,11 +216,12 @@ class EditorHttpSession : public std::enable_shared_from_this<EditorHttpSession>
   void write(std::shared_ptr<detail::Response> res) {
     const bool close_after = !res->keep_alive();
     stream_.expires_after(srv_.o.request_timeout);
-    http::async_write(stream_, *res,
-                      [self = shared_from_this(), res, close_after](beast::error_code ec, std::size_t) {
-                        if (ec || close_after) return self->shutdown();
-                        self->read();
-                      });
+    http::async_write(
+        stream_, *res,
+        [self = shared_from_this(), res, close_after](beast::error_code ec, std::size_t) {
+          if (ec || close_after) return self->shutdown();
+          self->read();
+        });
   }
 
   void shutdown() {
@@ -240,7 +244,8 @@ EditorServer::Impl::Impl(std::string p, EditorOptions opt) : path(std::move(p)),
     if (!yaml_disk) throw std::invalid_argument(scenario + ": no such scenario file");
     yaml = *yaml_disk;
     const auto t = detail::scenario_topology(yaml);
-    if (!t) throw std::invalid_argument(scenario + ": no top-level 'topology:' naming the topology file");
+    if (!t)
+      throw std::invalid_argument(scenario + ": no top-level 'topology:' naming the topology file");
     std::filesystem::path tp = *t;
     if (tp.is_relative()) tp = std::filesystem::path(scenario).parent_path() / tp;
     path = tp.lexically_normal().string();
@@ -282,10 +287,10 @@ json EditorServer::Impl::state() const {
     json pe = json::array();
     for (const auto& [a, b] : p.edges) pe.push_back({a, b});
     listed.push_back({{"line", p.problem.line},
-                        {"message", p.problem.message},
-                        {"text", p.problem.to_string()},
-                        {"uavs", p.uavs},
-                        {"edges", pe}});
+                      {"message", p.problem.message},
+                      {"text", p.problem.to_string()},
+                      {"uavs", p.uavs},
+                      {"edges", pe}});
   }
   std::string dot, lead;
   if (checked.empty()) {
@@ -334,18 +339,22 @@ std::vector<topo::LocatedProblem> EditorServer::Impl::scenario_problems() const 
   for (const auto& k : keys) wildcard = wildcard || k.id == "*";
   for (const auto& k : keys)
     if (k.id != "*" && !doc->has_node(k.id))
-      out.push_back({topo::Problem{scenario, k.line,
-                                   "uavs." + k.id + ": no UAV '" + k.id + "' in the topology " + path},
-                     {}, {}});
+      out.push_back(
+          {topo::Problem{scenario, k.line,
+                         "uavs." + k.id + ": no UAV '" + k.id + "' in the topology " + path},
+           {},
+           {}});
   if (!wildcard)
     for (const auto& n : doc->nodes()) {
       bool listed = false;
       for (const auto& k : keys) listed = listed || k.id == n.id;
       if (!listed)
         out.push_back({topo::Problem{scenario, 0,
-                                     "UAV '" + n.id + "' of the topology has no entry under uavs: "
-                                     "(and there is no \"*\" entry for the others)"},
-                       {n.id}, {}});
+                                     "UAV '" + n.id +
+                                         "' of the topology has no entry under uavs: "
+                                         "(and there is no \"*\" entry for the others)"},
+                       {n.id},
+                       {}});
     }
   return out;
 }
@@ -360,8 +369,7 @@ std::string field(const json& j, const char* name) {
 }
 
 void known(const topo::DotDocument& d, const std::string& id) {
-  if (!d.has_node(id))
-    throw Refusal{http::status::not_found, "no UAV '" + id + "' in " + d.name()};
+  if (!d.has_node(id)) throw Refusal{http::status::not_found, "no UAV '" + id + "' in " + d.name()};
 }
 
 void known_edge(const topo::DotDocument& d, const std::string& from, const std::string& to) {
@@ -484,7 +492,8 @@ json EditorServer::Impl::save(const json& j) {
   return s;
 }
 
-std::shared_ptr<detail::Response> EditorServer::Impl::handle(const http::request<http::string_body>& req) {
+std::shared_ptr<detail::Response> EditorServer::Impl::handle(
+    const http::request<http::string_body>& req) {
   std::string target(req.target());
   if (const auto q = target.find('?'); q != std::string::npos) target.resize(q);
   const bool keep = req.keep_alive();
@@ -507,8 +516,8 @@ std::shared_ptr<detail::Response> EditorServer::Impl::handle(const http::request
     return res;
   }
   if (!api_post && !get) {
-    auto res = reply(http::status::method_not_allowed, "text/plain; charset=utf-8",
-                     "only GET and HEAD\n");
+    auto res =
+        reply(http::status::method_not_allowed, "text/plain; charset=utf-8", "only GET and HEAD\n");
     res->set(http::field::allow, "GET, HEAD");
     return res;
   }
@@ -543,7 +552,8 @@ std::shared_ptr<detail::Response> EditorServer::Impl::handle(const http::request
         auto number = [&](const char* name, std::uint64_t& out) {
           if (!body.contains(name)) return;
           if (!body[name].is_number_unsigned())
-            throw Refusal{http::status::bad_request, std::string("'") + name + "' must be a whole number"};
+            throw Refusal{http::status::bad_request,
+                          std::string("'") + name + "' must be a whole number"};
           out = body[name].get<std::uint64_t>();
         };
         std::uint64_t n = g.n, branching = g.branching;

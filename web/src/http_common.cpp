@@ -11,7 +11,8 @@ namespace {
 std::uint16_t parse_port(const std::string& p, const std::string& what, const std::string& text) {
   if (p.empty() || p.size() > 5 || p.find_first_not_of("0123456789") != std::string::npos ||
       std::stoul(p) > 65535)
-    throw std::invalid_argument(what + " " + text + ": the port must be a number 0..65535 "
+    throw std::invalid_argument(what + " " + text +
+                                ": the port must be a number 0..65535 "
                                 "(0: any free port), as [ADDR:]PORT");
   return static_cast<std::uint16_t>(std::stoul(p));
 }

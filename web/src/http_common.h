@@ -30,7 +30,6 @@ std::string url(const std::string& address, std::uint16_t port);
 
 /// A response with `body`, its type, no caching, no sniffing, and the server's name.
 std::shared_ptr<Response> make_response(http::status st, std::string_view type, std::string body,
-                                        unsigned version, bool keep_alive,
-                                        std::string_view server);
+                                        unsigned version, bool keep_alive, std::string_view server);
 
 }  // namespace wingman::web::detail

@@ -54,9 +54,9 @@ inline constexpr std::uint16_t kDefaultEditorPort = 8090;  ///< wingman topology
 inline constexpr std::size_t kMaxEditorBody = 64u << 10;   ///< one request body [bytes]
 
 struct EditorOptions {
-  std::string address = "127.0.0.1";       ///< IPv4 or IPv6 literal to bind
-  std::uint16_t port = kDefaultEditorPort;  ///< TCP port; 0: any free port
-  std::size_t max_clients = 16;             ///< open connections at most
+  std::string address = "127.0.0.1";                 ///< IPv4 or IPv6 literal to bind
+  std::uint16_t port = kDefaultEditorPort;           ///< TCP port; 0: any free port
+  std::size_t max_clients = 16;                      ///< open connections at most
   std::chrono::milliseconds request_timeout{10000};  ///< to receive one HTTP request
   /// A file that does not exist yet starts as this text (e.g. generate_dot's); empty: a chain of
   /// two UAVs.
