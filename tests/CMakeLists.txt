@@ -10,6 +10,13 @@ target_compile_definitions(topology_test PRIVATE
 wingman_warnings(topology_test)
 gtest_discover_tests(topology_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
 
+# The editable topology document behind `wingman topology edit`.
+add_executable(editor_test editor_test.cpp)
+target_link_libraries(editor_test PRIVATE wingman::topology GTest::gtest_main)
+target_compile_definitions(editor_test PRIVATE WINGMAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+wingman_warnings(editor_test)
+gtest_discover_tests(editor_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+
 # CLI tests: the real `wingman` executable as a child process (exit codes, stderr, drawings).
 add_executable(cli_test cli_test.cpp)
 target_link_libraries(cli_test PRIVATE wingman::util GTest::gtest_main)
@@ -156,3 +163,19 @@ add_test(NAME WebFormat.NumbersKeepIntegerZerosAndLoseTrailingDecimalZeros
          COMMAND ${WINGMAN_NODE_EXE} ${CMAKE_CURRENT_SOURCE_DIR}/web/format_test.js
                  ${PROJECT_SOURCE_DIR}/web/page/format.js)
 set_tests_properties(WebFormat.NumbersKeepIntegerZerosAndLoseTrailingDecimalZeros PROPERTIES TIMEOUT 60)
+
+# wingman topology edit: the real executable over HTTP (bad requests, stale files, saves) and
+# its page in headless chromium (tests/web/editor_check.js, the Node packages of web_test). No DDS.
+add_executable(editor_web_test editor_web_test.cpp)
+target_link_libraries(editor_web_test PRIVATE wingman::scenario wingman::util Boost::boost
+                                              nlohmann_json::nlohmann_json GTest::gtest_main)
+target_compile_definitions(editor_web_test PRIVATE
+  WINGMAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  WINGMAN_BIN="$<TARGET_FILE:wingman>"
+  WINGMAN_NODE="${WINGMAN_NODE_EXE}"
+  WINGMAN_CHROMIUM="${WINGMAN_CHROMIUM_EXE}"
+  WINGMAN_TEST_NODE_MODULES="${test_npm}/node_modules"
+  WINGMAN_TEST_OUT_DIR="${CMAKE_CURRENT_BINARY_DIR}/editor-out")
+add_dependencies(editor_web_test wingman web_test_npm)
+wingman_warnings(editor_web_test)
+gtest_discover_tests(editor_web_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
