@@ -1,9 +1,10 @@
-# wingman_cli_options: the run options bound to CLI11, for the three mains (wingman-agent,
-# wingman-monitor, wingman): the only library that knows CLI11.
-add_library(wingman_cli_options STATIC options.cpp)
+# wingman_cli_options: the run options bound to CLI11, and CLI11 parse errors that suggest the
+# closest names, for the three mains (wingman-agent, wingman-monitor, wingman): the only library
+# that knows CLI11.
+add_library(wingman_cli_options STATIC options.cpp cli_suggest.cpp)
 add_library(wingman::cli_options ALIAS wingman_cli_options)
 target_include_directories(wingman_cli_options PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(wingman_cli_options PUBLIC wingman::runtime CLI11::CLI11 PRIVATE wingman::web)
+target_link_libraries(wingman_cli_options PUBLIC wingman::runtime CLI11::CLI11 PRIVATE wingman::web wingman::util)
 wingman_warnings(wingman_cli_options)
 
 # wingman: the user-facing command-line tool.

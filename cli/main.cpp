@@ -12,7 +12,7 @@
 #include "security_cmd.h"
 #include "sim_cmd.h"
 #include "topology_cmd.h"
-#include "wingman/util/cli_suggest.h"
+#include "cli_suggest.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"wingman: adaptive (MRAC) consensus of UAV formations, one process per UAV"};
@@ -27,7 +27,7 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {  // help: 0; else the message (a typo: the closest names)
-    return wingman::util::report_parse_error(app, e, argc, argv);
+    return wingman::cli::report_parse_error(app, e, argc, argv);
   } catch (const std::exception& e) {
     std::cerr << "error: " << e.what() << '\n';
     return 1;

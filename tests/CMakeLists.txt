@@ -29,7 +29,7 @@ gtest_discover_tests(cli_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 
 # util: "did you mean" suggestions, and CLI11 parse errors explained with them.
 add_executable(util_test util_test.cpp)
-target_link_libraries(util_test PRIVATE wingman::util CLI11::CLI11 GTest::gtest_main)
+target_link_libraries(util_test PRIVATE wingman::util wingman::cli_options GTest::gtest_main)
 wingman_warnings(util_test)
 gtest_discover_tests(util_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 60)
 

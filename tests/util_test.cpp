@@ -4,7 +4,7 @@
 
 #include <CLI/CLI.hpp>
 
-#include "wingman/util/cli_suggest.h"
+#include "cli_suggest.h"
 #include "wingman/util/suggest.h"
 
 namespace {
@@ -12,7 +12,7 @@ namespace {
 using wingman::util::closest;
 using wingman::util::did_you_mean;
 using wingman::util::edit_distance;
-using wingman::util::unknown_name;
+using wingman::cli::unknown_name;
 using V = std::vector<std::string>;
 
 TEST(Suggest, EditDistanceCountsInsertionsDeletionsSubstitutionsAndAdjacentSwaps) {

@@ -1,7 +1,6 @@
 # wingman_util: child processes with deadlines, a fork server, atomic file writes (POSIX/Linux);
-# "did you mean" suggestions for mistyped names and CLI11 parse errors.
-add_library(wingman_util STATIC src/process.cpp src/fork_server.cpp src/suggest.cpp src/cli_suggest.cpp)
+# "did you mean" suggestions for mistyped names.
+add_library(wingman_util STATIC src/process.cpp src/fork_server.cpp src/suggest.cpp)
 add_library(wingman::util ALIAS wingman_util)
 target_include_directories(wingman_util PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(wingman_util PRIVATE CLI11::CLI11)
 wingman_warnings(wingman_util)

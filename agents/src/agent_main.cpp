@@ -14,6 +14,7 @@
 #include <cstring>
 #include <memory>
 
+#include "cli_suggest.h"
 #include "options.h"
 #include "wingman/agents/agent.h"
 #include "wingman/runtime/process.h"
@@ -46,8 +47,7 @@ std::unique_ptr<CommandLine> g_prepared;
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    const int rc = app.exit(e);
-    leave_process(rc == 0 ? 0 : 2);
+    leave_process(wingman::cli::report_parse_error(app, e, argc, argv));
   }
   setup_logging(o.uav, o.log_level);
   stop_on_signals();

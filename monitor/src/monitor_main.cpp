@@ -8,6 +8,7 @@
 
 #include <iostream>
 
+#include "cli_suggest.h"
 #include "options.h"
 #include "wingman/monitor/monitor.h"
 #include "wingman/runtime/process.h"
@@ -24,8 +25,7 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    const int rc = app.exit(e);
-    return rc == 0 ? 0 : 2;
+    return wingman::cli::report_parse_error(app, e, argc, argv);
   }
   setup_logging("monitor", o.log_level);
   stop_on_signals();

@@ -1,11 +1,14 @@
-#include "wingman/util/cli_suggest.h"
+#include "cli_suggest.h"
 
 #include <CLI/CLI.hpp>
 #include <iostream>
 
 #include "wingman/util/suggest.h"
 
-namespace wingman::util {
+namespace wingman::cli {
+
+using util::closest;
+using util::did_you_mean;
 
 namespace {
 
@@ -88,4 +91,4 @@ int report_parse_error(const CLI::App& app, const CLI::ParseError& e, int argc,
   return 2;
 }
 
-}  // namespace wingman::util
+}  // namespace wingman::cli

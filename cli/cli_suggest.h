@@ -1,4 +1,4 @@
-// wingman/util/cli_suggest.h: CLI11 parse errors that name what was mistyped. CLI11 reports an
+// cli/cli_suggest.h: CLI11 parse errors that name what was mistyped. CLI11 reports an
 // unknown command as "A subcommand is required" and an unknown option as "The following
 // arguments were not expected: ..."; these functions find the unknown name in the command line
 // and suggest the closest known ones (util/suggest.h).
@@ -12,7 +12,7 @@ class App;
 class ParseError;
 }  // namespace CLI
 
-namespace wingman::util {
+namespace wingman::cli {
 
 /// The first name in `args` (the command line without the program) that `app` does not know,
 /// explained: "'simm' is not a command of wingman (did you mean 'sim'?)" when a command is
@@ -32,4 +32,4 @@ std::string unknown_name(const CLI::App& app, const std::vector<std::string>& ar
 int report_parse_error(const CLI::App& app, const CLI::ParseError& e, int argc,
                        const char* const* argv);
 
-}  // namespace wingman::util
+}  // namespace wingman::cli
