@@ -4,7 +4,7 @@ find_package(spdlog REQUIRED)
 add_library(wingman_agent STATIC src/agent.cpp src/leader_input.cpp)
 add_library(wingman::agent ALIAS wingman_agent)
 target_include_directories(wingman_agent PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(wingman_agent PUBLIC wingman::runtime wingman::sim
+target_link_libraries(wingman_agent PUBLIC wingman::runtime wingman::reference wingman::sim
                                     PRIVATE wingman::util spdlog::spdlog)
 wingman_warnings(wingman_agent)
 

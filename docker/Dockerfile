@@ -41,6 +41,7 @@ COPY util util
 COPY core core
 COPY topology topology
 COPY scenario scenario
+COPY reference reference
 COPY sim sim
 COPY idl idl
 COPY protocol protocol

@@ -5,7 +5,7 @@ find_package(spdlog REQUIRED)
 add_library(wingman_monitor STATIC src/monitor.cpp src/live_view.cpp src/web_feed.cpp)
 add_library(wingman::monitor ALIAS wingman_monitor)
 target_include_directories(wingman_monitor PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(wingman_monitor PUBLIC wingman::runtime wingman::sim
+target_link_libraries(wingman_monitor PUBLIC wingman::runtime wingman::reference wingman::sim
                                       PRIVATE wingman::util wingman::web spdlog::spdlog)
 wingman_warnings(wingman_monitor)
 

@@ -145,7 +145,7 @@ TEST(SecurityInit, WritesFilesOpenSslVerifiesAndKeepsKeysAcrossATopologyEdit) {
   remove_if_passed(dir);
 }
 
-// Permissions follow every leader a follower may take samples from (sim::LinkModel's
+// Permissions follow every leader a follower may take samples from (reference::LinkModel's
 // candidates): backups, scheduled switch targets and the nominal grandparent (realtime falls
 // back on it when an agent dies), each with its credit topic, and each such leader may read the
 // credits of every one of those readers.

@@ -17,7 +17,7 @@ using wingman::testing::remove_if_passed;
 
 #include "wingman/core/linalg.h"
 #include "wingman/scenario/scenario.h"
-#include "wingman/sim/links.h"
+#include "wingman/reference/links.h"
 #include "wingman/sim/sim.h"
 
 namespace fs = std::filesystem;
@@ -347,7 +347,7 @@ scenario::Scenario paper_with(const std::string& extra, const std::string& name)
 }
 }  // namespace
 
-// The rule of sim/links.h, checked by hand on the paper pair: at step k the wing flies on the
+// The reference rule (reference/reference.h), checked by hand on the paper pair: at step k the wing flies on the
 // newest sample of the lead of a step j <= k - delay that the seeded loss did not drop, adapting
 // while k - j <= stale_after and with adaptation frozen beyond; before the first, holding its input.
 TEST(Faults, DelayedAndLostSamplesFollowTheHoldRule) {
@@ -374,7 +374,7 @@ TEST(Faults, DelayedAndLostSamplesFollowTheHoldRule) {
       lead_samples.push_back(lead.step(k, nullptr));
       const std::int64_t j = k - c.delay;
       if (j >= 0) {
-        if (sim::dropped(c.seed, "lead", "wing", j, c.loss))
+        if (reference::dropped(c.seed, "lead", "wing", j, c.loss))
           ++dropped;
         else
           newest = j;
@@ -393,7 +393,7 @@ TEST(Faults, DelayedAndLostSamplesFollowTheHoldRule) {
   }
 }
 
-// The realtime jitter buffer of sim/links.h: the lead's samples arrive in bursts of one publish
+// The realtime jitter buffer of the reference rule (reference/reference.h): the lead's samples arrive in bursts of one publish
 // period (10 steps), in order, each late by up to 60 steps at random, one lost, then on time.
 // With a playout the wing's reference is the lead's trajectory delayed by P: it never goes back,
 // advances at most 2 steps per step (1, or 2 while catching up), halts only when a burst is later
@@ -419,10 +419,10 @@ TEST(Faults, RealtimePlayoutTurnsLateBurstsIntoASmoothDelayedReference) {
     bool went_back = false, not_arrived = false;
   };
   auto fly = [&](std::int64_t playout) {
-    sim::LinkModel::Mode mode;
+    reference::LinkModel::Mode mode;
     mode.observed = wing;
     mode.playout = playout;
-    sim::LinkModel m(s, mode);
+    reference::LinkModel m(s, mode);
     std::vector<bool> arrived;
     std::int64_t prev = -1, newest = -1;
     Seen seen;
@@ -489,10 +489,10 @@ TEST(Faults, RealtimePlayoutResumesAfterAHoleWithinItsPlayout) {
   const auto lead = *s.formation.find("lead"), wing = *s.formation.find("wing");
   constexpr std::int64_t kChunk = 10, kP0 = 20, kCutFrom = 1000, kCutTo = 1500, kEnd = 3000;
   constexpr std::int64_t kLate = 20, kLateBy = 60, kLost = 30;  // chunk numbers; steps
-  sim::LinkModel::Mode mode;
+  reference::LinkModel::Mode mode;
   mode.observed = wing;
   mode.playout = kP0;
-  sim::LinkModel m(s, mode);
+  reference::LinkModel m(s, mode);
   std::int64_t resumed = -1, p_before_loss = 0, held_before_hole = 0;
   for (std::int64_t k = 0; k < kEnd; ++k) {
     // Each chunk on time, except chunk kLate (kLateBy steps late, with those that queue behind

@@ -6,7 +6,6 @@
 
 #include <algorithm>
 #include <deque>
-#include <tuple>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -18,7 +17,8 @@
 #include "wingman/protocol/topics.h"
 #include "wingman/agents/leader_input.h"
 #include "wingman/runtime/process.h"
-#include "wingman/sim/links.h"
+#include "wingman/reference/links.h"
+#include "wingman/reference/reference.h"
 #include "wingman/sim/sim.h"
 
 namespace wingman::agents {
@@ -50,7 +50,7 @@ std::int64_t chunk_steps(const AgentOptions& o, double dt) {
 /// Realtime: --playout in steps (wall ms * rate = sim ms); default four chunks. Two cover a
 /// leader whose chunk is computed in the same period as ours and arrives one period later, but
 /// not one that is a period or two late, which a loaded machine makes common: each such burst
-/// halts the reference and then runs it fast (sim/links.h), a transient in the follower's
+/// halts the reference and then runs it fast (reference/reference.h, "Realtime"), a transient in the follower's
 /// error. 100-UAV tree at 100 Hz, 30 s: with two, 94 - 98 of 99 converged, the median after
 /// 24 - 28 s; with four, 99 of 99 in 4 of 4 runs, the median after 12.2 - 21.8 s (in-process:
 /// 12.0 s) (BENCHMARKS.md, "Realtime: the playout's default").
@@ -100,17 +100,18 @@ struct Agent::Impl {
       throw std::invalid_argument("--uav " + o.uav + ": no such UAV in the topology " +
                                   s_.topology_path);
     index_ = *idx;
-    uav_ = std::make_unique<core::UavSim>(scenario::plan_uav(s_, index_).config);
+    const core::UavConfig plan = scenario::plan_uav(s_, index_).config;
+    uav_ = std::make_unique<core::UavSim>(plan);
     const auto& tu = s_.formation.uav(index_);
-    flying_on_ = tu.leader;
     if (tu.leader) tracker_.emplace(s_.tolerance);
-    sim::LinkModel::Mode mode;
+    reference::LinkModel::Mode mode;
     if (o.clock == Clock::kRealtime) {
       mode.observed = index_;
       mode.grandparent_always = true;
       mode.playout = playout_steps(o, s_.dt);
     }
-    model_ = std::make_unique<sim::LinkModel>(s_, mode);
+    model_ = std::make_unique<reference::LinkModel>(s_, mode);
+    if (tu.leader) reference_.emplace(*model_, index_, plan);
     // Our readers: every follower that may take samples from us (nominal, backup, switch,
     // grandparent), and the monitor. READY waits for those that subscribe from the start; a
     // standby one subscribes when it needs us (LeaderInput).
@@ -393,7 +394,7 @@ struct Agent::Impl {
     rec_.no_reference_steps(model_->no_reference_steps(index_));
     rec_.events().clear();
     while (!events_.empty() && rec_.events().size() < 16 && events_.front().step <= last_step_ + 1) {
-      const sim::Event& e = events_.front();
+      const reference::Event& e = events_.front();
       msg::LinkEvent m;
       m.step(e.step);
       m.kind(e.kind);
@@ -465,21 +466,21 @@ struct Agent::Impl {
   void take_events() {
     for (auto& e : model_->take_events())
       if (e.uav == o_.uav) {
-        spdlog::info("{}", sim::to_string(e));
+        spdlog::info("{}", reference::to_string(e));
         events_.push_back(std::move(e));
       }
   }
 
   /// Step k of a follower: the leader the model chose (re-parenting the controller when it
-  /// changed), its sample for the law (null: none usable, hold) and for the tracking.
-  std::pair<const core::Sample*, const core::Sample*> inputs(std::int64_t k) {
+  /// changed), in lockstep once its sample of step k is here, and what the reference rule
+  /// takes from our sources for the law and the tracking.
+  reference::FollowerReference::Input inputs(std::int64_t k) {
     for (;;) {
-      const topology::UavIndex l = *model_->leader(index_);
-      if (model_->leader(index_) != flying_on_) {
-        uav_->reparent(scenario::plan_uav_against(s_, index_, l).config);
-        flying_on_ = l;
-        spdlog::info("re-parented onto {} at step {}", s_.formation.uav(l).id, k);
+      if (const auto plan = reference_->reparent()) {
+        uav_->reparent(*plan);
+        spdlog::info("re-parented onto {} at step {}", s_.formation.uav(reference_->planned_for()).id, k);
       }
+      const topology::UavIndex l = reference_->planned_for();
       if (o_.clock == Clock::kLockstep && !model_->lost(l)) {
         leader_->poll(k);
         if (!leader_->at(l, k)) {
@@ -488,24 +489,7 @@ struct Agent::Impl {
           if (model_->lost(l) || model_->leader(index_) != l) continue;  // decided again
         }
       }
-      const auto j = model_->sample_step(index_);
-      const core::Sample* ref = nullptr;
-      if (j && in_use_key_ == std::make_pair(l, *j)) {
-        ref = &in_use_;  // kept while in use (it may be older than what the buffers keep)
-      } else if (j) {
-        ref = leader_->at(l, *j);
-        if (!ref && o_.clock == Clock::kLockstep)
-          throw Failure(fmt::format("internal: sample {} of UAV {} is not held", *j, s_.formation.uav(l).id));
-        if (ref) {
-          in_use_ = *ref;
-          in_use_key_ = {l, *j};
-          ref = &in_use_;
-        }
-      }
-      const core::Sample* track = model_->lost(l) ? leader_->last_recorded(l)
-                                  : o_.clock == Clock::kLockstep ? leader_->at(l, k)
-                                  : ref ? ref : leader_->newest(l);
-      return {ref, track};
+      return reference_->input(k, *leader_);
     }
   }
 
@@ -532,15 +516,14 @@ struct Agent::Impl {
       lost_ = true;
       return false;
     }
-    const core::Sample* ref = nullptr;
-    const core::Sample* track = nullptr;
-    if (leader_) std::tie(ref, track) = inputs(k);
+    reference::FollowerReference::Input in;
+    if (leader_) in = inputs(k);
     const auto j = leader_ ? model_->sample_step(index_) : std::nullopt;
     if (j) oldest_flown_ = std::max(oldest_flown_, k - *j);
     if (leader_) max_playout_ = std::max(max_playout_, model_->playout_delay(index_));
     const core::Sample* x = nullptr;
     try {
-      x = &uav_->step(k, ref, !leader_ || model_->fresh(index_));
+      x = &uav_->step(k, in.law, !leader_ || in.adapt);
     } catch (const std::runtime_error& e) {  // say what the law flew on (a diagnosis, not a cure)
       if (!leader_) throw;
       const auto l = model_->leader(index_);
@@ -553,14 +536,14 @@ struct Agent::Impl {
           oldest_flown_, model_->no_reference_steps(index_), last_lag_ms_, worst_lag_ms_,
           model_->playout_delay(index_)));
     }
-    add(k, *x, track);
+    add(k, *x, in.track);
     return true;
   }
 
   /// Realtime: steps in chunks of one publish period (1 / --publish-rate of wall time, at most
   /// kMaxBatch steps). A chunk is computed once the wall clock reaches its last step, on what
-  /// has arrived by then (the link model picks the sample; stale data: hold, see
-  /// sim/links.h), and published at once: nothing is computed ahead of its time, and an agent
+  /// has arrived by then (the reference rule picks the sample; stale data: hold, see
+  /// reference/reference.h), and published at once: nothing is computed ahead of its time, and an agent
   /// wakes once per period, not once per step.
   void run_realtime() {
     const auto t0 = Clock_t::now();
@@ -591,7 +574,7 @@ struct Agent::Impl {
   }
 
   /// Follower j's standby sources: realtime, in a formation without faults configured, the
-  /// grandparent it may fall back on (sim::LinkModel::Mode::grandparent_always) is subscribed to
+  /// grandparent it may fall back on (reference::LinkModel::Mode::grandparent_always) is subscribed to
   /// only when j's leader is lost or silent: every source costs its follower a delivery per
   /// publish period, and its producer a send (BENCHMARKS.md, "Standby grandparents"). Empty
   /// otherwise.
@@ -604,14 +587,8 @@ struct Agent::Impl {
     return out;
   }
 
-  /// How far back the sample buffers reach: a reference changes only to a sample at most the
-  /// largest delay (or the realtime playout) plus the leader timeout old.
-  std::int64_t keep_steps() const {
-    std::int64_t d = s_.faults.defaults.delay;
-    for (const auto& [l, spec] : s_.faults.links) d = std::max(d, spec.delay);
-    if (o_.clock == Clock::kRealtime) d = std::max(d, playout_steps(o_, s_.dt));
-    return s_.faults.leader_timeout + d + 2;
-  }
+  /// How far back the sample buffers reach (the reference rule's buffer depth).
+  std::int64_t keep_steps() const { return model_->depth(); }
 
   /// A planned loss (or orphaning): this UAV leaves at step through_ + 1. Its samples and
   /// records so far are out; it credits all it took, says LOST, and ends with exit code 0.
@@ -640,17 +617,16 @@ struct Agent::Impl {
   dds::DataWriter* records_w_ = nullptr;  ///< records, for the monitor
   Boundary boundary_;                     ///< what this agent drops of what it takes
   std::unique_ptr<LeaderInput> leader_;   ///< followers: the samples of every possible leader
-  std::unique_ptr<sim::LinkModel> model_;  ///< who we follow, which sample, failover
-  std::optional<topology::UavIndex> flying_on_;  ///< the leader our controller is planned for
+  std::unique_ptr<reference::LinkModel> model_;  ///< who we follow, which sample, failover
+  /// Followers: the reference rule's side of ours (re-parenting, the sample in use).
+  std::optional<reference::FollowerReference> reference_;
   std::vector<topology::UavIndex> readers_;  ///< followers that may read our samples
-  std::deque<sim::Event> events_;          ///< ours, not yet sent with the records
+  std::deque<reference::Event> events_;          ///< ours, not yet sent with the records
   bool lost_ = false;                      ///< we left the formation (planned)
   std::int64_t oldest_flown_ = 0;          ///< largest age of a flown leader sample [steps]
   std::int64_t max_playout_ = 0;           ///< realtime: largest playout delay [steps]
   /// Steps as wall milliseconds (realtime).
   double wall_ms(std::int64_t steps) const { return static_cast<double>(steps) * s_.dt / o_.rate * 1e3; }
-  core::Sample in_use_;                    ///< the leader's sample the law runs on
-  std::pair<topology::UavIndex, std::int64_t> in_use_key_{0, -1};  ///< (leader, step) of it
   /// lockstep: credit readers, one per reader of our samples (wingman/consumed/<us>/<reader>)
   std::vector<std::pair<std::string, dds::DataReader*>> consumed_r_;
   std::map<std::string, std::int64_t> consumed_;  ///< lockstep: reader -> last step it took

@@ -146,7 +146,7 @@ bool LeaderInput::take(Source& src) {
   return true;
 }
 
-bool LeaderInput::take_any(Source& src, sim::LinkModel* model) {
+bool LeaderInput::take_any(Source& src, reference::LinkModel* model) {
   const auto n = take_message(src);
   if (!n) return false;
   // take_message checked that the message does not go back (gaps are allowed: newest wins).
@@ -202,7 +202,7 @@ void LeaderInput::subscribe_standby(const std::string& why) {
   }
 }
 
-void LeaderInput::poll_realtime(sim::LinkModel& model, std::int64_t own) {
+void LeaderInput::poll_realtime(reference::LinkModel& model, std::int64_t own) {
   own_ = own;
   if (!standby_subscribed_) {
     const auto& nominal = s_.formation.uav(me_).leader;

@@ -17,7 +17,7 @@
 #include "wingman/monitor/live_view.h"
 #include "wingman/runtime/process.h"
 #include "wingman/core/ring_queue.h"
-#include "wingman/sim/links.h"
+#include "wingman/reference/reference.h"
 #include "wingman/sim/sim.h"
 #include "wingman/util/process.h"
 #include "web_feed.h"
@@ -91,11 +91,6 @@ struct Monitor::Impl {
     last_.resize(n);
     through_.assign(n, -1);
     last_outside_.assign(n, -1);
-    lost_at_.assign(n, -1);
-    no_reference_.assign(n, 0);
-    leaders_.resize(n);
-    for (topology::UavIndex i = 0; i < n; ++i)
-      if (const auto l = s_.formation.uav(i).leader) leaders_[i].push_back({0, *l});
     for (topology::UavIndex i = 0; i < n; ++i) {
       readers_[i] = dds_->record_reader(s_.formation.uav(i).id, o.clock, &notifier_);
       status_r_.push_back(dds_->status_reader(s_.formation.uav(i).id, &notifier_));
@@ -140,7 +135,8 @@ struct Monitor::Impl {
       std::cerr << "error: " << info.error << '\n';
     }
     info.wall_time_s = std::chrono::duration<double>(Clock_t::now() - t0).count();
-    fill_links(info);
+    sim::fill_links(links_.outcome(), info);
+    info.unplanned_losses = unplanned_;
     try {
       writer.finish();  // what was recorded so far is kept
       util::write_file_atomic((fs::path(dir_) / "summary.json").string(),
@@ -234,7 +230,7 @@ struct Monitor::Impl {
       poll_status(false);
       bool all = true;
       for (topology::UavIndex i = 0; i < state_.size(); ++i)
-        all = all && (state_[i] == msg::AGENT_DONE || lost_at_[i] >= 0);
+        all = all && (state_[i] == msg::AGENT_DONE || links_.lost_at(i) >= 0);
       if (all) return;
       notifier_.wait_for(kIdleWait);
     }
@@ -248,7 +244,7 @@ struct Monitor::Impl {
       poll_status(false);
       // A UAV whose agent died before START (the launcher's RUN_LOST) can never be ready: say
       // so now, not after the start timeout (seen: every agent refusing a bad option).
-      for (const auto& e : events_)
+      for (const auto& e : links_.events())
         if (e.kind == "lost")
           throw Failure("UAV " + e.uav + " was lost before the run started (" + e.cause +
                         "); its log says why");
@@ -347,7 +343,7 @@ struct Monitor::Impl {
       next_[i] = next_recorded(step);
     }
     for (const auto& m : in_.events()) {
-      sim::Event e;
+      reference::Event e;
       e.step = m.step();
       e.t = static_cast<double>(e.step) * s_.dt;
       e.kind = m.kind().to_string();
@@ -355,16 +351,14 @@ struct Monitor::Impl {
       e.from = m.from().to_string();
       e.to = m.to().to_string();
       e.cause = m.cause().to_string();
-      if (e.kind == "lost") lost_at_[i] = e.step;
-      if (e.kind == "switch") {
-        const auto to = s_.formation.find(e.to);
-        if (!to) throw Failure("UAV " + id + " reported a switch to an unknown UAV '" + e.to + "'");
-        leaders_[i].push_back({e.step, *to});
+      try {
+        links_.report(i, e);
+      } catch (const std::invalid_argument& bad) {
+        throw Failure(bad.what());
       }
-      std::cout << "event: " << sim::to_string(e) << '\n' << std::flush;
-      events_.push_back(std::move(e));
+      std::cout << "event: " << reference::to_string(e) << '\n' << std::flush;
     }
-    no_reference_[i] = in_.no_reference_steps();
+    links_.no_reference_steps(i, in_.no_reference_steps());
     const std::int64_t span = in_.through() - through_[i];
     through_[i] = std::max(through_[i], in_.through());
     last_outside_[i] = in_.last_outside();
@@ -387,59 +381,42 @@ struct Monitor::Impl {
       }
       for (Eigen::Index c = 0; c < last_[i].gain_norm.size(); ++c)
         v[i].gain_norm = std::max(v[i].gain_norm, last_[i].gain_norm[c]);
-      if (s_.formation.uav(i).leader) v[i].leader = leaders_[i].back().second;
-      if (lost_at_[i] >= 0) v[i].state = LiveUav::State::kLost;
+      if (s_.formation.uav(i).leader) v[i].leader = links_.leader(i);
+      if (links_.lost_at(i) >= 0) v[i].state = LiveUav::State::kLost;
     }
     return v;
   }
 
   /// UAV i has left the formation by recorded step k.
-  bool absent(topology::UavIndex i, std::int64_t k) const { return lost_at_[i] >= 0 && k >= lost_at_[i]; }
-
-  /// Follower i's leader at step k (its nominal one, then its reported switches).
-  topology::UavIndex leader_at(topology::UavIndex i, std::int64_t k) const {
-    topology::UavIndex l = leaders_[i].front().second;
-    for (const auto& [step, to] : leaders_[i])
-      if (step <= k) l = to;
-    return l;
-  }
+  bool absent(topology::UavIndex i, std::int64_t k) const { return links_.absent(i, k); }
 
   /// The launcher saw UAV `id` die without a plan: what it sent is all there will be.
   void lost_notice(const std::string& id, const std::string& why) {
     const auto i = s_.formation.find(id);
-    if (!i || lost_at_[*i] >= 0) return;
+    if (!i || links_.lost_at(*i) >= 0) return;
     while (take(*i)) {
     }
-    lost_at_[*i] = through_[*i] + 1;
     ++unplanned_;
-    sim::Event e;
-    e.step = lost_at_[*i];
-    e.t = static_cast<double>(e.step) * s_.dt;
-    e.kind = "lost";
-    e.uav = id;
-    e.cause = why;
-    std::cout << "event: " << sim::to_string(e) << '\n' << std::flush;
-    events_.push_back(std::move(e));
+    const reference::Event& e = links_.lose(*i, through_[*i] + 1, why);
+    std::cout << "event: " << reference::to_string(e) << '\n' << std::flush;
   }
 
-  /// The run's events, final leaders and losses, for summary.json and the final table (as
-  /// sim::fill_links does in-process).
-  void fill_links(sim::RunInfo& info) const {
-    info.events = events_;
-    sim::sort_events(s_, info.events);
-    info.unplanned_losses = unplanned_;
-    if (!s_.faults.configured && events_.empty() && unplanned_ == 0) return;
-    const auto n = s_.formation.size();
-    info.final_leader.assign(n, "");
-    info.lost_at = lost_at_;
-    info.no_reference_steps = no_reference_;
-    for (topology::UavIndex i = 0; i < n; ++i)
-      if (s_.formation.uav(i).leader) info.final_leader[i] = s_.formation.uav(leaders_[i].back().second).id;
-  }
+  /// The samples of the recorded step being written, as the reference rule's SampleSource:
+  /// each UAV's record of that step (null once it has left), and its newest record.
+  struct RecordedSamples final : reference::SampleSource {
+    const std::vector<const core::Sample*>& step;
+    const std::vector<core::Sample>& last;
+    RecordedSamples(const std::vector<const core::Sample*>& s, const std::vector<core::Sample>& l)
+        : step(s), last(l) {}
+    const core::Sample* at(topology::UavIndex c, std::int64_t) const override { return step[c]; }
+    const core::Sample* newest(topology::UavIndex c) const override { return &last[c]; }
+    const core::Sample* last_recorded(topology::UavIndex c) const override { return &last[c]; }
+  };
 
   void follow(sim::TrajectoryWriter& writer, sim::FormationTracker& tracker, sim::RunInfo& info) {
     const auto n = s_.formation.size();
     std::vector<const core::Sample*> samples(n), refs(n, nullptr);
+    const RecordedSamples recorded(samples, last_);
     last_progress_ = Clock_t::now();
     const auto interval = view_->interval();
     auto next_print = Clock_t::now() + interval;
@@ -464,12 +441,12 @@ struct Monitor::Impl {
           samples[i] = absent(i, k) ? nullptr : &queues_[i].front();
         for (topology::UavIndex i = 0; i < n; ++i) {
           if (!s_.formation.uav(i).leader) continue;
-          const topology::UavIndex l = leader_at(i, k);
-          refs[i] = samples[l] ? samples[l] : &last_[l];  // a leader that left: its last record
+          const topology::UavIndex l = links_.leader_at(i, k);
+          refs[i] = reference::tracked_against(l, k, absent(l, k), recorded);
         }
         tracker.observe_against(k, samples, refs, &last_outside_);
         writer.write(k, samples);
-        if (web_) web_->observe(k, samples, refs, state_, events_);
+        if (web_) web_->observe(k, samples, refs, state_, links_.events());
         info.last_step = k;
         for (topology::UavIndex i = 0; i < n; ++i)
           if (samples[i]) queues_[i].pop_front();
@@ -477,7 +454,7 @@ struct Monitor::Impl {
         all = complete();
       }
       if (Clock_t::now() >= next_print) {
-        view_->show(info.last_step + 1, tracker.tracking(), live_uavs(), events_);
+        view_->show(info.last_step + 1, tracker.tracking(), live_uavs(), links_.events());
         next_print = Clock_t::now() + interval;
       }
       if (k > s_.steps) break;
@@ -535,13 +512,9 @@ struct Monitor::Impl {
   std::vector<std::int64_t> through_;       ///< per UAV: steps covered by its records so far
   std::vector<std::int64_t> last_outside_;  ///< per follower: its own tracking (UavRecords)
   Clock_t::time_point start_, last_progress_;
-  std::vector<std::int64_t> lost_at_;      ///< per UAV: the step it left at (-1: flying)
-  std::vector<std::int64_t> no_reference_;  ///< per follower: steps without a usable sample
-  /// Per follower: (step, leader) from its nominal leader on, one entry per reported switch.
-  std::vector<std::vector<std::pair<std::int64_t, topology::UavIndex>>> leaders_;
+  reference::ReportedLinks links_{s_};      ///< the links as the agents report them
   std::size_t unplanned_ = 0;               ///< UAVs lost without a plan (launcher's notices)
   std::unique_ptr<LiveView> view_;
-  std::vector<sim::Event> events_;  ///< the run's events so far
   std::unique_ptr<WebFeed> web_;    ///< --http
   std::int64_t held_ = 0;
 };

@@ -11,7 +11,8 @@
 #include <stdexcept>
 
 #include "wingman/core/ring_queue.h"
-#include "wingman/sim/links.h"
+#include "wingman/reference/links.h"
+#include "wingman/reference/reference.h"
 #include "wingman/util/process.h"
 
 namespace wingman::sim {
@@ -266,18 +267,6 @@ std::string summary_json(const scenario::Scenario& s, const RunInfo& info,
   return j.dump(2) + "\n";
 }
 
-std::string to_string(const Event& e) {
-  const std::string t = "t = " + number(e.t, 0) + " s: ";
-  const std::string why = e.cause.empty() ? "" : " (" + e.cause + ")";
-  if (e.kind == "lost") return t + e.uav + " lost" + why;
-  if (e.kind == "cut") return t + "link " + e.from + " -> " + e.uav + " cut" + why;
-  if (e.kind == "restored") return t + "link " + e.from + " -> " + e.uav + " restored" + why;
-  if (e.kind == "switch")
-    return t + e.uav + " switched from " + (e.from.empty() ? "-" : e.from) + " to " +
-           (e.to.empty() ? "none" : e.to) + why;
-  return t + e.kind + " " + e.uav + why;
-}
-
 std::string controller_name(const std::vector<scenario::UavPlan>& plans) {
   std::string name;
   for (const auto& p : plans) {
@@ -346,8 +335,7 @@ std::string final_table(const scenario::Scenario& s, const RunInfo& info,
 }
 
 namespace {
-/// The controller kind of follower i's plan (the override `wingman sim --controller` applied).
-core::ControllerKind kind_of(const scenario::UavPlan& p) { return p.config.channels.front().kind; }
+using reference::LinkModel;
 
 /// Leaders before followers for the current leaders (a topological order of the tree the links
 /// form now; the model never lets them make a cycle). Lost UAVs keep their place.
@@ -361,6 +349,51 @@ std::vector<topology::UavIndex> current_order(const scenario::Scenario& s, const
     for (auto c : kids[order[r]]) order.push_back(c);
   return order;
 }
+
+/// The in-process samples, as a reference::SampleSource: each UAV's sample of the step in
+/// progress (as it steps: `current`), its samples of the last `depth` steps (with faults) and
+/// its last recorded one. Pointers stay valid through the step.
+class InProcessSamples final : public reference::SampleSource {
+ public:
+  InProcessSamples(const std::vector<const core::Sample*>& current, std::size_t uavs,
+                   std::size_t depth)
+      : current_(current), depth_(depth), recent_(depth > 0 ? uavs : 0), last_recorded_(uavs) {}
+  void begin(std::int64_t k) { k_ = k; }
+  /// After every UAV stepped: keeps this step's samples (and the recorded ones).
+  void end(bool recorded) {
+    for (topology::UavIndex i = 0; i < current_.size(); ++i) {
+      if (!current_[i]) continue;  // it has left the formation
+      if (recorded) last_recorded_[i] = *current_[i];
+      if (recent_.empty()) continue;
+      auto& r = recent_[i];
+      if (r.size() == depth_) r.pop_front();
+      r.push_back(*current_[i]);
+    }
+  }
+  const core::Sample* at(topology::UavIndex c, std::int64_t j) const override {
+    if (j == k_) return current_[c];
+    if (recent_.empty() || recent_[c].empty()) return nullptr;
+    const auto& r = recent_[c];  // consecutive steps up to the last one c flew
+    const std::int64_t front = r.front().step;
+    if (j < front || j > r.back().step) return nullptr;
+    return &r[static_cast<std::size_t>(j - front)];
+  }
+  const core::Sample* newest(topology::UavIndex c) const override {
+    if (current_[c]) return current_[c];
+    return recent_.empty() || recent_[c].empty() ? &last_recorded_[c] : &recent_[c].back();
+  }
+  const core::Sample* last_recorded(topology::UavIndex c) const override {
+    return &last_recorded_[c];
+  }
+
+ private:
+  const std::vector<const core::Sample*>& current_;
+  std::size_t depth_;
+  std::int64_t k_ = -1;
+  std::vector<core::RingQueue<core::Sample>> recent_;
+  std::vector<core::Sample> last_recorded_;
+};
+
 }  // namespace
 
 SimResult run_inprocess(const scenario::Scenario& s, const std::vector<scenario::UavPlan>& plans,
@@ -379,22 +412,16 @@ SimResult run_inprocess(const scenario::Scenario& s, const std::vector<scenario:
   }
   LinkModel model(s);
   std::vector<Event> events;
-  // With faults: each UAV's recent samples (a delayed or held sample is one of them) and its
-  // last recorded one (what its followers are tracked against once it has left).
-  // A follower's reference changes only to a sample at most max delay + leader timeout old (a
-  // new arrival, or the newest of a live leader it switches to); it is kept while in use.
-  std::int64_t max_delay = s.faults.defaults.delay;
-  for (const auto& [l, spec] : s.faults.links) max_delay = std::max(max_delay, spec.delay);
-  const std::size_t keep = static_cast<std::size_t>(s.faults.leader_timeout + max_delay) + 2;
-  std::vector<core::Sample> in_use(n);
-  std::vector<std::pair<std::int64_t, std::int64_t>> in_use_key(n, {-1, -1});  ///< (leader, step)
-  std::vector<core::RingQueue<core::Sample>> recent(model.active() ? n : 0);
-  std::vector<core::Sample> last_recorded(n);
-  std::vector<std::optional<topology::UavIndex>> flying_on(n);  ///< leader of each controller
-  for (topology::UavIndex i = 0; i < n; ++i) flying_on[i] = s.formation.uav(i).leader;
+  // Without faults every follower flies on its leader's sample of the same step: nothing older
+  // is kept.
+  InProcessSamples source(samples, n, model.active() ? static_cast<std::size_t>(model.depth()) : 0);
+  std::vector<std::optional<reference::FollowerReference>> follower(n);
+  for (topology::UavIndex i = 0; i < n; ++i)
+    if (s.formation.uav(i).leader) follower[i].emplace(model, i, plans[i].config);
   std::vector<topology::UavIndex> order = s.formation.topological_order();
   for (std::int64_t k = 0; k <= s.steps; ++k) {
     model.advance(k);
+    source.begin(k);
     const auto ev = model.take_events();
     events.insert(events.end(), ev.begin(), ev.end());
     if (!ev.empty()) order = current_order(s, model);
@@ -403,63 +430,29 @@ SimResult run_inprocess(const scenario::Scenario& s, const std::vector<scenario:
         samples[i] = nullptr;
         continue;
       }
-      const auto leader = model.leader(i);
-      if (!leader) {
+      if (!follower[i]) {
         samples[i] = &uavs[i].step(k, nullptr);
         continue;
       }
-      if (leader != flying_on[i]) {
-        uavs[i].reparent(scenario::plan_uav_against(s, i, *leader, kind_of(plans[i])).config);
-        flying_on[i] = leader;
-      }
-      const core::Sample* ref = nullptr;
-      if (const auto j = model.sample_step(i)) {
-        const std::pair<std::int64_t, std::int64_t> key{static_cast<std::int64_t>(*leader), *j};
-        if (*j == k) {
-          ref = samples[*leader];
-        } else if (in_use_key[i] == key) {
-          ref = &in_use[i];
-        } else {
-          const auto& r = recent[*leader];
-          const auto back = static_cast<std::size_t>(k - *j);
-          if (back > r.size())
-            throw std::logic_error("internal: sample " + std::to_string(*j) + " of " +
-                                   s.formation.uav(*leader).id + " is no longer held");
-          in_use[i] = r[r.size() - back];
-          in_use_key[i] = key;
-          ref = &in_use[i];
-        }
-      }
-      samples[i] = &uavs[i].step(k, ref, model.fresh(i));
-    }
-    for (topology::UavIndex i = 0; i < n; ++i) {
-      const auto l = model.leader(i);
-      refs[i] = !l ? nullptr : samples[*l] ? samples[*l] : &last_recorded[*l];
+      if (const auto plan = follower[i]->reparent()) uavs[i].reparent(*plan);
+      const auto in = follower[i]->input(k, source);
+      refs[i] = in.track;
+      samples[i] = &uavs[i].step(k, in.law, in.adapt);
     }
     tracker.observe_against(k, samples, refs, nullptr);
-    if (s.recorded(k)) {
-      if (writer) writer->write(k, samples);
-      for (topology::UavIndex i = 0; i < n; ++i)
-        if (samples[i]) last_recorded[i] = *samples[i];
-    }
-    if (!recent.empty())
-      for (topology::UavIndex i = 0; i < n; ++i) {
-        if (!samples[i]) continue;
-        auto& r = recent[i];
-        if (r.size() == keep) r.pop_front();
-        r.push_back(*samples[i]);
-      }
+    if (s.recorded(k) && writer) writer->write(k, samples);
+    source.end(s.recorded(k));
   }
   SimResult r;
   r.info.controller = controller_name(plans);
   r.info.mode = "inprocess";
   r.info.steps = s.steps;
   r.info.last_step = s.steps;
-  fill_links(s, model, events, r.info);
+  fill_links(reference::outcome(s, model, events), r.info);
   r.tracking = tracker.tracking();
   r.converged = tracker.all_converged();
   for (topology::UavIndex i = 0; i < n; ++i)
-    r.final_samples.push_back(samples[i] ? *samples[i] : last_recorded[i]);
+    r.final_samples.push_back(samples[i] ? *samples[i] : *source.last_recorded(i));
   r.info.wall_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (writer) {
@@ -470,20 +463,11 @@ SimResult run_inprocess(const scenario::Scenario& s, const std::vector<scenario:
   return r;
 }
 
-void fill_links(const scenario::Scenario& s, const LinkModel& m, std::vector<Event> events,
-                RunInfo& info) {
-  sort_events(s, events);
-  info.events = std::move(events);
-  if (!m.active()) return;
-  const auto n = s.formation.size();
-  info.final_leader.assign(n, "");
-  info.lost_at.assign(n, -1);
-  info.no_reference_steps.assign(n, 0);
-  for (topology::UavIndex i = 0; i < n; ++i) {
-    if (const auto l = m.leader(i)) info.final_leader[i] = s.formation.uav(*l).id;
-    info.lost_at[i] = m.lost_at(i);
-    info.no_reference_steps[i] = m.no_reference_steps(i);
-  }
+void fill_links(const reference::Outcome& links, RunInfo& info) {
+  info.events = links.events;
+  info.final_leader = links.final_leader;
+  info.lost_at = links.lost_at;
+  info.no_reference_steps = links.no_reference_steps;
 }
 
 }  // namespace wingman::sim

@@ -71,7 +71,7 @@ const eprosima::fastrtps::Duration_t kHeartbeat{0, 20000000};  // 20 ms
 /// acknowledge (a third of a leaf's CPU in a 200-UAV lockstep run, BENCHMARKS.md).
 const eprosima::fastrtps::Duration_t kStreamHeartbeat{0, 100000000};  // 100 ms
 // Samples, realtime: BEST_EFFORT + KEEP_LAST: a follower plays its leader's samples back
-// through its jitter buffer (sim/links.h), so a lost message leaves the one before it in use; no
+// through its jitter buffer (reference.h), so a lost message leaves the one before it in use; no
 // acknowledgments or heartbeats (half the messages of RELIABLE, which matters at 100 agents
 // x 100 Hz), and a writer never blocks. Records, realtime: RELIABLE + KEEP_LAST (they are the
 // trajectory; the monitor holds the last sample over a gap if it ever falls that far behind,

@@ -1,16 +1,17 @@
 // wingman/agents/leader_input.h: the one place of an agent that owns "my leader's samples".
 //
-// A follower subscribes to every UAV it may ever take samples from (sim::LinkModel::candidates:
-// its nominal leader, its backups, the targets of its scheduled switches, a grandparent) and
-// keeps each one's recent samples. A standby source (realtime: the grandparent a follower of a
-// formation without faults configured falls back on if its leader dies) is subscribed to only
-// when it may be needed: its stream costs every period (BENCHMARKS.md, "Standby
-// grandparents"). Which of them it flies on, and which step's sample, is the link model's
-// decision (the same rule `wingman sim` applies); this class only holds the data:
-// in lockstep every step of every source in order (taking no more than it needs, reporting
-// credits to each source on its own topic wingman/consumed/<source>/<me>), in realtime whatever
-// arrives (reported to the model as arrivals). Every message is checked at the boundary
-// (boundary.h) before any value is used: a bad one is dropped and counted, never an error.
+// A follower subscribes to every UAV it may ever take samples from
+// (reference::LinkModel::candidates: its nominal leader, its backups, the targets of its
+// scheduled switches, a grandparent) and keeps each one's recent samples. A standby source
+// (realtime: the grandparent a follower of a formation without faults configured falls back on
+// if its leader dies) is subscribed to only when it may be needed: its stream costs every
+// period (BENCHMARKS.md, "Standby grandparents"). Which of them it flies on, and which step's
+// sample, is the reference rule's decision (reference/reference.h, the same in `wingman sim`);
+// this class only holds the data, as the rule's SampleSource: in lockstep every step of every
+// source in order (taking no more than it needs, reporting credits to each source on its own
+// topic wingman/consumed/<source>/<me>), in realtime whatever arrives (reported to the model as
+// arrivals). Every message is checked at the boundary (boundary.h) before any value is used: a
+// bad one is dropped and counted, never an error.
 #pragma once
 
 #include <array>
@@ -28,7 +29,8 @@
 #include "wingman/transport/credits.h"
 #include "wingman/transport/notifier.h"
 #include "wingman/transport/participant.h"
-#include "wingman/sim/links.h"
+#include "wingman/reference/links.h"
+#include "wingman/reference/reference.h"
 
 namespace wingman::agents {
 
@@ -66,7 +68,7 @@ using transport::Dds;
 using transport::Notifier;
 namespace dds = eprosima::fastdds::dds;
 
-class LeaderInput {
+class LeaderInput final : public reference::SampleSource {
  public:
   /// Subscribes to each of `sources` (and, in lockstep, opens their credit topics), except those
   /// also in `standby` (realtime only): poll_realtime subscribes to them once this UAV's
@@ -78,7 +80,7 @@ class LeaderInput {
               const std::vector<topology::UavIndex>& sources,
               const std::vector<topology::UavIndex>& standby, Notifier& notifier,
               std::function<void()> check_stop, Boundary& boundary);
-  ~LeaderInput();
+  ~LeaderInput() override;
   LeaderInput(const LeaderInput&) = delete;
   LeaderInput& operator=(const LeaderInput&) = delete;
 
@@ -99,16 +101,16 @@ class LeaderInput {
   /// the sample it flies on is older than the leader timeout (a silent leader: the model looks
   /// for a grandparent then; not on a merely stale one, which an overloaded machine makes
   /// common: subscribing then adds load where there is too much).
-  void poll_realtime(sim::LinkModel& model, std::int64_t own);
+  void poll_realtime(reference::LinkModel& model, std::int64_t own);
 
   /// The sample of step j of source c, or null when it is not held. In lockstep it is decoded
   /// from the message that holds it into one of two scratch samples: the pointer stays valid
   /// until the second call of at or newest after this one (copy what must live longer).
-  const core::Sample* at(topology::UavIndex c, std::int64_t j) const;
+  const core::Sample* at(topology::UavIndex c, std::int64_t j) const override;
   /// Source c's newest sample taken (null: none; valid as at's), and its newest recorded one
   /// (what a follower is tracked against once c has left).
-  const core::Sample* newest(topology::UavIndex c) const;
-  const core::Sample* last_recorded(topology::UavIndex c) const;
+  const core::Sample* newest(topology::UavIndex c) const override;
+  const core::Sample* last_recorded(topology::UavIndex c) const override;
   /// Forgets samples of steps before `from` (the last recorded one of each source stays).
   void trim(std::int64_t from);
   /// Realtime: room for `steps` decoded samples in each subscribed source's queue now (648
@@ -135,7 +137,7 @@ class LeaderInput {
   bool take(Source& src);
   /// Lockstep: step j of `src` decoded into a scratch sample (null when not held).
   const core::Sample* decoded(const Source& src, std::int64_t j) const;
-  bool take_any(Source& src, sim::LinkModel* model);
+  bool take_any(Source& src, reference::LinkModel* model);
   /// The standby sources are subscribed to from now on (once).
   void subscribe_standby(const std::string& why);
 

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "wingman/core/uav.h"
+#include "wingman/reference/reference.h"
 #include "wingman/scenario/scenario.h"
 
 namespace wingman::sim {
@@ -104,19 +105,9 @@ class TrajectoryWriter {
   std::string t_text_;
 };
 
-/// Something that happened to the formation during a run (summary.json "events", the live view,
-/// the error figure). Kinds: "lost" (a UAV left the formation: `uav`), "cut" / "restored" (the
-/// link from -> uav), "switch" (uav re-parented from -> to: a scheduled switch or a failover).
-struct Event {
-  std::int64_t step = 0;  ///< the step at which it took effect
-  double t = 0;           ///< step * dt [s]
-  std::string kind;
-  std::string uav;
-  std::string from, to;   ///< empty when not applicable
-  std::string cause;      ///< why, for a switch: "scheduled", "lost", "cut", "silent", ...
-};
-/// "t = 20 s: slot switched from tail to left1 (lost)" and the like.
-std::string to_string(const Event& e);
+/// The records' events are the reference rule's (wingman/reference/event.h).
+using reference::Event;
+using reference::to_string;
 
 struct RunInfo {
   std::string controller;  ///< "mrac", "fixed" or "mixed"
@@ -126,7 +117,7 @@ struct RunInfo {
   std::string error;            ///< non-empty: the run failed (summary "status": "failed")
   std::int64_t last_step = -1;  ///< last step every UAV completed (-1: none); = steps when done
   std::int64_t held_steps = 0;  ///< realtime: steps the monitor filled by holding a sample
-  std::vector<Event> events;     ///< in sort_events order
+  std::vector<Event> events;     ///< in reference::sort_events order
   /// Per UAV (formation index): the leader it ended on (empty: the lead). Empty vector: every
   /// follower ended on its nominal leader.
   std::vector<std::string> final_leader;
@@ -136,6 +127,10 @@ struct RunInfo {
   std::vector<std::int64_t> no_reference_steps;
   std::size_t unplanned_losses = 0;  ///< UAVs lost without a plan (killed), absorbed by failover
 };
+
+/// Puts a run's link outcome (reference::outcome, or the monitor's reference::ReportedLinks)
+/// into `info`: its events, final leaders, losses and no-reference counts.
+void fill_links(const reference::Outcome& links, RunInfo& info);
 
 /// The paper's display unit for an SI unit and the factor from SI (rad -> deg, rad/s -> deg/s;
 /// others unchanged).

@@ -1,8 +1,8 @@
-#include "wingman/sim/links.h"
+#include "wingman/reference/links.h"
 
 #include <algorithm>
 
-namespace wingman::sim {
+namespace wingman::reference {
 
 namespace {
 std::uint64_t splitmix(std::uint64_t x) {
@@ -15,12 +15,6 @@ std::uint64_t fnv1a(const std::string& s, std::uint64_t h = 0xcbf29ce484222325ul
   for (char c : s) h = (h ^ static_cast<unsigned char>(c)) * 0x100000001b3ull;
   return h;
 }
-int kind_rank(const std::string& k) {
-  if (k == "lost") return 0;
-  if (k == "cut") return 1;
-  if (k == "restored") return 2;
-  return 3;
-}
 }  // namespace
 
 bool dropped(std::uint64_t seed, const std::string& from, const std::string& to, std::int64_t k,
@@ -29,21 +23,6 @@ bool dropped(std::uint64_t seed, const std::string& from, const std::string& to,
   const std::uint64_t h =
       splitmix(splitmix(seed ^ fnv1a(to, fnv1a(from + "->"))) ^ static_cast<std::uint64_t>(k));
   return static_cast<double>(h >> 11) * 0x1.0p-53 < loss;
-}
-
-void sort_events(const scenario::Scenario& s, std::vector<Event>& events) {
-  std::vector<std::size_t> rank(s.formation.size());
-  const auto& order = s.formation.topological_order();
-  for (std::size_t r = 0; r < order.size(); ++r) rank[order[r]] = r;
-  auto uav_rank = [&](const Event& e) {
-    const auto i = s.formation.find(e.uav);
-    return i ? rank[*i] : order.size();
-  };
-  std::stable_sort(events.begin(), events.end(), [&](const Event& a, const Event& b) {
-    if (a.step != b.step) return a.step < b.step;
-    if (kind_rank(a.kind) != kind_rank(b.kind)) return kind_rank(a.kind) < kind_rank(b.kind);
-    return uav_rank(a) < uav_rank(b);
-  });
 }
 
 LinkModel::LinkModel(const scenario::Scenario& s) : LinkModel(s, Mode()) {}
@@ -69,6 +48,13 @@ LinkModel::LinkModel(const scenario::Scenario& s, Mode mode)
       links_[i].push_back(std::move(l));
     }
   }
+}
+
+std::int64_t LinkModel::depth() const {
+  std::int64_t d = s_.faults.defaults.delay;
+  for (const auto& [l, spec] : s_.faults.links) d = std::max(d, spec.delay);
+  if (mode_.observed) d = std::max(d, mode_.playout);
+  return s_.faults.leader_timeout + d + 2;
 }
 
 LinkModel::Link* LinkModel::link(topology::UavIndex i, topology::UavIndex c) {
@@ -360,4 +346,4 @@ void LinkModel::update_links(topology::UavIndex i, std::int64_t k) {
   }
 }
 
-}  // namespace wingman::sim
+}  // namespace wingman::reference

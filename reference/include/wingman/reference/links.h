@@ -1,35 +1,12 @@
-// wingman/sim/links.h: the formation's links over time, the one rule every mode applies.
+// wingman/reference/links.h: the formation's links over time: which sample of which leader
+// each follower may use at each step, and who its leader is (reference.h states the rule).
 //
 // For every follower and every UAV it may take samples from (scenario::leader_candidates), the
-// model knows the newest *usable* sample: the sample of step j on the link c -> i is usable from
-// step j + delay(c, i) on, unless the link is cut at step j or the seeded loss drops it
-// (`dropped`). A follower then flies, at step k:
-//   - on the newest usable sample of its current leader (zero-order hold: a lost or late sample
-//     leaves the previous one in use), adapting while its age k - j is at most stale_after;
-//   - on that sample with adaptation frozen (core::UavSim::step with adapt false: the loop stays
-//     closed, no error is learnt from stale data) while it is older than that;
-//   - with no reference (it holds its input, zero at first) before its first sample arrives;
-//   - its leader is lost once the newest is older than leader_timeout (or the launcher reports it
-//     dead): it switches to the first live UAV of its priority list (its designated leader, the
-//     nominal one, its backups in file order) that does not follow it; without one, the
-//     scenario's no_leader policy applies (grandparent, hold, end). A leader of higher priority
-//     that becomes live again (a restored link) takes over again.
-// Realtime (observed mode) with a playout delay P0 > 0 (a jitter buffer): samples arrive in
-// bursts, one message per publish period and late by a varying amount, so "the newest usable"
-// would be a staircase whose steps vary, and a cascade of MRAC followers amplifies that from
-// level to level (measured: a 100-UAV tree blew up within 0.3 s while every sample it flew on
-// was fresh). Instead each link plays its leader's trajectory back delayed by P steps: the
-// sample of step k - P (the newest held at or before it). P starts at P0; a sample that is not
-// there yet when needed raises P to what it takes (the reference halts on the newest, once,
-// instead of at every late burst), and P comes back towards P0 by one step in ten while
-// samples are ahead (the reference runs 10 % fast). A hole (samples arrive in order, so what is
-// missing before a later arrival never comes: a lost message, a cut link restored) is held
-// through when short; after a long one P drops back so that the first sample after the hole is
-// flown within P0 of its arrival. Liveness (leader_timeout) and freshness
-// (stale_after) are judged on the newest arrival, not on the delayed sample.
-// Scheduled events (lost, cut, restore, switch) take effect at their step. Everything here is a
-// function of the scenario (and of reported losses), so `wingman sim` and every agent of
-// `wingman run` lockstep compute the same choices; in realtime, arrivals are reported instead.
+// model knows the newest *usable* sample, applies the scheduled events at their step, judges
+// freshness and liveness, and makes the failover choices. Everything here is a function of the
+// scenario (and of reported losses), so `wingman sim` and every agent of `wingman run` lockstep
+// compute the same choices; in realtime, arrivals are reported instead. FollowerReference
+// (reference.h) turns these choices into the sample a follower's law runs on.
 #pragma once
 
 #include <cstdint>
@@ -39,9 +16,9 @@
 #include <vector>
 
 #include "wingman/scenario/scenario.h"
-#include "wingman/sim/sim.h"
+#include "wingman/reference/event.h"
 
-namespace wingman::sim {
+namespace wingman::reference {
 
 /// Whether the seeded loss drops the sample of step k on the link from -> to (a counter-based
 /// draw: the same on every machine and in every process, independent of who asks when).
@@ -60,8 +37,9 @@ class LinkModel {
     /// Whether a follower may fall back on its nominal grandparent even in a formation without
     /// faults configured (so that it subscribes to it): realtime, where agents can die.
     bool grandparent_always = false;
-    /// Observed only: the playout delay P0 [steps] of the jitter buffer described above; 0:
-    /// fly on the newest usable sample as soon as it arrives (the scheduled rule).
+    /// Observed only: the playout delay P0 [steps] of the jitter buffer (reference.h,
+    /// "Realtime"); 0: fly on the newest usable sample as soon as it arrives (the scheduled
+    /// rule).
     std::int64_t playout = 0;
   };
   LinkModel(const scenario::Scenario& s, Mode mode);
@@ -102,8 +80,18 @@ class LinkModel {
   const std::vector<topology::UavIndex>& candidates(topology::UavIndex i) const { return cand_[i]; }
   /// Steps at which follower i had no fresh sample (stale, or none yet), so far.
   std::int64_t no_reference_steps(topology::UavIndex i) const { return stale_[i]; }
-  /// Whether anything can ever change (faults configured, or a loss reported).
+  /// Whether anything can ever change (faults configured, observed, or a loss reported).
   bool active() const { return active_; }
+  /// The follower whose choices an observed model makes (empty: scheduled, every follower).
+  const std::optional<topology::UavIndex>& observed() const { return mode_.observed; }
+  /// How many steps back the samples of a follower's sources must be kept: a follower's sample
+  /// changes only to one at most leader_timeout + D steps old (a new arrival, or the newest of
+  /// a live leader it switches to), D the largest delay of any link (observed with a playout:
+  /// at least the playout P0), plus the step in progress and the one before it:
+  /// leader_timeout + D + 2 [steps]. A sample in use may be older (a zero-order hold on a
+  /// silent leader): FollowerReference keeps a copy of it.
+  std::int64_t depth() const;
+  const scenario::Scenario& scenario() const { return s_; }
 
  private:
   struct Link {
@@ -141,13 +129,4 @@ class LinkModel {
   std::vector<Event> events_;
 };
 
-/// Canonical order of a run's events: by step, then kind (lost, cut, restored, switch), then
-/// the UAV's place in the topological order. Both the simulator and the monitor sort with it.
-void sort_events(const scenario::Scenario& s, std::vector<Event>& events);
-
-/// Puts the run's events (sorted), the final leaders, losses and no-reference counts of the
-/// model into `info` (what summary.json and the final table show).
-void fill_links(const scenario::Scenario& s, const LinkModel& m, std::vector<Event> events,
-                RunInfo& info);
-
-}  // namespace wingman::sim
+}  // namespace wingman::reference

@@ -1,0 +1,137 @@
+#include "wingman/reference/reference.h"
+
+#include <stdexcept>
+
+namespace wingman::reference {
+
+const core::Sample* tracked_against(topology::UavIndex l, std::int64_t k, bool gone,
+                                    const SampleSource& src) {
+  return gone ? src.last_recorded(l) : src.at(l, k);
+}
+
+namespace {
+core::ControllerKind follower_kind(const scenario::Scenario& s, topology::UavIndex i,
+                                   const core::UavConfig& plan) {
+  if (!s.formation.uav(i).leader)
+    throw std::invalid_argument("FollowerReference: " + s.formation.uav(i).id + " is the lead");
+  if (plan.channels.empty())
+    throw std::invalid_argument("FollowerReference: the plan of " + s.formation.uav(i).id +
+                                " has no channels");
+  return plan.channels.front().kind;
+}
+}  // namespace
+
+FollowerReference::FollowerReference(const LinkModel& m, topology::UavIndex i,
+                                     const core::UavConfig& plan)
+    : m_(m),
+      i_(i),
+      kind_(follower_kind(m.scenario(), i, plan)),
+      planned_for_(*m.scenario().formation.uav(i).leader) {}
+
+std::optional<core::UavConfig> FollowerReference::reparent() {
+  const auto l = m_.leader(i_);
+  if (!l || *l == planned_for_) return std::nullopt;
+  core::UavConfig plan = scenario::plan_uav_against(m_.scenario(), i_, *l, kind_).config;
+  planned_for_ = *l;
+  return plan;
+}
+
+FollowerReference::Input FollowerReference::input(std::int64_t k, const SampleSource& src) {
+  const topology::UavIndex l = *m_.leader(i_);
+  const bool scheduled = !m_.observed();
+  Input in;
+  if (const auto j = m_.sample_step(i_)) {
+    const std::pair<topology::UavIndex, std::int64_t> key{l, *j};
+    if (*j == k) {
+      in.law = src.at(l, k);  // this step's: it lives through the step
+    } else if (in_use_key_ == key) {
+      in.law = &in_use_;
+    } else if (const core::Sample* x = src.at(l, *j)) {
+      in_use_ = *x;
+      in_use_key_ = key;
+      in.law = &in_use_;
+    }
+    if (!in.law && scheduled)
+      throw std::logic_error("internal: sample " + std::to_string(*j) + " of " +
+                             m_.scenario().formation.uav(l).id + " is no longer held");
+  }
+  in.adapt = m_.fresh(i_);
+  if (m_.lost(l) || scheduled)
+    in.track = tracked_against(l, k, m_.lost(l), src);
+  else
+    in.track = in.law ? in.law : src.newest(l);
+  return in;
+}
+
+Outcome outcome(const scenario::Scenario& s, const LinkModel& m, std::vector<Event> events) {
+  Outcome o;
+  sort_events(s, events);
+  o.events = std::move(events);
+  if (!m.active()) return o;
+  const auto n = s.formation.size();
+  o.final_leader.assign(n, "");
+  o.lost_at.assign(n, -1);
+  o.no_reference_steps.assign(n, 0);
+  for (topology::UavIndex i = 0; i < n; ++i) {
+    if (const auto l = m.leader(i)) o.final_leader[i] = s.formation.uav(*l).id;
+    o.lost_at[i] = m.lost_at(i);
+    o.no_reference_steps[i] = m.no_reference_steps(i);
+  }
+  return o;
+}
+
+ReportedLinks::ReportedLinks(const scenario::Scenario& s)
+    : s_(s),
+      lost_at_(s.formation.size(), -1),
+      no_reference_(s.formation.size(), 0),
+      leaders_(s.formation.size()) {
+  for (topology::UavIndex i = 0; i < s.formation.size(); ++i)
+    if (const auto l = s.formation.uav(i).leader) leaders_[i].push_back({0, *l});
+}
+
+void ReportedLinks::report(topology::UavIndex i, const Event& e) {
+  if (e.kind == "switch") {
+    const auto to = s_.formation.find(e.to);
+    if (!to)
+      throw std::invalid_argument("UAV " + s_.formation.uav(i).id +
+                                  " reported a switch to an unknown UAV '" + e.to + "'");
+    leaders_[i].push_back({e.step, *to});
+  }
+  if (e.kind == "lost") lost_at_[i] = e.step;
+  events_.push_back(e);
+}
+
+const Event& ReportedLinks::lose(topology::UavIndex i, std::int64_t step, const std::string& cause) {
+  lost_at_[i] = step;
+  Event e;
+  e.step = step;
+  e.t = static_cast<double>(step) * s_.dt;
+  e.kind = "lost";
+  e.uav = s_.formation.uav(i).id;
+  e.cause = cause;
+  events_.push_back(std::move(e));
+  return events_.back();
+}
+
+topology::UavIndex ReportedLinks::leader_at(topology::UavIndex i, std::int64_t k) const {
+  topology::UavIndex l = leaders_[i].front().second;
+  for (const auto& [step, to] : leaders_[i])
+    if (step <= k) l = to;
+  return l;
+}
+
+Outcome ReportedLinks::outcome() const {
+  Outcome o;
+  o.events = events_;
+  sort_events(s_, o.events);
+  if (!s_.faults.configured && events_.empty()) return o;
+  const auto n = s_.formation.size();
+  o.final_leader.assign(n, "");
+  o.lost_at = lost_at_;
+  o.no_reference_steps = no_reference_;
+  for (topology::UavIndex i = 0; i < n; ++i)
+    if (s_.formation.uav(i).leader) o.final_leader[i] = s_.formation.uav(leader(i)).id;
+  return o;
+}
+
+}  // namespace wingman::reference
