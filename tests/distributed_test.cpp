@@ -536,6 +536,76 @@ TEST(Faults, ShippedFaultScenariosAreByteIdenticalToSim) {
   }
 }
 
+namespace {
+/// scenarios/NAME.yaml with its topology path made absolute and each of `edits` (text, with)
+/// applied once, written to dir/NAME_edited.yaml.
+fs::path edited_scenario(const fs::path& dir, const std::string& name,
+                         const std::vector<std::pair<std::string, std::string>>& edits) {
+  std::string text = read(kSource / ("scenarios/" + name + ".yaml"));
+  const std::string from = "topology: ../topology/";
+  text.replace(text.find(from), from.size(), "topology: " + (kSource / "topology").string() + "/");
+  for (const auto& [what, with] : edits) {
+    const auto at = text.find(what);
+    EXPECT_NE(at, std::string::npos) << "scenarios/" << name << ".yaml has no '" << what << "'";
+    if (at != std::string::npos) text.replace(at, what.size(), with);
+  }
+  const fs::path scenario = dir / (name + "_edited.yaml");
+  std::ofstream(scenario) << text;
+  return scenario;
+}
+
+/// Runs `scenario` in lockstep (domain 86) and in process; expects both to end with
+/// `exit_code` and to write the same trajectory.csv and summary.json (but for wall time, mode).
+void expect_run_is_sim(const fs::path& scenario, const fs::path& dir, const std::string& id,
+                       int exit_code) {
+  ProcessResult r = run_wingman({"run", scenario.string(), "--out", (dir / "run").string(),
+                                 "--domain", "86", "--run", run_id(id)},
+                                std::chrono::seconds(300));
+  EXPECT_EQ(r.exit_code, exit_code) << r.out << r.err;
+  ProcessResult sim = run_wingman({"sim", scenario.string(), "--out", (dir / "sim").string()},
+                                  std::chrono::seconds(120));
+  EXPECT_EQ(sim.exit_code, exit_code) << sim.err;
+  EXPECT_TRUE(read(dir / "run/trajectory.csv") == read(dir / "sim/trajectory.csv"))
+      << "trajectories differ";
+  EXPECT_EQ(comparable_summary(read(dir / "run/summary.json")),
+            comparable_summary(read(dir / "sim/summary.json")));
+  EXPECT_TRUE(processes_with({"--run", run_id(id)}).empty());
+}
+}  // namespace
+
+// Re-parenting plans the follower's controller again with its own kind, in process and in each
+// agent alike: a scheduled switch there and back (v7_switch) and a failover onto a backup
+// (backup9_lost) with the fixed controller (the shipped files use the adaptive one) fly the
+// same run in one process and across processes (lockstep). Exit code 1: the fixed law does not
+// bring every follower within tolerance.
+TEST(Faults, SwitchAndFailoverWithTheFixedControllerAreByteIdenticalToSim) {
+  for (const char* name : {"v7_switch", "backup9_lost"}) {
+    SCOPED_TRACE(name);
+    const fs::path dir = temp_dir(std::string("fixed_") + name);
+    const fs::path scenario = edited_scenario(dir, name, {{"controller: mrac", "controller: fixed"}});
+    expect_run_is_sim(scenario, dir, std::string("fixed-") + name, 1);
+    const std::string js = read(dir / "run/summary.json");
+    EXPECT_NE(js.find("\"controller\": \"fixed\""), std::string::npos) << js;
+    EXPECT_NE(js.find("\"kind\": \"switch\""), std::string::npos) << js;
+    remove_if_passed(dir);
+  }
+}
+
+// A follower that holds on (no_leader: hold) to a leader lost as planned behind a 50 ms link:
+// the samples its leader sent before it left still arrive over the delay, and the follower
+// flies on each of them and then holds the last one, in one process as across processes.
+TEST(Faults, HoldingOnALeaderLostBehindADelayedLinkIsByteIdenticalToSim) {
+  const fs::path dir = temp_dir("hold_delay");
+  const fs::path scenario = edited_scenario(
+      dir, "chain5_delay",
+      {{"duration: 90 s", "duration: 30 s"},
+       {"  delay: 50 ms\n", "  delay: 50 ms\n  no_leader: hold\nevents:\n  - {at: 20 s, lost: uav2}\n"}});
+  expect_run_is_sim(scenario, dir, "hold-delay", 1);  // uav3 never converges on a frozen sample
+  const std::string js = read(dir / "run/summary.json");
+  EXPECT_NE(js.find("\"lost_at\": 20"), std::string::npos) << js;
+  remove_if_passed(dir);
+}
+
 // A scheduled loss really ends that UAV's agent process, with exit code 0 (it left as planned).
 TEST(Faults, ScheduledLossEndsTheAgentProcess) {
   const fs::path dir = temp_dir("planned");

@@ -18,6 +18,7 @@ using wingman::testing::remove_if_passed;
 #include "wingman/core/linalg.h"
 #include "wingman/scenario/scenario.h"
 #include "wingman/reference/links.h"
+#include "wingman/reference/reference.h"
 #include "wingman/sim/sim.h"
 
 namespace fs = std::filesystem;
@@ -580,5 +581,105 @@ TEST(Faults, NoLiveBackupAppliesTheScenariosPolicy) {
     // a's followers end; theirs in turn fall back on... nothing above a1 is live: they end too.
     EXPECT_GE(r.info.lost_at.at(*s.formation.find("a11")), 5000);
     EXPECT_EQ(r.info.lost_at.at(*s.formation.find("b1")), -1);
+  }
+}
+
+namespace {
+/// scenarios/NAME.yaml with its topology path made absolute and each of `edits` (text, with)
+/// applied once, loaded from a temporary file.
+scenario::Scenario edited(const std::string& name,
+                          const std::vector<std::pair<std::string, std::string>>& edits) {
+  std::string text = read(kSource / ("scenarios/" + name + ".yaml"));
+  const std::string from = "topology: ../topology/";
+  text.replace(text.find(from), from.size(), "topology: " + (kSource / "topology").string() + "/");
+  for (const auto& [what, with] : edits) {
+    const auto at = text.find(what);
+    EXPECT_NE(at, std::string::npos) << name << ".yaml has no '" << what << "'";
+    if (at != std::string::npos) text.replace(at, what.size(), with);
+  }
+  const fs::path p = fs::temp_directory_path() / ("wingman-" + name + "-" + std::to_string(::getpid()) + ".yaml");
+  std::ofstream(p) << text;
+  auto s = scenario::load_scenario(p.string());
+  fs::remove(p);
+  return s;
+}
+}  // namespace
+
+// The reference rule by hand on the 50 ms chain when uav2 is lost at 5 s and its follower holds
+// on (no_leader: hold): uav3 flies on uav2's sample of step min(k - 50, L - 1), the ones sent
+// before the loss still arriving over the delay, adapting while that sample is at most
+// stale_after old; uav4 follows uav3 as before.
+TEST(Faults, AFollowerHoldingOnALostLeaderFliesOnEverySampleSentBeforeTheLoss) {
+  const auto s = edited("chain5_delay", {{"duration: 90 s", "duration: 7 s"},
+                                         {"  delay: 50 ms\n", "  delay: 50 ms\n  no_leader: hold\n"
+                                                              "events:\n  - {at: 5 s, lost: uav2}\n"}});
+  const auto plans = scenario::plan_formation(s);
+  const auto r = sim::run_inprocess(s, plans, "");
+  const std::int64_t d = 50, L = 5000;
+  std::vector<topology::UavIndex> chain{s.formation.lead()};
+  for (const char* id : {"uav1", "uav2", "uav3", "uav4"}) chain.push_back(*s.formation.find(id));
+  std::vector<core::UavSim> uav;
+  for (auto i : chain) uav.emplace_back(plans[i].config);
+  std::vector<std::vector<core::Sample>> flown(chain.size());
+  std::int64_t no_reference = 0;
+  for (std::int64_t k = 0; k <= s.steps; ++k) {
+    flown[0].push_back(uav[0].step(k, nullptr));
+    for (std::size_t c = 1; c < chain.size(); ++c) {
+      if (c == 2 && k >= L) continue;  // uav2 has left
+      std::int64_t j = k - d;
+      if (c == 3) j = std::min(j, L - 1);
+      const bool fresh = j >= 0 && k - j <= s.faults.stale_after;
+      if (c == 3) no_reference += !fresh;
+      flown[c].push_back(uav[c].step(k, j >= 0 ? &flown[c - 1][static_cast<std::size_t>(j)] : nullptr, fresh));
+    }
+  }
+  EXPECT_EQ(r.info.lost_at.at(chain[2]), L);
+  EXPECT_EQ(r.info.final_leader.at(chain[3]), "uav2");
+  EXPECT_EQ(r.info.no_reference_steps.at(chain[3]), no_reference);
+  for (const std::size_t c : {std::size_t{3}, std::size_t{4}}) {
+    SCOPED_TRACE(s.formation.uav(chain[c]).id);
+    EXPECT_TRUE(r.final_samples[chain[c]].x == flown[c].back().x);
+    EXPECT_TRUE(r.final_samples[chain[c]].u == flown[c].back().u);
+  }
+}
+
+// Re-parenting keeps the follower's controller kind: the rule plans the controller against the
+// new leader with the kind of the plan the follower was built with (`wingman sim --controller
+// fixed` over the scenario's adaptive law included), once, and core takes that plan; a plan of
+// another kind core refuses outright (a mismatch could not fly on silently). The override and
+// a scenario that names the fixed law fly the same run through the switches.
+TEST(Faults, ReparentingKeepsTheFollowersControllerKind) {
+  const auto s = edited("v7_switch", {});
+  const auto left3 = *s.formation.find("left3"), right2 = *s.formation.find("right2");
+  for (const auto kind : {core::ControllerKind::kFixed, core::ControllerKind::kMrac}) {
+    SCOPED_TRACE(scenario::to_string(kind));
+    const auto plans = scenario::plan_formation(s, kind);
+    reference::LinkModel m(s);
+    reference::FollowerReference f(m, left3, plans[left3].config);
+    core::UavSim uav(plans[left3].config);
+    std::optional<core::UavConfig> plan;
+    std::int64_t at = -1;
+    for (std::int64_t k = 0; k <= s.steps && !plan; ++k) {
+      m.advance(k);
+      if ((plan = f.reparent())) at = k;
+    }
+    ASSERT_TRUE(plan.has_value());
+    EXPECT_EQ(at, 30000);  // the scheduled switch at 30 s
+    EXPECT_EQ(f.planned_for(), right2);
+    for (const auto& ch : plan->channels) EXPECT_EQ(ch.kind, kind);
+    EXPECT_NO_THROW(uav.reparent(*plan));
+    EXPECT_FALSE(f.reparent().has_value());  // once
+  }
+  core::UavSim fixed(scenario::plan_formation(s, core::ControllerKind::kFixed)[left3].config);
+  EXPECT_THROW(fixed.reparent(scenario::plan_uav_against(s, left3, right2).config), std::invalid_argument);
+  const auto s_fixed = edited("v7_switch", {{"controller: mrac", "controller: fixed"}});
+  const auto a = sim::run_inprocess(s, scenario::plan_formation(s, core::ControllerKind::kFixed), "");
+  const auto b = sim::run_inprocess(s_fixed, scenario::plan_formation(s_fixed), "");
+  EXPECT_EQ(a.info.controller, "fixed");
+  EXPECT_EQ(a.info.events.size(), 4u);
+  EXPECT_EQ(a.info.events.size(), b.info.events.size());
+  for (topology::UavIndex i = 0; i < s.formation.size(); ++i) {
+    EXPECT_TRUE(a.final_samples[i].x == b.final_samples[i].x) << s.formation.uav(i).id;
+    EXPECT_TRUE(a.final_samples[i].u == b.final_samples[i].u) << s.formation.uav(i).id;
   }
 }
