@@ -101,7 +101,8 @@ void ReportedLinks::report(topology::UavIndex i, const Event& e) {
   events_.push_back(e);
 }
 
-const Event& ReportedLinks::lose(topology::UavIndex i, std::int64_t step, const std::string& cause) {
+const Event& ReportedLinks::lose(topology::UavIndex i, std::int64_t step,
+                                 const std::string& cause) {
   lost_at_[i] = step;
   Event e;
   e.step = step;
