@@ -28,11 +28,9 @@ FollowerReference::FollowerReference(const LinkModel& m, topology::UavIndex i,
       kind_(follower_kind(m.scenario(), i, plan)),
       planned_for_(*m.scenario().formation.uav(i).leader) {}
 
-std::optional<core::UavConfig> FollowerReference::reparent() {
-  const auto l = m_.leader(i_);
-  if (!l || *l == planned_for_) return std::nullopt;
-  core::UavConfig plan = scenario::plan_uav_against(m_.scenario(), i_, *l, kind_).config;
-  planned_for_ = *l;
+std::optional<core::UavConfig> FollowerReference::plan_against(topology::UavIndex leader) {
+  core::UavConfig plan = scenario::plan_uav_against(m_.scenario(), i_, leader, kind_).config;
+  planned_for_ = leader;
   return plan;
 }
 

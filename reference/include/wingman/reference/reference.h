@@ -130,7 +130,11 @@ class FollowerReference {
   /// planned for, the plan against the new leader with the same controller kind
   /// (scenario::plan_uav_against), and that leader becomes the planned one: re-parent with it
   /// (core::UavSim::reparent). Empty when nothing changed. Throws what plan_uav_against throws.
-  std::optional<core::UavConfig> reparent();
+  std::optional<core::UavConfig> reparent() {
+    const auto l = m_.leader(i_);
+    if (!l || *l == planned_for_) return std::nullopt;  // every step but a switch's: inline
+    return plan_against(*l);
+  }
   /// The leader the controller is planned for.
   topology::UavIndex planned_for() const { return planned_for_; }
 
@@ -146,6 +150,8 @@ class FollowerReference {
   Input input(std::int64_t k, const SampleSource& src);
 
  private:
+  std::optional<core::UavConfig> plan_against(topology::UavIndex leader);
+
   const LinkModel& m_;
   topology::UavIndex i_;
   core::ControllerKind kind_;
