@@ -449,7 +449,7 @@ int launch(runtime::MonitorOptions& o, bool discovery_given, bool fork_agents) {
     if (!it->second.uav) continue;  // the fork server: ends once every agent is started
     if (!agent_ended_well(st) && failure.empty() && !g_interrupt) {
       // An agent that died is lost to the formation, not the end of the run: its followers fly
-      // on (failover, see reference.h); a failure it reported (FAILED) still ends the run at
+      // on (failover, see sim/links.h); a failure it reported (FAILED) still ends the run at
       // the monitor. The monitor counts it as an unplanned loss (exit code 3).
       const std::string why = "agent " + util::describe_exit(st);
       std::cerr << "warning: UAV " << it->second.name << ": " << why << " (log: " << it->second.log
