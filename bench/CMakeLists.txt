@@ -1,5 +1,5 @@
 # wingman_bench: Google Benchmark timings of the per-UAV step function and of whole in-process
-# runs (figures and how to reproduce them: BENCHMARKS.md). Writes no files.
+# runs (figures and how to reproduce them: docs/performance.md). Writes no files.
 find_package(benchmark REQUIRED)
 add_executable(wingman_bench core_bench.cpp)
 target_link_libraries(wingman_bench PRIVATE wingman::sim benchmark::benchmark)
@@ -13,6 +13,6 @@ target_link_libraries(wingman_dds_floor PRIVATE wingman::transport wingman::util
 wingman_warnings(wingman_dds_floor)
 
 # wingman_vm_costs: what this machine's kernel charges for a page fault, a populated page, a
-# timer wake-up and a system call (bench/formation.sh prints it; BENCHMARKS.md "One malloc arena").
+# timer wake-up and a system call (bench/formation.sh prints it; docs/performance.md#machine).
 add_executable(wingman_vm_costs vm_costs.cpp)
 wingman_warnings(wingman_vm_costs)

@@ -4,7 +4,8 @@
 // benchmarks build one UavSim from the planned configs and feed it a constant leader sample
 // (the lead's initial state and commanded input); the run benchmarks call
 // sim::run_inprocess with no output folder, so nothing is written and no file I/O is timed.
-// Figures, machine and the command that reproduces them: BENCHMARKS.md.
+// Figures, machine and the command that reproduces them:
+// docs/performance.md#the-step-function-and-the-in-process-run.
 #include <benchmark/benchmark.h>
 
 #include <cstddef>

@@ -1,8 +1,8 @@
 // wingman_vm_costs: what the kernel charges for the things an agent does besides computing, on
 // the machine it runs on: a page fault (first touch, copy-on-write after fork), the same pages
 // populated in one call (MADV_POPULATE_WRITE), a periodic timer wake-up, a system call.
-// On this project's 2-core PVM guests a page fault costs 10 - 19 us, which is why the agents
-// tune malloc the way they do (agents/runtime.h, BENCHMARKS.md "One malloc arena").
+// In a paravirtualised guest a page fault is expensive, which is why the agents tune malloc the
+// way they do (runtime/process.h, tune_malloc; the figures: docs/performance.md#machine).
 //
 // Prints medians over --repeat rounds; writes no files. Exit code 2 on a bad command line or when
 // the kernel refuses a mapping. Linux only.

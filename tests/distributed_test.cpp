@@ -271,9 +271,9 @@ TEST(Distributed, RealtimeAtTenTimesThePaceKeepsRecordMessagesWithinTheirBound) 
 // A monitor that falls far behind in realtime (stopped for 10 s here, as a swapped-out or
 // starved process would be) misses record messages for good: the agents' writers keep the last
 // 256 (KEEP_LAST). It must hold each UAV's previous sample over the steps it missed, keep one
-// row per recorded step, say how many it held, and finish. Before that was mended, a gap at the
-// front of an empty queue was skipped instead: later samples were paired with earlier rows and
-// the monitor waited to the end of time for steps that had passed (this run hung at t = 78 s).
+// row per recorded step, say how many it held, and finish. A gap at the front of an empty queue
+// must not be skipped: later samples would be paired with earlier rows and the monitor would
+// wait to the end of time for steps that have passed (this run would hang).
 TEST(Distributed, RealtimeMonitorThatFellBehindHoldsOverWhatItMissedAndFinishes) {
   const fs::path dir = temp_dir("rtgap");
   // 120 s at ten times the pace with every step recorded: ~50 record messages a second per UAV
@@ -329,15 +329,15 @@ TEST(Distributed, RealtimeMonitorThatFellBehindHoldsOverWhatItMissedAndFinishes)
 TEST(Distributed, KillingAnAgentIsALossTheRunSurvives) {
   const fs::path dir = temp_dir("kill");
   const fs::path out = dir / "launcher.out";
-  // 300 s of sim time (3 - 4 s of wall time here): the kill comes right after START, and a run
-  // of the scenario's 120 s was sometimes over before it (the live view prints about once a
-  // second, so "t >= 1 s" was often first seen at t = 50 s or later).
+  // 300 s of sim time (a few seconds of wall time): the kill comes right after START, and a run
+  // of the scenario's 120 s can be over before it (the live view prints about once a second, so
+  // "t >= 1 s" may first be seen at t = 50 s or later).
   const int launcher = wingman::util::spawn(
       {kWingman, "run", tree15_lasting(dir, "300 s").string(), "--out", (dir / "run").string(),
        "--domain", "44", "--run", run_id("kill"), "--stall-timeout", "60", "--rt-priority", "off"},
       out.string());
   // Normal scheduling (--rt-priority off): a lockstep run in SCHED_RR takes both CPUs, and this
-  // test process, in the normal class, then woke too late to act before the run was over (a
+  // test process, in the normal class, can then wake too late to act before the run is over (a
   // user's Ctrl-C comes from the kernel and needs no process of theirs to run). Wait (bounded)
   // until the run has started (the monitor's START line), then kill one agent.
   const bool progressed = wait_for_text(out, "; started (", std::chrono::seconds(60));

@@ -48,7 +48,7 @@ using Clock_t = std::chrono::steady_clock;
 namespace {
 
 /// One line to stdout in one write: Fast DDS's log thread prints to the same stream, and a line
-/// made of several insertions was once split by one of its messages (a test then missed
+/// made of several insertions can be split by one of its messages (and a test then misses
 /// "writer on wingman/sample/lead: refused").
 template <class... T>
 void say(const T&... parts) {

@@ -31,9 +31,8 @@ struct CommandLine {
 };
 
 /// The fork server's, built before it forks: each child parses its own arguments with its copy.
-/// Building the parser (some 60 options) was 3 - 4 ms of a child's start, and children start one
-/// after another (BENCHMARKS.md, "Rolling start"; the whole start gained less: the child's first
-/// touches of its memory moved to later steps).
+/// Building the parser (some 60 options) is a noticeable part of a child's start, and children
+/// start one after another (docs/performance.md#rolling-start).
 std::unique_ptr<CommandLine> g_prepared;
 
 [[noreturn]] void agent_main(int argc, char** argv) {

@@ -243,8 +243,8 @@ class ChannelStepperT final : public ChannelStepper {
   }
   /// Every distinct basis function at the step's three time points t, t + dt/2, t + dt, once
   /// per step: the disturbance (3 points of RK4), the law's own terms and the leader's terms
-  /// (eq. 12, 17-18) share them. They were evaluated separately, 9 sines a step for one sine
-  /// term (a tenth of an agent's CPU in a 50-UAV lockstep run); the values are the same.
+  /// (eq. 12, 17-18) share them. Evaluated separately they would cost 9 sines a step for one
+  /// sine term (docs/performance.md#sample-queues); the values are the same.
   void eval_points(double t, double dt) {
     const double at[3] = {t, t + 0.5 * dt, t + dt};
     for (int s = 0; s < 3; ++s)

@@ -475,9 +475,9 @@ namespace {
 /// core::design_channel is a pure function of the two nominal channels' A and B and of the
 /// weights (names only appear in its errors), and the followers of a formation mostly share
 /// them: each distinct successful design is computed once per process and then copied (the
-/// LQ and Lyapunov solves were 94 % of plan_uav, ~3 ms of every agent's start; `wingman run`'s
-/// fork server computes them before it forks its agents, BENCHMARKS.md "Page faults, the
-/// Discovery Server's period, gettid"). A copy is the same bits as a recomputation.
+/// LQ and Lyapunov solves are nearly all of plan_uav; `wingman run`'s fork server computes them
+/// before it forks its agents, docs/performance.md#designs-once). A copy is the same bits as a
+/// recomputation.
 core::ChannelDesign design_once(const core::ChannelModel& f, const core::ChannelModel& l,
                                 const core::DesignWeights& w) {
   struct Entry {

@@ -1,6 +1,6 @@
 // libFuzzer target for the topology loader: any bytes must give a valid Formation or a
 // TopologyError, never a crash, hang, leak or any other exception. On success, the derived data
-// must be consistent. Run: ./build.sh fuzz [SECONDS]  (see README.md).
+// must be consistent. Run: ./build.sh fuzz [SECONDS]  (see CONTRIBUTING.md#fuzzing).
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>

@@ -204,8 +204,9 @@ Formation load_topology(const std::string& path) {
     throw TopologyError({Problem{path, 0, "is a directory; expected a DOT topology file"}});
   std::ifstream in(path, std::ios::binary);
   if (!in) throw TopologyError({Problem{path, 0, "cannot open file for reading"}});
-  // Read in blocks, up to one byte past the limit: a 4 MiB buffer zero-filled up front cost
-  // every agent about 1,000 page faults at start-up (a quarter of its start-up CPU here).
+  // Read in blocks, up to one byte past the limit: a buffer of the limit's size zero-filled up
+  // front would cost every agent a page fault per 4 KiB of it at start-up
+  // (docs/performance.md#idle-wake-ups).
   std::string text;
   char block[1 << 16];
   while (text.size() <= kMaxFileBytes) {

@@ -36,8 +36,8 @@ namespace {
 
 /// fastddsgen 2.3's keyed PubSubTypes compute instance keys in shared member buffers (m_keyBuffer,
 /// m_md5) without a lock, and one type object serves every writer and reader of a type in a
-/// participant: a follower's writer (main thread) and its leader's reader (receive thread) raced
-/// and produced a wrong key, and the sample was dropped ("History has reached the maximum number
+/// participant: a follower's writer (main thread) and its leader's reader (receive thread) race
+/// and produce a wrong key, and the sample is dropped ("History has reached the maximum number
 /// of instances"; a batch missing in lockstep). Serialize getKey.
 template <class T>
 class KeyLocked : public T {
@@ -66,9 +66,9 @@ class KeyLocked : public T {
 constexpr std::uint32_t kReceiveBuffer = 1u << 20;  // [bytes]
 constexpr int kLockstepLimit = 4096;  // messages, never reached with the window
 const eprosima::fastrtps::Duration_t kHeartbeat{0, 20000000};  // 20 ms
-/// Sample and record writers: a lost datagram is repaired after at most this long. At 20 ms the
-/// event thread of every agent woke 50 times a second to heartbeat a monitor slow to
-/// acknowledge (a third of a leaf's CPU in a 200-UAV lockstep run, BENCHMARKS.md).
+/// Sample and record writers: a lost datagram is repaired after at most this long. Not shorter:
+/// each heartbeat wakes the event thread of every agent to heartbeat a monitor slow to
+/// acknowledge, a cost that grows with the run's wall time (docs/performance.md#idle-wake-ups).
 const eprosima::fastrtps::Duration_t kStreamHeartbeat{0, 100000000};  // 100 ms
 // Samples, realtime: BEST_EFFORT + KEEP_LAST: a follower plays its leader's samples back
 // through its jitter buffer (sim/links.h), so a lost message leaves the one before it in use; no
@@ -78,17 +78,17 @@ const eprosima::fastrtps::Duration_t kStreamHeartbeat{0, 100000000};  // 100 ms
 // and says so).
 constexpr int kRealtimeDepth = 256;
 // The reader keeps the last 32 messages (320 ms at 100 Hz) until the follower takes them: a
-// follower that falls behind still finds the steps its playout needs (with 4, an overloaded
-// 100-UAV run lost whole stretches of 280 steps, and the reference jumped over them).
+// follower that falls behind still finds the steps its playout needs (with a shallow history an
+// overloaded run loses whole stretches of steps, and the reference jumps over them;
+// docs/performance.md#realtime-jitter-buffer).
 constexpr int kRealtimeSampleDepth = 32;
 // Status and control: RELIABLE + TRANSIENT_LOCAL, KEEP_LAST: a late joiner sees each agent's
 // last status and the last commands.
 constexpr int kControlDepth = 4;
 /// Discovery Server sync period (clients: how often they announce themselves until the server
 /// has them; the server: how soon it runs again while what it relayed is not acknowledged).
-/// Fast DDS's 450 ms made every agent wait ~0.5 s between its DDS entities and READY: tree50
-/// ready after 1.9 s instead of 2.5 s with 20 - 50 ms (BENCHMARKS.md, "Page faults, the
-/// Discovery Server's period, gettid").
+/// Fast DDS's default (450 ms) makes every agent wait about that long between its DDS entities
+/// and READY (docs/performance.md#discovery-server-sync-period).
 const Duration_t kServerSync{0, 50'000'000};  // 50 ms
 
 /// The two per-UAV data streams: every step for the followers, the recorded steps for the
@@ -135,7 +135,7 @@ DataReaderQos stream_reader_qos(Clock clock, Stream stream) {
 
 /// Keyed topics with one instance per UAV (status) or per (reader, UAV) pair (consumed): room
 /// for every instance of the largest formation. Fast DDS's default of 10 instances silently
-/// dropped the statuses of the 11th UAV on ("History has reached the maximum number of
+/// drops the statuses of the 11th UAV on ("History has reached the maximum number of
 /// instances").
 constexpr int kMaxKeyInstances = 2 * (static_cast<int>(topology::kMaxUavs) + 1);
 
@@ -200,9 +200,9 @@ DomainParticipantQos participant_qos(const DdsOptions& o, const std::string& nam
   }
   // Participant lease: infinite, so peers never run a lease check on us. Fast DDS 2.9.1 (as
   // Debian builds it, assertions on) races a remote participant's lease check against its
-  // removal: with 51 processes on two cores, a monitor aborted in
+  // removal: with some 50 processes on two cores a monitor can abort in
   // PDP::check_remote_participant_liveliness ("GUID_t::unknown() != remote_participant->m_guid")
-  // while the agents left, first with a 3 s lease and again with a 10 s one. Liveness comes from
+  // while the agents leave, with a 3 s lease as with a 10 s one. Liveness comes from
   // the application instead (the issue's advice for 2.9 anyway): the launcher reaps its agents
   // and names the one that died; every agent and the monitor fail after --stall-timeout without
   // progress; a participant that leaves cleanly is still removed at once.
@@ -210,8 +210,8 @@ DomainParticipantQos participant_qos(const DdsOptions& o, const std::string& nam
   q.wire_protocol().builtin.discovery_config.leaseDuration_announcementperiod = Duration_t(5, 0);
   q.wire_protocol().participant_id = o.participant_id;
   // Send buffers on demand: by default a participant allocates and zeroes one 64 KiB buffer per
-  // thread that may send (3 plus one per receiving thread) when it is created, a third of its
-  // creation's CPU here (perf, BENCHMARKS.md "Fork server"); one is enough to start with.
+  // thread that may send (3 plus one per receiving thread) when it is created, a large part of
+  // its creation's CPU (docs/performance.md#fork-server); one is enough to start with.
   q.allocation().send_buffers.preallocated_number = 1;
   q.allocation().send_buffers.dynamic = true;
   if (o.discovery == Discovery::kStatic) {
@@ -226,9 +226,9 @@ DomainParticipantQos participant_qos(const DdsOptions& o, const std::string& nam
     unicast_metatraffic_only(q);
     auto& b = q.wire_protocol().builtin;
     // A lost announcement (a peer not up yet, a socket buffer full under load) is repaired by
-    // the next periodic one: every second here, not every 5 s (seen: paper pairs ready after
-    // 6.9 s instead of 1 s on a loaded host). Unicast to a handful of peers, so cheap; the first
-    // second sends ten.
+    // the next periodic one: every second here, not every 5 s, which on a loaded host would
+    // hold a pair's start back by seconds (docs/performance.md#discovery-static-or-server).
+    // Unicast to a handful of peers, so cheap; the first second sends ten.
     b.discovery_config.leaseDuration_announcementperiod = Duration_t(1, 0);
     b.discovery_config.initial_announcements.count = 10;
     b.discovery_config.initial_announcements.period = Duration_t(0, 100'000'000);
@@ -257,7 +257,7 @@ DomainParticipantQos participant_qos(const DdsOptions& o, const std::string& nam
     dc.m_DiscoveryServers.push_back(server);
     dc.discoveryServer_client_syncperiod = kServerSync;  // until the server has our DATA(p)
     // With an id of ours (the launcher's numbering), unicast only, as with static discovery: no
-    // one sends a client multicast, and Fast DDS's default multicast locator cost every
+    // one sends a client multicast, and Fast DDS's default multicast locator costs every
     // participant a socket, a group membership and a receive thread. Without one, Fast DDS's
     // defaults, which move to a free port when the default one is taken.
     if (o.participant_id >= 0) unicast_metatraffic_only(q);
@@ -265,11 +265,10 @@ DomainParticipantQos participant_qos(const DdsOptions& o, const std::string& nam
   if (o.transport == "udp") {
     q.transport().use_builtin_transports = false;
     auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
-    // 1 MiB socket receive buffers (the kernel caps them at net.core.rmem_max, silently; Debian's
-    // default 208 KiB is what Fast DDS took until now): at start-up every participant of a large
-    // formation receives a burst of discovery data at once, and what overflowed the buffer had to
-    // wait for a resend. tree200 in lockstep: all ready after 17 s instead of 23 - 29 s
-    // (BENCHMARKS.md, "Receive buffers").
+    // 1 MiB socket receive buffers (the kernel caps them at net.core.rmem_max, silently; Fast
+    // DDS otherwise takes the system's default, 208 KiB on Debian): at start-up every participant
+    // of a large formation receives a burst of discovery data at once, and what overflows the
+    // buffer waits for a resend (docs/performance.md#receive-buffers).
     udp->receiveBufferSize = kReceiveBuffer;
     q.transport().user_transports.push_back(udp);
   } else if (o.transport != "shm") {
@@ -457,7 +456,7 @@ DataReader* Dds::control_reader(DataReaderListener* l) {
 
 DataWriter* Dds::consumed_writer(const std::string& uav, const std::string& who) {
   // A lost credit holds its producer back until it is repaired: the streams' 100 ms heartbeat,
-  // not Fast DDS's 3 s (chain5_delay through 1 % loss: 1.4 - 12.3 s with 3 s, 1.2 - 2.4 s now).
+  // not Fast DDS's 3 s (docs/performance.md#lockstep-deadlock-on-a-late-repair).
   DataWriterQos q = with(consumed_qos<DataWriterQos>, DATAWRITER_QOS_DEFAULT);
   q.reliable_writer_qos().times.heartbeatPeriod = kStreamHeartbeat;
   return writer(protocol::consumed_topic(uav, who), protocol::kConsumedType, q);

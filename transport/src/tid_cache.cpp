@@ -4,9 +4,9 @@
 // that the calling thread holds the reader's mutex: assert(get_mutex_owner() == get_thread_id()),
 // with get_thread_id() = syscall(__NR_gettid). A reader calls it for every sequence number it
 // processes, those of a GAP included, so a Discovery Server client that is told "nothing for
-// you" about thousands of other endpoints makes thousands of system calls; in this project's VMs
-// (a system call ~1 us, PVM) that was 14 % of all CPU of a 200-UAV start (perf, BENCHMARKS.md
-// "Page faults, the Discovery Server's period, gettid"). This definition of syscall(2) takes
+// you" about thousands of other endpoints makes thousands of system calls, each expensive in a
+// paravirtualised guest, a large share of a big formation's start (docs/performance.md#gettid-cache).
+// This definition of syscall(2) takes
 // precedence over libc's for the whole process (the executable's symbols come first): SYS_gettid is answered from a per-thread
 // cache, everything else goes to libc's syscall unchanged. The cache is filled by the real
 // system call on a thread's first use and cleared in a fork's child (its one thread has a new

@@ -164,9 +164,8 @@ int serve_forks(int argc, char** argv, const std::function<int(int, char**)>& en
     if (left.count() > 0 && ::poll(&pf, 1, static_cast<int>(left.count())) == 1) (void)!::read(s.fd, &up, 1);
     ::close(s.fd);
   };
-  // One at a time: on the 2-core VM, two at once (one per CPU) got tree50 ready 0.2 s sooner
-  // (2.4 - 2.5 s against 2.6 - 2.8 s, three pairs) and tree200 1.7 s later (11.1 s against 9.4 s);
-  // again with the 50 ms Discovery Server period: tree50 0.1 - 0.2 s sooner, tree200 0.85 s later.
+  // One at a time: two at once (one per CPU) get small formations ready a little sooner and
+  // large ones later (docs/performance.md#fork-server).
   constexpr std::size_t at_once = 1;
   std::vector<std::string> req;
   while (read_request(0, req)) {
@@ -178,9 +177,9 @@ int serve_forks(int argc, char** argv, const std::function<int(int, char**)>& en
     } else if (const pid_t mid = ::vfork(); mid == 0) {
       // The intermediate: forks the child and exits; the orphan goes to the client (a child
       // subreaper). The child says its pid once it is set up. A vfork: the intermediate
-      // borrows our memory while we wait, so only the child's fork copies our page tables (a
-      // fork of this ~20 MB process costs ~3.5 ms here; two of them were 7 ms of every agent's
-      // start, and the agents start one after another). It only forks, writes to a socket and
+      // borrows our memory while we wait, so only the child's fork copies our page tables: one
+      // copy per agent, not two, and the agents start one after another
+      // (docs/performance.md#designs-once). It only forks, writes to a socket and
       // _exits (the child's side of fork runs in the child's own copy), and leaves our
       // descriptors alone: p[0] is closed by the child (become_child closes all but its own).
       const pid_t child = ::fork();

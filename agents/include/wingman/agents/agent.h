@@ -3,7 +3,7 @@
 // The agent loads the scenario, builds its own plant and controller (scenario::plan_uav: the
 // same plan, and core::UavSim::step, the same step function as `wingman sim`), takes its
 // leader's samples through a LeaderInput, publishes its own samples (for its followers) and
-// records (for the monitor), and reports its status. See README.md, "Flying it distributed".
+// records (for the monitor), and reports its status. See docs/distributed.md.
 #pragma once
 
 #include <memory>

@@ -2,11 +2,11 @@
 //
 // Every queue of per-step samples (a follower's leader samples, the monitor's queues, the
 // simulator's recent samples with faults) pushes at the back and pops at the front once per
-// step. A std::deque<core::Sample> did that with one heap node per element (a Sample is 648
+// step. A std::deque<core::Sample> does that with one heap node per element (a Sample is 648
 // bytes, more than libstdc++'s 512-byte deque block), so a malloc and a free per step and
-// source, plus page faults whenever the heap grew back after a trim: 18 % of an agent's CPU in a
-// 200-UAV lockstep run (perf, BENCHMARKS.md "Sample queues"). This queue keeps a power-of-two
-// array of slots and reuses them: after warm-up it never allocates.
+// source, plus page faults whenever the heap grows back after a trim: a large share of an
+// agent's CPU (docs/performance.md#sample-queues). This queue keeps a power-of-two array of
+// slots and reuses them: after warm-up it never allocates.
 #pragma once
 
 #include <cstddef>
@@ -61,9 +61,9 @@ class RingQueue {
 
   /// Room for at least n elements without growing: the slots (the smallest power of two >= n)
   /// are allocated and value-initialised now, so that a queue whose reach is known does not
-  /// grow in the middle of a realtime run (growing took fresh heap, a page fault of 10 - 14 us
-  /// per 4 KiB here, in every agent at the same moment; BENCHMARKS.md, "Realtime: no heap
-  /// growth after START"). Elements are kept; never shrinks.
+  /// grow in the middle of a realtime run (growing takes fresh heap, a page fault per 4 KiB, in
+  /// every agent at the same moment; docs/performance.md#no-heap-growth-after-start). Elements
+  /// are kept; never shrinks.
   void reserve(std::size_t n) {
     if (n <= slots_.size()) return;
     std::size_t c = slots_.empty() ? 8 : slots_.size();

@@ -1,7 +1,7 @@
 // wingman/protocol/boundary.h: every message that comes off a wingman topic is checked here before
 // it touches a controller, a credit or a record ("the boundary"), with or without DDS-Security.
 //
-// What is checked (README.md, "Security", lists it for users):
+// What is checked (docs/security.md#at-the-boundary lists it for users):
 //   samples  (wingman/sample/<uav>)  the key is the topic's UAV; stride and size are the
 //            scenario's; whole steps, at most kMaxValues values; every value finite and |v| <= kMaxMagnitude; each
 //            step's t is exactly step * dt; steps within 0..steps; in lockstep the first step is

@@ -11,9 +11,8 @@ namespace wingman::runtime {
 
 /// The longest a wait on a Notifier sleeps before it looks again: everything such a wait waits
 /// for (data, credits, matches, START/STOP/LOST) notifies it, so this only bounds how late a
-/// signal or a deadline is seen. It was 20 - 50 ms: 20 - 50 wake-ups a second in every idle
-/// agent, a cost that grew with the run's wall time and so with N (BENCHMARKS.md, "Idle
-/// wake-ups").
+/// signal or a deadline is seen. Long, because every wake-up of an idle agent costs CPU, and
+/// over a run's wall time (which grows with N) they add up (docs/performance.md#idle-wake-ups).
 inline constexpr std::chrono::milliseconds kIdleWait{200};
 
 /// Asks the runtime to stop (async-signal-safe: a lock-free atomic store).
@@ -23,19 +22,19 @@ bool stop_requested() noexcept;
 /// Installs SIGINT and SIGTERM handlers that call request_stop().
 void stop_on_signals();
 
-/// Tells glibc's malloc to fault in as few pages as it can. A page fault costs 10 - 19 us in this
-/// project's VMs (a first touch 10 - 13, a copy-on-write in a forked child 14 - 19), about a
-/// sixth of an agent's CPU before this (BENCHMARKS.md, "One malloc arena"). So:
+/// Tells glibc's malloc to fault in as few pages as it can: in a VM a page fault is expensive
+/// (bench/vm_costs.cpp measures it, a copy-on-write in a forked child more than a first touch),
+/// and page faults are a large share of an agent's CPU (docs/performance.md#one-malloc-arena). So:
 /// - freed memory stays in the process: no trimming of the heap's top, and no mmap for large
-///   blocks (a 160 KB sample buffer was an mmap, 40 first-touch page faults and a munmap each
-///   time, until malloc's dynamic threshold moved; freed heap tops were given back and faulted
-///   in again; "Page faults, the Discovery Server's period, gettid");
+///   blocks (otherwise a large sample buffer is mapped, faulted in and unmapped each time until
+///   malloc's dynamic threshold moves, and a heap top given back is faulted in again;
+///   docs/performance.md#page-faults);
 /// - one arena: every thread allocates from the main heap. By default each of Fast DDS's
 ///   threads that allocates gets an arena of its own (a fresh 64 MiB mapping it faults in page
 ///   by page), and a sample buffer that a receive thread allocated and the main thread frees
-///   goes back to the receive thread's arena. One arena halved an agent's page faults and took
-///   ~10 % of its CPU; the few allocations per message do not contend (small ones come from
-///   each thread's tcache).
+///   goes back to the receive thread's arena, so the arenas that allocate keep growing while
+///   freed memory waits in the others; the few allocations per message do not contend (small
+///   ones come from each thread's tcache).
 /// An agent's RSS stays bounded by its peak use. Call it first in main, before any thread
 /// exists (the fork server's children inherit it).
 void tune_malloc();

@@ -12,7 +12,7 @@
 
 namespace wingman::transport {
 
-/// How a participant finds the others (README, "Discovery").
+/// How a participant finds the others (docs/distributed.md#discovery).
 enum class Discovery {
   /// SPDP over multicast (239.255.0.1, port 7400 + 250 D): every participant of the domain meets
   /// every other, O(N^2) for the formation.
@@ -37,9 +37,9 @@ struct DdsOptions {
   int domain = 0;             ///< DDS domain id (0..232)
   std::string run;            ///< run id: the partition "wingman/<run>"
   /// "udp" (UDPv4 only, the default) or "shm" (Fast DDS's built-in transports: shared memory
-  /// between participants on one host, UDPv4 otherwise). UDP is the default because it measured
-  /// cheaper here at every size (BENCHMARKS.md, "Transport"): with both, 100 realtime agents
-  /// spent 1.84 CPU s each against 1.39 s, and lagged 42 ms at p99 against 11 ms.
+  /// between participants on one host, UDPv4 otherwise). UDP is the default: a follower
+  /// receives its leaders' samples by UDP even with shared memory on, so shared memory is mostly
+  /// overhead (docs/performance.md#transport).
   std::string transport = "udp";
   Discovery discovery = Discovery::kSimple;
   /// kServer: "HOST:PORT" of a Fast DDS Discovery Server with server id 0 (`fastdds discovery

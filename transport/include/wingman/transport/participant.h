@@ -83,16 +83,17 @@ class Dds {
 std::string discovery_server_xml();
 
 /// In a fork server (util/fork_server.h), before it forks: builds what every participant of the
-/// process would otherwise build on first use (Fast DDS's XML profiles and its TypeObjectFactory,
-/// ~3 ms of CPU per agent on the 2-core VM), so that each forked agent inherits it. Starts no
+/// process would otherwise build on first use (Fast DDS's XML profiles and its TypeObjectFactory),
+/// so that each forked agent inherits it (docs/performance.md#fork-server). Starts no
 /// thread (the server checks).
 void warm_up_for_forks();
 
 /// Ends the process with `code` once its participants are deleted: flushes Fast DDS's log,
-/// spdlog, stdout and stderr, then _exit, skipping static destructors. Returning from main ran
+/// spdlog, stdout and stderr, then _exit, skipping static destructors. Returning from main runs
 /// Fast DDS's DomainParticipantFactory destructor, whose RTPSDomain::stopAll() sleeps 100 ms in
-/// every process; the end of a run waits for the agents, then the monitor, then the launcher:
-/// 0.2 - 0.3 s of a 0.56 s paper run. Call it only where nothing else is left to close.
+/// every process, and the end of a run waits for the agents, then the monitor, then the launcher
+/// (docs/performance.md#leaving-without-the-exit-sleep). Call it only where nothing else is left
+/// to close.
 [[noreturn]] void leave_process(int code);
 
 /// Publishes an AgentStatus (best effort: logs nothing, never throws).

@@ -1,9 +1,8 @@
 // wingman/util/fork_server.h: start many copies of one program without paying for exec each time.
 //
-// Why: on the 2-core VM an agent spent about 40 ms of CPU before its main() ran (exec, mapping
-// 26 shared libraries, 20,600 symbol relocations, Fast DDS's static initialisers, the page faults
-// of all that), about half of what it costs to become READY (BENCHMARKS.md, "Fork server"). A
-// fork server is one process of the program that has done all of that once and then forks a
+// Why: an agent spends about half of the CPU it needs to become READY before its main() runs
+// (exec, mapping its shared libraries, their symbol relocations, Fast DDS's static initialisers,
+// the page faults of all that; docs/performance.md#fork-server). A fork server is one process of the program that has done all of that once and then forks a
 // child per request; a child starts at main()'s work already linked and initialised (the pages
 // are shared copy-on-write), runs the program's own entry with its own arguments and never
 // returns to the server's loop. This is what Android's zygote and PostgreSQL's postmaster do.
@@ -69,9 +68,9 @@ class ForkServer {
 /// In a child of a fork server: says that its start-up is done (for an agent: its DDS entities
 /// exist). The server has one child starting at a time and forks the next once it has said so
 /// (or ended, or after 10 s), so that each has done its costly part before the next begins:
-/// started all at once, 200 agents on 2 cores took each other's CPU and swamped discovery (a
-/// 200-UAV tree was not ready after 120 s; BENCHMARKS.md "Fork server"). Exec'd agents were
-/// paced by their own exec. No-op in any other process, and after the first call.
+/// started all at once, a large formation's agents take each other's CPU and swamp discovery
+/// (docs/performance.md#fork-server). Exec'd agents are paced only by their own exec. No-op in
+/// any other process, and after the first call.
 void report_started();
 
 /// The server's side: call from main() when argv[1] is "--fork-server". Serves requests until

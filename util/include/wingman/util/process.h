@@ -1,6 +1,6 @@
 // wingman/util/process.h: run a child process with a deadline, and write files atomically.
 //
-// Used by the CLI (graphviz `dot`, later the launcher) and by the tests, which start the real
+// Used by the CLI (graphviz `dot`, the launcher) and by the tests, which start the real
 // executables. Every child is reaped; a child that outlives its deadline is killed (SIGKILL).
 #pragma once
 
@@ -32,9 +32,9 @@ int spawn(const std::vector<std::string>& argv, const std::string& log_path);
 /// Makes the programs this process starts from now on back their malloc heaps with transparent
 /// huge pages: adds glibc.malloc.hugetlb=1 to GLIBC_TUNABLES in our environment (tunables are
 /// read when a program starts; a hugetlb setting the user made is kept). `wingman run` calls it
-/// for its monitor, fork server and agents: fewer page faults (10 - 12 us each in this project's
-/// VMs) in their DDS buffers, ~3 % less CPU (BENCHMARKS.md, "Rolling start"). Call it before
-/// any thread exists (setenv).
+/// for its monitor, fork server and agents: their DDS buffers then take fewer page faults, each
+/// of which costs a guest VM dearly (docs/performance.md#page-faults). Call it before any thread
+/// exists (setenv).
 void huge_pages_for_children();
 
 /// Puts the calling thread in the SCHED_RR class at `priority` (1..99). The threads it creates
