@@ -1,7 +1,7 @@
 // `wingman security init SCENARIO|TOPOLOGY -o DIR [--protection none|sign|encrypt] [--days N]`:
 // a CA, one identity per UAV and for the monitor and the launcher, governance, and one signed
 // permissions document per identity, from the formation's topology and, for a scenario, its
-// faults (backups, switch targets, the no-leader policy: agents/security.h has the
+// faults (backups, switch targets, the no-leader policy: security/security.h has the
 // folder's layout and what each identity may do). Run again after a topology edit: keys and
 // valid certificates are kept, governance and permissions are written again.
 //

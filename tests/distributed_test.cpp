@@ -231,9 +231,9 @@ TEST(Distributed, Tree15RunIsByteIdenticalToSim) {
 TEST(Distributed, RealtimeConvergesOnPaper) {
   const fs::path dir = temp_dir("realtime");
   // The paper pair for 90 s of sim time in 30 s of wall time, 600 Hz: in realtime the wing's q
-  // error settles inside its 0.01 deg/s tolerance only after 50 - 70 s (16 s in lockstep), so
-  // the paper's 60 s left a margin of seconds that a loaded machine ate (failed once under
-  // ctest -j2).
+  // error settles inside its 0.01 deg/s tolerance only late in the run (much later than in
+  // lockstep), so the paper's 60 s would leave a margin of seconds that a loaded machine (ctest
+  // -j2) can eat.
   const fs::path scenario = edited_paper(dir, "paper_90s.yaml", {{"duration: 60 s", "duration: 90 s"}});
   ProcessResult r = run_wingman({"run", scenario.string(), "--out",
                              (dir / "run").string(), "--domain", "43", "--run", run_id("rt"),
@@ -564,8 +564,8 @@ TEST(Faults, KillingARandomAgentInRealtimeReparentsItsFollowers) {
   const std::string victim = inner[static_cast<std::size_t>(std::rand()) % inner.size()];
   const std::string parent = victim.size() == 1 ? "lead" : victim.substr(0, 1);
   // tree15 for 30 s of sim time at wall-clock pace, 500 Hz: at rate 2 / 400 Hz a deep follower
-  // diverged once in CI about 1 s in, before any kill (realtime adaptation on lagging
-  // references; see the issue 10 note).
+  // can diverge about 1 s in, before any kill (realtime adaptation on lagging references; see
+  // the issue 10 note).
   const fs::path scenario = tree15_lasting(dir, "30 s");
   const int launcher = wingman::util::spawn(
       {kWingman, "run", scenario.string(), "--out", (dir / "run").string(), "--domain", "65",

@@ -506,8 +506,9 @@ fs::path short_v7(const fs::path& dir, int seconds) {
 /// get a second address, 10.<subnet>.0.(i+1) on a TUN device, and the relay holds each packet
 /// `delay_ms` and drops it with probability `loss` (tc netem's job; this kernel has no netem).
 /// Bound on a follower's final error norm (SI units and rad) after 30 s of v7 in realtime through
-/// 20 ms / 5 %: measured here 0.0002 - 0.001 (the initial errors are about 2; bench/links.sh
-/// compares with a clean link), so 0.02 fails only a follower that lost its leader.
+/// 20 ms / 5 %: the followers end far below it (docs/performance.md#real-links; the initial errors
+/// are about 2; bench/links.sh compares with a clean link), so 0.02 fails only a follower that
+/// lost its leader.
 constexpr double kRealtimeBound = 0.02;
 
 struct Impaired {

@@ -19,7 +19,6 @@
 // write it, so DDS-Security permissions (security.h) can say who, and a reader can tell a second
 // writer (boundary.h).
 #pragma once
-#pragma once
 
 #include <string>
 

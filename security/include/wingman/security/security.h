@@ -1,4 +1,4 @@
-// wingman/agents/security.h: DDS-Security for a formation, generated from its topology.
+// wingman/security/security.h: DDS-Security for a formation, generated from its topology.
 //
 // A security folder (`wingman security init`) holds:
 //   ca.pem                      the CA of identities and permissions (ECDSA P-256, self-signed)
@@ -20,7 +20,7 @@
 // credits, and subscribes to records and statuses. The launcher publishes control (START/STOP,
 // and RUN_LOST when an agent dies). A scenario edit that changes the candidates (backups,
 // switches, the no-leader policy) needs `wingman security init` again.
-// Every topic but control has one writer (dds.h), so permissions name exactly who writes what.
+// Every topic but control has one writer (protocol/topics.h), so permissions name exactly who writes what.
 #pragma once
 
 #include <string>
