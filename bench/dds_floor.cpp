@@ -3,8 +3,8 @@
 // participant settings, topic types and lockstep QoS as wingman-agent.
 //
 //   latency:    a one-step UavSamples message to the echo and back, N times; one-way = RTT / 2
-//   throughput: full batches (256 steps) streamed as fast as the reliable KEEP_ALL writer takes
-//               them; the echo answers once it has every message
+//   throughput: full batches (kMaxBatch steps) streamed as fast as the reliable KEEP_ALL writer
+//               takes them; the echo answers once it has every message
 //
 // Prints one line per figure. Usage:
 //   wingman_dds_floor [--domain 62] [--transport udp|shm] [--round-trips 2000] [--batches 2000]

@@ -247,9 +247,10 @@ TEST(Distributed, RealtimeConvergesOnPaper) {
 }
 
 // Realtime at ten times the pace with every step recorded: 1,000 recorded steps in each 100 ms
-// of wall time, more than one record message may hold (the IDL's 256). The agents send before
-// the bound would be passed, so the monitor drops nothing and writes every row. (Before, they
-// sent 1,100 steps a message; the monitor dropped them at the boundary and did not finish.)
+// of wall time, more than one record message may hold (protocol::kMaxRecordSteps, the IDL's
+// bound). The agents send before the bound would be passed, so the monitor drops nothing and
+// writes every row (a message over the bound is dropped at the boundary, and the monitor would
+// never finish).
 TEST(Distributed, RealtimeAtTenTimesThePaceKeepsRecordMessagesWithinTheirBound) {
   const fs::path dir = temp_dir("rtbound");
   const fs::path scenario = paper_recording_every_step(dir, "10 s");
@@ -277,7 +278,8 @@ TEST(Distributed, RealtimeAtTenTimesThePaceKeepsRecordMessagesWithinTheirBound) 
 TEST(Distributed, RealtimeMonitorThatFellBehindHoldsOverWhatItMissedAndFinishes) {
   const fs::path dir = temp_dir("rtgap");
   // 120 s at ten times the pace with every step recorded: ~50 record messages a second per UAV
-  // (each at most the IDL's 256 steps), so 10 s stopped is ~500 messages, twice what is kept.
+  // (each at most the IDL's kMaxRecordSteps), so 10 s stopped is ~500 messages, twice the 256
+  // the record writers keep.
   const fs::path scenario = paper_recording_every_step(dir, "120 s");
   const std::string rid = run_id("rtgap"), bin = fs::path(kWingman).parent_path().string();
   const std::vector<std::string> common = {"--scenario", scenario.string(), "--domain", "80", "--run", rid,

@@ -5,7 +5,7 @@
 
 namespace wingman::protocol {
 
-// The IDL bounds `values` to 20480 doubles: a full batch of the largest airframe the scenario
+// The IDL bounds `values` to kMaxValues doubles: a full batch of the largest airframe the scenario
 // loader accepts (kMaxChannels channels of kMaxStates states and kMaxInputs inputs) fits.
 static_assert(kMaxBatch * (1 + core::kMaxChannels * (core::kMaxStates + core::kMaxInputs + 1)) <= kMaxValues,
               "a full batch must fit UavSamples::values");

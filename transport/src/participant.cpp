@@ -22,6 +22,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "wingman/protocol/codec.h"
 #include "wingman/protocol/topics.h"
 #include "wingman/security/security.h"
 #include "wingman/topology/formation.h"
@@ -475,7 +476,7 @@ void publish_status(dds::DataWriter* w, const std::string& uav, msg::AgentState 
   s.uav(uav);
   s.state(state);
   s.step(step);
-  s.reason(reason.substr(0, 500));
+  s.reason(reason.substr(0, protocol::kMaxReasonLength));
   w->write(&s);
 }
 
@@ -484,8 +485,8 @@ void publish_control(dds::DataWriter* w, msg::RunCommand c, const std::string& r
   if (!w) return;
   msg::RunControl m;
   m.command(c);
-  m.reason(reason.substr(0, 500));
-  m.uav(uav.substr(0, 32));
+  m.reason(reason.substr(0, protocol::kMaxReasonLength));
+  m.uav(uav.substr(0, protocol::kMaxIdLength));
   w->write(&m);
 }
 

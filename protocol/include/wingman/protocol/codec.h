@@ -9,14 +9,27 @@
 
 #include "wingman/core/uav.h"
 #include "wingman/scenario/scenario.h"
+#include "wingman/topology/formation.h"
 #include "wingmanPubSubTypes.h"
 
 namespace wingman::protocol {
 
+// The IDL's bounds (idl/wingman.idl's consts, which fastddsgen generates into wingman::msg).
 /// Doubles one UavSamples or UavRecords message holds (the IDL bound of `values`).
-inline constexpr std::size_t kMaxValues = 20480;
+inline constexpr std::size_t kMaxValues = msg::MAX_VALUES;
 /// Recorded steps one UavRecords message holds (the IDL bound of `steps`).
-inline constexpr std::size_t kMaxRecordSteps = 256;
+inline constexpr std::size_t kMaxRecordSteps = msg::MAX_RECORD_STEPS;
+/// Events one UavRecords message holds (the IDL bound of `events`).
+inline constexpr std::size_t kMaxEvents = msg::MAX_EVENTS;
+/// Characters of a UAV id in a message (`uav`, `reader`, `leader`, an event's `from` and `to`).
+inline constexpr std::size_t kMaxIdLength = msg::MAX_ID_LENGTH;
+/// Characters of a LinkEvent's `kind` and of its `cause`.
+inline constexpr std::size_t kMaxKindLength = msg::MAX_KIND_LENGTH;
+inline constexpr std::size_t kMaxCauseLength = msg::MAX_CAUSE_LENGTH;
+/// Characters of an AgentStatus's or a RunControl's `reason`.
+inline constexpr std::size_t kMaxReasonLength = msg::MAX_REASON_LENGTH;
+static_assert(topology::kMaxIdLength <= kMaxIdLength,
+              "a topology id must fit the IDL's id strings");
 /// Steps per message that fit for every airframe the scenario loader accepts (realtime chunks
 /// are at most this long). Lockstep batches default to SampleCodec::max_batch, which is larger
 /// for smaller airframes (batching changes no value).
