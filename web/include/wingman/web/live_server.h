@@ -124,7 +124,7 @@ class LiveServer {
   };
   Stats stats() const;
 
-  struct Impl;  ///< implementation detail (live_server.cpp)
+  struct Impl;  ///< implementation detail (src/live_server_impl.h)
 
  private:
   std::unique_ptr<Impl> impl_;
