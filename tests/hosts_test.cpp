@@ -566,8 +566,8 @@ TEST(Hosts, V7ThroughDelayAndLossInLockstepIsByteIdenticalToSim) {
 }
 
 // The same impaired network in realtime (rate 1, 100 Hz publishing): samples come late or never,
-// and the followers fly on the newest they have (docs/scenarios.md#faults). The run completes, no agent
-// fails or diverges, and every follower ends close to its leader.
+// and the followers fly on the newest they have (docs/scenarios.md#faults). The run completes, no
+// agent fails or diverges, and every follower ends close to its leader.
 TEST(Hosts, V7InRealtimeThroughDelayAndLossCompletesCloseToItsLeaders) {
   const fs::path dir = temp_dir("lossyrt");
   std::vector<std::string> names;

@@ -13,7 +13,8 @@ namespace wingman::transport {
 
 /// The metatraffic (discovery) unicast port of participant `id` in `domain` under RTPS's
 /// default mapping (port base 7400, domain gain 250, participant gain 2, offset 10); its data
-/// port is the next one. Ids above 119 run into the next domain's block (docs/distributed.md#ports).
+/// port is the next one. Ids above 119 run into the next domain's block
+/// (docs/distributed.md#ports).
 /// Throws std::invalid_argument naming `who` when the port would pass 65535 (Fast DDS would
 /// exit the process).
 std::uint32_t discovery_port(int domain, int id, const std::string& who) {

@@ -5,12 +5,12 @@
 // with get_thread_id() = syscall(__NR_gettid). A reader calls it for every sequence number it
 // processes, those of a GAP included, so a Discovery Server client that is told "nothing for
 // you" about thousands of other endpoints makes thousands of system calls, each expensive in a
-// paravirtualised guest, a large share of a big formation's start (docs/performance.md#gettid-cache).
-// This definition of syscall(2) takes
-// precedence over libc's for the whole process (the executable's symbols come first): SYS_gettid is answered from a per-thread
-// cache, everything else goes to libc's syscall unchanged. The cache is filled by the real
-// system call on a thread's first use and cleared in a fork's child (its one thread has a new
-// id), so it always holds the thread's true id: the assertion still checks what it checked.
+// paravirtualised guest: a large share of a big formation's start
+// (docs/performance.md#gettid-cache). This definition of syscall(2) takes precedence over libc's
+// for the whole process (the executable's symbols come first): SYS_gettid is answered from a
+// per-thread cache, everything else goes to libc's syscall unchanged. The cache is filled by the
+// real system call on a thread's first use and cleared in a fork's child (its one thread has a
+// new id), so it always holds the thread's true id: the assertion still checks what it checked.
 #include <dlfcn.h>
 #include <pthread.h>
 #include <sys/syscall.h>

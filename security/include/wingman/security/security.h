@@ -20,7 +20,8 @@
 // credits, and subscribes to records and statuses. The launcher publishes control (START/STOP,
 // and RUN_LOST when an agent dies). A scenario edit that changes the candidates (backups,
 // switches, the no-leader policy) needs `wingman security init` again.
-// Every topic but control has one writer (protocol/topics.h), so permissions name exactly who writes what.
+// Every topic but control has one writer (protocol/topics.h), so permissions name exactly who
+// writes what.
 #pragma once
 
 #include <string>

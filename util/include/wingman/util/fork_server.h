@@ -2,10 +2,11 @@
 //
 // Why: an agent spends about half of the CPU it needs to become READY before its main() runs
 // (exec, mapping its shared libraries, their symbol relocations, Fast DDS's static initialisers,
-// the page faults of all that; docs/performance.md#fork-server). A fork server is one process of the program that has done all of that once and then forks a
-// child per request; a child starts at main()'s work already linked and initialised (the pages
-// are shared copy-on-write), runs the program's own entry with its own arguments and never
-// returns to the server's loop. This is what Android's zygote and PostgreSQL's postmaster do.
+// the page faults of all that; docs/performance.md#fork-server). A fork server is one process of
+// the program that has done all of that once and then forks a child per request; a child starts
+// at main()'s work already linked and initialised (the pages are shared copy-on-write), runs the
+// program's own entry with its own arguments and never returns to the server's loop. This is
+// what Android's zygote and PostgreSQL's postmaster do.
 //
 // Each child is a child of the *client* (the process that started the server), not of the
 // server: the client becomes a child subreaper (prctl PR_SET_CHILD_SUBREAPER), the server forks
