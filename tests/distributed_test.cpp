@@ -231,9 +231,9 @@ TEST(Distributed, Tree15RunIsByteIdenticalToSim) {
 TEST(Distributed, RealtimeConvergesOnPaper) {
   const fs::path dir = temp_dir("realtime");
   // The paper pair for 90 s of sim time in 30 s of wall time, 600 Hz: in realtime the wing's q
-  // error settles inside its 0.01 deg/s tolerance only after 50 - 70 s (16 s in lockstep), so
-  // the paper's 60 s left a margin of seconds that a loaded machine ate (failed once under
-  // ctest -j2).
+  // error settles inside its 0.01 deg/s tolerance only late in the run (much later than in
+  // lockstep), so the paper's 60 s would leave a margin of seconds that a loaded machine (ctest
+  // -j2) can eat.
   const fs::path scenario = edited_paper(dir, "paper_90s.yaml", {{"duration: 60 s", "duration: 90 s"}});
   ProcessResult r = run_wingman({"run", scenario.string(), "--out",
                              (dir / "run").string(), "--domain", "43", "--run", run_id("rt"),
@@ -247,9 +247,10 @@ TEST(Distributed, RealtimeConvergesOnPaper) {
 }
 
 // Realtime at ten times the pace with every step recorded: 1,000 recorded steps in each 100 ms
-// of wall time, more than one record message may hold (the IDL's 256). The agents send before
-// the bound would be passed, so the monitor drops nothing and writes every row. (Before, they
-// sent 1,100 steps a message; the monitor dropped them at the boundary and did not finish.)
+// of wall time, more than one record message may hold (protocol::kMaxRecordSteps, the IDL's
+// bound). The agents send before the bound would be passed, so the monitor drops nothing and
+// writes every row (a message over the bound is dropped at the boundary, and the monitor would
+// never finish).
 TEST(Distributed, RealtimeAtTenTimesThePaceKeepsRecordMessagesWithinTheirBound) {
   const fs::path dir = temp_dir("rtbound");
   const fs::path scenario = paper_recording_every_step(dir, "10 s");
@@ -271,13 +272,14 @@ TEST(Distributed, RealtimeAtTenTimesThePaceKeepsRecordMessagesWithinTheirBound) 
 // A monitor that falls far behind in realtime (stopped for 10 s here, as a swapped-out or
 // starved process would be) misses record messages for good: the agents' writers keep the last
 // 256 (KEEP_LAST). It must hold each UAV's previous sample over the steps it missed, keep one
-// row per recorded step, say how many it held, and finish. Before that was mended, a gap at the
-// front of an empty queue was skipped instead: later samples were paired with earlier rows and
-// the monitor waited to the end of time for steps that had passed (this run hung at t = 78 s).
+// row per recorded step, say how many it held, and finish. A gap at the front of an empty queue
+// must not be skipped: later samples would be paired with earlier rows and the monitor would
+// wait to the end of time for steps that have passed (this run would hang).
 TEST(Distributed, RealtimeMonitorThatFellBehindHoldsOverWhatItMissedAndFinishes) {
   const fs::path dir = temp_dir("rtgap");
   // 120 s at ten times the pace with every step recorded: ~50 record messages a second per UAV
-  // (each at most the IDL's 256 steps), so 10 s stopped is ~500 messages, twice what is kept.
+  // (each at most the IDL's kMaxRecordSteps), so 10 s stopped is ~500 messages, twice the 256
+  // the record writers keep.
   const fs::path scenario = paper_recording_every_step(dir, "120 s");
   const std::string rid = run_id("rtgap"), bin = fs::path(kWingman).parent_path().string();
   const std::vector<std::string> common = {"--scenario", scenario.string(), "--domain", "80", "--run", rid,
@@ -329,15 +331,15 @@ TEST(Distributed, RealtimeMonitorThatFellBehindHoldsOverWhatItMissedAndFinishes)
 TEST(Distributed, KillingAnAgentIsALossTheRunSurvives) {
   const fs::path dir = temp_dir("kill");
   const fs::path out = dir / "launcher.out";
-  // 300 s of sim time (3 - 4 s of wall time here): the kill comes right after START, and a run
-  // of the scenario's 120 s was sometimes over before it (the live view prints about once a
-  // second, so "t >= 1 s" was often first seen at t = 50 s or later).
+  // 300 s of sim time (a few seconds of wall time): the kill comes right after START, and a run
+  // of the scenario's 120 s can be over before it (the live view prints about once a second, so
+  // "t >= 1 s" may first be seen at t = 50 s or later).
   const int launcher = wingman::util::spawn(
       {kWingman, "run", tree15_lasting(dir, "300 s").string(), "--out", (dir / "run").string(),
        "--domain", "44", "--run", run_id("kill"), "--stall-timeout", "60", "--rt-priority", "off"},
       out.string());
   // Normal scheduling (--rt-priority off): a lockstep run in SCHED_RR takes both CPUs, and this
-  // test process, in the normal class, then woke too late to act before the run was over (a
+  // test process, in the normal class, can then wake too late to act before the run is over (a
   // user's Ctrl-C comes from the kernel and needs no process of theirs to run). Wait (bounded)
   // until the run has started (the monitor's START line), then kill one agent.
   const bool progressed = wait_for_text(out, "; started (", std::chrono::seconds(60));
@@ -634,8 +636,8 @@ TEST(Faults, KillingARandomAgentInRealtimeReparentsItsFollowers) {
   const std::string victim = inner[static_cast<std::size_t>(std::rand()) % inner.size()];
   const std::string parent = victim.size() == 1 ? "lead" : victim.substr(0, 1);
   // tree15 for 30 s of sim time at wall-clock pace, 500 Hz: at rate 2 / 400 Hz a deep follower
-  // diverged once in CI about 1 s in, before any kill (realtime adaptation on lagging
-  // references; see the issue 10 note).
+  // can diverge about 1 s in, before any kill (realtime adaptation on lagging references; see
+  // the issue 10 note).
   const fs::path scenario = tree15_lasting(dir, "30 s");
   const int launcher = wingman::util::spawn(
       {kWingman, "run", scenario.string(), "--out", (dir / "run").string(), "--domain", "65",

@@ -506,8 +506,9 @@ fs::path short_v7(const fs::path& dir, int seconds) {
 /// get a second address, 10.<subnet>.0.(i+1) on a TUN device, and the relay holds each packet
 /// `delay_ms` and drops it with probability `loss` (tc netem's job; this kernel has no netem).
 /// Bound on a follower's final error norm (SI units and rad) after 30 s of v7 in realtime through
-/// 20 ms / 5 %: measured here 0.0002 - 0.001 (the initial errors are about 2; bench/links.sh
-/// compares with a clean link), so 0.02 fails only a follower that lost its leader.
+/// 20 ms / 5 %: the followers end far below it (docs/performance.md#real-links; the initial errors
+/// are about 2; bench/links.sh compares with a clean link), so 0.02 fails only a follower that
+/// lost its leader.
 constexpr double kRealtimeBound = 0.02;
 
 struct Impaired {
@@ -565,8 +566,8 @@ TEST(Hosts, V7ThroughDelayAndLossInLockstepIsByteIdenticalToSim) {
 }
 
 // The same impaired network in realtime (rate 1, 100 Hz publishing): samples come late or never,
-// and the followers fly on the newest they have (README, "Faults"). The run completes, no agent
-// fails or diverges, and every follower ends close to its leader.
+// and the followers fly on the newest they have (docs/scenarios.md#faults). The run completes, no
+// agent fails or diverges, and every follower ends close to its leader.
 TEST(Hosts, V7InRealtimeThroughDelayAndLossCompletesCloseToItsLeaders) {
   const fs::path dir = temp_dir("lossyrt");
   std::vector<std::string> names;
