@@ -179,3 +179,10 @@ target_compile_definitions(editor_web_test PRIVATE
 add_dependencies(editor_web_test wingman web_test_npm)
 wingman_warnings(editor_web_test)
 gtest_discover_tests(editor_web_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+
+# The layout from the outside (issue 26): guides and project files present, README short, topic
+# names in one file, no long source files, security without Fast DDS, CLI11 only in cli/ and the
+# mains.
+add_test(NAME Layout.TheTreeKeepsItsRules
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/layout_test.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
+set_tests_properties(Layout.TheTreeKeepsItsRules PROPERTIES TIMEOUT 60)

@@ -6,6 +6,7 @@ add_library(wingman_topology STATIC
   src/dot_scan.cpp
   src/load.cpp
   src/dot_document.cpp
+  src/dot_edit.cpp
   src/generate.cpp)
 add_library(wingman::topology ALIAS wingman_topology)
 target_include_directories(wingman_topology PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include

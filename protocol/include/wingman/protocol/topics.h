@@ -24,25 +24,25 @@
 
 namespace wingman::protocol {
 
-/// The DDS partition of run `run`: "wingman/<run>".
+/// The DDS partition of run `run`: wingman/<run>.
 std::string partition(const std::string& run);
-/// Every partition of every run ("wingman/*"): what DDS-Security permissions grant.
+/// Every partition of every run (wingman/*): what DDS-Security permissions grant.
 std::string any_partition();
-/// Every wingman topic ("wingman/*"): what DDS-Security governance rules cover.
+/// Every wingman topic (wingman/*): what DDS-Security governance rules cover.
 std::string any_topic();
 
-/// "wingman/sample/<uav>".
+/// wingman/sample/<uav>.
 std::string sample_topic(const std::string& uav);
-/// "wingman/record/<uav>".
+/// wingman/record/<uav>.
 std::string record_topic(const std::string& uav);
 /// The monitor's name as a credit reader (the Consumed key `reader`).
 inline const std::string kMonitorReader = "monitor";
-/// "wingman/consumed/<uav>" for the monitor's credits, "wingman/consumed/<uav>/<reader>" for a
+/// wingman/consumed/<uav> for the monitor's credits, wingman/consumed/<uav>/<reader> for a
 /// follower's.
 std::string consumed_topic(const std::string& uav, const std::string& reader);
-/// "wingman/status/<uav>"; "wingman/status" (the monitor's) for an empty `uav`.
+/// wingman/status/<uav>; wingman/status (the monitor's) for an empty `uav`.
 std::string status_topic(const std::string& uav);
-/// "wingman/control".
+/// wingman/control.
 std::string control_topic();
 /// The registered type names of the topics (idl/wingman.idl).
 inline constexpr const char* kSamplesType = "wingman::msg::UavSamples";
