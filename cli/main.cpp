@@ -6,6 +6,7 @@
 #include <iostream>
 
 #include "compose_cmd.h"
+#include "kube_cmd.h"
 #include "wingman/agents/dds.h"
 #include "plot_cmd.h"
 #include "run_cmd.h"
@@ -22,6 +23,7 @@ int main(int argc, char** argv) {
   wingman::cli::add_run_command(app, exit_code);
   wingman::cli::add_plot_command(app, exit_code);
   wingman::cli::add_compose_command(app, exit_code);
+  wingman::cli::add_kube_command(app, exit_code);
   wingman::cli::add_security_command(app, exit_code);
   try {
     app.parse(argc, argv);

@@ -1,5 +1,5 @@
-# wingman's container image: wingman-agent and wingman-monitor (optionally wingman), on Debian
-# bookworm.
+# wingman's container image: wingman-agent and wingman-monitor (optionally wingman) and Fast DDS's
+# fast-discovery-server, on Debian bookworm.
 #
 # From the repository's root, after a host build (./build.sh build: its `npm ci` fills
 # build/web/vendor with the dashboard's front-end files):
@@ -54,6 +54,16 @@ RUN cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release -DWINGMAN_TESTS=OFF 
  && cmake --build build -j "${JOBS}" --target ${TARGETS} \
  && strip build/bin/*
 
+# fast-discovery-server (Debian fastdds-tools), the Discovery Server `wingman kube` runs: only its
+# binary, which needs only libfastrtps2.9 (the package's `fastdds` wrapper would bring python3). A
+# stage of its own, so that neither a source change nor the build stage's packages rerun it.
+FROM ${BASE} AS discovery-server
+RUN apt-get update \
+ && cd /tmp && apt-get download fastdds-tools \
+ && dpkg-deb -x fastdds-tools_*.deb /tmp/fastdds-tools \
+ && install -m 0755 /tmp/fastdds-tools/usr/bin/fast-discovery-server /usr/local/bin/ \
+ && rm -rf /tmp/fastdds-tools* /var/lib/apt/lists/*
+
 FROM ${BASE}
 # The runtime libraries of the binaries (their own dependencies come with them). The CLI needs
 # no others (graphviz and gnuplot, for drawings and plots, are left out).
@@ -62,6 +72,7 @@ RUN apt-get update \
       libfastrtps2.9 libboost-graph1.74.0 libyaml-cpp0.7 libspdlog1.10 libslicot0 \
       liblapack3 libgfortran5 \
  && apt-get clean && rm -rf /var/lib/apt/lists/*
+COPY --from=discovery-server /usr/local/bin/fast-discovery-server /usr/local/bin/
 COPY --from=build /src/build/bin/ /usr/local/bin/
 WORKDIR /wingman
 LABEL org.opencontainers.image.title="wingman" \

@@ -1,0 +1,767 @@
+// `wingman kube SCENARIO -o FILE|DIR`: Kubernetes manifests for a formation, from the same image
+// as `wingman compose`, also playable by `podman kube play` (which plays the Pods, ConfigMap and
+// PersistentVolumeClaim, and ignores the Services).
+//
+// Objects, named after the run (`--run`, default the scenario's stem, lowercased to a DNS label P):
+//   ConfigMap P-formation     the scenario, its topology, the Discovery Server's profile and
+//                             start.sh (waits for DNS names, staggers, runs the program)
+//   Pod + Service P-discovery the Fast DDS Discovery Server (UDP 11811; --discovery server)
+//   Pod P-uav-<id>            one per UAV, restartPolicy Never (an agent runs once)
+//   Pod P-monitor             the monitor, its records on PVC P-records at /records
+//   Service P-dashboard       --http: the monitor's dashboard
+//   Services P-uav-<id>, P-monitor  --discovery static: headless, one per participant
+//   Secrets P-security (CA, governance), P-id-uav-<id>, P-id-monitor   --security
+//
+// Discovery: a Discovery Server reached by its DNS name (default; the names of the Service and
+// of its pod are the same, so the name resolves under Kubernetes' DNS and podman's dnsname
+// plugin alike), or static discovery from the topology, each participant at the DNS name of its
+// own headless Service (the pod's name under podman). Fast DDS 2.9.1 cannot secure a Discovery
+// Server, so --security takes static discovery. Agents resolve the names once, at start:
+// start.sh waits until every name they need resolves.
+//
+// Shared memory is never used: the agents run with --transport udp (pods on one node, and every
+// pod with --host-network, look like one host to Fast DDS, which would try shared memory across
+// private /dev/shm mounts and receive nothing).
+#include "kube_cmd.h"
+
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <regex>
+#include <set>
+#include <sstream>
+
+#include "errors.h"
+#include "wingman/agents/dds.h"
+#include "wingman/agents/options.h"
+#include "wingman/agents/security.h"
+#include "wingman/scenario/scenario.h"
+#include "wingman/util/process.h"
+
+namespace wingman::cli {
+namespace fs = std::filesystem;
+using Json = nlohmann::ordered_json;
+
+namespace {
+
+constexpr int kOk = 0, kInvalid = 2;
+constexpr int kServerPort = 11811;            ///< the Discovery Server's UDP port
+const std::string kFormationDir = "/formation";  ///< the scenario and topology in every pod
+const std::string kScriptsDir = "/opt/wingman";  ///< start.sh and the server's profile
+const std::string kRecordsDir = "/records";      ///< the monitor's output (the PVC)
+const std::string kSecurityDir = "/security";    ///< --security: this pod's files only
+constexpr std::size_t kMaxObjectBytes = 1000000;  ///< ConfigMap and Secret data (etcd's limit 1 MiB)
+
+struct KubeOptions {
+  agents::AgentOptions agent;  ///< scenario, domain, run, clock, timeouts, security
+  std::string output = "wingman-kube.yaml";
+  std::string image = "wingman";
+  std::string pull_policy = "IfNotPresent";
+  std::string discovery;  ///< server | static; empty: server, static with --security
+  bool host_network = false;
+  std::string cpu_request = "100m", memory_request = "128Mi", cpu_limit, memory_limit;
+  std::string spread = "soft";  ///< none | soft | hard
+  int stagger_ms = 0;           ///< start delay between consecutive UAV pods
+  int http_port = 0;            ///< 0: no dashboard
+  int keep = 600;               ///< seconds the monitor pod stays up after the run, for kubectl cp
+  std::string records_size = "1Gi";
+  std::string storage_class;
+  std::string secrets_as = "secret";  ///< secret | hostpath
+  std::int64_t uid = 65532;           ///< runAsUser, runAsGroup and fsGroup of every pod
+};
+
+// ---- a small YAML emitter: block style, deterministic ----
+
+std::string spaces(int n) { return std::string(static_cast<std::size_t>(n), ' '); }
+
+/// A mapping key: plain when it cannot be read as anything but a string, else double-quoted.
+std::string yaml_key(const std::string& k) {
+  static const std::regex plain("[A-Za-z_][A-Za-z0-9_./-]*");
+  static const std::set<std::string> words = {"true", "false", "null", "yes", "no", "on", "off", "y", "n"};
+  std::string lower;
+  for (char c : k) lower += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (std::regex_match(k, plain) && !words.count(lower)) return k;
+  return Json(k).dump();
+}
+
+/// A literal block (`|`) for a multi-line string YAML keeps byte for byte; false when only a
+/// double-quoted scalar can (control characters, CR, Unicode line separators).
+bool literal_ok(const std::string& s) {
+  if (s.find('\n') == std::string::npos) return false;
+  for (unsigned char c : s)
+    if ((c < 0x20 && c != '\n' && c != '\t') || c == 0x7f) return false;
+  for (const char* bad : {"\xc2\x85", "\xe2\x80\xa8", "\xe2\x80\xa9", "\xef\xbb\xbf"})
+    if (s.find(bad) != std::string::npos) return false;
+  return true;
+}
+
+/// A scalar after "key:" or "-" (with its leading space) and its line end; `ind` is the
+/// indentation of the key or dash.
+std::string yaml_scalar(const Json& v, int ind) {
+  if (!v.is_string()) return " " + v.dump() + "\n";
+  const std::string& s = v.get_ref<const std::string&>();
+  if (!literal_ok(s)) return " " + v.dump() + "\n";
+  std::size_t trailing = 0;
+  while (trailing < s.size() && s[s.size() - 1 - trailing] == '\n') ++trailing;
+  const std::string body = s.substr(0, s.size() - trailing);
+  const std::size_t first = body.find_first_not_of('\n');
+  const bool indicator = first != std::string::npos && (body[first] == ' ' || body[first] == '\t');
+  std::string out = " |" + std::string(indicator ? "2" : "") + (trailing == 0 ? "-" : trailing == 1 ? "" : "+") + "\n";
+  std::istringstream lines(body);
+  for (std::string line; std::getline(lines, line);) out += (line.empty() ? "" : spaces(ind + 2) + line) + "\n";
+  for (std::size_t i = 1; i < trailing; ++i) out += "\n";
+  return out;
+}
+
+void yaml_value(const Json& v, int ind, std::string& out);
+
+void yaml_map(const Json& m, int ind, std::string& out) {
+  for (const auto& [k, v] : m.items()) {
+    out += spaces(ind) + yaml_key(k) + ":";
+    yaml_value(v, ind, out);
+  }
+}
+
+void yaml_seq(const Json& a, int ind, std::string& out) {
+  for (const auto& item : a) {
+    if (item.is_object() && !item.empty()) {
+      std::string m;
+      yaml_map(item, ind + 2, m);
+      out += spaces(ind) + "- " + m.substr(static_cast<std::size_t>(ind + 2));
+    } else if (item.is_array() && !item.empty()) {
+      out += spaces(ind) + "-\n";
+      yaml_seq(item, ind + 2, out);
+    } else {
+      out += spaces(ind) + "-" + yaml_scalar(item, ind);
+    }
+  }
+}
+
+/// What follows "key:" at indentation `ind`.
+void yaml_value(const Json& v, int ind, std::string& out) {
+  if (v.is_object() && !v.empty()) {
+    out += "\n";
+    yaml_map(v, ind + 2, out);
+  } else if (v.is_array() && !v.empty()) {
+    out += "\n";
+    yaml_seq(v, ind + 2, out);
+  } else if (v.is_object()) {
+    out += " {}\n";
+  } else if (v.is_array()) {
+    out += " []\n";
+  } else {
+    out += yaml_scalar(v, ind);
+  }
+}
+
+std::string to_yaml(const Json& object) {
+  std::string out;
+  yaml_map(object, 0, out);
+  return out;
+}
+
+// ---- names and checks ----
+
+/// A DNS label from `s`: lowercase, every character outside [a-z0-9-] as '-', no '-' at the ends.
+std::string dns_label(const std::string& s) {
+  std::string l;
+  for (char c : s) {
+    const char d = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    l += (std::isalnum(static_cast<unsigned char>(d)) ? d : '-');
+  }
+  const auto b = l.find_first_not_of('-'), e = l.find_last_not_of('-');
+  return b == std::string::npos ? "" : l.substr(b, e - b + 1);
+}
+
+/// An object name (a DNS label: pod host names and Service names are), or a clear error.
+std::string object_name(const std::string& name, const std::string& why) {
+  if (name.size() > 63)
+    throw std::invalid_argument("the object name '" + name + "' (" + why + ") is " +
+                                std::to_string(name.size()) +
+                                " characters long; Kubernetes allows 63: use a shorter --run or UAV id");
+  return name;
+}
+
+/// A Kubernetes label value: at most 63 of [A-Za-z0-9_.-], alphanumeric at both ends.
+std::string label_value(const std::string& v, const std::string& what) {
+  static const std::regex ok("([A-Za-z0-9]([A-Za-z0-9_.-]*[A-Za-z0-9])?)?");
+  if (v.size() > 63 || !std::regex_match(v, ok))
+    throw std::invalid_argument(what + " '" + v + "' cannot be a Kubernetes label value (at most 63 of "
+                                "A-Z a-z 0-9 _ . -, a letter or digit at both ends)");
+  return v;
+}
+
+/// A resource quantity ("100m", "0.5", "128Mi", "1Gi"), or a clear error naming the option.
+std::string quantity(const std::string& q, const std::string& option) {
+  static const std::regex ok("([0-9]+(\\.[0-9]*)?|\\.[0-9]+)(m|k|M|G|T|P|E|Ki|Mi|Gi|Ti|Pi|Ei)?");
+  if (!std::regex_match(q, ok))
+    throw std::invalid_argument(option + " " + q + ": expected a Kubernetes quantity such as 100m, 0.5, 128Mi or 1Gi");
+  return q;
+}
+
+std::string read_text(const fs::path& p, const std::string& what) {
+  std::ifstream in(p, std::ios::binary);
+  if (!in) throw std::invalid_argument(what + " " + p.string() + ": cannot read it");
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+/// Refuses text a ConfigMap's `data` cannot carry (it must be UTF-8).
+void check_utf8(const std::string& s, const std::string& file) {
+  try {
+    (void)Json(s).dump();
+  } catch (const Json::exception&) {
+    throw std::invalid_argument(file + ": not UTF-8 text; a ConfigMap carries text only");
+  }
+}
+
+std::string base64(const std::string& in) {
+  static const char* t = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  std::size_t i = 0;
+  for (; i + 2 < in.size(); i += 3) {
+    const unsigned v = (static_cast<unsigned char>(in[i]) << 16) | (static_cast<unsigned char>(in[i + 1]) << 8) |
+                       static_cast<unsigned char>(in[i + 2]);
+    out += {t[v >> 18], t[(v >> 12) & 63], t[(v >> 6) & 63], t[v & 63]};
+  }
+  if (i + 1 == in.size()) {
+    const unsigned v = static_cast<unsigned char>(in[i]) << 16;
+    out += {t[v >> 18], t[(v >> 12) & 63], '=', '='};
+  } else if (i + 2 == in.size()) {
+    const unsigned v = (static_cast<unsigned char>(in[i]) << 16) | (static_cast<unsigned char>(in[i + 1]) << 8);
+    out += {t[v >> 18], t[(v >> 12) & 63], t[(v >> 6) & 63], '='};
+  }
+  return out;
+}
+
+/// The deepest folder holding both `a` and `b` (absolute, lexically normal paths).
+fs::path common_folder(const fs::path& a, const fs::path& b) {
+  fs::path common;
+  for (auto ia = a.begin(), ib = b.begin(); ia != a.end() && ib != b.end() && *ia == *ib; ++ia, ++ib)
+    common /= *ia;
+  return common;
+}
+
+/// start.sh: TIMEOUT DELAY KEEP NAMES PROGRAM [ARG...]. Kept in the ConfigMap rather than in the
+/// pods' commands, where Kubernetes would expand $(...).
+const char* kStartScript = R"(#!/bin/sh
+# start.sh TIMEOUT DELAY KEEP NAMES PROGRAM [ARG...], written by `wingman kube`.
+# Waits at most TIMEOUT s until every DNS name of NAMES (space-separated) resolves: Fast DDS and
+# wingman resolve the names they are given once, at start. Then sleeps DELAY s (a staggered start:
+# a Discovery Server stalls when too many participants arrive at once) and runs PROGRAM. With
+# KEEP > 0 the container stays up KEEP s after PROGRAM ends (for `kubectl cp`), then exits with
+# PROGRAM's code.
+set -u
+timeout=$1 delay=$2 keep=$3 names=$4
+shift 4
+waited=0
+for name in $names; do
+  until getent hosts "$name" >/dev/null 2>&1; do
+    if [ "$waited" -ge "$timeout" ]; then
+      echo "start.sh: the name $name does not resolve after $timeout s" >&2
+      exit 2
+    fi
+    sleep 1
+    waited=$((waited + 1))
+  done
+done
+[ "$delay" = 0 ] || sleep "$delay"
+[ "$keep" -gt 0 ] || exec "$@"
+trap 'exit 143' TERM INT
+"$@"
+code=$?
+echo "wingman: $1 exited with code $code; its records stay in this container for $keep s" \
+     "(kubectl cp <namespace>/<this pod>:/records DIR)" >&2
+sleep "$keep" &
+wait $!
+exit $code
+)";
+
+/// The manifests of the formation, object by object, each with its file-name stem.
+struct Manifest {
+  std::vector<std::pair<std::string, Json>> objects;  ///< (kind-name stem, object)
+};
+
+Manifest build(const KubeOptions& o, const scenario::Scenario& s) {
+  const std::string run = label_value(o.agent.dds.run, "--run");
+  const std::string p = dns_label(run);
+  if (p.empty()) throw std::invalid_argument("--run " + run + ": gives no DNS name (use letters or digits)");
+  const bool server = o.discovery == "server";
+  const bool secure = !o.agent.dds.security_dir.empty();
+  const bool hostpath = o.secrets_as == "hostpath";
+  const std::size_t n = s.formation.size();
+
+  // Names: one per UAV, unique after lowercasing.
+  std::map<std::string, std::string> pod_of;  // UAV id -> pod (and Service) name
+  std::map<std::string, std::string> uav_of_pod;
+  const std::string monitor_pod = object_name(p + "-monitor", "the monitor's pod");
+  const std::string server_name = object_name(p + "-discovery", "the Discovery Server");
+  for (const auto& u : s.formation.uavs()) {
+    const std::string l = dns_label(u.id);
+    if (l.empty()) throw std::invalid_argument(s.topology_path + ": UAV '" + u.id + "' gives no DNS name");
+    const std::string name = object_name(p + "-uav-" + l, "UAV " + u.id);
+    if (!uav_of_pod.emplace(name, u.id).second)
+      throw std::invalid_argument(s.topology_path + ": UAVs '" + uav_of_pod[name] + "' and '" + u.id +
+                                  "' both give the pod name " + name + " (rename one of them)");
+    if (u.id.find_first_of(",= \t") != std::string::npos)
+      throw std::invalid_argument(s.topology_path + ": UAV '" + u.id + "': an id with ',', '=' or blanks "
+                                  "cannot be named in a --hosts map (static discovery)");
+    pod_of[u.id] = name;
+  }
+
+  // Inputs: the scenario and its topology below /formation, keeping their relative layout.
+  const fs::path scenario_host = fs::absolute(s.path).lexically_normal();
+  const fs::path topology_host = fs::absolute(s.topology_path).lexically_normal();
+  const fs::path root = common_folder(scenario_host.parent_path(), topology_host);
+  const std::string scenario_rel = scenario_host.lexically_relative(root).string();
+  const std::string topology_rel = topology_host.lexically_relative(root).string();
+  const std::string scenario_text = read_text(scenario_host, "scenario");
+  const std::string topology_text = read_text(topology_host, "topology");
+  check_utf8(scenario_text, s.path);
+  check_utf8(topology_text, s.topology_path);
+  if (scenario_text.size() + topology_text.size() > kMaxObjectBytes)
+    throw std::invalid_argument(s.path + " and " + s.topology_path + ": " +
+                                std::to_string(scenario_text.size() + topology_text.size()) +
+                                " bytes, more than a ConfigMap holds (1 MB)");
+
+  const Json common_labels = {{"app.kubernetes.io/name", "wingman"}, {"wingman.run", run}};
+  const auto labels = [&](const std::string& role, const std::string& uav = "") {
+    Json l = common_labels;
+    l["wingman.role"] = role;
+    if (!uav.empty()) l["wingman.uav"] = label_value(dns_label(uav), "UAV " + uav);
+    return l;
+  };
+  const auto meta = [&](const std::string& name, const Json& l) {
+    return Json{{"name", name}, {"labels", l}};
+  };
+
+  Manifest m;
+  const std::string config = p + "-formation";
+  Json data = {{"scenario", scenario_text}, {"topology", topology_text}, {"start.sh", kStartScript}};
+  if (server) data["discovery-server.xml"] = agents::discovery_server_xml();
+  m.objects.push_back({"configmap-" + config, Json{{"apiVersion", "v1"},
+                                                   {"kind", "ConfigMap"},
+                                                   {"metadata", meta(config, common_labels)},
+                                                   {"data", data}}});
+
+  // Security: one Secret for what every process reads (CA, governance), one per identity.
+  const fs::path sec = secure ? fs::absolute(o.agent.dds.security_dir).lexically_normal() : fs::path();
+  const auto identity_secret = [&](const std::string& identity) {
+    return object_name(p + "-id-" + dns_label(identity), "the Secret of identity " + identity);
+  };
+  const auto secret_object = [&](const std::string& name, const std::vector<std::pair<std::string, fs::path>>& files,
+                                 const Json& l) {
+    Json d = Json::object();
+    std::size_t bytes = 0;
+    for (const auto& [key, file] : files) {
+      const std::string content = read_text(file, "--security");
+      bytes += content.size();
+      d[key] = base64(content);
+    }
+    if (bytes > kMaxObjectBytes) throw std::invalid_argument("--security: the Secret " + name + " would exceed 1 MB");
+    return Json{{"apiVersion", "v1"}, {"kind", "Secret"}, {"metadata", meta(name, l)}, {"type", "Opaque"}, {"data", d}};
+  };
+  std::vector<std::string> identities = {"monitor"};
+  for (topology::UavIndex i : s.formation.topological_order())
+    identities.push_back(agents::security::uav_identity(s.formation.uav(i).id));
+  if (secure) {
+    for (const auto& id : identities) agents::security::check(agents::security::files(sec.string(), id));
+    if (!hostpath) {
+      m.objects.push_back({"secret-" + p + "-security",
+                           secret_object(p + "-security", {{"ca.pem", sec / "ca.pem"}, {"governance.p7s", sec / "governance.p7s"}},
+                                         common_labels)});
+      for (const auto& id : identities) {
+        const auto f = agents::security::files(sec.string(), id);
+        const std::string uav = id == "monitor" ? "" : id.substr(id.find('/') + 1);
+        m.objects.push_back({"secret-" + identity_secret(id),
+                             secret_object(identity_secret(id),
+                                           {{"cert.pem", f.certificate}, {"key.pem", f.key}, {"permissions.p7s", f.permissions}},
+                                           labels(id == "monitor" ? "monitor" : "uav", uav))});
+      }
+    }
+  }
+
+  // The records' volume.
+  const std::string records = p + "-records";
+  {
+    Json spec = {{"accessModes", {"ReadWriteOnce"}}, {"resources", {{"requests", {{"storage", o.records_size}}}}}};
+    if (!o.storage_class.empty()) spec["storageClassName"] = o.storage_class;
+    m.objects.push_back({"pvc-" + records, Json{{"apiVersion", "v1"},
+                                                {"kind", "PersistentVolumeClaim"},
+                                                {"metadata", meta(records, common_labels)},
+                                                {"spec", spec}}});
+  }
+
+  // Services.
+  if (server)
+    m.objects.push_back({"service-" + server_name,
+                         Json{{"apiVersion", "v1"},
+                              {"kind", "Service"},
+                              {"metadata", meta(server_name, labels("discovery-server"))},
+                              {"spec", {{"selector", labels("discovery-server")},
+                                        {"ports", {{{"name", "discovery"}, {"protocol", "UDP"}, {"port", kServerPort},
+                                                    {"targetPort", kServerPort}}}}}}}});
+  if (o.http_port > 0)
+    m.objects.push_back({"service-" + p + "-dashboard",
+                         Json{{"apiVersion", "v1"},
+                              {"kind", "Service"},
+                              {"metadata", meta(object_name(p + "-dashboard", "the dashboard's Service"), labels("monitor"))},
+                              {"spec", {{"selector", labels("monitor")},
+                                        {"ports", {{{"name", "http"}, {"protocol", "TCP"}, {"port", o.http_port},
+                                                    {"targetPort", "http"}}}}}}}});
+  if (!server) {
+    // Headless, listing pods before they are Ready: each name resolves to its pod's address
+    // as soon as the pod has one (agents resolve their peers' names once, at start).
+    const auto headless = [&](const std::string& name, const Json& selector) {
+      return Json{{"apiVersion", "v1"},
+                  {"kind", "Service"},
+                  {"metadata", meta(name, selector)},
+                  {"spec", {{"clusterIP", "None"},
+                            {"publishNotReadyAddresses", true},
+                            {"selector", selector},
+                            {"ports", {{{"name", "spdp"}, {"protocol", "UDP"}, {"port", 7400}}}}}}};
+    };
+    m.objects.push_back({"service-" + monitor_pod, headless(monitor_pod, labels("monitor"))});
+    for (topology::UavIndex i : s.formation.topological_order()) {
+      const auto& id = s.formation.uav(i).id;
+      m.objects.push_back({"service-" + pod_of[id], headless(pod_of[id], labels("uav", id))});
+    }
+  }
+
+  // Pods.
+  agents::AgentOptions in_pod = o.agent;
+  const std::string scenario_in = kFormationDir + "/" + scenario_rel;
+  if (secure) in_pod.dds.security_dir = kSecurityDir;
+  if (server) in_pod.dds.discovery_server = server_name + ":" + std::to_string(kServerPort);
+  const auto args = agents::common_args(in_pod, scenario_in);
+
+  const Json container_security = {{"allowPrivilegeEscalation", false},
+                                   {"readOnlyRootFilesystem", true},
+                                   {"capabilities", {{"drop", {"ALL"}}}}};
+  Json resources = {{"requests", {{"cpu", o.cpu_request}, {"memory", o.memory_request}}}};
+  if (!o.cpu_limit.empty() || !o.memory_limit.empty()) {
+    resources["limits"] = Json::object();
+    if (!o.cpu_limit.empty()) resources["limits"]["cpu"] = o.cpu_limit;
+    if (!o.memory_limit.empty()) resources["limits"]["memory"] = o.memory_limit;
+  }
+  const auto start = [&](int timeout, const std::string& delay, int keep, const std::vector<std::string>& names,
+                         std::vector<std::string> program) {
+    std::string joined;
+    for (const auto& nm : names) joined += (joined.empty() ? "" : " ") + nm;
+    std::vector<std::string> c = {"sh", kScriptsDir + "/start.sh", std::to_string(timeout), delay,
+                                  std::to_string(keep), joined};
+    c.insert(c.end(), program.begin(), program.end());
+    return c;
+  };
+  const int wait_s = static_cast<int>(o.agent.start_timeout.count());
+  // identity: "" (no security), "monitor", "uav/<id>"; extra: more volumes and mounts.
+  const auto pod = [&](const std::string& name, const Json& l, const std::vector<std::string>& command,
+                       const std::string& identity, Json extra_volumes, Json extra_mounts, Json ports,
+                       Json spread) {
+    Json mounts = {{{"name", "formation"}, {"mountPath", kFormationDir}, {"readOnly", true}},
+                   {{"name", "scripts"}, {"mountPath", kScriptsDir}, {"readOnly", true}},
+                   {{"name", "tmp"}, {"mountPath", "/tmp"}}};
+    Json script_items = {{{"key", "start.sh"}, {"path", "start.sh"}}};
+    if (server) script_items.push_back({{"key", "discovery-server.xml"}, {"path", "discovery-server.xml"}});
+    Json volumes = {{{"name", "formation"},
+                     {"configMap", {{"name", config},
+                                    {"items", {{{"key", "scenario"}, {"path", scenario_rel}},
+                                               {{"key", "topology"}, {"path", topology_rel}}}}}}},
+                    {{"name", "scripts"}, {"configMap", {{"name", config}, {"items", script_items}}}},
+                    {{"name", "tmp"}, {"emptyDir", {{"medium", "Memory"}, {"sizeLimit", "16Mi"}}}}};
+    if (!identity.empty()) {
+      const auto f = agents::security::files(sec.string(), identity);
+      if (hostpath) {
+        // Host files, for `podman kube play` (its Secret volumes are broken in 4.3): they must
+        // be readable by --uid.
+        const std::vector<std::tuple<std::string, std::string, std::string, std::string>> files = {
+            {"security-ca", f.ca, kSecurityDir + "/ca.pem", "File"},
+            {"security-governance", f.governance, kSecurityDir + "/governance.p7s", "File"},
+            {"security-identity", fs::path(f.key).parent_path().string(), kSecurityDir + "/" + identity, "Directory"}};
+        for (const auto& [vol, host, in, type] : files) {
+          volumes.push_back({{"name", vol}, {"hostPath", {{"path", host}, {"type", type}}}});
+          mounts.push_back({{"name", vol}, {"mountPath", in}, {"readOnly", true}});
+        }
+      } else {
+        // One projected volume: the shared Secret and this pod's own identity Secret only.
+        volumes.push_back(
+            {{"name", "security"},
+             {"projected",
+              {{"defaultMode", 0440},
+               {"sources",
+                {{{"secret", {{"name", p + "-security"},
+                              {"items", {{{"key", "ca.pem"}, {"path", "ca.pem"}},
+                                         {{"key", "governance.p7s"}, {"path", "governance.p7s"}}}}}}},
+                 {{"secret", {{"name", identity_secret(identity)},
+                              {"items", {{{"key", "cert.pem"}, {"path", identity + "/cert.pem"}},
+                                         {{"key", "key.pem"}, {"path", identity + "/key.pem"}},
+                                         {{"key", "permissions.p7s"}, {"path", identity + "/permissions.p7s"}}}}}}}}}}}});
+        mounts.push_back({{"name", "security"}, {"mountPath", kSecurityDir}, {"readOnly", true}});
+      }
+    }
+    for (auto& v : extra_volumes) volumes.push_back(v);
+    for (auto& v : extra_mounts) mounts.push_back(v);
+    Json c = {{"name", "main"},
+              {"image", o.image},
+              {"imagePullPolicy", o.pull_policy},
+              {"command", command},
+              {"resources", resources},
+              {"securityContext", container_security},
+              {"volumeMounts", mounts}};
+    if (!ports.empty()) c["ports"] = ports;
+    Json spec = {{"restartPolicy", "Never"},
+                 {"automountServiceAccountToken", false},
+                 {"enableServiceLinks", false},
+                 {"securityContext", {{"runAsNonRoot", true},
+                                      {"runAsUser", o.uid},
+                                      {"runAsGroup", o.uid},
+                                      {"fsGroup", o.uid},
+                                      {"seccompProfile", {{"type", "RuntimeDefault"}}}}}};
+    if (o.host_network) {
+      spec["hostNetwork"] = true;
+      spec["dnsPolicy"] = "ClusterFirstWithHostNet";
+    }
+    if (!spread.empty()) spec["topologySpreadConstraints"] = spread;
+    spec["containers"] = Json::array({c});
+    spec["volumes"] = volumes;
+    return Json{{"apiVersion", "v1"}, {"kind", "Pod"}, {"metadata", meta(name, l)}, {"spec", spec}};
+  };
+
+  // Static discovery: each participant's map names itself, the monitor and its peers.
+  const auto hosts_of = [&](const std::vector<std::string>& participants) {
+    std::string h;
+    for (const auto& who : participants)
+      h += (h.empty() ? "" : ",") + who + "=" + (who == "monitor" ? monitor_pod : pod_of[who]);
+    return h;
+  };
+  const auto peers_of = [&](const std::string& self) {
+    std::vector<std::string> v = {"monitor", self};
+    agents::DdsOptions d;
+    d.discovery = agents::Discovery::kStatic;
+    std::string all;
+    for (const auto& u : s.formation.uavs()) all += (all.empty() ? "" : ",") + u.id + "=127.0.0.1";
+    d.hosts = all + ",monitor=127.0.0.1";
+    for (const auto& peer : agents::for_participant(d, s.formation, self).peers)
+      if (std::find(v.begin(), v.end(), peer.name) == v.end()) v.push_back(peer.name);
+    return v;
+  };
+  const auto names_of = [&](const std::vector<std::string>& participants) {
+    std::vector<std::string> v;
+    for (const auto& who : participants) v.push_back(who == "monitor" ? monitor_pod : pod_of[who]);
+    return v;
+  };
+
+  if (server) {
+    // Listens on every address of its pod; its profile: wingman's receive buffers and sync period.
+    const std::vector<std::string> command = {"fast-discovery-server", "-i", "0", "-l", "0.0.0.0", "-p",
+                                              std::to_string(kServerPort), "-x", kScriptsDir + "/discovery-server.xml"};
+    m.objects.push_back({"pod-" + server_name,
+                         pod(server_name, labels("discovery-server"), command, "", Json::array(), Json::array(),
+                             Json{{{"name", "discovery"}, {"containerPort", kServerPort}, {"protocol", "UDP"}}},
+                             Json::array())});
+  }
+
+  {
+    std::vector<std::string> program = {"wingman-monitor"};
+    program.insert(program.end(), args.begin(), args.end());
+    program.insert(program.end(), {"--out", kRecordsDir, "--plain"});
+    std::vector<std::string> participants = {"monitor"};
+    for (topology::UavIndex i : s.formation.topological_order()) participants.push_back(s.formation.uav(i).id);
+    if (!server) program.insert(program.end(), {"--hosts", hosts_of(participants)});
+    Json ports = Json::array();
+    if (o.http_port > 0) {
+      program.insert(program.end(), {"--http", "0.0.0.0:" + std::to_string(o.http_port)});
+      if (o.agent.http_keep) program.push_back("--http-keep");
+      ports.push_back({{"name", "http"}, {"containerPort", o.http_port}, {"protocol", "TCP"}});
+    }
+    const std::vector<std::string> names = server ? std::vector<std::string>{server_name} : names_of(participants);
+    m.objects.push_back({"pod-" + monitor_pod,
+                         pod(monitor_pod, labels("monitor"), start(wait_s, "0", o.keep, names, program),
+                             secure ? "monitor" : "",
+                             Json{{{"name", "records"}, {"persistentVolumeClaim", {{"claimName", records}}}}},
+                             Json{{{"name", "records"}, {"mountPath", kRecordsDir}}}, ports, Json::array())});
+  }
+
+  Json spread = Json::array();
+  if (o.spread != "none")
+    spread.push_back({{"maxSkew", 1},
+                      {"topologyKey", "kubernetes.io/hostname"},
+                      {"whenUnsatisfiable", o.spread == "hard" ? "DoNotSchedule" : "ScheduleAnyway"},
+                      {"labelSelector", {{"matchLabels", {{"wingman.run", run}, {"wingman.role", "uav"}}}}}});
+  std::size_t k = 0;
+  for (topology::UavIndex i : s.formation.topological_order()) {
+    const std::string& id = s.formation.uav(i).id;
+    std::vector<std::string> program = {"wingman-agent"};
+    program.insert(program.end(), args.begin(), args.end());
+    program.insert(program.end(), {"--uav", id});
+    std::vector<std::string> names = {server_name};
+    if (!server) {
+      const auto participants = peers_of(id);
+      program.insert(program.end(), {"--hosts", hosts_of(participants)});
+      names = names_of(participants);
+    }
+    const long delay_ms = static_cast<long>(k++) * o.stagger_ms;
+    std::ostringstream delay;
+    delay << delay_ms / 1000;
+    if (delay_ms % 1000) delay << "." << std::setw(3) << std::setfill('0') << delay_ms % 1000;
+    m.objects.push_back({"pod-" + pod_of[id],
+                         pod(pod_of[id], labels("uav", id), start(wait_s, delay.str(), 0, names, program),
+                             secure ? agents::security::uav_identity(id) : "", Json::array(), Json::array(),
+                             Json::array(), spread)});
+  }
+  (void)n;
+  return m;
+}
+
+int write_kube(KubeOptions& o) {
+  scenario::Scenario s;
+  Manifest m;
+  std::string header;
+  try {
+    s = scenario::load_scenario(o.agent.scenario);
+    scenario::plan_formation(s);  // a formation that cannot be designed would fail in every pod
+    agents::lockstep_batch(agents::SampleCodec(s), s.record_every, o.agent.batch);  // so would a bad --batch
+    const bool secure = !o.agent.dds.security_dir.empty();
+    if (o.discovery.empty()) o.discovery = secure ? "static" : "server";
+    if (o.discovery == "server" && secure)
+      throw std::invalid_argument("--discovery server with --security: Fast DDS 2.9 cannot secure a Discovery "
+                                  "Server; use --discovery static (the default with --security)");
+    if (o.secrets_as == "hostpath" && !secure) throw std::invalid_argument("--secrets-as hostpath needs --security");
+    if (o.agent.http_keep && o.http_port == 0) throw std::invalid_argument("--http-keep needs --http PORT");
+    agents::finish_options(o.agent);  // the run id, and what the agents would refuse
+    quantity(o.cpu_request, "--cpu-request");
+    quantity(o.memory_request, "--memory-request");
+    if (!o.cpu_limit.empty()) quantity(o.cpu_limit, "--cpu-limit");
+    if (!o.memory_limit.empty()) quantity(o.memory_limit, "--memory-limit");
+    quantity(o.records_size, "--records-size");
+    if (o.image.empty() || o.image.find_first_of(" \t\n") != std::string::npos)
+      throw std::invalid_argument("--image '" + o.image + "': expected an image reference");
+    const long last = static_cast<long>(s.formation.size() - 1) * o.stagger_ms;
+    if (last >= o.agent.start_timeout.count() * 1000)
+      throw std::invalid_argument("--stagger " + std::to_string(o.stagger_ms) + ": the last UAV would start after " +
+                                  std::to_string(last) + " ms, not within --start-timeout " +
+                                  std::to_string(o.agent.start_timeout.count()) + " s");
+    m = build(o, s);
+    std::ostringstream h;
+    h << "# Generated by `wingman kube " << s.path << "`: formation '" << s.name << "', " << s.formation.size()
+      << " UAVs (topology " << s.topology_path << "), one pod per UAV plus the monitor"
+      << (o.discovery == "server" ? " and a Discovery Server" : "") << ".\n"
+      << "# DDS domain " << o.agent.dds.domain << ", run '" << o.agent.dds.run << "', discovery " << o.discovery
+      << ", UDP only" << (o.host_network ? ", host network" : "") << ".\n"
+      << "#   kubectl apply -f " << o.output << "        (or: podman kube play --network NAME " << o.output << ")\n";
+    header = h.str();
+  } catch (const std::exception& e) {
+    print_error(e);
+    return kInvalid;
+  }
+  const bool dir = fs::is_directory(o.output) || (!o.output.empty() && o.output.back() == '/');
+  try {
+    if (dir) {
+      fs::create_directories(o.output);
+      std::size_t i = 0;
+      for (const auto& [stem, object] : m.objects) {
+        std::ostringstream name;
+        name << std::setw(2) << std::setfill('0') << i++ << "-" << stem << ".yaml";
+        util::write_file_atomic((fs::path(o.output) / name.str()).string(), header + to_yaml(object));
+      }
+    } else {
+      std::string text = header;
+      for (const auto& [stem, object] : m.objects) text += "---\n" + to_yaml(object);
+      util::write_file_atomic(o.output, text);
+    }
+  } catch (const std::exception& e) {
+    std::cerr << "error: cannot write " << o.output << ": " << e.what() << '\n';
+    return kInvalid;
+  }
+  std::cout << "wrote " << o.output << (dir ? " (one file per object)" : "") << ": " << m.objects.size()
+            << " objects, " << s.formation.size() << " UAV pods + monitor"
+            << (o.discovery == "server" ? " + Discovery Server" : "") << ", image " << o.image << ", run "
+            << o.agent.dds.run << "\nstart: kubectl apply -f " << o.output
+            << "\nresults: kubectl cp " << dns_label(o.agent.dds.run) << "-monitor:/records DIR (within --keep "
+            << o.keep << " s of the run's end)\n";
+  return kOk;
+}
+
+}  // namespace
+
+void add_kube_command(CLI::App& app, int& exit_code) {
+  auto o = std::make_shared<KubeOptions>();
+  auto* c = app.add_subcommand(
+      "kube", "Write Kubernetes manifests: one pod per UAV, the monitor, a Discovery Server (also for podman kube play)");
+  c->add_option("SCENARIO", o->agent.scenario, "scenario file (YAML)")->required();
+  c->add_option("-o,--output", o->output,
+                "file to write (all objects), or a folder (existing, or ending in '/': one file per object)")
+      ->capture_default_str();
+  c->add_option("--image", o->image, "container image with wingman-agent, wingman-monitor and fast-discovery-server")
+      ->capture_default_str();
+  c->add_option("--image-pull-policy", o->pull_policy, "the pods' imagePullPolicy")
+      ->check(CLI::IsMember({"IfNotPresent", "Always", "Never"}))->capture_default_str();
+  c->add_option("--domain", o->agent.dds.domain, "DDS domain id (0..232)")->check(CLI::Range(0, 232))->capture_default_str();
+  c->add_option("--run", o->agent.dds.run,
+                "run id, the DDS partition, the label wingman.run and the objects' name prefix (lowercased) "
+                "(default: the scenario file's stem)");
+  c->add_option("--discovery", o->discovery,
+                "server (default: a Fast DDS Discovery Server pod behind a Service, by DNS name) or static "
+                "(unicast from the topology to per-participant headless Services; the default, and the "
+                "only choice, with --security)")
+      ->check(CLI::IsMember({"server", "static"}));
+  c->add_flag("--host-network", o->host_network,
+              "hostNetwork: true (clusters without a usable pod network): the pods use their nodes' addresses "
+              "and ports; DDS stays on UDP");
+  c->add_option("--security", o->agent.dds.security_dir,
+                "DDS-Security folder (wingman security init): each pod gets the CA, governance and its own "
+                "identity only (Secrets)")
+      ->check(CLI::ExistingDirectory);
+  c->add_option("--secrets-as", o->secrets_as,
+                "secret (default: Kubernetes Secrets) or hostpath (the security folder's files as hostPath "
+                "volumes, readable by --uid: for podman kube play 4.3, whose Secret volumes are broken)")
+      ->check(CLI::IsMember({"secret", "hostpath"}))->capture_default_str();
+  c->add_option("--cpu-request", o->cpu_request, "each pod's CPU request")->capture_default_str();
+  c->add_option("--memory-request", o->memory_request, "each pod's memory request")->capture_default_str();
+  c->add_option("--cpu-limit", o->cpu_limit, "each pod's CPU limit (default: none)");
+  c->add_option("--memory-limit", o->memory_limit, "each pod's memory limit (default: none)");
+  c->add_option("--spread", o->spread,
+                "UAV pods across nodes (topologySpreadConstraints on kubernetes.io/hostname, max skew 1): "
+                "soft (ScheduleAnyway), hard (DoNotSchedule) or none")
+      ->check(CLI::IsMember({"none", "soft", "hard"}))->capture_default_str();
+  c->add_option("--stagger", o->stagger_ms,
+                "ms between the starts of consecutive UAV pods (topological order), so that a Discovery "
+                "Server does not get every participant at once; 0: all at once")
+      ->check(CLI::Range(0, 600000))->capture_default_str();
+  c->add_option("--http", o->http_port, "serve the monitor's dashboard on this port, behind the Service <run>-dashboard")
+      ->check(CLI::Range(1, 65535));
+  c->add_flag("--http-keep", o->agent.http_keep, "with --http: keep serving after the run, until the pod is deleted");
+  c->add_option("--keep", o->keep,
+                "seconds the monitor's pod stays up after the run, so that `kubectl cp` can fetch the records")
+      ->check(CLI::Range(0, 86400 * 7))->capture_default_str();
+  c->add_option("--records-size", o->records_size, "size of the records' PersistentVolumeClaim")->capture_default_str();
+  c->add_option("--storage-class", o->storage_class, "storageClassName of the records' claim (default: the cluster's)");
+  c->add_option("--uid", o->uid, "runAsUser, runAsGroup and fsGroup of every pod (not 0: the pods run as non-root)")
+      ->check(CLI::Range(std::int64_t{1}, std::int64_t{2147483647}))->capture_default_str();
+  c->add_option_function<std::string>(
+         "--clock",
+         [o](const std::string& v) { o->agent.clock = v == "realtime" ? agents::Clock::kRealtime : agents::Clock::kLockstep; },
+         "lockstep (default: deterministic) or realtime")
+      ->check(CLI::IsMember({"lockstep", "realtime"}));
+  c->add_option("--rate", o->agent.rate, "realtime: sim seconds per wall second")->check(CLI::PositiveNumber)->capture_default_str();
+  c->add_option("--batch", o->agent.batch, "lockstep: steps per DDS message (default 0: as many as one message holds)")
+      ->check(CLI::Range(std::size_t{0}, agents::kMaxValues))->capture_default_str();
+  c->add_option_function<int>(
+         "--stall-timeout", [o](int v) { o->agent.stall_timeout = std::chrono::seconds(v); },
+         "fail after this many seconds without progress (default 30)")
+      ->check(CLI::Range(1, 86400));
+  c->add_option_function<int>(
+         "--start-timeout", [o](int v) { o->agent.start_timeout = std::chrono::seconds(v); },
+         "fail when not every agent is ready after this many seconds (default 120); also the longest a pod "
+         "waits for the DNS names it needs")
+      ->check(CLI::Range(1, 86400));
+  c->add_option("--log-level", o->agent.log_level, "agents' and monitor's log level")
+      ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "critical", "off"}));
+  c->callback([o, &exit_code] { exit_code = write_kube(*o); });
+}
+
+}  // namespace wingman::cli
