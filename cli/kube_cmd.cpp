@@ -24,6 +24,7 @@
 // private /dev/shm mounts and receive nothing).
 #include "kube_cmd.h"
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
@@ -91,8 +92,10 @@ std::string yaml_key(const std::string& k) {
 /// double-quoted scalar can (control characters, CR, Unicode line separators).
 bool literal_ok(const std::string& s) {
   if (s.find('\n') == std::string::npos) return false;
-  for (unsigned char c : s)
+  for (char ch : s) {
+    const auto c = static_cast<unsigned char>(ch);
     if ((c < 0x20 && c != '\n' && c != '\t') || c == 0x7f) return false;
+  }
   for (const char* bad : {"\xc2\x85", "\xe2\x80\xa8", "\xe2\x80\xa9", "\xef\xbb\xbf"})
     if (s.find(bad) != std::string::npos) return false;
   return true;
@@ -145,6 +148,11 @@ void yaml_value(const Json& v, int ind, std::string& out) {
   if (v.is_object() && !v.empty()) {
     out += "\n";
     yaml_map(v, ind + 2, out);
+  } else if (v.is_array() && !v.empty() &&
+             std::all_of(v.begin(), v.end(), [](const Json& x) { return x.is_primitive() && !(x.is_string() && literal_ok(x)); })) {
+    std::string flow;  // a list of scalars on one line: commands read as they are typed
+    for (const auto& x : v) flow += (flow.empty() ? "" : ", ") + x.dump();
+    out += " [" + flow + "]\n";
   } else if (v.is_array() && !v.empty()) {
     out += "\n";
     yaml_seq(v, ind + 2, out);
@@ -248,7 +256,7 @@ fs::path common_folder(const fs::path& a, const fs::path& b) {
 
 /// start.sh: TIMEOUT DELAY KEEP NAMES PROGRAM [ARG...]. Kept in the ConfigMap rather than in the
 /// pods' commands, where Kubernetes would expand $(...).
-const char* kStartScript = R"(#!/bin/sh
+const char* kStartScript = R"SH(#!/bin/sh
 # start.sh TIMEOUT DELAY KEEP NAMES PROGRAM [ARG...], written by `wingman kube`.
 # Waits at most TIMEOUT s until every DNS name of NAMES (space-separated) resolves: Fast DDS and
 # wingman resolve the names they are given once, at start. Then sleeps DELAY s (a staggered start:
@@ -279,7 +287,7 @@ echo "wingman: $1 exited with code $code; its records stay in this container for
 sleep "$keep" &
 wait $!
 exit $code
-)";
+)SH";
 
 /// The manifests of the formation, object by object, each with its file-name stem.
 struct Manifest {
@@ -463,16 +471,14 @@ Manifest build(const KubeOptions& o, const scenario::Scenario& s) {
                        const std::string& identity, Json extra_volumes, Json extra_mounts, Json ports,
                        Json spread) {
     Json mounts = {{{"name", "formation"}, {"mountPath", kFormationDir}, {"readOnly", true}},
-                   {{"name", "scripts"}, {"mountPath", kScriptsDir}, {"readOnly", true}},
-                   {{"name", "tmp"}, {"mountPath", "/tmp"}}};
+                   {{"name", "scripts"}, {"mountPath", kScriptsDir}, {"readOnly", true}}};
     Json script_items = {{{"key", "start.sh"}, {"path", "start.sh"}}};
     if (server) script_items.push_back({{"key", "discovery-server.xml"}, {"path", "discovery-server.xml"}});
     Json volumes = {{{"name", "formation"},
                      {"configMap", {{"name", config},
                                     {"items", {{{"key", "scenario"}, {"path", scenario_rel}},
                                                {{"key", "topology"}, {"path", topology_rel}}}}}}},
-                    {{"name", "scripts"}, {"configMap", {{"name", config}, {"items", script_items}}}},
-                    {{"name", "tmp"}, {"emptyDir", {{"medium", "Memory"}, {"sizeLimit", "16Mi"}}}}};
+                    {{"name", "scripts"}, {"configMap", {{"name", config}, {"items", script_items}}}}};
     if (!identity.empty()) {
       const auto f = agents::security::files(sec.string(), identity);
       if (hostpath) {
@@ -632,6 +638,7 @@ int write_kube(KubeOptions& o) {
                                   "Server; use --discovery static (the default with --security)");
     if (o.secrets_as == "hostpath" && !secure) throw std::invalid_argument("--secrets-as hostpath needs --security");
     if (o.agent.http_keep && o.http_port == 0) throw std::invalid_argument("--http-keep needs --http PORT");
+    if (o.http_port > 0) o.agent.http = "0.0.0.0:" + std::to_string(o.http_port);
     agents::finish_options(o.agent);  // the run id, and what the agents would refuse
     quantity(o.cpu_request, "--cpu-request");
     quantity(o.memory_request, "--memory-request");
@@ -652,7 +659,7 @@ int write_kube(KubeOptions& o) {
       << (o.discovery == "server" ? " and a Discovery Server" : "") << ".\n"
       << "# DDS domain " << o.agent.dds.domain << ", run '" << o.agent.dds.run << "', discovery " << o.discovery
       << ", UDP only" << (o.host_network ? ", host network" : "") << ".\n"
-      << "#   kubectl apply -f " << o.output << "        (or: podman kube play --network NAME " << o.output << ")\n";
+      << "#   kubectl apply -f THIS-FILE   (or: podman kube play --network NAME THIS-FILE; docs/kubernetes.md)\n";
     header = h.str();
   } catch (const std::exception& e) {
     print_error(e);

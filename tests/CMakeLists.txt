@@ -137,3 +137,31 @@ target_compile_definitions(web_test PRIVATE
 add_dependencies(web_test wingman wingman-agent wingman-monitor web_test_npm)
 wingman_warnings(web_test)
 gtest_discover_tests(web_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+
+# `wingman kube`: its manifests against Kubernetes' schemas offline (Node kubernetes-models, pinned
+# by tests/kube/package-lock.json, npm ci at build time as for tests/web), what each pod may
+# read, determinism, refusals. No DDS. Playing them for real is in container_test.
+set(kube_npm ${CMAKE_CURRENT_BINARY_DIR}/kube-npm)
+file(MAKE_DIRECTORY ${kube_npm})
+add_custom_command(
+  OUTPUT ${kube_npm}/npm-ci.stamp
+  COMMAND ${CMAKE_COMMAND} -E copy ${CMAKE_CURRENT_SOURCE_DIR}/kube/package.json
+                                   ${CMAKE_CURRENT_SOURCE_DIR}/kube/package-lock.json ${kube_npm}
+  COMMAND ${NPM_EXECUTABLE} ci --no-audit --no-fund --loglevel=error
+  COMMAND ${CMAKE_COMMAND} -E touch ${kube_npm}/npm-ci.stamp
+  WORKING_DIRECTORY ${kube_npm}
+  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/kube/package.json ${CMAKE_CURRENT_SOURCE_DIR}/kube/package-lock.json
+  COMMENT "npm ci: kubernetes-models for the kube test (tests/kube/package-lock.json)"
+  VERBATIM)
+add_custom_target(kube_test_npm ALL DEPENDS ${kube_npm}/npm-ci.stamp)
+add_executable(kube_test kube_test.cpp)
+target_link_libraries(kube_test PRIVATE wingman::util yaml-cpp GTest::gtest_main)
+target_compile_definitions(kube_test PRIVATE
+  WINGMAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  WINGMAN_BIN="$<TARGET_FILE:wingman>"
+  WINGMAN_NODE="${WINGMAN_NODE_EXE}"
+  WINGMAN_TEST_NODE_MODULES="${kube_npm}/node_modules"
+  WINGMAN_TEST_OUT_DIR="${CMAKE_CURRENT_BINARY_DIR}/kube-out")
+add_dependencies(kube_test wingman kube_test_npm)
+wingman_warnings(kube_test)
+gtest_discover_tests(kube_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
