@@ -264,6 +264,7 @@ const char* kStartScript = R"SH(#!/bin/sh
 # KEEP > 0 the container stays up KEEP s after PROGRAM ends (for `kubectl cp`), then exits with
 # PROGRAM's code.
 set -u
+export PATH="${PATH:-/usr/local/sbin:/usr/local/bin:/usr/sbin:/usr/bin:/sbin:/bin}"
 timeout=$1 delay=$2 keep=$3 names=$4
 shift 4
 waited=0
@@ -321,20 +322,52 @@ Manifest build(const KubeOptions& o, const scenario::Scenario& s) {
     pod_of[u.id] = name;
   }
 
-  // Inputs: the scenario and its topology below /formation, keeping their relative layout.
+  // Inputs: the scenario and its topology below /formation, keeping their relative layout, one
+  // ConfigMap per folder mounted whole (podman kube play 4.3 honours neither `items` paths nor
+  // `subPath`). Folders are siblings or one: a ConfigMap mounted inside another's read-only
+  // mount would need its mount point created there.
   const fs::path scenario_host = fs::absolute(s.path).lexically_normal();
   const fs::path topology_host = fs::absolute(s.topology_path).lexically_normal();
   const fs::path root = common_folder(scenario_host.parent_path(), topology_host);
-  const std::string scenario_rel = scenario_host.lexically_relative(root).string();
-  const std::string topology_rel = topology_host.lexically_relative(root).string();
-  const std::string scenario_text = read_text(scenario_host, "scenario");
-  const std::string topology_text = read_text(topology_host, "topology");
-  check_utf8(scenario_text, s.path);
-  check_utf8(topology_text, s.topology_path);
-  if (scenario_text.size() + topology_text.size() > kMaxObjectBytes)
-    throw std::invalid_argument(s.path + " and " + s.topology_path + ": " +
-                                std::to_string(scenario_text.size() + topology_text.size()) +
-                                " bytes, more than a ConfigMap holds (1 MB)");
+  const fs::path scenario_rel = scenario_host.lexically_relative(root);
+  const fs::path topology_rel = topology_host.lexically_relative(root);
+  const auto key_of = [](const fs::path& f) {
+    static const std::regex ok("[-._a-zA-Z0-9]+");
+    const std::string k = f.filename().string();
+    if (!std::regex_match(k, ok))
+      throw std::invalid_argument(f.string() + ": a file name a ConfigMap cannot hold as a key (use A-Z a-z 0-9 - _ .)");
+    return k;
+  };
+  struct Input {
+    std::string config;  ///< the ConfigMap's name
+    std::string dir;     ///< where it is mounted
+    Json data = Json::object();
+  };
+  std::vector<Input> inputs;
+  const auto add_input = [&](const fs::path& host, const fs::path& rel, const std::string& what) {
+    const std::string dir = rel.parent_path().empty() ? kFormationDir : kFormationDir + "/" + rel.parent_path().string();
+    const std::string text = read_text(host, what);
+    check_utf8(text, host.string());
+    auto it = std::find_if(inputs.begin(), inputs.end(), [&](const Input& i) { return i.dir == dir; });
+    if (it == inputs.end()) {
+      inputs.push_back({object_name(p + "-" + what, "the " + what + "'s ConfigMap"), dir});
+      it = inputs.end() - 1;
+    }
+    it->data[key_of(host)] = text;
+    std::size_t bytes = 0;
+    for (const auto& [k, v] : it->data.items()) bytes += v.get_ref<const std::string&>().size();
+    if (bytes > kMaxObjectBytes)
+      throw std::invalid_argument(host.string() + ": " + std::to_string(bytes) + " bytes in the ConfigMap " + it->config +
+                                  ", more than one holds (1 MB)");
+  };
+  add_input(scenario_host, scenario_rel, "scenario");
+  add_input(topology_host, topology_rel, "topology");
+  if (scenario_rel.parent_path() != topology_rel.parent_path() &&
+      (scenario_rel.parent_path().empty() || topology_rel.parent_path().empty()))
+    throw std::invalid_argument(s.path + ": its topology " + s.topology_path + " is in a folder " +
+                                (scenario_rel.parent_path().empty() ? "below" : "above") +
+                                " the scenario's; wingman kube mounts one folder inside no other: put the topology "
+                                "beside the scenario or in a sibling folder (as scenarios/ and topology/ are)");
 
   const Json common_labels = {{"app.kubernetes.io/name", "wingman"}, {"wingman.run", run}};
   const auto labels = [&](const std::string& role, const std::string& uav = "") {
@@ -348,13 +381,17 @@ Manifest build(const KubeOptions& o, const scenario::Scenario& s) {
   };
 
   Manifest m;
-  const std::string config = p + "-formation";
-  Json data = {{"scenario", scenario_text}, {"topology", topology_text}, {"start.sh", kStartScript}};
-  if (server) data["discovery-server.xml"] = agents::discovery_server_xml();
-  m.objects.push_back({"configmap-" + config, Json{{"apiVersion", "v1"},
-                                                   {"kind", "ConfigMap"},
-                                                   {"metadata", meta(config, common_labels)},
-                                                   {"data", data}}});
+  const std::string scripts = p + "-scripts";
+  {
+    Json data = {{"start.sh", kStartScript}};
+    if (server) data["discovery-server.xml"] = agents::discovery_server_xml();
+    inputs.push_back({scripts, kScriptsDir, data});
+  }
+  for (const auto& in : inputs)
+    m.objects.push_back({"configmap-" + in.config, Json{{"apiVersion", "v1"},
+                                                        {"kind", "ConfigMap"},
+                                                        {"metadata", meta(in.config, common_labels)},
+                                                        {"data", in.data}}});
 
   // Security: one Secret for what every process reads (CA, governance), one per identity.
   const fs::path sec = secure ? fs::absolute(o.agent.dds.security_dir).lexically_normal() : fs::path();
@@ -442,7 +479,7 @@ Manifest build(const KubeOptions& o, const scenario::Scenario& s) {
 
   // Pods.
   agents::AgentOptions in_pod = o.agent;
-  const std::string scenario_in = kFormationDir + "/" + scenario_rel;
+  const std::string scenario_in = kFormationDir + "/" + scenario_rel.string();
   if (secure) in_pod.dds.security_dir = kSecurityDir;
   if (server) in_pod.dds.discovery_server = server_name + ":" + std::to_string(kServerPort);
   const auto args = agents::common_args(in_pod, scenario_in);
@@ -460,7 +497,7 @@ Manifest build(const KubeOptions& o, const scenario::Scenario& s) {
                          std::vector<std::string> program) {
     std::string joined;
     for (const auto& nm : names) joined += (joined.empty() ? "" : " ") + nm;
-    std::vector<std::string> c = {"sh", kScriptsDir + "/start.sh", std::to_string(timeout), delay,
+    std::vector<std::string> c = {"/bin/sh", kScriptsDir + "/start.sh", std::to_string(timeout), delay,
                                   std::to_string(keep), joined};
     c.insert(c.end(), program.begin(), program.end());
     return c;
@@ -470,15 +507,12 @@ Manifest build(const KubeOptions& o, const scenario::Scenario& s) {
   const auto pod = [&](const std::string& name, const Json& l, const std::vector<std::string>& command,
                        const std::string& identity, Json extra_volumes, Json extra_mounts, Json ports,
                        Json spread) {
-    Json mounts = {{{"name", "formation"}, {"mountPath", kFormationDir}, {"readOnly", true}},
-                   {{"name", "scripts"}, {"mountPath", kScriptsDir}, {"readOnly", true}}};
-    Json script_items = {{{"key", "start.sh"}, {"path", "start.sh"}}};
-    if (server) script_items.push_back({{"key", "discovery-server.xml"}, {"path", "discovery-server.xml"}});
-    Json volumes = {{{"name", "formation"},
-                     {"configMap", {{"name", config},
-                                    {"items", {{{"key", "scenario"}, {"path", scenario_rel}},
-                                               {{"key", "topology"}, {"path", topology_rel}}}}}}},
-                    {{"name", "scripts"}, {"configMap", {{"name", config}, {"items", script_items}}}}};
+    Json mounts = Json::array(), volumes = Json::array();
+    for (const auto& in : inputs) {
+      const std::string vol = in.config.substr(p.size() + 1);  // scenario, topology, scripts
+      mounts.push_back({{"name", vol}, {"mountPath", in.dir}, {"readOnly", true}});
+      volumes.push_back({{"name", vol}, {"configMap", {{"name", in.config}}}});
+    }
     if (!identity.empty()) {
       const auto f = agents::security::files(sec.string(), identity);
       if (hostpath) {
@@ -566,7 +600,7 @@ Manifest build(const KubeOptions& o, const scenario::Scenario& s) {
     const std::vector<std::string> command = {"fast-discovery-server", "-i", "0", "-l", "0.0.0.0", "-p",
                                               std::to_string(kServerPort), "-x", kScriptsDir + "/discovery-server.xml"};
     m.objects.push_back({"pod-" + server_name,
-                         pod(server_name, labels("discovery-server"), command, "", Json::array(), Json::array(),
+                         pod(server_name, labels("discovery-server"), start(0, "0", 0, {}, command), "", Json::array(), Json::array(),
                              Json{{{"name", "discovery"}, {"containerPort", kServerPort}, {"protocol", "UDP"}}},
                              Json::array())});
   }

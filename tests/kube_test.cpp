@@ -127,7 +127,7 @@ TEST(Kube, EveryVariantPassesKubernetesSchemasOfflineWithNoUnknownField) {
     files.push_back(e.path().string());
     ++split;
   }
-  EXPECT_EQ(split, 1u /*ConfigMap*/ + 1 + 8 /*Secrets*/ + 1 /*PVC*/ + 1 + 8 /*Services*/ + 8 /*Pods*/);
+  EXPECT_EQ(split, 3u /*ConfigMaps*/ + 1 + 8 /*Secrets*/ + 1 /*PVC*/ + 1 + 8 /*Services*/ + 8 /*Pods*/);
   const ProcessResult c = check_manifests(files);
   EXPECT_EQ(c.exit_code, 0) << describe(c);
   EXPECT_NE(c.out.find("ok "), std::string::npos) << c.out;
@@ -159,11 +159,10 @@ TEST(Kube, SameInputSameBytes) {
   EXPECT_TRUE(read(d / "a.yaml") == read(d / "b.yaml"));
   EXPECT_GT(read(d / "a.yaml").size(), 10000u);
   // The YAML says what the objects hold: the scenario byte for byte, as the pods read it.
-  for (const YAML::Node& o : YAML::LoadAll(read(d / "a.yaml")))
-    if (o["kind"].as<std::string>() == "ConfigMap") {
-      EXPECT_TRUE(o["data"]["scenario"].as<std::string>() == read(kV7));
-      EXPECT_TRUE(o["data"]["topology"].as<std::string>() == read(kSource / "topology/v7.dot"));
-    }
+  const auto objects = objects_by_name((d / "a.yaml").string());
+  EXPECT_TRUE(objects.at("ConfigMap/v7-scenario")["data"]["v7.yaml"].as<std::string>() == read(kV7));
+  EXPECT_TRUE(objects.at("ConfigMap/v7-topology")["data"]["v7.dot"].as<std::string>() ==
+              read(kSource / "topology/v7.dot"));
   wingman::testing::remove_if_passed(d);
 }
 
@@ -243,7 +242,7 @@ TEST(Kube, ServicesReachTheDiscoveryServerAndTheDashboard) {
     const auto c = o["spec"]["containers"][0]["command"].as<std::vector<std::string>>();
     EXPECT_EQ(*(std::find(c.begin(), c.end(), "--discovery-server") + 1), "v7-discovery:11811") << name;
     EXPECT_EQ(*(std::find(c.begin(), c.end(), "--transport") + 1), "udp") << name;
-    EXPECT_EQ(c[0], "sh");
+    EXPECT_EQ(c[0], "/bin/sh");
     EXPECT_EQ(c[5], "v7-discovery") << name << ": waits for the server's name";
     delays.insert(c[3]);
     EXPECT_EQ(o["spec"]["restartPolicy"].as<std::string>(), "Never");
