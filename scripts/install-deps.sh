@@ -21,8 +21,11 @@ packages=(
   # a lossy loopback in a network namespace (tests/hosts_test.cpp: iptables' statistic match)
   iptables
   # containers (tests/container_test.cpp): podman with runc, podman-compose, and debootstrap for
-  # the base image (no registry is reachable from CI)
+  # the base image (no registry is reachable from CI); for `podman kube play`, catatonit (its
+  # pods' infra containers; only a Recommends of podman) and the dnsname plugin with dnsmasq
+  # (pods find each other by name on a user network)
   podman runc podman-compose debootstrap
+  catatonit golang-github-containernetworking-plugin-dnsname dnsmasq-base
   # the dashboard's tests (tests/web_test.cpp drive Debian's chromium with puppeteer-core)
   chromium
 )

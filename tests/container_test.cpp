@@ -13,7 +13,9 @@
 //
 // The paper pair runs with plain `podman run`, translated from the compose file generated with
 // --network host (host networking, shared IPC); the 7-UAV V runs with podman-compose from the
-// compose file generated with the default bridge network. Domains 50 and 51.
+// compose file generated with the default bridge network, and with `podman kube play` from
+// `wingman kube`'s manifests (Discovery Server by DNS name; then DDS-Security with static
+// discovery by DNS names) on a user network with the dnsname plugin. Domains 50, 51, 92 and 93.
 #include <gtest/gtest.h>
 
 #include "test_support.h"
@@ -380,6 +382,133 @@ TEST(Container, V7FormationWithPodmanComposeOnBridgeNetworkIsByteIdenticalToSim)
   remove_if_passed(dir);
 }
 
+/// Pods labelled wingman.run=<run> (what `wingman kube` generates), running or not.
+std::vector<std::string> pods_of(const std::string& run) {
+  const ProcessResult r =
+      podman({"pod", "ps", "--filter", "label=wingman.run=" + run, "--format", "{{.Name}}"});
+  std::vector<std::string> names;
+  std::istringstream lines(r.out);
+  for (std::string line; std::getline(lines, line);)
+    if (!line.empty()) names.push_back(line);
+  return names;
+}
+
+/// Volumes named <run>-...: what `podman kube play` made of a run's PVC and ConfigMaps.
+std::vector<std::string> volumes_of(const std::string& run) {
+  const ProcessResult r = podman({"volume", "ls", "--format", "{{.Name}}"});
+  std::vector<std::string> names;
+  std::istringstream lines(r.out);
+  for (std::string line; std::getline(lines, line);)
+    if (line.rfind(run + "-", 0) == 0) names.push_back(line);
+  return names;
+}
+
+/// What a `podman kube play` of `wingman kube`'s manifests makes, removed however the test ends
+/// (and before it starts): the pods (a partial play is not rolled back), the volumes of the PVC
+/// and of the ConfigMaps (which `podman kube down` leaves, and a later play would refuse or
+/// reuse) and the user network with its DNS.
+class KubeCleanup {
+ public:
+  KubeCleanup(std::string run, std::string file, std::string network)
+      : run_(std::move(run)), file_(std::move(file)), network_(std::move(network)) {
+    clean();
+  }
+  KubeCleanup(const KubeCleanup&) = delete;
+  KubeCleanup& operator=(const KubeCleanup&) = delete;
+  ~KubeCleanup() { clean(); }
+
+ private:
+  void clean() {
+    podman({"kube", "down", file_}, seconds(120));
+    for (const auto& pod : pods_of(run_)) podman({"pod", "rm", "-f", "-t", "2", pod}, seconds(60));
+    for (const auto& volume : volumes_of(run_)) podman({"volume", "rm", "-f", volume}, seconds(60));
+    podman({"network", "rm", "-f", network_}, seconds(60));
+  }
+  std::string run_, file_, network_;
+};
+
+/// Plays `wingman kube` of scenarios/v7.yaml (with `extra` options) on a user network of its own
+/// with DNS (dnsname): the pods find each other by name only. The monitor's records (its PVC's
+/// volume) are copied to dir/records; a failure is a test failure. Removes all it made.
+void play_v7(const std::string& id, int domain, const std::vector<std::string>& extra, const fs::path& dir) {
+  SCOPED_TRACE("wingman kube --run " + id);
+  const std::string file = (dir / "kube.yaml").string();
+  std::vector<std::string> args = {"kube", (kSource / "scenarios/v7.yaml").string(), "-o", file, "--image", kImage,
+                                   "--image-pull-policy", "Never", "--domain", std::to_string(domain), "--run", id,
+                                   "--keep", "0", "--start-timeout", "90"};
+  args.insert(args.end(), extra.begin(), extra.end());
+  const ProcessResult c = run_wingman(args, seconds(60));
+  ASSERT_EQ(c.exit_code, 0) << describe(c);
+  // The agents are given the Discovery Server by its name only (no address in the file).
+  for (const YAML::Node& o : YAML::LoadAll(read(file)))
+    if (o["kind"].as<std::string>() == "Pod" && o["metadata"]["labels"]["wingman.role"].as<std::string>() == "uav") {
+      const auto command = o["spec"]["containers"][0]["command"].as<std::vector<std::string>>();
+      const auto ds = std::find(command.begin(), command.end(), "--discovery-server");
+      const auto hosts = std::find(command.begin(), command.end(), "--hosts");
+      ASSERT_TRUE(ds != command.end() || hosts != command.end()) << o["metadata"]["name"];
+      if (ds != command.end()) {
+        EXPECT_EQ(*(ds + 1), id + "-discovery:11811");
+      }
+    }
+  const ProcessResult pause = run({"catatonit", "--version"}, seconds(30));
+  ASSERT_EQ(pause.exit_code, 0) << "podman kube play needs catatonit for its pods' infra containers "
+                                   "(scripts/install-deps.sh): " << describe(pause);
+  const std::string network = id + "-net", volume = id + "-records";
+  KubeCleanup cleanup(id, file, network);
+  const ProcessResult net = podman({"network", "create", network}, seconds(60));
+  ASSERT_EQ(net.exit_code, 0) << describe(net);
+  const ProcessResult dns = podman({"network", "inspect", "-f", "{{.DNSEnabled}}", network});
+  ASSERT_EQ(dns.out.substr(0, 4), "true") << "no DNS on the network (install golang-github-containernetworking-"
+                                             "plugin-dnsname and dnsmasq-base): " << describe(dns);
+  const ProcessResult play = podman({"kube", "play", "--network", network, file}, seconds(300));
+  ASSERT_EQ(play.exit_code, 0) << describe(play);
+  std::vector<std::string> containers;
+  for (const auto& pod : pods_of(id)) containers.push_back(pod + "-main");
+  const int monitor = wait_for(id + "-monitor-main", seconds(300));
+  for (const auto& n : containers)
+    if (monitor == 0 && n.find("-uav-") != std::string::npos) {
+      EXPECT_EQ(wait_for(n, seconds(60)), 0) << n << "\n" << logs_of({n});
+    }
+  ASSERT_EQ(monitor, 0) << logs_of(containers);
+  const ProcessResult mlog = podman({"logs", id + "-monitor-main"}, seconds(30));
+  EXPECT_NE((mlog.out + mlog.err).find("converged: 6 of 6 followers"), std::string::npos) << mlog.out << mlog.err;
+  const ProcessResult mount = podman({"volume", "inspect", "-f", "{{.Mountpoint}}", volume});
+  ASSERT_EQ(mount.exit_code, 0) << describe(mount);
+  const fs::path records = mount.out.substr(0, mount.out.find('\n'));
+  std::error_code ec;
+  fs::copy(records, dir / "records", fs::copy_options::recursive, ec);
+  ASSERT_FALSE(ec) << records << ": " << ec.message();
+}
+
+TEST(Container, V7KubePlayFindsTheDiscoveryServerByNameAndIsByteIdenticalToSim) {
+  ASSERT_EQ(prepared(), "");
+  const fs::path dir = temp_dir("kube");
+  play_v7(run_id("kube"), 92, {}, dir);
+  if (::testing::Test::HasFatalFailure()) return;
+  EXPECT_TRUE(read(dir / "records/trajectory.csv") == sim_trajectory("scenarios/v7.yaml", dir))
+      << "trajectories differ";
+  EXPECT_NE(read(dir / "records/summary.json").find("\"status\": \"completed\""), std::string::npos);
+  remove_if_passed(dir);
+}
+
+TEST(Container, V7KubePlaySecureWithStaticDiscoveryIsByteIdenticalToSim) {
+  ASSERT_EQ(prepared(), "");
+  const fs::path dir = temp_dir("kube-secure");
+  // The security folder, readable by the pods' user (podman's Secret volumes are broken in 4.3:
+  // the files come from the host, --secrets-as hostpath).
+  const ProcessResult init = run_wingman({"security", "init", (kSource / "scenarios/v7.yaml").string(), "-o",
+                                          (dir / "sec").string()}, seconds(120));
+  ASSERT_EQ(init.exit_code, 0) << describe(init);
+  const ProcessResult own = run({"chown", "-R", "65532:65532", (dir / "sec").string()}, seconds(30));
+  ASSERT_EQ(own.exit_code, 0) << describe(own);
+  play_v7(run_id("kube-secure"), 93, {"--security", (dir / "sec").string(), "--secrets-as", "hostpath"}, dir);
+  if (::testing::Test::HasFatalFailure()) return;
+  EXPECT_TRUE(read(dir / "records/trajectory.csv") == sim_trajectory("scenarios/v7.yaml", dir))
+      << "trajectories differ";
+  EXPECT_NE(read(dir / "records/summary.json").find("\"status\": \"completed\""), std::string::npos);
+  remove_if_passed(dir);
+}
+
 TEST(Container, NothingIsLeftBehind) {
   ASSERT_EQ(prepared(), "");
   // The Cleanup guards of the runs above have ended; nothing of theirs may remain.
@@ -388,4 +517,11 @@ TEST(Container, NothingIsLeftBehind) {
     EXPECT_FALSE(any_process_of(run_id(name))) << name;
   }
   EXPECT_NE(podman({"network", "exists", "wm" + run_id("v7") + "_default"}).exit_code, 0);
+  for (const std::string name : {"kube", "kube-secure"}) {
+    const std::string run = run_id(name);
+    EXPECT_TRUE(pods_of(run).empty()) << name;
+    EXPECT_FALSE(any_process_of(run)) << name;
+    EXPECT_TRUE(volumes_of(run).empty()) << name;
+    EXPECT_NE(podman({"network", "exists", run + "-net"}).exit_code, 0) << name;
+  }
 }
