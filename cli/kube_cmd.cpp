@@ -482,6 +482,7 @@ Manifest build(const KubeOptions& o, const scenario::Scenario& s) {
   const std::string scenario_in = kFormationDir + "/" + scenario_rel.string();
   if (secure) in_pod.dds.security_dir = kSecurityDir;
   if (server) in_pod.dds.discovery_server = server_name + ":" + std::to_string(kServerPort);
+  else in_pod.dds.discovery = agents::Discovery::kStatic;  // each pod's --hosts follows
   const auto args = agents::common_args(in_pod, scenario_in);
 
   const Json container_security = {{"allowPrivilegeEscalation", false},
@@ -549,6 +550,9 @@ Manifest build(const KubeOptions& o, const scenario::Scenario& s) {
               {"image", o.image},
               {"imagePullPolicy", o.pull_policy},
               {"command", command},
+              // The image's WORKDIR may not exist in it (buildah makes it only for a later step);
+              // podman kube play refuses to start a container there.
+              {"workingDir", "/"},
               {"resources", resources},
               {"securityContext", container_security},
               {"volumeMounts", mounts}};
