@@ -284,11 +284,11 @@ std::vector<std::string> run_args(const std::string& name, const YAML::Node& ser
 
 TEST(Container, ImageHoldsTheBinariesAndOnlyTheirRuntime) {
   ASSERT_EQ(prepared(), "");
-  // Both programs start, and every library they load is there.
+  // Both programs start, and every library they load (and the Discovery Server's) is there.
   const ProcessResult r = podman(
       {"run", "--rm", "--network", "none", kImage, "sh", "-c",
        "wingman-agent --help >/dev/null && wingman-monitor --help >/dev/null && "
-       "ldd /usr/local/bin/wingman-agent /usr/local/bin/wingman-monitor"},
+       "ldd /usr/local/bin/wingman-agent /usr/local/bin/wingman-monitor /usr/local/bin/fast-discovery-server"},
       seconds(120));
   ASSERT_EQ(r.exit_code, 0) << describe(r);
   EXPECT_EQ(r.out.find("not found"), std::string::npos) << r.out;

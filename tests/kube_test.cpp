@@ -53,15 +53,11 @@ fs::path fresh(const std::string& name) {
   return d;
 }
 
-/// A security folder for v7 (made once per test process).
-const fs::path& security_dir() {
-  static const fs::path dir = [] {
-    const fs::path d = fresh("security");
-    const ProcessResult r = run({kWingman, "security", "init", kV7, "-o", (d / "sec").string()});
-    EXPECT_EQ(r.exit_code, 0) << describe(r);
-    return d / "sec";
-  }();
-  return dir;
+/// A security folder for v7 in the test's folder `d` (ctest runs the tests in parallel).
+fs::path security_dir(const fs::path& d) {
+  const ProcessResult r = run({kWingman, "security", "init", kV7, "-o", (d / "sec").string()});
+  EXPECT_EQ(r.exit_code, 0) << describe(r);
+  return d / "sec";
 }
 
 ProcessResult check_manifests(const std::vector<std::string>& files) {
@@ -100,7 +96,7 @@ std::string base64_decode(const std::string& in) {
 
 TEST(Kube, EveryVariantPassesKubernetesSchemasOfflineWithNoUnknownField) {
   const fs::path d = fresh("variants");
-  const std::string sec = security_dir().string();
+  const std::string sec = security_dir(d).string();
   const std::vector<std::pair<std::string, std::vector<std::string>>> variants = {
       {"plain", {}},
       {"static", {"--discovery", "static"}},
@@ -151,7 +147,7 @@ TEST(Kube, EveryVariantPassesKubernetesSchemasOfflineWithNoUnknownField) {
 
 TEST(Kube, SameInputSameBytes) {
   const fs::path d = fresh("determinism");
-  const std::string sec = security_dir().string();
+  const std::string sec = security_dir(d).string();
   for (const char* name : {"a.yaml", "b.yaml"}) {
     const ProcessResult r = kube({kV7, "-o", (d / name).string(), "--security", sec, "--http", "8080"});
     ASSERT_EQ(r.exit_code, 0) << describe(r);
@@ -168,7 +164,7 @@ TEST(Kube, SameInputSameBytes) {
 
 TEST(Kube, EachPodMountsOnlyItsOwnIdentity) {
   const fs::path d = fresh("identity");
-  const fs::path sec = security_dir();
+  const fs::path sec = security_dir(d);
   const std::string file = (d / "kube.yaml").string();
   const ProcessResult r = kube({kV7, "-o", file, "--security", sec.string(), "--run", "v7"});
   ASSERT_EQ(r.exit_code, 0) << describe(r);
@@ -258,7 +254,7 @@ TEST(Kube, ServicesReachTheDiscoveryServerAndTheDashboard) {
 TEST(Kube, BadInputIsRefusedBeforeAnythingIsWritten) {
   const fs::path d = fresh("bad");
   const std::string out = (d / "kube.yaml").string();
-  const std::string sec = security_dir().string();
+  const std::string sec = security_dir(d).string();
   const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
       {{kV7, "--cpu-request", "lots"}, "--cpu-request lots"},
       {{kV7, "--memory-limit", "12 Mi"}, "--memory-limit"},
