@@ -1,10 +1,12 @@
 // `wingman kube SCENARIO -o FILE|DIR`: Kubernetes manifests for a formation, from the same image
-// as `wingman compose`, also playable by `podman kube play` (which plays the Pods, ConfigMap and
-// PersistentVolumeClaim, and ignores the Services).
+// as `wingman compose`, also playable by `podman kube play` (which plays the Pods, ConfigMaps and
+// PersistentVolumeClaim, and ignores the Services). Deterministic: the same scenario and options
+// give the same bytes (a small YAML emitter of its own below, block style, strings quoted).
 //
 // Objects, named after the run (`--run`, default the scenario's stem, lowercased to a DNS label P):
-//   ConfigMap P-formation     the scenario, its topology, the Discovery Server's profile and
-//                             start.sh (waits for DNS names, staggers, runs the program)
+//   ConfigMaps P-scenario, P-topology   the scenario and its topology, one per folder
+//   ConfigMap P-scripts       start.sh (waits for DNS names, staggers, runs the program) and the
+//                             Discovery Server's profile
 //   Pod + Service P-discovery the Fast DDS Discovery Server (UDP 11811; --discovery server)
 //   Pod P-uav-<id>            one per UAV, restartPolicy Never (an agent runs once)
 //   Pod P-monitor             the monitor, its records on PVC P-records at /records
@@ -302,7 +304,6 @@ Manifest build(const KubeOptions& o, const scenario::Scenario& s) {
   const bool server = o.discovery == "server";
   const bool secure = !o.agent.dds.security_dir.empty();
   const bool hostpath = o.secrets_as == "hostpath";
-  const std::size_t n = s.formation.size();
 
   // Names: one per UAV, unique after lowercasing.
   std::map<std::string, std::string> pod_of;  // UAV id -> pod (and Service) name
@@ -657,7 +658,6 @@ Manifest build(const KubeOptions& o, const scenario::Scenario& s) {
                              secure ? agents::security::uav_identity(id) : "", Json::array(), Json::array(),
                              Json::array(), spread)});
   }
-  (void)n;
   return m;
 }
 
