@@ -74,6 +74,7 @@ for way in kube static; do
   printf '%-34s %9ss %9.1fs %10s   (podman kube play itself: %.1f s)\n' "wingman kube ($( [ $way = kube ] && echo server || echo static)) + kube play" \
     "$(podman logs "$run-$way-monitor-main" 2>&1 | ready_after)" "$(echo "$t2 - $t0" | bc)" \
     "$(cmp -s "$records/trajectory.csv" "$tmp/sim/trajectory.csv" && echo yes || echo NO)" "$(echo "$t1 - $t0" | bc)"
+  cmp -s "$records/trajectory.csv" "$tmp/sim/trajectory.csv" || podman logs "$run-$way-monitor-main" 2>&1 | tail -5
   podman kube down "$tmp/kube.yaml" >/dev/null 2>&1
   for v in $(podman volume ls --format '{{.Name}}' | grep "^$run-$way-" || true); do podman volume rm -f "$v" >/dev/null; done
 done
