@@ -108,9 +108,8 @@ int main(int argc, char** argv) {
   bool is_echo = false;
   CLI::App app{"wingman_dds_floor: Fast DDS latency and throughput for wingman's sample type"};
   app.add_option("--domain", o.domain, "DDS domain id")->capture_default_str();
-  app.add_option("--transport", o.transport, "udp (default) or shm (shared memory + UDP)")
-      ->check(CLI::IsMember({"udp", "shm"}))
-      ->capture_default_str();
+  app.add_option_function<std::string>("--transport", [&o](const std::string& v) { o.transport = parse_transport(v); }, "udp (default) or shm (shared memory + UDP)")
+      ->check(CLI::IsMember({"udp", "shm"}));
   app.add_option("--round-trips", round_trips, "latency probes")->check(CLI::Range(10, 1000000))->capture_default_str();
   app.add_option("--batches", batches, "throughput messages")->check(CLI::Range(10, 1000000))->capture_default_str();
   app.add_option("--steps", steps, "steps per throughput message")->check(CLI::Range(std::size_t{1}, std::size_t{1280}))->capture_default_str();
@@ -127,7 +126,7 @@ int main(int argc, char** argv) {
 
     const std::string self = std::filesystem::read_symlink("/proc/self/exe").string();
     const int child = util::spawn({self, "--echo", "--domain", std::to_string(o.domain), "--transport",
-                                   o.transport, "--run", o.run, "--round-trips",
+                                   to_string(o.transport), "--run", o.run, "--round-trips",
                                    std::to_string(round_trips), "--batches", std::to_string(batches),
                                    "--security", o.security_dir},
                                   "");
@@ -155,9 +154,9 @@ int main(int argc, char** argv) {
       const double secs = std::chrono::duration<double>(Clock_t::now() - t0).count();
       const double msgs = static_cast<double>(batches) / secs;
       std::printf("transport %s: one-way latency, 1-step message: median %.1f us, p99 %.1f us (%d round trips)\n",
-                  o.transport.c_str(), percentile(one_way_us, 0.5), percentile(one_way_us, 0.99), round_trips);
+                  to_string(o.transport).c_str(), percentile(one_way_us, 0.5), percentile(one_way_us, 0.99), round_trips);
       std::printf("transport %s: throughput, %zu-step messages: %.0f messages/s = %.2f M steps/s (%d messages in %.3f s)\n",
-                  o.transport.c_str(), steps, msgs, msgs * static_cast<double>(steps) / 1e6, batches, secs);
+                  to_string(o.transport).c_str(), steps, msgs, msgs * static_cast<double>(steps) / 1e6, batches, secs);
     } catch (const std::exception& e) {
       std::fprintf(stderr, "error: %s\n", e.what());
       ::kill(child, SIGTERM);

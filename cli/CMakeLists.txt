@@ -10,6 +10,7 @@ wingman_warnings(wingman_cli_options)
 # wingman: the user-facing command-line tool.
 find_package(nlohmann_json 3 REQUIRED)
 add_executable(wingman main.cpp topology_cmd.cpp sim_cmd.cpp run_cmd.cpp plot_cmd.cpp compose_cmd.cpp
+                       yaml.cpp kube_names.cpp
                        kube_cmd.cpp
                        security_cmd.cpp)
 target_link_libraries(wingman PRIVATE wingman::cli_options wingman::launcher wingman::runtime wingman::transport

@@ -153,7 +153,7 @@ std::string compose_text(const ComposeOptions& o, const scenario::Scenario& s) {
     << "#   podman-compose -f " << o.output << " up\n";
   if (host)
     y << "# Host networking: every container uses the host's addresses."
-      << (o.agent.dds.transport == "udp"
+      << (o.agent.dds.transport == transport::Transport::kUdp
               ? " DDS over UDP only (each container has its own /dev/shm).\n"
               : " `ipc: host` shares the host's /dev/shm, which Fast DDS uses between\n"
                 "# participants it sees on one host.\n");
@@ -176,7 +176,7 @@ std::string compose_text(const ComposeOptions& o, const scenario::Scenario& s) {
     for (const auto& v : volumes) y << "      - " << quoted(v) << "\n";
     if (host) {
       y << "    network_mode: host\n";
-      if (o.agent.dds.transport != "udp") y << "    ipc: host\n";
+      if (o.agent.dds.transport != transport::Transport::kUdp) y << "    ipc: host\n";
     }
     if (!o.user.empty()) y << "    user: " << quoted(o.user) << "\n";
     y << "    labels:\n      - " << quoted("wingman.run=" + o.agent.dds.run) << "\n"
@@ -312,9 +312,9 @@ void add_compose_command(CLI::App& app, int& exit_code) {
                 "DDS-Security folder (wingman security init); each container mounts only the CA, "
                 "governance and its own identity")
       ->check(CLI::ExistingDirectory);
-  c->add_option("--transport", o->agent.dds.transport,
+  c->add_option_function<std::string>("--transport", [o](const std::string& v) { o->agent.dds.transport = transport::parse_transport(v); },
                 "udp (default) or shm (shared memory + UDP; with --network host the containers share IPC)")
-      ->check(CLI::IsMember({"udp", "shm"}))->capture_default_str();
+      ->check(CLI::IsMember({"udp", "shm"}));
   c->add_option_function<std::string>(
          "--clock",
          [o](const std::string& v) {

@@ -38,6 +38,8 @@
 #include <sstream>
 
 #include "errors.h"
+#include "kube_names.h"
+#include "yaml.h"
 #include "options.h"
 #include "wingman/protocol/codec.h"
 #include "wingman/transport/participant.h"
@@ -78,185 +80,14 @@ struct KubeOptions {
   std::int64_t uid = 65532;           ///< runAsUser, runAsGroup and fsGroup of every pod
 };
 
-// ---- a small YAML emitter: block style, deterministic ----
-
-std::string spaces(int n) { return std::string(static_cast<std::size_t>(n), ' '); }
-
-/// A mapping key: plain when it cannot be read as anything but a string, else double-quoted.
-std::string yaml_key(const std::string& k) {
-  static const std::regex plain("[A-Za-z_][A-Za-z0-9_./-]*");
-  static const std::set<std::string> words = {"true", "false", "null", "yes", "no", "on", "off", "y", "n"};
-  std::string lower;
-  for (char c : k) lower += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  if (std::regex_match(k, plain) && !words.count(lower)) return k;
-  return Json(k).dump();
-}
-
-/// A literal block (`|`) for a multi-line string YAML keeps byte for byte; false when only a
-/// double-quoted scalar can (control characters, CR, Unicode line separators).
-bool literal_ok(const std::string& s) {
-  if (s.find('\n') == std::string::npos) return false;
-  for (char ch : s) {
-    const auto c = static_cast<unsigned char>(ch);
-    if ((c < 0x20 && c != '\n' && c != '\t') || c == 0x7f) return false;
-  }
-  for (const char* bad : {"\xc2\x85", "\xe2\x80\xa8", "\xe2\x80\xa9", "\xef\xbb\xbf"})
-    if (s.find(bad) != std::string::npos) return false;
-  return true;
-}
-
-/// A scalar after "key:" or "-" (with its leading space) and its line end; `ind` is the
-/// indentation of the key or dash.
-std::string yaml_scalar(const Json& v, int ind) {
-  if (!v.is_string()) return " " + v.dump() + "\n";
-  const std::string& s = v.get_ref<const std::string&>();
-  if (!literal_ok(s)) return " " + v.dump() + "\n";
-  std::size_t trailing = 0;
-  while (trailing < s.size() && s[s.size() - 1 - trailing] == '\n') ++trailing;
-  const std::string body = s.substr(0, s.size() - trailing);
-  const std::size_t first = body.find_first_not_of('\n');
-  const bool indicator = first != std::string::npos && (body[first] == ' ' || body[first] == '\t');
-  std::string out = " |" + std::string(indicator ? "2" : "") + (trailing == 0 ? "-" : trailing == 1 ? "" : "+") + "\n";
-  std::istringstream lines(body);
-  for (std::string line; std::getline(lines, line);) out += (line.empty() ? "" : spaces(ind + 2) + line) + "\n";
-  for (std::size_t i = 1; i < trailing; ++i) out += "\n";
-  return out;
-}
-
-void yaml_value(const Json& v, int ind, std::string& out);
-
-void yaml_map(const Json& m, int ind, std::string& out) {
-  for (const auto& [k, v] : m.items()) {
-    out += spaces(ind) + yaml_key(k) + ":";
-    yaml_value(v, ind, out);
-  }
-}
-
-void yaml_seq(const Json& a, int ind, std::string& out) {
-  for (const auto& item : a) {
-    if (item.is_object() && !item.empty()) {
-      std::string m;
-      yaml_map(item, ind + 2, m);
-      out += spaces(ind) + "- " + m.substr(static_cast<std::size_t>(ind + 2));
-    } else if (item.is_array() && !item.empty()) {
-      out += spaces(ind) + "-\n";
-      yaml_seq(item, ind + 2, out);
-    } else {
-      out += spaces(ind) + "-" + yaml_scalar(item, ind);
-    }
-  }
-}
-
-/// What follows "key:" at indentation `ind`.
-void yaml_value(const Json& v, int ind, std::string& out) {
-  if (v.is_object() && !v.empty()) {
-    out += "\n";
-    yaml_map(v, ind + 2, out);
-  } else if (v.is_array() && !v.empty() &&
-             std::all_of(v.begin(), v.end(), [](const Json& x) { return x.is_primitive() && !(x.is_string() && literal_ok(x)); })) {
-    std::string flow;  // a list of scalars on one line: commands read as they are typed
-    for (const auto& x : v) flow += (flow.empty() ? "" : ", ") + x.dump();
-    out += " [" + flow + "]\n";
-  } else if (v.is_array() && !v.empty()) {
-    out += "\n";
-    yaml_seq(v, ind + 2, out);
-  } else if (v.is_object()) {
-    out += " {}\n";
-  } else if (v.is_array()) {
-    out += " []\n";
-  } else {
-    out += yaml_scalar(v, ind);
-  }
-}
-
-std::string to_yaml(const Json& object) {
-  std::string out;
-  yaml_map(object, 0, out);
-  return out;
-}
-
-// ---- names and checks ----
-
-/// A DNS label from `s`: lowercase, every character outside [a-z0-9-] as '-', no '-' at the ends.
-std::string dns_label(const std::string& s) {
-  std::string l;
-  for (char c : s) {
-    const char d = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-    l += (std::isalnum(static_cast<unsigned char>(d)) ? d : '-');
-  }
-  const auto b = l.find_first_not_of('-'), e = l.find_last_not_of('-');
-  return b == std::string::npos ? "" : l.substr(b, e - b + 1);
-}
-
-/// An object name (a DNS label: pod host names and Service names are), or a clear error.
-std::string object_name(const std::string& name, const std::string& why) {
-  if (name.size() > 63)
-    throw std::invalid_argument("the object name '" + name + "' (" + why + ") is " +
-                                std::to_string(name.size()) +
-                                " characters long; Kubernetes allows 63: use a shorter --run or UAV id");
-  return name;
-}
-
-/// A Kubernetes label value: at most 63 of [A-Za-z0-9_.-], alphanumeric at both ends.
-std::string label_value(const std::string& v, const std::string& what) {
-  static const std::regex ok("([A-Za-z0-9]([A-Za-z0-9_.-]*[A-Za-z0-9])?)?");
-  if (v.size() > 63 || !std::regex_match(v, ok))
-    throw std::invalid_argument(what + " '" + v + "' cannot be a Kubernetes label value (at most 63 of "
-                                "A-Z a-z 0-9 _ . -, a letter or digit at both ends)");
-  return v;
-}
-
-/// A resource quantity ("100m", "0.5", "128Mi", "1Gi"), or a clear error naming the option.
-std::string quantity(const std::string& q, const std::string& option) {
-  static const std::regex ok("([0-9]+(\\.[0-9]*)?|\\.[0-9]+)(m|k|M|G|T|P|E|Ki|Mi|Gi|Ti|Pi|Ei)?");
-  if (!std::regex_match(q, ok))
-    throw std::invalid_argument(option + " " + q + ": expected a Kubernetes quantity such as 100m, 0.5, 128Mi or 1Gi");
-  return q;
-}
-
-std::string read_text(const fs::path& p, const std::string& what) {
-  std::ifstream in(p, std::ios::binary);
-  if (!in) throw std::invalid_argument(what + " " + p.string() + ": cannot read it");
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-/// Refuses text a ConfigMap's `data` cannot carry (it must be UTF-8).
-void check_utf8(const std::string& s, const std::string& file) {
-  try {
-    (void)Json(s).dump();
-  } catch (const Json::exception&) {
-    throw std::invalid_argument(file + ": not UTF-8 text; a ConfigMap carries text only");
-  }
-}
-
-std::string base64(const std::string& in) {
-  static const char* t = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-  std::string out;
-  std::size_t i = 0;
-  for (; i + 2 < in.size(); i += 3) {
-    const unsigned v = (static_cast<unsigned char>(in[i]) << 16) | (static_cast<unsigned char>(in[i + 1]) << 8) |
-                       static_cast<unsigned char>(in[i + 2]);
-    out += {t[v >> 18], t[(v >> 12) & 63], t[(v >> 6) & 63], t[v & 63]};
-  }
-  if (i + 1 == in.size()) {
-    const unsigned v = static_cast<unsigned char>(in[i]) << 16;
-    out += {t[v >> 18], t[(v >> 12) & 63], '=', '='};
-  } else if (i + 2 == in.size()) {
-    const unsigned v = (static_cast<unsigned char>(in[i]) << 16) | (static_cast<unsigned char>(in[i + 1]) << 8);
-    out += {t[v >> 18], t[(v >> 12) & 63], t[(v >> 6) & 63], '='};
-  }
-  return out;
-}
-
-/// The deepest folder holding both `a` and `b` (absolute, lexically normal paths).
-fs::path common_folder(const fs::path& a, const fs::path& b) {
-  fs::path common;
-  for (auto ia = a.begin(), ib = b.begin(); ia != a.end() && ib != b.end() && *ia == *ib; ++ia, ++ib)
-    common /= *ia;
-  return common;
-}
+using kube::base64;
+using kube::check_utf8;
+using kube::common_folder;
+using kube::dns_label;
+using kube::label_value;
+using kube::object_name;
+using kube::quantity;
+using kube::read_text;
 
 /// start.sh: TIMEOUT DELAY KEEP NAMES PROGRAM [ARG...]. Kept in the ConfigMap rather than in the
 /// pods' commands, where Kubernetes would expand $(...).

@@ -63,9 +63,8 @@ void add_run_options(CLI::App& app, runtime::RunOptions& o) {
       "1462 for the Silver Fox recorded every 10 steps)")
       ->check(CLI::Range(std::size_t{0}, protocol::kMaxValues))
       ->capture_default_str();
-  app.add_option("--transport", o.dds.transport, "udp (default: UDPv4 only) or shm (Fast DDS built-in: shared memory between processes on one host, UDP otherwise)")
-      ->check(CLI::IsMember({"udp", "shm"}))
-      ->capture_default_str();
+  app.add_option_function<std::string>("--transport", [&o](const std::string& v) { o.dds.transport = transport::parse_transport(v); }, "udp (default: UDPv4 only) or shm (Fast DDS built-in: shared memory between processes on one host, UDP otherwise)")
+      ->check(CLI::IsMember({"udp", "shm"}));
   app.add_option_function<std::string>(
          "--discovery",
          [&o](const std::string& v) {

@@ -42,8 +42,8 @@ void add_run_command(CLI::App& app, int& exit_code) {
   run->add_option("--batch", o->batch, "lockstep: steps per DDS message (default 0: as many as one message holds, e.g. "
       "1462 for the Silver Fox recorded every 10 steps)")
       ->check(CLI::Range(std::size_t{0}, protocol::kMaxValues))->capture_default_str();
-  run->add_option("--transport", o->dds.transport, "udp (default: UDPv4 only) or shm (Fast DDS built-in: shared memory between processes on one host, UDP otherwise)")
-      ->check(CLI::IsMember({"udp", "shm"}))->capture_default_str();
+  run->add_option_function<std::string>("--transport", [o](const std::string& v) { o->dds.transport = transport::parse_transport(v); }, "udp (default: UDPv4 only) or shm (Fast DDS built-in: shared memory between processes on one host, UDP otherwise)")
+      ->check(CLI::IsMember({"udp", "shm"}));
   o->dds.discovery = transport::Discovery::kStatic;
   run->add_option_function<std::string>(
          "--discovery",

@@ -302,7 +302,7 @@ TEST(Cli, AnUnknownCommandOrOptionNamesTheClosestKnownOnes) {
   r = run_wingman({"fly"});
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_EQ(r.err, "'fly' is not a command of wingman (the commands: topology, check, sim, compare, "
-                   "design, run, plot, compose, security)" + hint);
+                   "design, run, plot, compose, kube, security)" + hint);
   EXPECT_TRUE(r.out.empty()) << r.out;
   // help is still help, and a good command line is not second-guessed
   r = run_wingman({"sim", "--help"});

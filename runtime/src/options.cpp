@@ -33,7 +33,7 @@ std::vector<std::string> common_args(const RunOptions& o, const std::string& sce
   std::vector<std::string> a = {"--scenario", scenario, "--domain", std::to_string(o.dds.domain),
                                 "--run", o.dds.run, "--clock",
                                 o.clock == Clock::kLockstep ? "lockstep" : "realtime",
-                                "--batch", std::to_string(o.batch), "--transport", o.dds.transport,
+                                "--batch", std::to_string(o.batch), "--transport", transport::to_string(o.dds.transport),
                                 "--stall-timeout", std::to_string(o.stall_timeout.count()),
                                 "--start-timeout", std::to_string(o.start_timeout.count())};
   if (o.clock == Clock::kRealtime)

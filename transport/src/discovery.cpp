@@ -11,6 +11,14 @@
 
 namespace wingman::transport {
 
+std::string to_string(Transport t) { return t == Transport::kShm ? "shm" : "udp"; }
+
+Transport parse_transport(const std::string& s) {
+  if (s == "udp") return Transport::kUdp;
+  if (s == "shm") return Transport::kShm;
+  throw std::invalid_argument("--transport " + s + ": expected udp or shm");
+}
+
 std::uint32_t discovery_port(int domain, int id, const std::string& who) {
   const long port = rtps_port(domain, id);
   if (id < 0 || port + 1 > 65535)

@@ -263,7 +263,7 @@ DomainParticipantQos participant_qos(const DdsOptions& o, const std::string& nam
     // defaults, which move to a free port when the default one is taken.
     if (o.participant_id >= 0) unicast_metatraffic_only(q);
   }
-  if (o.transport == "udp") {
+  if (o.transport == Transport::kUdp) {
     q.transport().use_builtin_transports = false;
     auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
     // 1 MiB socket receive buffers (the kernel caps them at net.core.rmem_max, silently; Fast
@@ -272,8 +272,6 @@ DomainParticipantQos participant_qos(const DdsOptions& o, const std::string& nam
     // buffer waits for a resend (docs/performance.md#receive-buffers).
     udp->receiveBufferSize = kReceiveBuffer;
     q.transport().user_transports.push_back(udp);
-  } else if (o.transport != "shm") {
-    throw std::invalid_argument("--transport " + o.transport + ": expected udp or shm");
   }
   return q;
 }

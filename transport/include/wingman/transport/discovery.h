@@ -33,14 +33,24 @@ struct Peer {
   int participant_id = 0;  ///< it listens on 7410 + 250 D + 2 id (discovery) and the next port
 };
 
+/// Which transports a participant uses (--transport).
+enum class Transport {
+  /// UDPv4 only, the default: a follower receives its leaders' samples by UDP even with shared
+  /// memory on, so shared memory is mostly overhead (docs/performance.md#transport).
+  kUdp,
+  /// Fast DDS's built-in transports: shared memory between participants on one host, UDPv4
+  /// otherwise.
+  kShm,
+};
+/// "udp", "shm".
+std::string to_string(Transport t);
+/// "udp" or "shm"; throws std::invalid_argument naming --transport and what was expected.
+Transport parse_transport(const std::string& s);
+
 struct DdsOptions {
   int domain = 0;             ///< DDS domain id (0..232)
   std::string run;            ///< run id: the partition "wingman/<run>"
-  /// "udp" (UDPv4 only, the default) or "shm" (Fast DDS's built-in transports: shared memory
-  /// between participants on one host, UDPv4 otherwise). UDP is the default: a follower
-  /// receives its leaders' samples by UDP even with shared memory on, so shared memory is mostly
-  /// overhead (docs/performance.md#transport).
-  std::string transport = "udp";
+  Transport transport = Transport::kUdp;
   Discovery discovery = Discovery::kSimple;
   /// kServer: "HOST:PORT" of a Fast DDS Discovery Server with server id 0 (`fastdds discovery
   /// -i 0`): this participant is its CLIENT and learns only of the participants it shares a topic
