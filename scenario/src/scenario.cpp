@@ -265,46 +265,58 @@ MatrixXd read_gain_matrix(const Where& w, Eigen::Index p) {
   return detail::matrix(w, p, p, true);
 }
 
-}  // namespace
-
-void read_faults(Scenario& s, const detail::Where& network, const detail::Where& events);
-
-Scenario load_scenario(const std::string& path) {
-  Scenario s;
-  s.path = path;
+/// Reads the file's text as YAML; refuses a directory, an unreadable file, NUL bytes and YAML
+/// syntax errors.
+YAML::Node read_yaml(const std::string& path) {
   std::error_code ec;
-  if (fs::is_directory(path, ec)) throw std::invalid_argument(path + ": is a directory; expected a scenario file");
+  if (fs::is_directory(path, ec))
+    throw std::invalid_argument(path + ": is a directory; expected a scenario file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw std::invalid_argument(path + ": cannot open file for reading");
   std::ostringstream text;
   text << in.rdbuf();
   if (text.str().find('\0') != std::string::npos)
     throw std::invalid_argument(path + ": contains NUL bytes; a scenario is a YAML text file");
-  YAML::Node root;
   try {
-    root = YAML::Load(text.str());
+    return YAML::Load(text.str());
   } catch (const YAML::Exception& e) {
     throw std::invalid_argument(path + ":" + std::to_string(e.mark.line + 1) + ":" +
-                                std::to_string(e.mark.column + 1) + ": YAML syntax error: " + e.msg);
+                                std::to_string(e.mark.column + 1) +
+                                ": YAML syntax error: " + e.msg);
   }
+}
+
+/// Reads the top-level mapping; refuses an empty file and keys a scenario does not have.
+MapReader read_top(const Scenario& s, const YAML::Node& root) {
   const Where top_w{&s.path, root, ""};
-  if (!root || root.IsNull()) top_w.fail("the file is empty; expected a scenario (see scenarios/README.md)");
-  MapReader top(top_w, {"name", "description", "topology", "time", "airframes", "defaults",
-                        "uavs", "tolerance", "reference", "network", "events"});
+  if (!root || root.IsNull())
+    top_w.fail("the file is empty; expected a scenario (see scenarios/README.md)");
+  return MapReader(top_w, {"name", "description", "topology", "time", "airframes", "defaults",
+                           "uavs", "tolerance", "reference", "network", "events"});
+}
 
-  s.name = top.has("name") ? detail::scalar(top.get("name")) : fs::path(path).stem().string();
+/// Reads name (default: the file's stem) and description; refuses non-scalar values.
+void read_name(Scenario& s, const MapReader& top) {
+  s.name = top.has("name") ? detail::scalar(top.get("name")) : fs::path(s.path).stem().string();
   if (top.has("description")) detail::scalar(top.get("description"));
+}
 
-  // Topology, relative to the scenario file.
+/// Reads the topology file, relative to the scenario file; refuses a missing key and a path
+/// that is not a regular file, and passes on what load_topology refuses.
+void read_topology(Scenario& s, const MapReader& top) {
   const Where topo = top.get("topology", true);
   fs::path tp = detail::scalar(topo);
-  if (tp.is_relative()) tp = fs::path(path).parent_path() / tp;
+  if (tp.is_relative()) tp = fs::path(s.path).parent_path() / tp;
   s.topology_path = tp.lexically_normal().string();
+  std::error_code ec;
   if (!fs::is_regular_file(s.topology_path, ec))
     topo.fail("cannot read the topology file '" + s.topology_path + "'");
   s.formation = topology::load_topology(s.topology_path);
+}
 
-  // Time.
+/// Reads time (dt, duration, record_interval); refuses a dt outside (0, 1] s, a duration that is
+/// not a positive whole number of steps (at most 2e9), and a record interval that is not one.
+void read_time(Scenario& s, const MapReader& top) {
   MapReader time(top.get("time", true), {"dt", "duration", "record_interval"});
   s.dt = detail::quantity(time.get("dt", true), "s");
   if (!(s.dt > 0 && s.dt <= 1)) time.get("dt").fail("expected a step in (0, 1] s");
@@ -322,17 +334,20 @@ Scenario load_scenario(const std::string& path) {
       time.get("record_interval").fail("must be a positive whole number of steps dt");
     s.record_every = std::max<std::int64_t>(1, std::llround(every));
   }
+}
 
-  // Airframes.
+/// Reads airframes on top of the built-in silver_fox; refuses what read_airframe refuses.
+void read_airframes(Scenario& s, const MapReader& top) {
   s.airframes["silver_fox"] = core::silver_fox();
   if (top.has("airframes")) {
     MapReader af(top.get("airframes"));
     for (const auto& name : af.keys()) s.airframes[name] = read_airframe(af.get(name), name);
   }
+}
 
-  // UAVs: exactly the topology's.
-  const MapReader defaults(top.get("defaults"), kUavKeys);
-  const MapReader uavs(top.get("uavs", true));
+/// Checks the uavs keys against the topology; refuses an id the topology lacks and, without a
+/// "*" entry, a topology UAV with no entry.
+void check_uav_ids(const Scenario& s, const MapReader& uavs) {
   // "*" is an explicit entry for every UAV not listed (formations generated at any size).
   const bool wildcard = uavs.has("*");
   for (const auto& id : uavs.keys())
@@ -344,7 +359,96 @@ Scenario load_scenario(const std::string& path) {
         uavs.where().fail("UAV '" + u.id + "' of the topology " + s.topology_path +
                           " has no entry (an empty {} takes the defaults; \"*\" stands for "
                           "every UAV not listed)");
+}
 
+/// Reads a UAV's airframe (default silver_fox) and returns its layout; refuses an unknown
+/// airframe and one whose layout differs from the formation's first UAV's.
+Layout read_uav_airframe(const Scenario& s, const MapReader& entry, const UavLookup& look,
+                         UavSpec& u, std::optional<Layout>& layout) {
+  const Where af = look.entry("airframe");
+  u.airframe = af.node ? detail::scalar(af) : "silver_fox";
+  if (!s.airframes.count(u.airframe)) af.fail("unknown airframe '" + u.airframe + "'");
+  const Layout l = layout_of(s.airframes.at(u.airframe));
+  if (!layout) {
+    layout = l;
+  } else if (!same_layout(*layout, l)) {
+    (af.node ? af : entry.where())
+        .fail("airframe '" + u.airframe +
+              "' has other channels, states or inputs than the formation's first UAV's; "
+              "every UAV must share one layout");
+  }
+  return l;
+}
+
+/// Reads a UAV's controller (the lead's is kLead); refuses a controller on the lead's own
+/// entry, a kind other than mrac or fixed, and a command on a follower's own entry.
+void read_uav_controller(const Scenario& s, const MapReader& entry, const UavLookup& look,
+                         bool is_lead, UavSpec& u) {
+  bool own = false;
+  const Where ctl = look.entry("controller", &own);
+  if (is_lead) {
+    u.controller = core::ControllerKind::kLead;
+    if (own) ctl.fail("the lead flies its commanded input; it has no controller");
+  } else if (ctl.node) {
+    const std::string k = detail::scalar(ctl);
+    if (k != "mrac" && k != "fixed") ctl.fail("expected mrac or fixed");
+    u.controller = k == "mrac" ? core::ControllerKind::kMrac : core::ControllerKind::kFixed;
+  }
+  if (!is_lead && entry.has("command"))
+    entry.get("command").fail("only the lead '" + s.formation.uav(s.formation.lead()).id +
+                              "' has a commanded input");
+}
+
+struct Plant {
+  MatrixXd A, B;
+};
+
+/// Reads a channel's uncertainty into the simulated plant: A + B Theta_u^T, B Lambda, or
+/// explicit matrices; refuses explicit A/B mixed with gains and a singular input gain.
+Plant read_plant(const Where& unc, const core::ChannelModel& m) {
+  const auto n = m.n(), p = m.p();
+  Plant plant{m.A, m.B};
+  if (!unc.node) return plant;
+  MapReader r(unc, {"input_gain", "state_gain", "A", "B"});
+  if ((r.has("A") || r.has("B")) && (r.has("input_gain") || r.has("state_gain")))
+    unc.fail("give either explicit A/B or input_gain/state_gain, not both");
+  if (r.has("state_gain"))
+    plant.A = m.A + m.B * detail::matrix(r.get("state_gain"), n, p, false).transpose();
+  if (r.has("input_gain")) {
+    const MatrixXd lambda = read_gain_matrix(r.get("input_gain"), p);
+    plant.B = m.B * lambda;
+    Eigen::ColPivHouseholderQR<MatrixXd> qr(lambda);
+    if (qr.rank() < p) r.get("input_gain").fail("the input gain must be invertible");
+  }
+  if (r.has("A")) plant.A = detail::matrix(r.get("A"), n, n, false);
+  if (r.has("B")) plant.B = detail::matrix(r.get("B"), n, p, false);
+  return plant;
+}
+
+/// Reads one channel of a UAV (initial state, disturbance, the lead's command, plant, a
+/// follower's design); refuses channels the airframe lacks and what the readers refuse.
+void read_uav_channel(const UavLookup& look, const core::ChannelModel& m,
+                      const std::vector<std::string>& channels, bool is_lead, UavSpec& u) {
+  const Where x0 = look.channel("initial_state", m.name, channels);
+  u.x0.push_back(x0.node ? detail::quantities(x0, m.state_units, m.states) : VectorXd::Zero(m.n()));
+  u.disturbance.push_back(
+      read_signal(look.channel("disturbance", m.name, channels), m.input_units, m.inputs));
+  if (is_lead)
+    u.command.push_back(
+        read_signal(look.channel("command", m.name, channels), m.input_units, m.inputs));
+  Plant plant = read_plant(look.channel("uncertainty", m.name, channels), m);
+  u.A_true.push_back(std::move(plant.A));
+  u.B_true.push_back(std::move(plant.B));
+  if (!is_lead)
+    u.design.push_back(read_design(look.channel("design", m.name, channels), m.n(), m.p(), m));
+}
+
+/// Reads defaults and uavs (exactly the topology's UAVs, "*" for the rest) and returns the
+/// formation's shared layout; refuses what check_uav_ids and the per-UAV readers refuse.
+std::optional<Layout> read_uavs(Scenario& s, const MapReader& top) {
+  const MapReader defaults(top.get("defaults"), kUavKeys);
+  const MapReader uavs(top.get("uavs", true));
+  check_uav_ids(s, uavs);
   std::optional<Layout> layout;
   s.uavs.resize(s.formation.size());
   for (topology::UavIndex i = 0; i < s.formation.size(); ++i) {
@@ -355,70 +459,17 @@ Scenario load_scenario(const std::string& path) {
     u.id = tu.id;
     u.where = s.path + ":" + std::to_string(entry.where().line()) + ": uavs." + tu.id;
     const bool is_lead = !tu.leader;
-
-    bool own = false;
-    const Where af = look.entry("airframe", &own);
-    u.airframe = af.node ? detail::scalar(af) : "silver_fox";
-    if (!s.airframes.count(u.airframe)) af.fail("unknown airframe '" + u.airframe + "'");
-    const auto& frame = s.airframes.at(u.airframe);
-    const Layout l = layout_of(frame);
-    if (!layout) {
-      layout = l;
-    } else if (!same_layout(*layout, l)) {
-      (af.node ? af : entry.where())
-          .fail("airframe '" + u.airframe +
-                "' has other channels, states or inputs than the formation's first UAV's; "
-                "every UAV must share one layout");
-    }
-
-    const Where ctl = look.entry("controller", &own);
-    if (is_lead) {
-      u.controller = core::ControllerKind::kLead;
-      if (own) ctl.fail("the lead flies its commanded input; it has no controller");
-    } else if (ctl.node) {
-      const std::string k = detail::scalar(ctl);
-      if (k != "mrac" && k != "fixed") ctl.fail("expected mrac or fixed");
-      u.controller = k == "mrac" ? core::ControllerKind::kMrac : core::ControllerKind::kFixed;
-    }
-    if (!is_lead && entry.has("command"))
-      entry.get("command").fail("only the lead '" + s.formation.uav(s.formation.lead()).id +
-                                "' has a commanded input");
-
-    for (const auto& m : frame) {
-      const auto n = m.n(), p = m.p();
-      const Where x0 = look.channel("initial_state", m.name, l.channels);
-      u.x0.push_back(x0.node ? detail::quantities(x0, m.state_units, m.states)
-                             : VectorXd::Zero(n));
-      u.disturbance.push_back(
-          read_signal(look.channel("disturbance", m.name, l.channels), m.input_units, m.inputs));
-      if (is_lead)
-        u.command.push_back(
-            read_signal(look.channel("command", m.name, l.channels), m.input_units, m.inputs));
-      // The simulated plant: A + B Theta_u^T, B Lambda, or explicit matrices.
-      MatrixXd A = m.A, B = m.B;
-      const Where unc = look.channel("uncertainty", m.name, l.channels);
-      if (unc.node) {
-        MapReader r(unc, {"input_gain", "state_gain", "A", "B"});
-        if ((r.has("A") || r.has("B")) && (r.has("input_gain") || r.has("state_gain")))
-          unc.fail("give either explicit A/B or input_gain/state_gain, not both");
-        if (r.has("state_gain")) A = m.A + m.B * detail::matrix(r.get("state_gain"), n, p, false).transpose();
-        if (r.has("input_gain")) {
-          const MatrixXd lambda = read_gain_matrix(r.get("input_gain"), p);
-          B = m.B * lambda;
-          Eigen::ColPivHouseholderQR<MatrixXd> qr(lambda);
-          if (qr.rank() < p) r.get("input_gain").fail("the input gain must be invertible");
-        }
-        if (r.has("A")) A = detail::matrix(r.get("A"), n, n, false);
-        if (r.has("B")) B = detail::matrix(r.get("B"), n, p, false);
-      }
-      u.A_true.push_back(A);
-      u.B_true.push_back(B);
-      if (!is_lead)
-        u.design.push_back(read_design(look.channel("design", m.name, l.channels), n, p, m));
-    }
+    const Layout l = read_uav_airframe(s, entry, look, u, layout);
+    read_uav_controller(s, entry, look, is_lead, u);
+    for (const auto& m : s.airframes.at(u.airframe))
+      read_uav_channel(look, m, l.channels, is_lead, u);
   }
+  return layout;
+}
 
-  // Layout and tolerances.
+/// Flattens the shared layout into the scenario's channel, state and input names and units, and
+/// sets each state's default tolerance by its unit; refuses nothing.
+void set_layout(Scenario& s, const std::optional<Layout>& layout) {
   for (std::size_t c = 0; c < layout->channels.size(); ++c) {
     s.channel_names.push_back(layout->channels[c]);
     for (std::size_t k = 0; k < layout->states[c].size(); ++k) {
@@ -433,40 +484,67 @@ Scenario load_scenario(const std::string& path) {
   s.tolerance.resize(static_cast<Eigen::Index>(s.state_names.size()));
   for (std::size_t k = 0; k < s.state_names.size(); ++k)
     s.tolerance[static_cast<Eigen::Index>(k)] = default_tolerance(s.state_units[k]);
-  auto state_index = [&](const Where& w, const std::string& name) {
-    for (std::size_t k = 0; k < s.state_names.size(); ++k)
-      if (s.state_names[k] == name) return k;
-    std::string list;
-    for (const auto& n : s.state_names) list += (list.empty() ? "" : ", ") + n;
-    w.fail("unknown state '" + name + "'; the states are: " + list);
-  };
-  if (top.has("tolerance")) {
-    MapReader t(top.get("tolerance"));
-    for (const auto& name : t.keys()) {
-      const std::size_t k = state_index(t.get(name), name);
-      const double v = detail::quantity(t.get(name), s.state_units[k]);
-      if (!(v > 0)) t.get(name).fail("expected a tolerance > 0");
-      s.tolerance[static_cast<Eigen::Index>(k)] = v;
+}
+
+/// The index of state `name` in the flat layout; refuses a name the layout lacks.
+std::size_t state_index(const Scenario& s, const Where& w, const std::string& name) {
+  for (std::size_t k = 0; k < s.state_names.size(); ++k)
+    if (s.state_names[k] == name) return k;
+  std::string list;
+  for (const auto& n : s.state_names) list += (list.empty() ? "" : ", ") + n;
+  w.fail("unknown state '" + name + "'; the states are: " + list);
+}
+
+/// Reads tolerance (per state, in its unit); refuses unknown states and tolerances <= 0.
+void read_tolerance(Scenario& s, const MapReader& top) {
+  if (!top.has("tolerance")) return;
+  MapReader t(top.get("tolerance"));
+  for (const auto& name : t.keys()) {
+    const std::size_t k = state_index(s, t.get(name), name);
+    const double v = detail::quantity(t.get(name), s.state_units[k]);
+    if (!(v > 0)) t.get(name).fail("expected a tolerance > 0");
+    s.tolerance[static_cast<Eigen::Index>(k)] = v;
+  }
+}
+
+/// Reads reference (source, uav, fixed and adaptive state values); refuses a uav that is not a
+/// follower of the topology and unknown states.
+void read_reference(Scenario& s, const MapReader& top) {
+  if (!top.has("reference")) return;
+  MapReader r(top.get("reference"), {"source", "uav", "fixed", "adaptive"});
+  Reference ref;
+  ref.source = detail::scalar(r.get("source", true));
+  ref.uav = detail::scalar(r.get("uav", true));
+  const auto ui = s.formation.find(ref.uav);
+  if (!ui || !s.formation.uav(*ui).leader) r.get("uav").fail("expected a follower of the topology");
+  for (const char* which : {"fixed", "adaptive"}) {
+    MapReader vals(r.get(which));
+    for (const auto& name : vals.keys()) {
+      const std::size_t k = state_index(s, vals.get(name), name);
+      (std::string(which) == "fixed" ? ref.fixed : ref.adaptive)[name] =
+          detail::quantity(vals.get(name), s.state_units[k]);
     }
   }
-  if (top.has("reference")) {
-    MapReader r(top.get("reference"), {"source", "uav", "fixed", "adaptive"});
-    Reference ref;
-    ref.source = detail::scalar(r.get("source", true));
-    ref.uav = detail::scalar(r.get("uav", true));
-    const auto ui = s.formation.find(ref.uav);
-    if (!ui || !s.formation.uav(*ui).leader) r.get("uav").fail("expected a follower of the topology");
-    for (const char* which : {"fixed", "adaptive"}) {
-      MapReader vals(r.get(which));
-      for (const auto& name : vals.keys()) {
-        const std::size_t k = state_index(vals.get(name), name);
-        (std::string(which) == "fixed" ? ref.fixed : ref.adaptive)[name] =
-            detail::quantity(vals.get(name), s.state_units[k]);
-      }
-    }
-    s.reference = ref;
-  }
-  read_faults(s, top.get("network"), top.get("events"));
+  s.reference = ref;
+}
+
+}  // namespace
+
+void read_faults(Scenario& s, const detail::Where& network, const detail::Where& events);
+
+Scenario load_scenario(const std::string& path) {
+  Scenario s;
+  s.path = path;
+  // Each reader throws at its first error, so this order is the order a file's errors surface in.
+  const MapReader top = read_top(s, read_yaml(path));
+  read_name(s, top);
+  read_topology(s, top);
+  read_time(s, top);
+  read_airframes(s, top);
+  set_layout(s, read_uavs(s, top));
+  read_tolerance(s, top);
+  read_reference(s, top);
+  read_faults(s, top.get("network"), top.get("events"));  // the network section and the events
   return s;
 }
 
