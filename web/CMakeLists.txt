@@ -116,8 +116,8 @@ const std::vector<Asset>& assets() {
 " @ONLY)
 set_source_files_properties(${assets_cpp} PROPERTIES OBJECT_DEPENDS "${files};${vendor_stamp}")
 
-add_library(wingman_web STATIC src/live_server.cpp src/editor_server.cpp src/editor_scenario.cpp
-                              src/http_common.cpp
+add_library(wingman_web STATIC src/live_server.cpp src/payloads.cpp src/editor_server.cpp
+                              src/editor_scenario.cpp src/http_common.cpp
                               src/assets.cpp ${assets_cpp} ${vendor_stamp})
 add_library(wingman::web ALIAS wingman_web)
 target_include_directories(wingman_web PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include

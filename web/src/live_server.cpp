@@ -1,38 +1,28 @@
+// LiveServer's HTTP and WebSocket plumbing (Boost.Beast): accepting connections, answering
+// requests, the WebSocket sessions of the dashboard and of Foxglove clients, handing each
+// snapshot, event and history to them, and the public API. What they send is built in
+// payloads.cpp.
 #include "wingman/web/live_server.h"
 
 #include <algorithm>
-#include <array>
-#include <atomic>
-#include <boost/asio.hpp>
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
 #include <boost/beast/websocket.hpp>
-#include <charconv>
 #include <cmath>
-#include <condition_variable>
-#include <deque>
-#include <future>
-#include <list>
-#include <map>
-#include <mutex>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <stdexcept>
-#include <thread>
 
 #include "assets.h"
 #include "http_common.h"
-#include "wingman/topology/generate.h"
+#include "live_server_impl.h"
 
 namespace wingman::web {
 
 namespace beast = boost::beast;
 namespace http = beast::http;
 namespace websocket = beast::websocket;
-namespace net = boost::asio;
-using tcp = net::ip::tcp;
 using json = nlohmann::json;
-using SteadyClock = std::chrono::steady_clock;
 
 namespace {
 
@@ -57,113 +47,12 @@ bool lists(std::string_view header, std::string_view token) {
   return false;
 }
 
-/// JSON text; invalid UTF-8 in a string is replaced, never thrown.
-std::string text(const json& j) { return j.dump(-1, ' ', false, json::error_handler_t::replace); }
-
-json named(const std::vector<std::string>& names, const std::vector<double>& v) {
-  json o = json::object();
-  for (std::size_t k = 0; k < names.size() && k < v.size(); ++k) o[names[k]] = v[k];
-  return o;
-}
-
-json number_schema(const std::vector<std::string>& names, const std::string& what,
-                   const std::vector<std::string>* units) {
-  json props = json::object();
-  for (std::size_t k = 0; k < names.size(); ++k) {
-    json p = {{"type", "number"}};
-    std::string d = what + " " + names[k];
-    if (units && k < units->size()) d += " [" + (*units)[k] + "]";
-    p["description"] = d;
-    props[names[k]] = p;
-  }
-  return {{"type", "object"}, {"properties", props}, {"required", names}};
-}
-
 }  // namespace
 
 Options parse_listen(const std::string& text, const std::string& what, Options base) {
   detail::parse_listen(text, what, base.address, base.port);
   return base;
 }
-
-class HttpSession;
-class WsSession;
-
-struct LiveServer::Impl {
-  Impl(const scenario::Scenario& s, Options o);
-  void start();
-  void stop();
-
-  // --- any thread ---
-  void post_flush();
-  void add_in_flight(std::int64_t d) {
-    std::lock_guard<std::mutex> l(m);
-    in_flight += d;
-    if (in_flight <= 0 && !posted) cv.notify_all();
-  }
-
-  // --- server thread ---
-  void accept();
-  void flush();
-  /// Takes the snapshot (kept as latest_snap) and sends it to every client.
-  void broadcast_snapshot(Snapshot s);
-  /// Builds channel_latest from latest_snap unless it is already from it: only when a Foxglove
-  /// client is there to get it (at 200 UAVs that is 201 JSON documents a snapshot, which the
-  /// dashboard alone does not need).
-  void ensure_channels();
-  std::string snapshot_json(const Snapshot& s) const;
-  std::string event_json(const Event& e) const;
-  /// The history message (LiveServer::history()); copies the points under m.
-  std::string history_json();
-  void prune();
-
-  const scenario::Scenario& s;
-  Options o;
-
-  // Shared with the callers of update()/event()/finish(); guarded by m. Declared before ioc:
-  // sessions destroyed with ioc's handlers still reach them.
-  mutable std::mutex m;
-  std::condition_variable cv;
-  std::optional<Snapshot> pending;
-  std::vector<Event> pending_events;
-  bool posted = false;         ///< a flush is posted and has not run yet
-  std::int64_t in_flight = 0;  ///< messages queued or being written, over every client
-  struct HistoryPoint {
-    double t;
-    std::vector<double> e;  ///< per follower (history_ids)
-  };
-  std::vector<HistoryPoint> history;         ///< calls number 0, stride, 2 stride, ...
-  std::optional<HistoryPoint> history_tail;  ///< the newest call when not one of those
-  std::size_t history_calls = 0, history_stride = 1;
-  bool history_pending = false;  ///< the next flush sends the history to every dashboard client
-
-  struct Counters {
-    std::atomic<std::uint64_t> connections{0}, open{0}, refused{0}, bad_requests{0}, dropped{0},
-        updates_sent{0};
-  } counters;
-
-  net::io_context ioc{1};
-  std::optional<net::executor_work_guard<net::io_context::executor_type>> work;
-  tcp::acceptor acceptor{ioc};
-  net::steady_timer accept_retry{ioc};
-  std::thread thread;
-  std::future<void> ended;
-  std::uint16_t bound_port = 0;
-
-  std::vector<std::string> history_ids;  ///< the followers, in formation order (constant)
-
-  // Server thread only.
-  std::string formation;          ///< /api/formation
-  std::string server_info, advertise;  ///< Foxglove: sent to every new client
-  std::string latest;             ///< the newest snapshot, dashboard JSON
-  std::int64_t latest_ns = 0;     ///< its sim time [ns]
-  std::vector<std::shared_ptr<const std::string>> channel_latest;  ///< per Foxglove channel
-  Snapshot latest_snap;           ///< what channel_latest is built from (ensure_channels)
-  bool channels_fresh = true;     ///< channel_latest is from latest_snap
-  std::deque<std::shared_ptr<const std::string>> events;          ///< dashboard JSON, bounded
-  std::list<std::weak_ptr<WsSession>> sessions;
-  std::list<std::weak_ptr<HttpSession>> http_sessions;  ///< to close them on stop()
-};
 
 /// One WebSocket client: the dashboard's stream (/ws) or a Foxglove client.
 class WsSession : public std::enable_shared_from_this<WsSession> {
@@ -476,130 +365,6 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   bool upgraded_ = false;
 };
 
-LiveServer::Impl::Impl(const scenario::Scenario& sc, Options opt) : s(sc), o(std::move(opt)) {
-  const auto& f = s.formation;
-  std::vector<double> tol(static_cast<std::size_t>(s.tolerance.size()));
-  for (Eigen::Index k = 0; k < s.tolerance.size(); ++k) tol[static_cast<std::size_t>(k)] = s.tolerance[k];
-  json states = json::array(), inputs = json::array(), uavs = json::array();
-  for (std::size_t k = 0; k < s.state_names.size(); ++k)
-    states.push_back({{"name", s.state_names[k]},
-                      {"unit", k < s.state_units.size() ? s.state_units[k] : ""},
-                      {"tolerance", k < tol.size() ? tol[k] : 0.0}});
-  for (std::size_t k = 0; k < s.input_names.size(); ++k)
-    inputs.push_back({{"name", s.input_names[k]},
-                      {"unit", k < s.input_units.size() ? s.input_units[k] : ""}});
-  for (topology::UavIndex i = 0; i < f.size(); ++i) {
-    const auto& u = f.uav(i);
-    json backups = json::array();
-    for (auto b : u.backups) backups.push_back(f.uav(b).id);
-    if (u.leader) history_ids.push_back(u.id);
-    uavs.push_back({{"id", u.id},
-                    {"leader", u.leader ? json(f.uav(*u.leader).id) : json(nullptr)},
-                    {"backups", backups},
-                    {"depth", u.depth}});
-  }
-  json order = json::array();
-  for (auto i : f.topological_order()) order.push_back(f.uav(i).id);
-  topology::DrawOptions draw;
-  draw.title = s.name;
-  formation = text(json{{"name", s.name},
-                   {"scenario", s.path},
-                   {"topology", s.topology_path},
-                   {"dt", s.dt},
-                   {"duration", s.duration},
-                   {"steps", s.steps},
-                   {"record_every", s.record_every},
-                   {"states", states},
-                   {"inputs", inputs},
-                   {"channels", s.channel_names},
-                   {"lead", f.uav(f.lead()).id},
-                   {"uavs", uavs},
-                   {"order", order},
-                   {"keep_serving", o.keep_serving},
-                   {"dot", topology::draw_dot(f, draw)}});
-
-  // Foxglove: one channel per UAV (ids 1..n, formation order), then "formation" (n + 1).
-  server_info = json{{"op", "serverInfo"},
-                     {"name", "wingman-monitor " + s.name},
-                     {"capabilities", json::array()},
-                     {"metadata", {{"scenario", s.path}, {"formation", s.name}}},
-                     {"sessionId", std::to_string(SteadyClock::now().time_since_epoch().count())}}
-                    .dump();
-  json channels = json::array();
-  json gain_props = json::object();
-  for (const auto& c : s.channel_names)
-    gain_props[c] = {{"type", "number"}, {"description", "||Theta||_F of channel " + c}};
-  for (topology::UavIndex i = 0; i < f.size(); ++i) {
-    json props = {
-        {"t", {{"type", "number"}, {"description", "sim time [s]"}}},
-        {"step", {{"type", "integer"}}},
-        {"leader", {{"type", "string"}, {"description", "its current leader (empty: the lead)"}}},
-        {"status", {{"type", "string"}}},
-        {"state", number_schema(s.state_names, "state", &s.state_units)},
-        {"input", number_schema(s.input_names, "input", &s.input_units)},
-        {"gain_norm", {{"type", "object"}, {"properties", gain_props}}},
-    };
-    if (f.uav(i).leader) {
-      props["error"] = number_schema(s.state_names, "follower minus leader:", &s.state_units);
-      props["error_norm"] = {{"type", "number"}, {"description", "Euclidean norm of error [SI]"}};
-      props["converged"] = {{"type", "boolean"}, {"description", "every |error_i| <= tolerance_i"}};
-    }
-    const json schema = {{"$schema", "http://json-schema.org/draft-07/schema#"},
-                         {"title", "wingman.Uav"},
-                         {"type", "object"},
-                         {"properties", props}};
-    channels.push_back({{"id", i + 1},
-                        {"topic", f.uav(i).id},
-                        {"encoding", "json"},
-                        {"schemaName", "wingman.Uav"},
-                        {"schema", schema.dump()},
-                        {"schemaEncoding", "jsonschema"}});
-  }
-  const json edge = {
-      {"type", "object"},
-      {"properties",
-       {{"from", {{"type", "string"}}},
-        {"to", {{"type", "string"}}},
-        {"nominal", {{"type", "boolean"}, {"description", "the topology's nominal link"}}},
-        {"active", {{"type", "boolean"}, {"description", "'from' is the current leader of 'to'"}}},
-        {"error", number_schema(s.state_names, "to minus from:", &s.state_units)},
-        {"error_norm", {{"type", "number"}}}}}};
-  const json fschema = {
-      {"$schema", "http://json-schema.org/draft-07/schema#"},
-      {"title", "wingman.Formation"},
-      {"type", "object"},
-      {"properties",
-       {{"t", {{"type", "number"}, {"description", "sim time [s]"}}},
-        {"step", {{"type", "integer"}}},
-        {"steps", {{"type", "integer"}}},
-        {"status", {{"type", "string"}}},
-        {"rtf", {{"type", "number"}, {"description", "sim seconds per wall second"}}},
-        {"converged", {{"type", "integer"}, {"description", "followers within tolerance"}}},
-        {"followers", {{"type", "integer"}}},
-        {"edges", {{"type", "array"}, {"items", edge}}}}}};
-  channels.push_back({{"id", f.size() + 1},
-                      {"topic", "formation"},
-                      {"encoding", "json"},
-                      {"schemaName", "wingman.Formation"},
-                      {"schema", fschema.dump()},
-                      {"schemaEncoding", "jsonschema"}});
-  advertise = json{{"op", "advertise"}, {"channels", channels}}.dump();
-  channel_latest.resize(f.size() + 1);
-
-  Snapshot initial;
-  initial.steps = s.steps;
-  for (topology::UavIndex i = 0; i < f.size(); ++i) {
-    UavSnapshot u;
-    u.id = f.uav(i).id;
-    u.leader = f.uav(i).leader ? f.uav(*f.uav(i).leader).id : "";
-    u.status = "waiting";
-    initial.uavs.push_back(u);
-  }
-  latest = snapshot_json(initial);
-
-  bound_port = detail::listen(acceptor, o.address, o.port);
-}
-
 void LiveServer::Impl::start() {
   work.emplace(ioc.get_executor());
   accept();
@@ -705,78 +470,6 @@ void LiveServer::Impl::flush() {
   if (in_flight <= 0 && !posted) cv.notify_all();
 }
 
-std::string LiveServer::Impl::event_json(const Event& e) const {
-  return text(json{{"type", "event"}, {"t", e.t},     {"kind", e.kind},    {"uav", e.uav},
-              {"from", e.from},  {"to", e.to},   {"detail", e.detail}});
-}
-
-namespace {
-/// `v` in the shortest form that reads back to the same double, or with `digits` significant
-/// digits; null for NaN and infinities (JSON has no such numbers).
-void append_number(std::string& out, double v, int digits = 0) {
-  if (!std::isfinite(v)) {
-    out += "null";
-    return;
-  }
-  std::array<char, 32> buf{};
-  const auto r = digits > 0 ? std::to_chars(buf.data(), buf.data() + buf.size(), v,
-                                            std::chars_format::general, digits)
-                            : std::to_chars(buf.data(), buf.data() + buf.size(), v);
-  out.append(buf.data(), r.ptr);
-}
-}  // namespace
-
-std::string LiveServer::Impl::history_json() {
-  std::vector<HistoryPoint> points;
-  std::size_t stride = 1;
-  {
-    std::lock_guard<std::mutex> l(m);
-    points.reserve(history.size() + 1);
-    points = history;
-    if (history_tail) points.push_back(*history_tail);
-    stride = history_stride;
-  }
-  std::string out = R"({"type":"history","stride":)" + std::to_string(stride) + R"(,"ids":)" +
-                    text(json(history_ids)) + R"(,"t":[)";
-  out.reserve(out.size() + points.size() * (12 + 8 * history_ids.size()));
-  for (std::size_t k = 0; k < points.size(); ++k) {
-    if (k) out += ',';
-    append_number(out, points[k].t);
-  }
-  out += "],\"e\":[";
-  for (std::size_t i = 0; i < history_ids.size(); ++i) {
-    out += i ? ",[" : "[";
-    for (std::size_t k = 0; k < points.size(); ++k) {
-      if (k) out += ',';
-      append_number(out, i < points[k].e.size() ? points[k].e[i] : std::nan(""), 4);
-    }
-    out += ']';
-  }
-  return out + "]}";
-}
-
-std::string LiveServer::Impl::snapshot_json(const Snapshot& sn) const {
-  json uavs = json::array();
-  for (const auto& u : sn.uavs) {
-    json j = {{"id", u.id}, {"leader", u.leader}, {"status", u.status}, {"has_data", u.has_data}};
-    if (u.has_data) {
-      j["x"] = u.x;
-      j["u"] = u.u;
-      j["g"] = u.gain_norm;
-      if (!u.error.empty()) {
-        j["e"] = u.error;
-        j["en"] = u.error_norm;
-        j["c"] = u.converged;
-      }
-    }
-    uavs.push_back(std::move(j));
-  }
-  return text(json{{"type", "snapshot"}, {"status", sn.status}, {"mode", sn.mode},
-              {"step", sn.step},     {"steps", sn.steps},   {"t", sn.t},
-              {"wall_s", sn.wall_s}, {"rtf", sn.rtf},       {"keep_serving", o.keep_serving},
-              {"uavs", uavs}});
-}
-
 void LiveServer::Impl::broadcast_snapshot(Snapshot sn) {
   latest = snapshot_json(sn);
   latest_ns = static_cast<std::int64_t>(std::llround(sn.t * 1e9));
@@ -799,78 +492,6 @@ void LiveServer::Impl::broadcast_snapshot(Snapshot sn) {
       if (const auto sub = p->subscription(c); sub && channel_latest[c])
         p->send_message(*sub, latest_ns, *channel_latest[c]);
   }
-}
-
-void LiveServer::Impl::ensure_channels() {
-  if (channels_fresh) return;
-  channels_fresh = true;
-  const auto& f = s.formation;
-  const Snapshot& sn = latest_snap;
-  // Foxglove payloads: per UAV, then the formation with every edge's error.
-  std::map<std::string, std::size_t> index;
-  for (std::size_t i = 0; i < sn.uavs.size(); ++i) index[sn.uavs[i].id] = i;
-  std::size_t converged = 0, followers = 0;
-  for (std::size_t i = 0; i < sn.uavs.size() && i < f.size(); ++i) {
-    const auto& u = sn.uavs[i];
-    if (!u.leader.empty()) {
-      ++followers;
-      converged += u.converged;
-    }
-    if (!u.has_data) continue;
-    json j = {{"t", sn.t},
-              {"step", sn.step},
-              {"leader", u.leader},
-              {"status", u.status},
-              {"state", named(s.state_names, u.x)},
-              {"input", named(s.input_names, u.u)},
-              {"gain_norm", named(s.channel_names, u.gain_norm)}};
-    if (!u.error.empty()) {
-      j["error"] = named(s.state_names, u.error);
-      j["error_norm"] = u.error_norm;
-      j["converged"] = u.converged;
-    }
-    channel_latest[i] = std::make_shared<const std::string>(text(j));
-  }
-  json edges = json::array();
-  auto add_edge = [&](const std::string& from, std::size_t to, bool nominal) {
-    const auto it = index.find(from);
-    if (it == index.end() || to >= sn.uavs.size()) return;
-    const auto& a = sn.uavs[it->second];
-    const auto& b = sn.uavs[to];
-    if (!a.has_data || !b.has_data || a.x.size() != b.x.size()) return;
-    std::vector<double> e(a.x.size());
-    double n2 = 0;
-    for (std::size_t k = 0; k < e.size(); ++k) n2 += (e[k] = b.x[k] - a.x[k]) * e[k];
-    edges.push_back({{"from", from},
-                     {"to", b.id},
-                     {"nominal", nominal},
-                     {"active", b.leader == from},
-                     {"error", named(s.state_names, e)},
-                     {"error_norm", std::sqrt(n2)}});
-  };
-  for (topology::UavIndex i : f.topological_order()) {
-    if (i >= sn.uavs.size()) continue;
-    const auto& u = f.uav(i);
-    bool current_listed = sn.uavs[i].leader.empty();
-    if (u.leader) {
-      add_edge(f.uav(*u.leader).id, i, true);
-      current_listed = current_listed || f.uav(*u.leader).id == sn.uavs[i].leader;
-    }
-    for (auto b : u.backups) {
-      add_edge(f.uav(b).id, i, false);
-      current_listed = current_listed || f.uav(b).id == sn.uavs[i].leader;
-    }
-    if (!current_listed) add_edge(sn.uavs[i].leader, i, false);  // a leader outside the topology
-  }
-  channel_latest[f.size()] = std::make_shared<const std::string>(
-      text(json{{"t", sn.t},
-           {"step", sn.step},
-           {"steps", sn.steps},
-           {"status", sn.status},
-           {"rtf", sn.rtf},
-           {"converged", converged},
-           {"followers", followers},
-           {"edges", edges}}));
 }
 
 LiveServer::LiveServer(const scenario::Scenario& s, Options o) : impl_(std::make_unique<Impl>(s, std::move(o))) {

@@ -1,0 +1,108 @@
+// The live server's shared state (LiveServer::Impl), private to web/src: live_server.cpp serves
+// HTTP and WebSocket with it, payloads.cpp builds what it sends (the formation description, the
+// dashboard's snapshot, event and history JSON, the Foxglove channels and their messages).
+#pragma once
+
+#include <atomic>
+#include <boost/asio.hpp>
+#include <chrono>
+#include <condition_variable>
+#include <cstdint>
+#include <deque>
+#include <future>
+#include <list>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "wingman/web/live_server.h"
+
+namespace wingman::web {
+
+namespace net = boost::asio;
+using tcp = net::ip::tcp;
+using SteadyClock = std::chrono::steady_clock;
+
+class HttpSession;
+class WsSession;
+
+struct LiveServer::Impl {
+  Impl(const scenario::Scenario& s, Options o);
+  void start();
+  void stop();
+
+  // --- any thread ---
+  void post_flush();
+  void add_in_flight(std::int64_t d) {
+    std::lock_guard<std::mutex> l(m);
+    in_flight += d;
+    if (in_flight <= 0 && !posted) cv.notify_all();
+  }
+
+  // --- server thread ---
+  void accept();
+  void flush();
+  /// Takes the snapshot (kept as latest_snap) and sends it to every client.
+  void broadcast_snapshot(Snapshot s);
+  /// Builds channel_latest from latest_snap unless it is already from it: only when a Foxglove
+  /// client is there to get it (at 200 UAVs that is 201 JSON documents a snapshot, which the
+  /// dashboard alone does not need).
+  void ensure_channels();
+  std::string snapshot_json(const Snapshot& s) const;
+  std::string event_json(const Event& e) const;
+  /// The history message (LiveServer::history()); copies the points under m.
+  std::string history_json();
+  void prune();
+
+  const scenario::Scenario& s;
+  Options o;
+
+  // Shared with the callers of update()/event()/finish(); guarded by m. Declared before ioc:
+  // sessions destroyed with ioc's handlers still reach them.
+  mutable std::mutex m;
+  std::condition_variable cv;
+  std::optional<Snapshot> pending;
+  std::vector<Event> pending_events;
+  bool posted = false;         ///< a flush is posted and has not run yet
+  std::int64_t in_flight = 0;  ///< messages queued or being written, over every client
+  struct HistoryPoint {
+    double t;
+    std::vector<double> e;  ///< per follower (history_ids)
+  };
+  std::vector<HistoryPoint> history;         ///< calls number 0, stride, 2 stride, ...
+  std::optional<HistoryPoint> history_tail;  ///< the newest call when not one of those
+  std::size_t history_calls = 0, history_stride = 1;
+  bool history_pending = false;  ///< the next flush sends the history to every dashboard client
+
+  struct Counters {
+    std::atomic<std::uint64_t> connections{0}, open{0}, refused{0}, bad_requests{0}, dropped{0},
+        updates_sent{0};
+  } counters;
+
+  net::io_context ioc{1};
+  std::optional<net::executor_work_guard<net::io_context::executor_type>> work;
+  tcp::acceptor acceptor{ioc};
+  net::steady_timer accept_retry{ioc};
+  std::thread thread;
+  std::future<void> ended;
+  std::uint16_t bound_port = 0;
+
+  std::vector<std::string> history_ids;  ///< the followers, in formation order (constant)
+
+  // Server thread only.
+  std::string formation;          ///< /api/formation
+  std::string server_info, advertise;  ///< Foxglove: sent to every new client
+  std::string latest;             ///< the newest snapshot, dashboard JSON
+  std::int64_t latest_ns = 0;     ///< its sim time [ns]
+  std::vector<std::shared_ptr<const std::string>> channel_latest;  ///< per Foxglove channel
+  Snapshot latest_snap;           ///< what channel_latest is built from (ensure_channels)
+  bool channels_fresh = true;     ///< channel_latest is from latest_snap
+  std::deque<std::shared_ptr<const std::string>> events;          ///< dashboard JSON, bounded
+  std::list<std::weak_ptr<WsSession>> sessions;
+  std::list<std::weak_ptr<HttpSession>> http_sessions;  ///< to close them on stop()
+};
+
+}  // namespace wingman::web
