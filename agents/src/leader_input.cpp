@@ -25,10 +25,9 @@ struct LeaderInput::Source {
   /// Realtime: the samples taken, decoded (steps increasing, gaps where messages were lost).
   core::RingQueue<core::Sample> samples;
   /// Lockstep: the messages taken, as DDS delivered them (consecutive steps, oldest first); a
-  /// step is decoded when it is asked for (at). Decoding every step into a 648-byte Sample held
-  /// up to ~1100 of them per leader (the link model's reach), 1.3 MB first-touched at ~10 us per
-  /// page fault on this machine, and copied each step twice (BENCHMARKS.md, "Page faults, the
-  /// Discovery Server's period, gettid").
+  /// step is decoded when it is asked for (at). Decoding every step into a 648-byte Sample
+  /// would hold one per step of the link model's reach per leader, each first-touched (page
+  /// faults) and copied twice a step (docs/performance.md#page-faults).
   struct Held {
     std::vector<double> values;
     std::int64_t first = 0;  ///< step of values' first block
@@ -124,8 +123,8 @@ bool LeaderInput::take(Source& src) {
   if (!n) return false;
   if (*n == 0) return true;
   // take_message checked that the message starts at src.next. Its newest recorded step is
-  // decoded now (what last_recorded answers, as when every step was decoded on taking), the
-  // others when they are asked for (at).
+  // decoded now (what last_recorded answers, the same as if every step were decoded on taking),
+  // the others when they are asked for (at).
   for (std::int64_t i = static_cast<std::int64_t>(*n) - 1; i >= 0; --i)
     if (s_.recorded(src.next + i)) {
       codec_.read(in_.values(), static_cast<std::size_t>(i), src.next + i, src.recorded);
@@ -178,9 +177,9 @@ void LeaderInput::wait(topology::UavIndex c, std::int64_t k, std::chrono::second
   const auto deadline = Clock_t::now() + patience;
   for (;;) {
     // Every source, not only c: a candidate whose messages came while we waited here must be
-    // taken (and credited) too. Taking only c deadlocked chain5_delay under 1 % datagram loss
-    // (BENCHMARKS.md, "Round-robin scheduling"): uav3's copy of uav1's batch came late (a
-    // repair), uav3 was already waiting for uav2, uav2 for uav1, and uav1 for uav3's credit.
+    // taken (and credited) too. Taking only c deadlocks a chain when a delivery comes late (a
+    // repair): a follower waits for one candidate while another waits for that follower's credit
+    // (docs/performance.md#lockstep-deadlock-on-a-late-repair).
     poll(k);
     if (src->taken >= k || moot()) return;
     check_stop_();
@@ -240,9 +239,9 @@ const core::Sample* LeaderInput::at(topology::UavIndex c, std::int64_t j) const 
   if (!src) return nullptr;
   if (!src->held.empty()) return decoded(*src, j);
   if (src->samples.empty()) return nullptr;
-  // Consecutive steps (in realtime until a message is lost): step j sits at j - front. A
-  // lookup per step and follower; the binary search over up to 8 batches was 5 % of a 200-UAV
-  // lockstep run's CPU.
+  // Consecutive steps (in realtime until a message is lost): step j sits at j - front. One
+  // lookup per step and follower, not a search over the batches
+  // (docs/performance.md#idle-wake-ups).
   const std::int64_t front = src->samples.front().step;
   if (j < front || j > src->samples.back().step) return nullptr;
   const auto at = static_cast<std::size_t>(j - front);

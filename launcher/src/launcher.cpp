@@ -113,7 +113,7 @@ class Launch {
     if (!o_.discovery_given && d.discovery_server.empty() && d.security_dir.empty() &&
         d.hosts.empty() && s_.formation.size() > kStaticUpTo)
       d.discovery = Discovery::kServer;
-    if (d.discovery_server == "none") {  // the old spelling of --discovery simple
+    if (d.discovery_server == "none") {  // --discovery simple by another name
       if (o_.discovery_given && d.discovery != Discovery::kSimple)
         throw std::invalid_argument("--discovery-server none means --discovery simple");
       d.discovery = Discovery::kSimple;
@@ -180,8 +180,9 @@ class Launch {
   }
 
   /// The monitor, then the agents in topological order (forked from one pre-loaded
-  /// wingman-agent unless --spawn exec). Participant ids: the launcher's numbering
-  /// (transport::default_participant_id), so no process probes for free ports.
+  /// wingman-agent, docs/performance.md#fork-server, unless --spawn exec). Participant ids: the
+  /// launcher's numbering (transport::default_participant_id), so no process probes for free
+  /// ports.
   void start() {
     try {
       const auto args = runtime::common_args(o_, o_.scenario);

@@ -76,9 +76,8 @@ int claim_id_base(int domain, int count, std::vector<int>& locks) {
 /// Static discovery: a peer listens where the topology's participant id says (transport::rtps_port
 /// and the next port); a port inside the kernel's ephemeral range can be taken, after the
 /// launcher found it free, by any process's outgoing socket (Fast DDS's own among them), and
-/// that peer is then never discovered. Seen as a pair "not discovered" by each other for 120 s,
-/// 4 times, every time on domain 160 or 162 (ports 47410+), never on a lower one (the tests use
-/// domains below 102 since). Warns when the block of ids [base, base + count) reaches into it.
+/// that peer is then never discovered (docs/performance.md#ports-in-the-ephemeral-range; the
+/// tests use domains below 102). Warns when the block of ids [base, base + count) reaches into it.
 void warn_if_ephemeral(int domain, int base, int count) {
   int lo = 0, hi = 0;
   std::ifstream in("/proc/sys/net/ipv4/ip_local_port_range");

@@ -61,12 +61,15 @@ const ReturnCode_t kOk = ReturnCode_t::RETCODE_OK;
 /// When this process started: "ready after" counts loading, DDS set-up and discovery.
 const Clock_t::time_point g_process_start = Clock_t::now();
 /// Realtime: with nothing complete to write, the monitor sleeps this long instead of waking at
-/// each record that arrives. Agents send records at most every 100 ms, 100 agents some 1,000
-/// messages a second: woken by each, the monitor polled its 100 readers up to a thousand times
-/// a second (in a 100-UAV 30 s run 4.5 - 4.6 CPU s with the sleep, 5.1 - 5.6 s without;
-/// BENCHMARKS.md "Standby grandparents"). It only delays rows that are written 100 ms late
-/// anyway; lockstep keeps waking at once (credits pace the agents).
+/// each record that arrives. Agents send records at most every 100 ms, so 100 agents send some
+/// 1,000 messages a second, and woken by each the monitor would poll its 100 readers up to a
+/// thousand times a second (docs/performance.md#standby-grandparents). It only delays rows that
+/// are written 100 ms late anyway; lockstep keeps waking at once (credits pace the agents).
 constexpr std::chrono::milliseconds kRealtimeBatch{10};
+/// Lockstep: with nothing complete to write, the longest wait for the next record. A record
+/// that arrives wakes the monitor at once; the timeout only bounds how late the live view's next
+/// frame (LiveView::interval: 250 ms in a terminal) is drawn, so it is short beside a frame.
+constexpr std::chrono::milliseconds kLockstepWait{20};
 }  // namespace
 
 struct Monitor::Impl {
@@ -155,8 +158,8 @@ struct Monitor::Impl {
     publish_status(status_w_, "monitor", code == 2 ? msg::AGENT_FAILED : msg::AGENT_DONE, s_.steps,
                    info.error);
     // A STOP must reach the agents before we leave. After a run that completed there is nothing
-    // to deliver (every agent took START, or it could not have finished), and the wait only
-    // waited, for 2 s, on the readers of agents that had already left without acknowledging
+    // to deliver (every agent took START, or it could not have finished), and the wait would
+    // only wait, for 2 s, on the readers of agents that have already left without acknowledging
     // START (short runs; their removal travels slowly through a Discovery Server).
     if (!info.error.empty()) control_w_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
     if (web_) web_->finish(info.error, [] { return stop_requested(); });
@@ -243,7 +246,7 @@ struct Monitor::Impl {
       check_signal();
       poll_status(false);
       // A UAV whose agent died before START (the launcher's RUN_LOST) can never be ready: say
-      // so now, not after the start timeout (seen: every agent refusing a bad option).
+      // so now, not after the start timeout (e.g. every agent refusing a bad option).
       for (const auto& e : links_.events())
         if (e.kind == "lost")
           throw Failure("UAV " + e.uav + " was lost before the run started (" + e.cause +
@@ -325,9 +328,9 @@ struct Monitor::Impl {
           throw Failure("UAV " + id + " sent step " + std::to_string(step) +
                         ", expected step " + std::to_string(next_[i]));
         // Realtime: hold the previous sample over the gap (before the first one: this one), so
-        // that the queue stays one sample per recorded step. Skipping the gap when the queue was
-        // empty paired later samples with earlier rows and, at the end, left the frontier
-        // waiting for steps already passed: the monitor never finished.
+        // that the queue stays one sample per recorded step. Skipping the gap when the queue is
+        // empty would pair later samples with earlier rows and, at the end, leave the frontier
+        // waiting for steps already passed: the monitor would never finish.
         core::Sample fill;
         if (next_[i] == 0) codec_.read(in_.values(), r, step, fill);
         const core::Sample& over = next_[i] == 0 ? fill : last_[i];
@@ -467,7 +470,8 @@ struct Monitor::Impl {
             throw Failure("UAV " + s_.formation.uav(i).id + " is done but its samples from step " +
                           std::to_string(next_[i]) + " on never arrived");
           // It is done: nothing more will come. Hold its last sample over every step left at
-          // once (one a round took 10 ms a recorded step: minutes for a long lost tail).
+          // once (one a round would cost a round's sleep per recorded step: minutes for a long
+          // lost tail).
           while (next_[i] <= s_.steps) hold(i, last_[i]);
           last_progress_ = Clock_t::now();
         }
@@ -482,7 +486,7 @@ struct Monitor::Impl {
         if (o_.clock == Clock::kRealtime)
           std::this_thread::sleep_for(kRealtimeBatch);  // see kRealtimeBatch
         else
-          notifier_.wait_for(std::chrono::milliseconds(20));
+          notifier_.wait_for(kLockstepWait);
       }
     }
     info.held_steps = held_;

@@ -86,7 +86,7 @@ void LinkModel::arrived(topology::UavIndex i, topology::UavIndex c, std::int64_t
 
 void LinkModel::lose(topology::UavIndex i, std::int64_t last_step, const std::string& cause) {
   if (lost_at_[i] >= 0 && lost_at_[i] <= last_step + 1) return;
-  if (!active_ && k_ >= 0)  // until now every sample came on time: the links are up to date
+  if (!active_ && k_ >= 0)  // so far every sample came on time: the links are up to date
     for (auto& ls : links_)
       for (auto& l : ls) l.newest = std::max<std::int64_t>(-1, k_ - l.spec.delay);
   for (auto& ls : links_)  // nothing after its last step will come
@@ -298,8 +298,7 @@ void LinkModel::advance(std::int64_t k) {
     // Observed (realtime): only this follower's links get arrivals, and only its choice is
     // made; the others fly on their designated leaders, which change only with an event (or a
     // loss, which lose() applies at once). So a step costs O(this follower's candidates), not
-    // O(N) as it did (a realtime agent's steps grew with the formation: 1.9 % of a 50-UAV run's
-    // samples in LinkModel::advance alone).
+    // O(N) (docs/performance.md#idle-wake-ups).
     const topology::UavIndex o = *mode_.observed;
     if (!lost(o)) update_links(o, k);
     if (next_event_ != first_event)

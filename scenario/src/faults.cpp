@@ -1,4 +1,4 @@
-// The `network:` and `events:` sections of a scenario (scenarios/README.md, "Faults").
+// The `network:` and `events:` sections of a scenario (scenarios/README.md#faults).
 #include <algorithm>
 #include <cmath>
 #include <set>

@@ -146,8 +146,9 @@ void begin_row(std::string& row, const std::string& t_text, const std::string& i
 }  // namespace
 
 void TrajectoryWriter::write(std::int64_t, const std::vector<const core::Sample*>& samples) {
-  // Rows are collected and written a MiB at a time: a 200-UAV minute is 290 MB of trajectory,
-  // which a locked fwrite per row through stdio's 4 KiB buffer made 70,000 write calls.
+  // Rows are collected and written a MiB at a time: a big formation's trajectory is hundreds
+  // of MB, and a locked fwrite per row through stdio's 4 KiB buffer would be tens of thousands of
+  // write calls (docs/performance.md#sample-queues).
   for (topology::UavIndex i : s_.formation.topological_order()) {
     if (!samples[i]) continue;  // it has left the formation
     const core::Sample& x = *samples[i];

@@ -5,7 +5,7 @@
 // scheduled switches, a grandparent) and keeps each one's recent samples. A standby source
 // (realtime: the grandparent a follower of a formation without faults configured falls back on
 // if its leader dies) is subscribed to only when it may be needed: its stream costs every
-// period (BENCHMARKS.md, "Standby grandparents"). Which of them it flies on, and which step's
+// period (docs/performance.md#standby-grandparents). Which of them it flies on, and which step's
 // sample, is the reference rule's decision (reference/reference.h, the same in `wingman sim`);
 // this class only holds the data, as the rule's SampleSource: in lockstep every step of every
 // source in order (taking no more than it needs, reporting credits to each source on its own
@@ -115,9 +115,9 @@ class LeaderInput final : public reference::SampleSource {
   void trim(std::int64_t from);
   /// Realtime: room for `steps` decoded samples in each subscribed source's queue now (648
   /// bytes each), and in a standby source's when it is subscribed to: the reach of trim plus
-  /// what arrives ahead. A queue that grew during the run took fresh heap then (1.3 MB: ~4 ms
-  /// of page faults), in every agent at about the same time, and the lag of the whole
-  /// formation jumped (BENCHMARKS.md, "Realtime: no heap growth after START").
+  /// what arrives ahead. A queue that grows during the run takes fresh heap (page faults) in
+  /// every agent at about the same time, and the lag of the whole formation jumps
+  /// (docs/performance.md#no-heap-growth-after-start).
   void reserve(std::size_t steps);
   /// Before this agent leaves: credits everything taken, so that no producer waits for it.
   void finish();

@@ -67,7 +67,8 @@
 // Realtime (an observed model: arrivals are reported, LinkModel::arrived). With a playout delay
 // P0 > 0 (a jitter buffer): samples arrive in bursts, one message per publish period and late
 // by a varying amount, so "the newest usable" would be a staircase whose steps vary, and a
-// cascade of MRAC followers amplifies that from level to level. Instead each link plays its
+// cascade of MRAC followers amplifies that from level to level
+// (docs/performance.md#realtime-jitter-buffer). Instead each link plays its
 // leader's trajectory back delayed by P steps: the sample of step k - P (the newest held at or
 // before it). P starts at P0; a sample that is not there yet when needed raises P to what it
 // takes (the reference halts on the newest, once, instead of at every late burst), and P comes

@@ -1,7 +1,7 @@
 // wingman/scenario/faults.h: what a scenario says about its network and its faults: per-link
 // delay and seeded loss, the leader timeout and the stale-data bound, the policy for a follower
 // without a live leader, and timed events (a UAV lost, a link cut or restored, a follower
-// switched to another leader). Format and meaning: scenarios/README.md, "Faults".
+// switched to another leader). Format and meaning: scenarios/README.md#faults.
 //
 // Every time here is a whole number of steps (the loader refuses anything else), so the same
 // file acts identically in `wingman sim` and in `wingman run`.

@@ -148,7 +148,7 @@ std::string final_table(const scenario::Scenario& s, const RunInfo& info,
 /// "event: <to_string(e)>\n" for each of the run's events.
 std::string event_lines(const RunInfo& info);
 
-/// summary.json (SI units), see README.md.
+/// summary.json (SI units), see docs/scenarios.md#records.
 std::string summary_json(const scenario::Scenario& s, const RunInfo& info,
                          const std::vector<Tracking>& tracking);
 
