@@ -12,6 +12,7 @@
 #include <thread>
 
 #include "wingman/protocol/boundary.h"
+#include "wingman/protocol/codec.h"
 #include "wingman/transport/credits.h"
 #include "wingman/transport/participant.h"
 #include "wingman/protocol/topics.h"
@@ -27,11 +28,15 @@ namespace {
 using Clock_t = std::chrono::steady_clock;
 using eprosima::fastrtps::types::ReturnCode_t;
 const ReturnCode_t kOk = ReturnCode_t::RETCODE_OK;
+/// Lockstep: the leaders' held messages are trimmed every this many steps. A held message is a
+/// whole batch and is freed only once every step of it is behind, so a trim each step would walk
+/// the sources for nothing on most steps; this way they hold at most this many steps more than
+/// keep_steps.
+constexpr std::int64_t kTrimEvery = 64;
 
 /// What this process has cost so far, for the ready and done lines: "CPU 0.042 s, 560 page
-/// faults" (user + system time; minor + major faults, each ~10 us of system time in this
-/// project's VMs, a fifth of an agent's CPU once: BENCHMARKS.md, "Page faults, the Discovery
-/// Server's period, gettid").
+/// faults" (user + system time; minor + major faults, each expensive in a VM and together a
+/// large share of an agent's CPU: docs/performance.md#page-faults).
 std::string usage_so_far() {
   rusage ru{};
   ::getrusage(RUSAGE_SELF, &ru);
@@ -50,10 +55,8 @@ std::int64_t chunk_steps(const AgentOptions& o, double dt) {
 /// Realtime: --playout in steps (wall ms * rate = sim ms); default four chunks. Two cover a
 /// leader whose chunk is computed in the same period as ours and arrives one period later, but
 /// not one that is a period or two late, which a loaded machine makes common: each such burst
-/// halts the reference and then runs it fast (reference/reference.h, "Realtime"), a transient in the follower's
-/// error. 100-UAV tree at 100 Hz, 30 s: with two, 94 - 98 of 99 converged, the median after
-/// 24 - 28 s; with four, 99 of 99 in 4 of 4 runs, the median after 12.2 - 21.8 s (in-process:
-/// 12.0 s) (BENCHMARKS.md, "Realtime: the playout's default").
+/// halts the reference and then runs it fast (reference/reference.h, "Realtime"), a transient
+/// in the follower's error (docs/performance.md#playout-default).
 std::int64_t playout_steps(const AgentOptions& o, double dt) {
   if (o.playout_ms < 0) return 4 * chunk_steps(o, dt);
   return static_cast<std::int64_t>(std::llround(o.playout_ms * 1e-3 * o.rate / dt));
@@ -61,9 +64,9 @@ std::int64_t playout_steps(const AgentOptions& o, double dt) {
 
 /// Realtime: the shortest wall time between two record messages to the monitor: 100 ms, longer
 /// in formations of more than 50 UAVs, so that the monitor gets at most ~500 record messages a
-/// second in all (each a delivery, an acknowledgment and a wake-up; at 100 UAVs, 200 ms instead
-/// of 100 took a fifth of the monitor's CPU and lowered every agent's lag, BENCHMARKS.md
-/// "Standby grandparents"). The records all come; only the live view's refresh is coarser.
+/// second in all (each a delivery, an acknowledgment and a wake-up;
+/// docs/performance.md#standby-grandparents). The records all come; only the live view's
+/// refresh is coarser.
 std::chrono::milliseconds realtime_record_period(std::size_t uavs) {
   return std::max(std::chrono::milliseconds(100), std::chrono::milliseconds(2 * static_cast<long>(uavs)));
 }
@@ -143,9 +146,9 @@ struct Agent::Impl {
                                               model_->candidates(index_), standby(index_), notifier_,
                                               [this] { check_stop(); }, boundary_);
     if (o.clock == Clock::kRealtime) {
-      // Nothing grows once the run has started (BENCHMARKS.md, "Realtime: no heap growth after
-      // START"): a source's queue reaches keep_steps back from the chunk being computed, and
-      // holds up to two chunks beyond it (the next one may have arrived); one lag per chunk.
+      // Nothing grows once the run has started (docs/performance.md#no-heap-growth-after-start):
+      // a source's queue reaches keep_steps back from the chunk being computed, and holds up to
+      // two chunks beyond it (the next one may have arrived); one lag per chunk.
       const std::int64_t every = chunk_steps(o_, s_.dt);
       if (leader_) leader_->reserve(static_cast<std::size_t>(keep_steps() + 2 * every + 1));
       lags_ms_.reserve(static_cast<std::size_t>(s_.steps / every + 2));
@@ -237,9 +240,8 @@ struct Agent::Impl {
       if (c.command() == msg::RUN_START && !started_) {
         // How long START took to reach us, by its source timestamp (the monitor's clock: exact
         // on one host, across hosts as good as their clocks agree). Realtime agents count step 0
-        // from when they took it, so this is how far this agent's clock is behind the monitor's:
-        // 0.3 - 58 ms in 100-UAV runs here (BENCHMARKS.md, "Realtime: followers computing on
-        // their leader's chunk").
+        // from when they took it, so this is how far this agent's clock is behind the monitor's
+        // (docs/performance.md#data-driven-chunks-not-kept).
         const auto sent = std::chrono::system_clock::time_point(
             std::chrono::duration_cast<std::chrono::system_clock::duration>(
                 std::chrono::seconds(info.source_timestamp.seconds()) +
@@ -393,14 +395,15 @@ struct Agent::Impl {
     rec_.leader(model_->leader(index_) ? s_.formation.uav(*model_->leader(index_)).id : "");
     rec_.no_reference_steps(model_->no_reference_steps(index_));
     rec_.events().clear();
-    while (!events_.empty() && rec_.events().size() < 16 && events_.front().step <= last_step_ + 1) {
+    while (!events_.empty() && rec_.events().size() < protocol::kMaxEvents &&
+           events_.front().step <= last_step_ + 1) {
       const reference::Event& e = events_.front();
       msg::LinkEvent m;
       m.step(e.step);
       m.kind(e.kind);
       m.from(e.from);
       m.to(e.to);
-      m.cause(e.cause.substr(0, 64));
+      m.cause(e.cause.substr(0, protocol::kMaxCauseLength));
       rec_.events().push_back(m);
       events_.pop_front();
     }
@@ -498,8 +501,9 @@ struct Agent::Impl {
     const std::int64_t keep = keep_steps();
     for (std::int64_t k = 0; k <= s_.steps; ++k) {
       if (!step(k)) break;
-      if (leader_ && (k & 63) == 0) leader_->trim(k - keep);
-      if (static_cast<std::size_t>(through_ - last_step_) >= batch_ || events_.size() >= 16) {
+      if (leader_ && k % kTrimEvery == 0) leader_->trim(k - keep);
+      if (static_cast<std::size_t>(through_ - last_step_) >= batch_ ||
+          events_.size() >= protocol::kMaxEvents) {
         flush();
         check_stop();
       }
@@ -576,7 +580,7 @@ struct Agent::Impl {
   /// Follower j's standby sources: realtime, in a formation without faults configured, the
   /// grandparent it may fall back on (reference::LinkModel::Mode::grandparent_always) is subscribed to
   /// only when j's leader is lost or silent: every source costs its follower a delivery per
-  /// publish period, and its producer a send (BENCHMARKS.md, "Standby grandparents"). Empty
+  /// publish period, and its producer a send (docs/performance.md#standby-grandparents). Empty
   /// otherwise.
   std::vector<topology::UavIndex> standby(topology::UavIndex j) const {
     std::vector<topology::UavIndex> out;

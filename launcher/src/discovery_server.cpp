@@ -21,6 +21,13 @@ namespace fs = std::filesystem;
 using Clock_t = std::chrono::steady_clock;
 
 namespace {
+/// How often the start-up looks for the server's "Server is running" line in its log: every run
+/// with a Discovery Server of its own waits for that line, so it is seen soon after it is written.
+constexpr std::chrono::milliseconds kReadyPoll{20};
+/// How often stop() looks whether the server has exited after SIGTERM (at most 3 s, then
+/// SIGKILL).
+constexpr std::chrono::milliseconds kExitPoll{10};
+
 /// A UDP port on 127.0.0.1 that is free now (the kernel's pick for port 0).
 std::uint16_t free_udp_port() {
   const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
@@ -67,7 +74,7 @@ LocalDiscoveryServer::LocalDiscoveryServer(const fs::path& log) : log_(log) {
       throw std::runtime_error("the discovery server on " + address_ +
                                " did not report ready within 10 s (log: " + log.string() + ")");
     }
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    std::this_thread::sleep_for(kReadyPoll);
   }
 }
 
@@ -82,7 +89,7 @@ void LocalDiscoveryServer::stop() {
       ::waitpid(pid_, &st, 0);
       break;
     }
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    std::this_thread::sleep_for(kExitPoll);
   }
   pid_ = -1;
 }
