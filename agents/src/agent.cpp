@@ -188,14 +188,7 @@ struct Agent::Impl {
         run_realtime();
       const double secs = std::chrono::duration<double>(Clock_t::now() - t0).count();
       if (lost_) return leave(secs);
-      // DONE only once every subscriber has our samples: DONE travels on another topic and can
-      // overtake the last samples (seen between containers on a bridge network), and the monitor
-      // takes DONE with samples missing as lost data.
-      for (auto* w : {writer_, records_w_})
-        if (w && w->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(10, 0)) != kOk)
-          spdlog::warn("not every subscriber acknowledged the last samples within 10 s");
-      publish_status(status_, o_.uav, msg::AGENT_DONE, s_.steps);
-      status_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
+      report_end(msg::AGENT_DONE, s_.steps, "", std::chrono::seconds(10));
       if (boundary_.dropped() > 0) spdlog::warn("{}", boundary_.summary());
       spdlog::info("done: {} steps in {:.3f} s ({:.1f}x real time, {}){}", s_.steps + 1, secs,
                    s_.duration / std::max(secs, 1e-9), usage_so_far(),
@@ -210,16 +203,14 @@ struct Agent::Impl {
                                                            wall_ms(max_playout_))
                                              : std::string())
                        : "");
-      return 0;
+      return runtime::code(runtime::Exit::kOk);
     } catch (const std::exception& e) {
       const std::string why = e.what();
       spdlog::error("{}", why);
       if (boundary_.dropped() > 0) spdlog::warn("{}", boundary_.summary());
-      publish_status(status_, o_.uav, msg::AGENT_FAILED, last_step_, why);
-      for (auto* w : {writer_, records_w_})
-        if (w) w->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(1, 0));
-      status_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
-      return dynamic_cast<const Stopped*>(&e) ? 3 : 2;
+      report_end(msg::AGENT_FAILED, last_step_, why, std::chrono::seconds(1));
+      return runtime::code(dynamic_cast<const Stopped*>(&e) ? runtime::Exit::kStopped
+                                                             : runtime::Exit::kFailed);
     }
   }
 
@@ -598,12 +589,28 @@ struct Agent::Impl {
   /// records so far are out; it credits all it took, says LOST, and ends with exit code 0.
   int leave(double secs) {
     if (leader_) leader_->finish();
-    for (auto* w : {writer_, records_w_})
-      if (w) w->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(10, 0));
-    publish_status(status_, o_.uav, msg::AGENT_LOST, through_, "left the formation");
-    status_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
+    report_end(msg::AGENT_LOST, through_, "left the formation", std::chrono::seconds(10));
     spdlog::info("lost at step {} as planned, after {:.3f} s", through_ + 1, secs);
-    return 0;
+    return runtime::code(runtime::Exit::kOk);
+  }
+
+  /// How every run of this agent ends (done, failed, left): the samples and records it sent
+  /// get up to `patience` to be acknowledged by every subscriber, then the status's own
+  /// acknowledgment at most 2 s. DONE and LOST wait for the samples first: the status travels on
+  /// another topic and can overtake the last samples (between containers on a bridge network),
+  /// and the monitor takes DONE with samples missing as lost data. FAILED goes first: the run
+  /// must stop, and what this agent sent is moot.
+  void report_end(msg::AgentState state, std::int64_t step, const std::string& reason,
+                  std::chrono::seconds patience) {
+    const bool failed = state == msg::AGENT_FAILED;
+    if (failed) publish_status(status_, o_.uav, state, step, reason);
+    const eprosima::fastrtps::Duration_t wait(static_cast<std::int32_t>(patience.count()), 0);
+    for (auto* w : {writer_, records_w_})
+      if (w && w->wait_for_acknowledgments(wait) != kOk && state == msg::AGENT_DONE)
+        spdlog::warn("not every subscriber acknowledged the last samples within {} s",
+                     patience.count());
+    if (!failed) publish_status(status_, o_.uav, state, step, reason);
+    status_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
   }
 
   AgentOptions o_;

@@ -50,7 +50,7 @@ std::unique_ptr<CommandLine> g_prepared;
   }
   setup_logging(o.uav, o.log_level);
   stop_on_signals();
-  int rc = 2;
+  int rc = code(Exit::kFailed);
   try {
     finish_options(o);
     // Before the participant: its threads inherit the class (forked children start with one thread).

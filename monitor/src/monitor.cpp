@@ -115,7 +115,7 @@ struct Monitor::Impl {
     fs::create_directories(dir_);
     sim::TrajectoryWriter writer(s_, (fs::path(dir_) / "trajectory.csv").string());
     sim::FormationTracker tracker(s_);
-    int code = 2;
+    int code = runtime::code(runtime::Exit::kFailed);
     try {
       wait_for_agents();
       publish_control(control_w_, msg::RUN_START);
@@ -130,8 +130,8 @@ struct Monitor::Impl {
       follow(writer, tracker, info);
       info.last_step = s_.steps;
       wait_done(std::chrono::seconds(2));
-      code = tracker.all_converged() ? 0 : 1;
-      if (unplanned_ > 0) code = 3;  // completed, but a UAV was lost without a plan
+      code = runtime::code(tracker.all_converged() ? runtime::Exit::kOk : runtime::Exit::kNotConverged);
+      if (unplanned_ > 0) code = runtime::code(runtime::Exit::kUnplannedLoss);
     } catch (const std::exception& e) {
       info.error = e.what();
       publish_control(control_w_, msg::RUN_STOP, info.error);
@@ -146,7 +146,7 @@ struct Monitor::Impl {
                               sim::summary_json(s_, info, tracker.tracking()));
     } catch (const std::exception& e) {
       std::cerr << "error: " << e.what() << '\n';
-      code = 2;
+      code = runtime::code(runtime::Exit::kFailed);
     }
     if (info.error.empty()) std::cout << sim::final_table(s_, info, tracker.tracking());
     if (boundary_.dropped() > 0) std::cerr << "warning: " << boundary_.summary() << '\n';
@@ -155,7 +155,7 @@ struct Monitor::Impl {
       std::cerr << "warning: " << unplanned_
                 << " UAV(s) lost without a plan; their followers flew on (see the events in "
                 << dir_ << "/summary.json)\n";
-    publish_status(status_w_, "monitor", code == 2 ? msg::AGENT_FAILED : msg::AGENT_DONE, s_.steps,
+    publish_status(status_w_, "monitor", code == runtime::code(runtime::Exit::kFailed) ? msg::AGENT_FAILED : msg::AGENT_DONE, s_.steps,
                    info.error);
     // A STOP must reach the agents before we leave. After a run that completed there is nothing
     // to deliver (every agent took START, or it could not have finished), and the wait would

@@ -29,7 +29,7 @@ int main(int argc, char** argv) {
   }
   setup_logging("monitor", o.log_level);
   stop_on_signals();
-  int rc = 2;
+  int rc = code(Exit::kFailed);
   try {
     wingman::cli::finish_monitor_options(o);
     spdlog::debug("scheduling: {}", apply_rt_priority(o.rt_priority, o.clock == wingman::transport::Clock::kRealtime).text);  // its threads inherit it

@@ -56,7 +56,10 @@ enum class Exit : int {
   kOk = 0,            ///< completed (the monitor and the launcher: and converged)
   kNotConverged = 1,  ///< the monitor and the launcher: ran to the end, not converged
   kFailed = 2,        ///< invalid input, a failure, a UAV lost or never seen, interrupted
-  kStopped = 3,       ///< an agent obeyed a STOP (another process failed)
+  kStopped = 3,       ///< an agent: it obeyed a STOP (another process failed)
+  /// the monitor and the launcher: the run completed, but a UAV was lost without a plan (its
+  /// followers flew on)
+  kUnplannedLoss = 3,
 };
 constexpr int code(Exit e) { return static_cast<int>(e); }
 
