@@ -102,16 +102,22 @@ set -u
 export PATH="${PATH:-/usr/local/sbin:/usr/local/bin:/usr/sbin:/usr/bin:/sbin:/bin}"
 timeout=$1 delay=$2 keep=$3 names=$4
 shift 4
-waited=0
-for name in $names; do
-  until getent hosts "$name" >/dev/null 2>&1; do
-    if [ "$waited" -ge "$timeout" ]; then
-      echo "start.sh: the name $name does not resolve after $timeout s" >&2
-      exit 2
-    fi
-    sleep 1
-    waited=$((waited + 1))
+# Every name must resolve in three passes in a row, a second apart: a name that resolved once can
+# fail right after while the network's DNS reloads for pods created later.
+waited=0 stable=0
+while [ -n "$names" ] && [ "$stable" -lt 3 ]; do
+  missing=
+  for name in $names; do
+    getent hosts "$name" >/dev/null 2>&1 || { missing=$name; break; }
   done
+  if [ -z "$missing" ]; then stable=$((stable + 1)); else stable=0; fi
+  [ "$stable" -ge 3 ] && break
+  if [ "$waited" -ge "$timeout" ]; then
+    echo "start.sh: the name $missing does not resolve after $timeout s" >&2
+    exit 2
+  fi
+  sleep 1
+  waited=$((waited + 1))
 done
 [ "$delay" = 0 ] || sleep "$delay"
 [ "$keep" -gt 0 ] || exec "$@"
