@@ -285,8 +285,7 @@ void add_compose_command(CLI::App& app, int& exit_code) {
       ->capture_default_str();
   c->add_option("--out", o->agent.out,
                 "host folder for the monitor's records (default out/<scenario>; created)");
-  c->add_option("--domain", o->agent.dds.domain, "DDS domain id (0..232)")
-      ->check(CLI::Range(0, 232))->capture_default_str();
+  add_domain_option(*c, o->agent.dds.domain);
   c->add_option("--run", o->agent.dds.run, "run id, the DDS partition (default: the scenario file's stem)");
   c->add_option("--network", o->network,
                 "bridge (the project's own network; docker compose and podman-compose) or host "

@@ -584,7 +584,7 @@ void add_kube_command(CLI::App& app, int& exit_code) {
       ->capture_default_str();
   c->add_option("--image-pull-policy", o->pull_policy, "the pods' imagePullPolicy")
       ->check(CLI::IsMember({"IfNotPresent", "Always", "Never"}))->capture_default_str();
-  c->add_option("--domain", o->agent.dds.domain, "DDS domain id (0..232)")->check(CLI::Range(0, 232))->capture_default_str();
+  add_domain_option(*c, o->agent.dds.domain);
   c->add_option("--run", o->agent.dds.run,
                 "run id, the DDS partition, the label wingman.run and the objects' name prefix (lowercased) "
                 "(default: the scenario file's stem)");

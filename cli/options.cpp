@@ -34,11 +34,15 @@ void add_rt_priority_option(CLI::App& app, int& target) {
 }
 
 
-void add_run_options(CLI::App& app, runtime::RunOptions& o) {
-  app.add_option("--scenario", o.scenario, "scenario file (YAML)")->required();
-  app.add_option("--domain", o.dds.domain, "DDS domain id (0..232)")
+void add_domain_option(CLI::App& app, int& domain) {
+  app.add_option("--domain", domain, "DDS domain id (0.." + std::to_string(transport::kMaxDomain) + ")")
       ->check(CLI::Range(0, transport::kMaxDomain))
       ->capture_default_str();
+}
+
+void add_run_options(CLI::App& app, runtime::RunOptions& o) {
+  app.add_option("--scenario", o.scenario, "scenario file (YAML)")->required();
+  add_domain_option(app, o.dds.domain);
   app.add_option("--run", o.dds.run, "run id: the DDS partition (default: the scenario file's stem)");
   app.add_option_function<std::string>(
          "--clock",

@@ -11,6 +11,10 @@ namespace wingman::cli {
 /// --rt-priority auto|off|1..99 into `target` (-1, 0, N).
 void add_rt_priority_option(CLI::App& app, int& target);
 
+/// --domain N, checked against 0..transport::kMaxDomain: the one spelling of the option for the
+/// agent, the monitor, `wingman run`, `compose` and `kube`.
+void add_domain_option(CLI::App& app, int& domain);
+
 /// --scenario, --domain, --run, --clock, --rate, --publish-rate, --playout, --batch,
 /// --transport, --discovery, --hosts, --id-base, --discovery-server, --security,
 /// --participant-id, --stall-timeout, --start-timeout, --log-level, --rt-priority.

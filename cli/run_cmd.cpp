@@ -19,9 +19,7 @@ void add_run_command(CLI::App& app, int& exit_code) {
       "run", "Run the formation distributed: one wingman-agent process per UAV and a monitor");
   run->add_option("SCENARIO", o->scenario, "scenario file (YAML)")->required();
   run->add_option("--out", o->out, "output folder: records and logs/ (default out/<scenario>)");
-  run->add_option("--domain", o->dds.domain, "DDS domain id (0..232)")
-      ->check(CLI::Range(0, transport::kMaxDomain))
-      ->capture_default_str();
+  add_domain_option(*run, o->dds.domain);
   run->add_option("--run", o->dds.run, "run id, the DDS partition (default: unique)");
   run->add_option_function<std::string>(
          "--clock",
