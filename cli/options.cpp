@@ -197,6 +197,21 @@ void add_monitor_options(CLI::App& app, runtime::MonitorOptions& o) {
   app.add_option("--out", o.out, "output folder for trajectory.csv and summary.json (default out/<scenario>)");
   app.add_flag("--plain", o.plain, "plain line-per-interval progress even on a terminal");
   add_http_options(app, o);
+  app.add_option_function<std::string>(
+         "--attach",
+         [&o](const std::string& run) {
+           // --run (defined first, so parsed first) may say the same
+           if (!o.dds.run.empty() && o.dds.run != run)
+             throw CLI::ValidationError("--attach " + run, "--run says another run: " + o.dds.run);
+           o.attach = true;
+           o.dds.run = run;
+         },
+         "RUN: join the running formation of run RUN (the same --scenario, --domain and discovery "
+         "options as the run) read-only, from the step it joins, and leave on Ctrl-C without "
+         "effect on the run; records only with --out (docs/distributed.md#attaching-a-monitor)");
+  app.add_flag("--take-over", o.take_over,
+               "with --attach, realtime: be the run's monitor again (wingman run starts one when its "
+               "monitor dies): continue the records in --out after a marked gap");
 }
 
 void add_http_options(CLI::App& app, runtime::MonitorOptions& o) {
@@ -230,6 +245,16 @@ void check_http_options(const runtime::MonitorOptions& o) {
 
 void finish_monitor_options(runtime::MonitorOptions& o) {
   check_http_options(o);
+  if (o.take_over && !o.attach) throw std::invalid_argument("--take-over needs --attach RUN");
+  if (o.take_over && o.clock != runtime::Clock::kRealtime)
+    throw std::invalid_argument("--take-over is for realtime runs: in lockstep the records are the "
+                                "monitor's job, and a run whose monitor died ends");
+  if (o.take_over && o.out.empty()) throw std::invalid_argument("--take-over needs --out DIR (the run's records)");
+  if (o.attach && !o.take_over && o.http_control)
+    throw std::invalid_argument("--http-control with --attach: an attached monitor is read-only");
+  if (o.attach && !o.take_over && !o.write_events.empty())
+    throw std::invalid_argument("--write-events with --attach: an attached monitor sees only the events "
+                                "after it joined");
   runtime::finish_options(o);
 }
 

@@ -207,7 +207,8 @@ struct Agent::Impl {
           pace_->start_delay(std::chrono::duration<double, std::milli>(std::chrono::system_clock::now() - sent).count());
       }
       if (c.command() == msg::RUN_START) started_ = true;
-      if (c.command() == msg::RUN_LOST) lost_notice(c.uav().to_string(), c.reason().to_string());
+      if (c.command() == msg::RUN_LOST && c.uav().to_string() == kMonitorReader) monitor_lost(c.reason().to_string());
+      else if (c.command() == msg::RUN_LOST) lost_notice(c.uav().to_string(), c.reason().to_string());
       if (c.command() == msg::RUN_SWITCH) operator_switch(c.uav().to_string(), c.to().to_string(), c.step());
     }
   }
@@ -402,6 +403,14 @@ struct Agent::Impl {
     return j && model_->lost_at(*j) >= 0 && model_->lost_at(*j) <= std::max<std::int64_t>(through_ + 1, 0);
   }
 
+  /// The launcher saw the run's monitor die (realtime: another takes over the records). Its
+  /// participant stays matched (the lease is infinite), and its readers never acknowledge: the
+  /// end waits for the records' acknowledgment briefly, as the live monitor's comes at once.
+  void monitor_lost(const std::string& why) {
+    spdlog::warn("the run's monitor is lost ({}); flying on while another takes over", why);
+    ack_patience_ = std::chrono::seconds(1);
+  }
+
   /// The launcher saw UAV `id` die without a plan.
   void lost_notice(const std::string& id, const std::string& why) {
     const auto j = s_.formation.find(id);
@@ -554,7 +563,7 @@ struct Agent::Impl {
                   std::chrono::seconds patience) {
     const bool failed = state == msg::AGENT_FAILED;
     if (failed) publish_status(status_, o_.uav, state, step, reason);
-    const eprosima::fastrtps::Duration_t wait(static_cast<std::int32_t>(patience.count()), 0);
+    const eprosima::fastrtps::Duration_t wait(static_cast<std::int32_t>(std::min(patience, ack_patience_).count()), 0);
     for (auto* w : {writer_, records_w_})
       if (w && w->wait_for_acknowledgments(wait) != kOk && state == msg::AGENT_DONE)
         spdlog::warn("not every subscriber acknowledged the last samples within {} s",
@@ -593,6 +602,8 @@ struct Agent::Impl {
   std::int64_t through_ = -1;  ///< last step computed
   std::int64_t last_step_ = -1;  ///< last step published
   bool started_ = false;
+  /// The longest the end waits for its samples' acknowledgment (short once a monitor died)
+  std::chrono::seconds ack_patience_{std::chrono::seconds::max()};
   Clock_t::time_point last_record_{};  ///< realtime: when records last went to the monitor
   const std::chrono::milliseconds record_period_ = realtime_record_period(s_.formation.size());
   /// Realtime: the most recorded steps one chunk adds to the records pending.

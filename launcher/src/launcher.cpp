@@ -4,6 +4,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <csignal>
 #include <filesystem>
@@ -15,7 +16,9 @@
 #include "discovery_server.h"
 #include "participant_ids.h"
 #include "processes.h"
+#include "wingman/protocol/boundary.h"
 #include "wingman/protocol/codec.h"
+#include "wingman/protocol/topics.h"
 #include "wingman/runtime/process.h"
 #include "wingman/scenario/scenario.h"
 #include "wingman/security/security.h"
@@ -36,6 +39,10 @@ void on_signal(int) { g_interrupt = 1; }
 
 /// How often the launcher looks at its children while it waits for them.
 constexpr std::chrono::milliseconds kReapPoll{20};
+/// Realtime: how many times a monitor that dies is replaced (docs/distributed.md#a-monitor-that-dies).
+/// Each replacement's GUID prefix is chosen before the agents start, so that they obey its
+/// control messages (--control-from).
+constexpr std::size_t kMonitorReplacements = 3;
 
 /// One "error: ..." line per problem (a TopologyError carries several, each with its place).
 void print_error(const std::exception& e) {
@@ -182,7 +189,13 @@ class Launch {
         monitor_prefix_ = transport::format_guid_prefix(transport::launch_guid_prefix(
             transport::parse_guid_prefix(own, "the launcher's GUID prefix"), o_.dds.id_base + 1));
         o_.dds.control_from = {own, monitor_prefix_};
+        for (std::size_t r = 0; r < kMonitorReplacements; ++r) {
+          successors_.push_back(transport::format_guid_prefix(transport::launch_guid_prefix(
+              transport::parse_guid_prefix(own, "the launcher's GUID prefix"), o_.dds.id_base + 1)));
+          o_.dds.control_from.push_back(successors_.back());
+        }
       }
+      control_r_ = dds_->control_reader(nullptr);  // to see START: a monitor that dies after it is replaced
       return true;
     } catch (const std::exception& e) {
       std::cerr << "error: " << e.what() << '\n';
@@ -204,6 +217,7 @@ class Launch {
       if (!monitor_prefix_.empty()) margs.insert(margs.end(), {"--guid-prefix", monitor_prefix_});
       if (o_.plain) margs.push_back("--plain");
       for (const auto& a : runtime::http_args(o_)) margs.push_back(a);
+      monitor_args_ = margs;
       monitor_pid_ = util::spawn(margs, "");
       add_child(monitor_pid_, Child{"monitor", "", true, false, 0, {}, false});
       std::error_code ec;
@@ -268,6 +282,7 @@ class Launch {
       c.running = false;
       c.status = st;
       c.usage = ru;
+      if (pid == monitor_pid_ && replace_monitor(st)) continue;
       if (pid == monitor_pid_) {
         monitor_running = false;
         monitor_status_ = st;
@@ -285,6 +300,45 @@ class Launch {
         c.reported = true;
       }
     }
+  }
+
+  /// Whether START has been published by the run's monitor (or launcher).
+  bool started() {
+    msg::RunControl c;
+    transport::dds::SampleInfo info;
+    while (!started_ && control_r_->take_next_sample(&c, &info) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK)
+      started_ = info.valid_data && c.command() == msg::RUN_START &&
+                 !protocol::check_control_sender(info.sample_identity.writer_guid(), c, o_.dds.control_from);
+    return started_;
+  }
+
+  /// Realtime, after START: a monitor killed (not one that ended with its verdict) is replaced
+  /// by one that attaches and takes over the records (wingman-monitor --attach RUN --take-over),
+  /// while the formation flies on; the agents are told (RUN_LOST of "monitor"), so that they wait
+  /// no acknowledgment of the dead one at the end. Returns whether it was replaced.
+  bool replace_monitor(int status) {
+    if (o_.clock != transport::Clock::kRealtime || !WIFSIGNALED(status) || !failure_.empty() || g_interrupt ||
+        !started() || replaced_ >= kMonitorReplacements)
+      return false;
+    const std::string why = "the monitor " + util::describe_exit(status);
+    std::cerr << "warning: " << why << "; the formation flies on, and another monitor takes over the "
+              << "records (those until it joins are missing)\n";
+    transport::publish_control(control_, msg::RUN_LOST, why, protocol::kMonitorReader);
+    std::vector<std::string> args = monitor_args_;
+    const auto prefix = std::find(args.begin(), args.end(), "--guid-prefix");
+    if (prefix != args.end()) *(prefix + 1) = successors_[replaced_];
+    const auto run = std::find(args.begin(), args.end(), "--run");
+    args.erase(run, run + 2);  // --attach names it
+    args.insert(args.end(), {"--attach", o_.dds.run, "--take-over"});
+    ++replaced_;
+    try {
+      monitor_pid_ = util::spawn(args, "");
+    } catch (const std::exception& e) {
+      fail(e.what());
+      return false;
+    }
+    add_child(monitor_pid_, Child{"monitor", "", true, false, 0, {}, false});
+    return true;
   }
 
   /// The agents end on their own (done, or STOP), else TERM, then KILL; processes.csv; the
@@ -366,6 +420,11 @@ class Launch {
   fs::path logs_;
   std::string agent_, monitor_;  ///< the programs
   std::string monitor_prefix_;   ///< the GUID prefix we give the monitor (empty with security)
+  std::vector<std::string> successors_;  ///< those of its replacements (empty with security)
+  std::vector<std::string> monitor_args_;  ///< the monitor's command line
+  std::size_t replaced_ = 0;     ///< monitors replaced so far
+  bool started_ = false;         ///< START seen
+  transport::dds::DataReader* control_r_ = nullptr;
   std::unique_ptr<LocalDiscoveryServer> server_;
   std::unique_ptr<transport::Dds> dds_;
   transport::dds::DataWriter* control_ = nullptr;

@@ -23,6 +23,7 @@
 #include "wingman/reference/reference.h"
 #include "wingman/sim/sim.h"
 #include "wingman/util/process.h"
+#include "attach.h"
 #include "live_control.h"
 #include "web_feed.h"
 
@@ -96,10 +97,14 @@ struct Monitor::Impl {
           s_, o.http, o.http_keep, o.clock == Clock::kLockstep ? "lockstep" : "realtime",
           control_ ? web::CommandHandler([this](const std::string& body) { return control_->request(body); })
                    : web::CommandHandler());
-    dds_ = std::make_unique<Dds>(for_participant(o.dds, s_.formation, "monitor"), "wingman-monitor");
-    status_w_ = dds_->status_writer("");
-    control_w_ = dds_->control_writer();
-    control_r_ = dds_->control_reader(&notifier_);
+    dds_ = std::make_unique<Dds>(read_only_ ? attached_participant(o.dds, s_.formation, o.dds.participant_id)
+                                            : for_participant(o.dds, s_.formation, "monitor"),
+                                 read_only_ ? "wingman-monitor (attached)" : "wingman-monitor");
+    // Read-only: no writer at all, best-effort readers (docs/distributed.md#attaching-a-monitor).
+    const auto how = read_only_ ? transport::Reading::kBestEffort : transport::Reading::kReliable;
+    if (!read_only_) status_w_ = dds_->status_writer("");
+    if (!read_only_) control_w_ = dds_->control_writer();
+    control_r_ = dds_->control_reader(&notifier_, how);
     boundary_.control_from(o.dds.control_from);  // the launcher and this monitor
     const auto n = s_.formation.size();
     readers_.resize(n);
@@ -109,12 +114,13 @@ struct Monitor::Impl {
     next_.assign(n, 0);
     last_.resize(n);
     through_.assign(n, -1);
+    status_step_.assign(n, -1);
     last_outside_.assign(n, -1);
     for (topology::UavIndex i = 0; i < n; ++i) {
-      readers_[i] = dds_->record_reader(s_.formation.uav(i).id, o.clock, &notifier_);
-      status_r_.push_back(dds_->status_reader(s_.formation.uav(i).id, &notifier_));
+      readers_[i] = dds_->record_reader(s_.formation.uav(i).id, o.clock, &notifier_, how);
+      status_r_.push_back(dds_->status_reader(s_.formation.uav(i).id, &notifier_, how));
     }
-    if (o.clock == Clock::kLockstep)
+    if (o.clock == Clock::kLockstep && !o.attach)  // an attached monitor holds no producer back
       for (topology::UavIndex i = 0; i < n; ++i) {
         const std::string& id = s_.formation.uav(i).id;
         credits_.emplace_back(dds_->consumed_writer(id, kMonitorReader), kMonitorReader, id, s_.steps);
@@ -128,41 +134,60 @@ struct Monitor::Impl {
     info.controller = sim::controller_name(plans_);
     info.mode = o_.clock == Clock::kLockstep ? "lockstep" : "realtime";
     info.steps = s_.steps;
-    fs::create_directories(dir_);
-    sim::TrajectoryWriter writer(s_, (fs::path(dir_) / "trajectory.csv").string());
+    // A read-only attached monitor writes records only when asked (--out).
+    const bool records = !read_only_ || !o_.out.empty();
+    if (records) fs::create_directories(dir_);
+    const std::string csv = (fs::path(dir_) / "trajectory.csv").string();
+    std::unique_ptr<sim::TrajectoryWriter> writer;
+    if (o_.take_over) writer = std::make_unique<sim::TrajectoryWriter>(s_, csv, sim::TrajectoryWriter::Continue{});
+    else if (records) writer = std::make_unique<sim::TrajectoryWriter>(s_, csv);
     sim::FormationTracker tracker(s_);
     int code = runtime::code(runtime::Exit::kFailed);
+    bool detached = false;
     try {
-      wait_for_agents();
-      publish_control(control_w_, msg::RUN_START);
+      if (o_.attach) {
+        join(writer.get(), info);
+      } else {
+        wait_for_agents();
+        publish_control(control_w_, msg::RUN_START);
+      }
       started_ = true;
       publish_status(status_w_, "monitor", msg::AGENT_RUNNING, -1);
       start_ = Clock_t::now();
       steer(true);
       view_->begin();
-      std::cout << s_.name << ": all " << s_.formation.size() << " UAVs ready after "
-                << std::chrono::duration<double>(start_ - t0).count() << " s; started ("
-                << info.mode << ", run " << o_.dds.run << ", domain " << o_.dds.domain << ")\n"
-                << std::flush;
-      follow(writer, tracker, info);
+      if (!o_.attach)
+        std::cout << s_.name << ": all " << s_.formation.size() << " UAVs ready after "
+                  << std::chrono::duration<double>(start_ - t0).count() << " s; started ("
+                  << info.mode << ", run " << o_.dds.run << ", domain " << o_.dds.domain << ")\n"
+                  << std::flush;
+      follow(writer.get(), tracker, info);
       steer(false);
       info.last_step = s_.steps;
       wait_done(std::chrono::seconds(2));
       code = runtime::code(tracker.all_converged() ? runtime::Exit::kOk : runtime::Exit::kNotConverged);
       if (unplanned_ > 0) code = runtime::code(runtime::Exit::kUnplannedLoss);
+      if (!info.record_gaps.empty()) code = runtime::code(runtime::Exit::kRecordsMissing);
     } catch (const std::exception& e) {
       steer(false);
-      info.error = e.what();
-      publish_control(control_w_, msg::RUN_STOP, info.error);
-      std::cerr << "error: " << info.error << '\n';
+      if (read_only_ && stop_requested() && started_) {  // Ctrl-C: an attached monitor leaves
+        detached = info.detached = true;
+        code = runtime::code(runtime::Exit::kOk);
+        std::cout << detached_line(o_.dds.run, joined_, std::max(info.last_step, joined_), s_.dt) << '\n';
+      } else {
+        info.error = e.what();
+        publish_control(control_w_, msg::RUN_STOP, info.error);
+        std::cerr << "error: " << info.error << '\n';
+      }
     }
     info.wall_time_s = std::chrono::duration<double>(Clock_t::now() - t0).count();
     sim::fill_links(links_.outcome(), info);
     info.unplanned_losses = unplanned_;
     try {
-      writer.finish();  // what was recorded so far is kept
-      util::write_file_atomic((fs::path(dir_) / "summary.json").string(),
-                              sim::summary_json(s_, info, tracker.tracking()));
+      if (writer) writer->finish();  // what was recorded so far is kept
+      if (records)
+        util::write_file_atomic((fs::path(dir_) / "summary.json").string(),
+                                sim::summary_json(s_, info, tracker.tracking()));
     } catch (const std::exception& e) {
       std::cerr << "error: " << e.what() << '\n';
       code = runtime::code(runtime::Exit::kFailed);
@@ -175,9 +200,9 @@ struct Monitor::Impl {
         code = runtime::code(runtime::Exit::kFailed);
       }
     }
-    if (info.error.empty()) std::cout << sim::final_table(s_, info, tracker.tracking());
+    if (info.error.empty() && started_) std::cout << sim::final_table(s_, info, tracker.tracking());
     if (boundary_.dropped() > 0) std::cerr << "warning: " << boundary_.summary() << '\n';
-    std::cout << "wrote " << dir_ << "/trajectory.csv, " << dir_ << "/summary.json\n" << std::flush;
+    if (records) std::cout << "wrote " << dir_ << "/trajectory.csv, " << dir_ << "/summary.json\n" << std::flush;
     if (unplanned_ > 0 && started_)
       std::cerr << "warning: " << unplanned_
                 << " UAV(s) lost without a plan; their followers flew on (see the events in "
@@ -188,8 +213,8 @@ struct Monitor::Impl {
     // to deliver (every agent took START, or it could not have finished), and the wait would
     // only wait, for 2 s, on the readers of agents that have already left without acknowledging
     // START (short runs; their removal travels slowly through a Discovery Server).
-    if (!info.error.empty()) control_w_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
-    if (web_) web_->finish(info.error, [] { return stop_requested(); });
+    if (!info.error.empty() && control_w_) control_w_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
+    if (web_ && !detached) web_->finish(info.error, [] { return stop_requested(); });
     return code;
   }
 
@@ -250,6 +275,7 @@ struct Monitor::Impl {
         boundary_.accept(topic, info);
         seen_[i] = true;
         state_[i] = st.state();
+        status_step_[i] = st.step();
         const std::string reason = st.reason().to_string();
         const std::string stopped = "stopped: ";
         // Interrupted ourselves (Ctrl-C reaches the agents too, or the launcher forwards it):
@@ -272,7 +298,7 @@ struct Monitor::Impl {
       }
       if (c.command() == msg::RUN_LOST) lost_notice(c.uav().to_string(), c.reason().to_string());
       if (c.command() == msg::RUN_STOP && c.reason().size() > 0 &&
-          info.sample_identity.writer_guid() != control_w_->guid())
+          (!control_w_ || info.sample_identity.writer_guid() != control_w_->guid()))
         throw Failure(c.reason().to_string());
     }
     if (!running) return;
@@ -343,6 +369,46 @@ struct Monitor::Impl {
     }
   }
 
+  /// --attach: waits (bounded by --start-timeout) until every UAV still flying has sent records
+  /// (a UAV that left before is absent from then on); the records begin at the first recorded
+  /// step all of them hold (join_step). --take-over: after the last step its predecessor wrote,
+  /// marking the recorded steps in between as a gap.
+  void join(sim::TrajectoryWriter* writer, sim::RunInfo& info) {
+    const auto deadline = Clock_t::now() + o_.start_timeout;
+    const auto absent_now = [&](std::size_t i) { return links_.lost_at(i) >= 0; };
+    for (bool all = false; !all;) {
+      check_signal();
+      poll_status(false);
+      std::string missing;
+      for (topology::UavIndex i = 0; i < s_.formation.size(); ++i) {
+        if (state_[i] == msg::AGENT_LOST && !absent_now(i))
+          links_.lose(i, status_step_[i] + 1, "left the formation before this monitor attached");
+        while (!absent_now(i) && queues_[i].empty() && take(i)) {
+        }
+        if (absent_now(i) || !queues_[i].empty()) continue;
+        if (state_[i] == msg::AGENT_DONE || state_[i] == msg::AGENT_FAILED)
+          throw Failure("attached too late: UAV " + s_.formation.uav(i).id + " has ended");
+        missing += (missing.empty() ? "" : ", ") + s_.formation.uav(i).id;
+      }
+      all = missing.empty();
+      if (!all && Clock_t::now() > deadline)
+        throw Failure("attached to run " + o_.dds.run + ", but no records after " +
+                      std::to_string(o_.start_timeout.count()) + " s from " + missing);
+      if (!all) notifier_.wait_for(kIdleWait);
+    }
+    const std::int64_t through = writer ? writer->continued_through() : -1;
+    const std::int64_t first_missing = through < 0 ? 0 : next_recorded(through);
+    joined_ = join_step(queues_, o_.take_over ? first_missing : 0, absent_now);
+    for (auto& n : next_) n = std::max(n, joined_);
+    last_progress_ = Clock_t::now();
+    if (o_.take_over)
+      mark_gap(*writer, info, first_missing, joined_, s_.formation.size(),
+               [&](std::size_t i) { return !absent(i, first_missing); });
+    else
+      info.records_from = joined_;
+    std::cout << attached_line(s_.name, o_, joined_, s_.dt, through) << std::flush;
+  }
+
   /// The recorded step after step k; s_.steps + 1 after the last one.
   std::int64_t next_recorded(std::int64_t k) const {
     if (k >= s_.steps) return s_.steps + 1;
@@ -397,7 +463,7 @@ struct Monitor::Impl {
     if (!v && !boundary_.from_writer(topic, info)) return std::nullopt;
     // Lockstep loses nothing: the first recorded step is the next one expected, and `through`
     // never goes back. Realtime may skip (held over) or repeat (skipped in queue_steps).
-    if (!v && o_.clock == Clock::kLockstep &&
+    if (!v && strict_ &&
         ((!in_.steps().empty() && in_.steps().front() != next_[i]) || in_.through() < through_[i]))
       v = {"sequence", "records of steps from " +
                            (in_.steps().empty() ? std::string("(none)") : std::to_string(in_.steps().front())) +
@@ -412,9 +478,10 @@ struct Monitor::Impl {
     const std::string& id = s_.formation.uav(i).id;
     for (std::size_t r = 0; r < in_.steps().size(); ++r) {
       const std::int64_t step = in_.steps()[r];
+      if (step > next_[i] && joined_ < 0) next_[i] = step;  // attaching: it starts where it is
       if (step < next_[i]) continue;
       if (step > next_[i]) {
-        if (o_.clock == Clock::kLockstep)
+        if (strict_)
           throw Failure("UAV " + id + " sent step " + std::to_string(step) +
                         ", expected step " + std::to_string(next_[i]));
         // Realtime: hold the previous sample over the gap (before the first one: this one), so
@@ -504,14 +571,14 @@ struct Monitor::Impl {
     const core::Sample* last_recorded(topology::UavIndex c) const override { return &last[c]; }
   };
 
-  void follow(sim::TrajectoryWriter& writer, sim::FormationTracker& tracker, sim::RunInfo& info) {
+  void follow(sim::TrajectoryWriter* writer, sim::FormationTracker& tracker, sim::RunInfo& info) {
     const auto n = s_.formation.size();
     std::vector<const core::Sample*> samples(n), refs(n, nullptr);
     const RecordedSamples recorded(samples, last_);
     last_progress_ = Clock_t::now();
     const auto interval = view_->interval();
     auto next_print = Clock_t::now() + interval;
-    std::int64_t k = 0;
+    std::int64_t k = std::max<std::int64_t>(joined_, 0);
     while (k <= s_.steps) {
       check_signal();
       poll_status(true);
@@ -537,7 +604,7 @@ struct Monitor::Impl {
           refs[i] = reference::tracked_against(l, k, absent(l, k), recorded);
         }
         tracker.observe_against(k, samples, refs, &last_outside_);
-        writer.write(k, samples);
+        if (writer) writer->write(k, samples);
         if (web_) web_->observe(k, samples, refs, state_, links_.events());
         info.last_step = k;
         for (topology::UavIndex i = 0; i < n; ++i)
@@ -547,6 +614,8 @@ struct Monitor::Impl {
       }
       if (Clock_t::now() >= next_print) {
         view_->show(info.last_step + 1, tracker.tracking(), live_uavs(), links_.events());
+        // Realtime: a monitor that dies loses at most a frame's rows (its replacement continues).
+        if (writer && o_.clock == Clock::kRealtime) writer->flush();
         next_print = Clock_t::now() + interval;
       }
       if (k > s_.steps) break;
@@ -555,7 +624,7 @@ struct Monitor::Impl {
         // to the end (and counts it); lockstep cannot lose data, so that is an error.
         for (topology::UavIndex i = 0; i < n; ++i) {
           if (!queues_[i].empty() || absent(i, k) || state_[i] != msg::AGENT_DONE || take(i)) continue;
-          if (o_.clock == Clock::kLockstep || next_[i] == 0)
+          if (strict_ || next_[i] == 0)
             throw Failure("UAV " + s_.formation.uav(i).id + " is done but its samples from step " +
                           std::to_string(next_[i]) + " on never arrived");
           // It is done: nothing more will come. Hold its last sample over every step left at
@@ -582,6 +651,14 @@ struct Monitor::Impl {
   }
 
   MonitorOptions o_;
+  /// --attach without --take-over: reads only (best effort), writes nothing to DDS
+  const bool read_only_ = o_.attach && !o_.take_over;
+  /// Lockstep loses nothing: a step missing or out of order is an error (an attached monitor
+  /// reads best effort and holds over what it misses, as realtime does)
+  const bool strict_ = o_.clock == Clock::kLockstep && !o_.attach;
+  /// --attach: the step the records begin at (-1: not joined yet); 0 otherwise
+  std::int64_t joined_ = o_.attach ? -1 : 0;
+  std::vector<std::int64_t> status_step_;  ///< per UAV: the step of its last status
   scenario::Scenario s_;
   SampleCodec codec_;
   std::vector<scenario::UavPlan> plans_;

@@ -145,7 +145,9 @@ Verdict check_control(const msg::RunControl& m, const topology::Formation& forma
   if (c != static_cast<long long>(msg::RUN_START) && c != static_cast<long long>(msg::RUN_STOP) &&
       c != static_cast<long long>(msg::RUN_LOST) && c != static_cast<long long>(msg::RUN_SWITCH))
     return bad("enum", "command " + std::to_string(c));
-  if (m.command() == msg::RUN_LOST && !formation.find(m.uav().to_string()))
+  // RUN_LOST of "monitor": the launcher's notice that the run's monitor died (realtime: another
+  // takes over, docs/distributed.md#a-monitor-that-dies).
+  if (m.command() == msg::RUN_LOST && m.uav().to_string() != kMonitorReader && !formation.find(m.uav().to_string()))
     return bad("unknown UAV", "RUN_LOST of '" + printable(m.uav().to_string()) + "', not in the topology");
   if (m.command() == msg::RUN_SWITCH) {
     const auto f = formation.find(m.uav().to_string());

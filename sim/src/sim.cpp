@@ -91,6 +91,11 @@ TrajectoryWriter::TrajectoryWriter(const scenario::Scenario& s, const std::strin
       partial_(path + ".partial"),
       gains_path_((fs::path(path).parent_path() / "gains.csv").string()),
       gains_partial_(gains_path_ + ".partial") {
+  begin_files();
+}
+
+void TrajectoryWriter::begin_files() {
+  const scenario::Scenario& s = s_;
   f_ = std::fopen(partial_.c_str(), "w");
   if (!f_) throw std::runtime_error("cannot write '" + partial_ + "'");
   g_ = std::fopen(gains_partial_.c_str(), "w");
@@ -175,6 +180,29 @@ void TrajectoryWriter::write(std::int64_t, const std::vector<const core::Sample*
     }
 }
 
+void TrajectoryWriter::write_gap(std::int64_t k, const std::vector<bool>& present) {
+  const double t = static_cast<double>(k) * s_.dt;
+  std::string t_text;
+  append_number(t_text, t);
+  for (topology::UavIndex i : s_.formation.topological_order()) {
+    if (!present[i]) continue;
+    begin_row(rows_, t_text, s_.formation.uav(i).id);
+    for (std::size_t j = 0; j < s_.state_names.size() + s_.input_names.size(); ++j) rows_ += ",nan";
+    rows_ += '\n';
+    begin_row(gain_rows_, t_text, s_.formation.uav(i).id);
+    for (std::size_t j = 0; j < s_.channel_names.size(); ++j) gain_rows_ += ",nan";
+    gain_rows_ += '\n';
+  }
+}
+
+void TrajectoryWriter::flush() {
+  for (auto [rows, f] : {std::pair{&rows_, f_}, std::pair{&gain_rows_, g_}}) {
+    std::fwrite(rows->data(), 1, rows->size(), f);
+    std::fflush(f);
+    rows->clear();
+  }
+}
+
 void TrajectoryWriter::finish() {
   std::fwrite(rows_.data(), 1, rows_.size(), f_);
   std::fwrite(gain_rows_.data(), 1, gain_rows_.size(), g_);
@@ -204,7 +232,7 @@ std::string summary_json(const scenario::Scenario& s, const RunInfo& info,
   j["duration"] = s.duration;
   j["steps"] = info.steps;
   j["wall_time_s"] = info.wall_time_s;
-  j["status"] = info.error.empty() ? "completed" : "failed";
+  j["status"] = !info.error.empty() ? "failed" : info.detached ? "detached" : "completed";
   if (!info.error.empty()) {
     j["error"] = info.error;
     j["last_step"] = info.last_step;
@@ -222,7 +250,23 @@ std::string summary_json(const scenario::Scenario& s, const RunInfo& info,
     je["cause"] = e.cause;
     events.push_back(je);
   }
+  for (const auto& [first, end] : info.record_gaps) {  // among the events, by step
+    ordered_json je;
+    je["t"] = static_cast<double>(first) * s.dt;
+    je["step"] = first;
+    je["kind"] = "records_gap";
+    je["uav"] = "monitor";
+    je["from"] = nullptr;
+    je["to"] = nullptr;
+    je["cause"] = "no records of steps " + std::to_string(first) + " to " + std::to_string(end - 1) +
+                  ": the run's monitor died; a replacement wrote them from step " + std::to_string(end) + " on";
+    auto at = events.begin();
+    while (at != events.end() && (*at)["step"].get<std::int64_t>() <= first) ++at;
+    events.insert(at, je);
+  }
   j["events"] = events;
+  if (!info.record_gaps.empty()) j["records_complete"] = false;
+  if (info.records_from > 0) j["records_from_step"] = info.records_from;
   if (info.unplanned_losses > 0) j["unplanned_losses"] = info.unplanned_losses;
   bool all = true;
   ordered_json agents = ordered_json::array();

@@ -429,25 +429,40 @@ DataReader* Dds::sample_reader(const std::string& uav, Clock clock, DataReaderLi
 DataWriter* Dds::record_writer(const std::string& uav, Clock clock, DataWriterListener* l) {
   return writer(protocol::record_topic(uav), protocol::kRecordsType, stream_writer_qos(clock, Stream::kRecords), l);
 }
-DataReader* Dds::record_reader(const std::string& uav, Clock clock, DataReaderListener* l) {
-  return reader(protocol::record_topic(uav), protocol::kRecordsType, stream_reader_qos(clock, Stream::kRecords), l);
+DataReader* Dds::record_reader(const std::string& uav, Clock clock, DataReaderListener* l, Reading how) {
+  DataReaderQos q = stream_reader_qos(clock, Stream::kRecords);
+  if (how == Reading::kBestEffort) {
+    // An attached monitor (docs/distributed.md#attaching-a-monitor): a writer keeps nothing for
+    // a best-effort reader and waits for no acknowledgment of it, so a lockstep KEEP_ALL writer
+    // never fills its history for a reader that is slow, stopped or dead (the participant lease
+    // is infinite: a dead one stays matched), and an agent's DONE never waits for it.
+    q.reliability().kind = BEST_EFFORT_RELIABILITY_QOS;
+    q.history().kind = KEEP_LAST_HISTORY_QOS;
+    q.history().depth = kRealtimeDepth;
+    q.resource_limits() = ResourceLimitsQosPolicy();
+  }
+  return reader(protocol::record_topic(uav), protocol::kRecordsType, q, l);
 }
 DataWriter* Dds::status_writer(const std::string& uav) {
   DataWriterQos q = with(status_qos<DataWriterQos>, DATAWRITER_QOS_DEFAULT);
   fast_heartbeat(q);
   return writer(protocol::status_topic(uav), protocol::kStatusType, q);
 }
-DataReader* Dds::status_reader(const std::string& uav, DataReaderListener* l) {
-  return reader(protocol::status_topic(uav), protocol::kStatusType,
-                with(status_qos<DataReaderQos>, DATAREADER_QOS_DEFAULT), l);
+DataReader* Dds::status_reader(const std::string& uav, DataReaderListener* l, Reading how) {
+  DataReaderQos q = with(status_qos<DataReaderQos>, DATAREADER_QOS_DEFAULT);
+  // Best effort: an agent's DONE waits for its status to be acknowledged; a late joiner still
+  // gets the last statuses (TRANSIENT_LOCAL).
+  if (how == Reading::kBestEffort) q.reliability().kind = BEST_EFFORT_RELIABILITY_QOS;
+  return reader(protocol::status_topic(uav), protocol::kStatusType, q, l);
 }
 DataWriter* Dds::control_writer() {
   return writer(protocol::control_topic(), protocol::kControlType,
                 with(control_qos<DataWriterQos>, DATAWRITER_QOS_DEFAULT));
 }
-DataReader* Dds::control_reader(DataReaderListener* l) {
-  return reader(protocol::control_topic(), protocol::kControlType,
-                with(control_qos<DataReaderQos>, DATAREADER_QOS_DEFAULT), l);
+DataReader* Dds::control_reader(DataReaderListener* l, Reading how) {
+  DataReaderQos q = with(control_qos<DataReaderQos>, DATAREADER_QOS_DEFAULT);
+  if (how == Reading::kBestEffort) q.reliability().kind = BEST_EFFORT_RELIABILITY_QOS;  // see status_reader
+  return reader(protocol::control_topic(), protocol::kControlType, q, l);
 }
 
 DataWriter* Dds::consumed_writer(const std::string& uav, const std::string& who) {

@@ -76,7 +76,8 @@ Verdict check_samples(const msg::UavSamples& m, const std::string& uav, const Ex
 Verdict check_records(const msg::UavRecords& m, const std::string& uav, const Expect& e,
                       std::int64_t record_every);
 Verdict check_status(const msg::AgentStatus& m, const std::string& uav, std::int64_t steps);
-/// `formation`: the UAV a RUN_LOST names must be in it; a RUN_SWITCH names a follower and another
+/// `formation`: the UAV a RUN_LOST names must be in it (or be "monitor", kMonitorReader: the
+/// launcher's notice that the run's monitor died); a RUN_SWITCH names a follower and another
 /// UAV of it (any step >= 0: the run's length is the receiver's to judge).
 Verdict check_control(const msg::RunControl& m, const topology::Formation& formation);
 /// Control keyed on the sender: Verdict{} when `writer`'s participant (its GUID prefix,

@@ -50,6 +50,14 @@ struct MonitorOptions : RunOptions {
   /// --write-events FILE: the run's operator events as an events file for `wingman sim
   /// --events` (empty: not written)
   std::string write_events;
+  /// --attach RUN: join the running formation of run RUN read-only (docs/distributed.md#attach):
+  /// no START, STOP, status or credits; best-effort readers, so that it never holds a writer
+  /// back; records only with --out, from the step it joined
+  bool attach = false;
+  /// --take-over (with --attach, realtime; what `wingman run` starts when its monitor dies): the
+  /// run's own monitor again: reliable readers, the records in --out continued after a marked
+  /// gap, the run's control (its GUID prefix is one the agents obey)
+  bool take_over = false;
 };
 
 /// Resolves defaults after parsing: the run id defaults to the scenario file's stem, so that

@@ -60,6 +60,10 @@ enum class Exit : int {
   /// the monitor and the launcher: the run completed, but a UAV was lost without a plan (its
   /// followers flew on)
   kUnplannedLoss = 3,
+  /// the monitor and the launcher: the run completed, but its records have a gap: the run's
+  /// monitor died in realtime and a replacement wrote them from the step it joined on (the gap
+  /// is an event in summary.json and rows of `nan` in trajectory.csv)
+  kRecordsMissing = 4,
 };
 constexpr int code(Exit e) { return static_cast<int>(e); }
 

@@ -87,15 +87,33 @@ class FormationTracker {
 class TrajectoryWriter {
  public:
   TrajectoryWriter(const scenario::Scenario& s, const std::string& path);
+  /// The records a monitor that died left (wingman-monitor --take-over): continues NAME.partial
+  /// and gains.csv.partial, first cut back to whole lines and to the last step whose rows are
+  /// all there (a step with fewer rows than the one before it was cut short). Without them (or
+  /// with only a header), starts afresh. Throws std::runtime_error when they cannot be written.
+  struct Continue {};
+  TrajectoryWriter(const scenario::Scenario& s, const std::string& path, Continue);
+  /// Continue: the last step whose rows were kept (-1: none), and the gaps already marked in
+  /// them (write_gap): [first missing step, first step after the gap) each.
+  std::int64_t continued_through() const { return continued_through_; }
+  const std::vector<std::pair<std::int64_t, std::int64_t>>& earlier_gaps() const { return gaps_; }
   ~TrajectoryWriter();
   TrajectoryWriter(const TrajectoryWriter&) = delete;
   TrajectoryWriter& operator=(const TrajectoryWriter&) = delete;
   bool records(std::int64_t k) const;
   /// Rows of step k for every UAV (samples indexed like the formation's UAVs).
   void write(std::int64_t k, const std::vector<const core::Sample*>& samples);
+  /// Marks records missing from step k on (up to the next row written): a row of `nan` values
+  /// at t = k dt for every UAV with `present[i]`, in both files. Every reader of the files takes
+  /// them as missing values (pandas NaN; a plotted line breaks there), the column count stays.
+  void write_gap(std::int64_t k, const std::vector<bool>& present);
+  /// Writes the rows collected so far to the .partial files (a monitor that dies loses only the
+  /// rows since its last flush).
+  void flush();
   void finish();
 
  private:
+  void begin_files();  ///< both .partial files afresh, with their headers
   const scenario::Scenario& s_;
   std::string path_, partial_, gains_path_, gains_partial_;
   std::FILE* f_ = nullptr;
@@ -103,6 +121,8 @@ class TrajectoryWriter {
   std::string rows_, gain_rows_;  ///< rows not written yet (flushed a MiB at a time)
   double t_ = 0;                  ///< the t of the last row, and its text
   std::string t_text_;
+  std::int64_t continued_through_ = -1;
+  std::vector<std::pair<std::int64_t, std::int64_t>> gaps_;
 };
 
 /// The records' events are the reference rule's (wingman/reference/event.h).
@@ -126,6 +146,15 @@ struct RunInfo {
   /// Per UAV: steps it flew with no reference (stale data or none yet). Empty: none.
   std::vector<std::int64_t> no_reference_steps;
   std::size_t unplanned_losses = 0;  ///< UAVs lost without a plan (killed), absorbed by failover
+  /// Recorded steps missing from the records, [first, end) each: the run's monitor died and a
+  /// replacement wrote the records from the step it joined on. Each is an event in summary.json
+  /// ("records_gap"), which then says "records_complete": false.
+  std::vector<std::pair<std::int64_t, std::int64_t>> record_gaps;
+  /// An attached monitor's records (wingman-monitor --attach RUN --out DIR): the first step
+  /// they hold (summary.json "records_from_step"); 0: from the start.
+  std::int64_t records_from = 0;
+  /// An attached monitor left before the end (summary.json "status": "detached")
+  bool detached = false;
 };
 
 /// Puts a run's link outcome (reference::outcome, or the monitor's reference::ReportedLinks)

@@ -28,6 +28,10 @@ namespace dds = eprosima::fastdds::dds;
 /// realtime (paced by the wall clock). The QoS of the data streams differs between them.
 enum class Clock { kLockstep, kRealtime };
 
+/// How a reader reads: reliably (the run's own processes), or best effort (a monitor attached to
+/// a running formation, which no writer may wait for: docs/distributed.md#attaching-a-monitor).
+enum class Reading { kReliable, kBestEffort };
+
 /// The process's participant and wingman's topics. Throws std::runtime_error naming what failed.
 class Dds {
  public:
@@ -43,12 +47,14 @@ class Dds {
   /// The record topic (same QoS as samples): what the monitor reads.
   dds::DataWriter* record_writer(const std::string& uav, Clock clock,
                                  dds::DataWriterListener* l = nullptr);
-  dds::DataReader* record_reader(const std::string& uav, Clock clock, dds::DataReaderListener* l);
+  dds::DataReader* record_reader(const std::string& uav, Clock clock, dds::DataReaderListener* l,
+                                 Reading how = Reading::kReliable);
   /// `uav`'s status topic (wingman/status/<uav>); empty `uav`: the monitor's (wingman/status).
   dds::DataWriter* status_writer(const std::string& uav);
-  dds::DataReader* status_reader(const std::string& uav, dds::DataReaderListener* l);
+  dds::DataReader* status_reader(const std::string& uav, dds::DataReaderListener* l,
+                                 Reading how = Reading::kReliable);
   dds::DataWriter* control_writer();
-  dds::DataReader* control_reader(dds::DataReaderListener* l);
+  dds::DataReader* control_reader(dds::DataReaderListener* l, Reading how = Reading::kReliable);
   /// Credits of `reader` (a follower's id, or kMonitorReader) for `uav`'s samples: written by
   /// that reader, read by `uav`'s agent only.
   dds::DataWriter* consumed_writer(const std::string& uav, const std::string& who);

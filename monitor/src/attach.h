@@ -1,0 +1,47 @@
+// What a monitor that joins a running formation adds (wingman-monitor --attach RUN, and the
+// replacement `wingman run` starts when its monitor dies: --take-over). No DDS here.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "wingman/core/ring_queue.h"
+#include "wingman/core/uav.h"
+#include "wingman/runtime/options.h"
+#include "wingman/sim/sim.h"
+#include "wingman/transport/discovery.h"
+
+namespace wingman::monitor {
+
+/// The step an attached monitor's records begin at: the first recorded step at or after `floor`
+/// that every queue not `absent` holds at its front, once the steps before it are dropped from
+/// every queue. Every queue not absent must hold a sample; a queue may run empty (what comes
+/// next for it follows the step returned). Steps in a queue increase.
+std::int64_t join_step(std::vector<core::RingQueue<core::Sample>>& queues, std::int64_t floor,
+                       const std::function<bool(std::size_t)>& absent);
+
+/// --take-over: the gaps `w` found in the records it continues, and the recorded steps
+/// [first_missing, joined) as one more when there are any (rows of nan in `w` at first_missing
+/// for those of the `uavs` UAVs `present`), into info.record_gaps.
+void mark_gap(sim::TrajectoryWriter& w, sim::RunInfo& info, std::int64_t first_missing,
+              std::int64_t joined, std::size_t uavs, const std::function<bool(std::size_t)>& present);
+
+/// The participant options of an attached read-only monitor: those of the run's monitor
+/// (static discovery: it meets every UAV and the launcher), but on a participant id of its own:
+/// `own` (--participant-id), or -1, the first free one (the run's monitor holds its id).
+transport::DdsOptions attached_participant(transport::DdsOptions o, const topology::Formation& f,
+                                           int own);
+
+/// What an attached monitor prints when it has joined: "NAME: attached to run R at step K (t =
+/// ... s; realtime, domain D, read-only)\n", or with --take-over "taking over the records after
+/// step T" (the last one its predecessor wrote).
+std::string attached_line(const std::string& name, const runtime::MonitorOptions& o, std::int64_t joined,
+                          double dt, std::int64_t through);
+
+/// What an attached monitor prints when it leaves before the end: "detached from run R at step
+/// K (t = ... s), watched from step J; the run goes on".
+std::string detached_line(const std::string& run, std::int64_t joined, std::int64_t last, double dt);
+
+}  // namespace wingman::monitor
