@@ -56,6 +56,17 @@ add_dependencies(distributed_test wingman wingman-agent wingman-monitor)
 wingman_warnings(distributed_test)
 gtest_discover_tests(distributed_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
 
+# A monitor that can come and go: --attach, the launcher replacing a realtime monitor that dies
+# (domains 83 and 84).
+add_executable(attach_test attach_test.cpp)
+target_link_libraries(attach_test PRIVATE wingman::sim wingman::util GTest::gtest_main)
+target_compile_definitions(attach_test PRIVATE
+  WINGMAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  WINGMAN_BIN="$<TARGET_FILE:wingman>")
+add_dependencies(attach_test wingman wingman-agent wingman-monitor)
+wingman_warnings(attach_test)
+gtest_discover_tests(attach_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+
 # Containers: builds the image with podman (docker/Dockerfile) and runs the paper pair and the
 # 7-UAV V one container per UAV; trajectories byte-identical to `wingman sim`. Needs root, podman,
 # runc, podman-compose, debootstrap (scripts/install-deps.sh) and the Debian mirror; without them

@@ -567,7 +567,7 @@ struct Agent::Impl {
     for (auto* w : {writer_, records_w_})
       if (w && w->wait_for_acknowledgments(wait) != kOk && state == msg::AGENT_DONE)
         spdlog::warn("not every subscriber acknowledged the last samples within {} s",
-                     patience.count());
+                     std::min(patience, ack_patience_).count());
     if (!failed) publish_status(status_, o_.uav, state, step, reason);
     status_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
   }

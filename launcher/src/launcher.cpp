@@ -218,6 +218,7 @@ class Launch {
       if (o_.plain) margs.push_back("--plain");
       for (const auto& a : runtime::http_args(o_)) margs.push_back(a);
       monitor_args_ = margs;
+      write_attach_script(args);
       monitor_pid_ = util::spawn(margs, "");
       add_child(monitor_pid_, Child{"monitor", "", true, false, 0, {}, false});
       std::error_code ec;
@@ -300,6 +301,22 @@ class Launch {
         c.reported = true;
       }
     }
+  }
+
+  /// OUT/attach.sh: the command that attaches a read-only monitor to this run (the run's options
+  /// that say where and how it flies, --attach RUN; docs/distributed.md#attaching-a-monitor).
+  void write_attach_script(std::vector<std::string> args) const {
+    for (const char* own : {"--run", "--control-from", "--scenario"}) {
+      const auto at = std::find(args.begin(), args.end(), own);
+      if (at != args.end()) args.erase(at, at + 2);
+    }
+    std::string line = "exec '" + monitor_ + "' --scenario '" + fs::absolute(o_.scenario).string() + "'";
+    for (const auto& a : args) line += " '" + a + "'";
+    util::write_file_atomic((fs::path(o_.out) / "attach.sh").string(),
+                            "#!/bin/sh\n# A read-only monitor of run " + o_.dds.run +
+                                " while it flies; Ctrl-C leaves (docs/distributed.md#attaching-a-monitor).\n" +
+                                "# More options: sh attach.sh --http 8080, --out DIR (records from the step it joins).\n" +
+                                line + " --attach '" + o_.dds.run + "' \"$@\"\n");
   }
 
   /// Whether START has been published by the run's monitor (or launcher).

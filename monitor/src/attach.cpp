@@ -1,7 +1,9 @@
 #include "attach.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
+#include <thread>
 
 namespace wingman::monitor {
 
@@ -30,6 +32,32 @@ void mark_gap(sim::TrajectoryWriter& w, sim::RunInfo& info, std::int64_t first_m
   for (std::size_t i = 0; i < rows.size(); ++i) rows[i] = present(i);
   w.write_gap(first_missing, rows);
   info.record_gaps.emplace_back(first_missing, joined);
+}
+
+void read_best_effort(transport::Dds& dds, const topology::Formation& f, std::vector<transport::dds::DataReader*>& status,
+                      transport::dds::DataReader*& control, transport::dds::DataReaderListener* l) {
+  std::vector<transport::dds::DataReader*> fresh;
+  for (topology::UavIndex i = 0; i < f.size(); ++i)
+    fresh.push_back(dds.status_reader(f.uav(i).id, l, transport::Reading::kBestEffort));
+  fresh.push_back(dds.control_reader(l, transport::Reading::kBestEffort));
+  const auto matched = [&] {
+    for (std::size_t i = 0; i < fresh.size(); ++i) {
+      eprosima::fastdds::dds::SubscriptionMatchedStatus m;
+      fresh[i]->get_subscription_matched_status(m);
+      transport::dds::SubscriptionMatchedStatus old;
+      (i < status.size() ? status[i] : control)->get_subscription_matched_status(old);
+      if (m.current_count < old.current_count) return false;
+    }
+    return true;
+  };
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(2);
+  while (!matched() && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  for (auto* r : status) dds.delete_reader(r);
+  dds.delete_reader(control);
+  control = fresh.back();
+  fresh.pop_back();
+  status = std::move(fresh);
 }
 
 transport::DdsOptions attached_participant(transport::DdsOptions o, const topology::Formation& f,

@@ -12,6 +12,7 @@
 #include "wingman/runtime/options.h"
 #include "wingman/sim/sim.h"
 #include "wingman/transport/discovery.h"
+#include "wingman/transport/participant.h"
 
 namespace wingman::monitor {
 
@@ -27,6 +28,14 @@ std::int64_t join_step(std::vector<core::RingQueue<core::Sample>>& queues, std::
 /// for those of the `uavs` UAVs `present`), into info.record_gaps.
 void mark_gap(sim::TrajectoryWriter& w, sim::RunInfo& info, std::int64_t first_missing,
               std::int64_t joined, std::size_t uavs, const std::function<bool(std::size_t)>& present);
+
+/// A read-only monitor, once joined: replaces its reliable status and control readers (reliable
+/// to get the last statuses and commands of a run under way: Fast DDS sends a late joiner its
+/// history only when it reads reliably) by best-effort ones, so that no agent's last status and
+/// no STOP waits for a slow or dead attached monitor's acknowledgment. The old ones go once the
+/// new ones have matched (at most 2 s), so that nothing is missed in between.
+void read_best_effort(transport::Dds& dds, const topology::Formation& f, std::vector<transport::dds::DataReader*>& status,
+                      transport::dds::DataReader*& control, transport::dds::DataReaderListener* l);
 
 /// The participant options of an attached read-only monitor: those of the run's monitor
 /// (static discovery: it meets every UAV and the launcher), but on a participant id of its own:

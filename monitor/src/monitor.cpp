@@ -104,7 +104,7 @@ struct Monitor::Impl {
     const auto how = read_only_ ? transport::Reading::kBestEffort : transport::Reading::kReliable;
     if (!read_only_) status_w_ = dds_->status_writer("");
     if (!read_only_) control_w_ = dds_->control_writer();
-    control_r_ = dds_->control_reader(&notifier_, how);
+    control_r_ = dds_->control_reader(&notifier_);  // reliable: a late joiner's history (read_best_effort)
     boundary_.control_from(o.dds.control_from);  // the launcher and this monitor
     const auto n = s_.formation.size();
     readers_.resize(n);
@@ -118,7 +118,7 @@ struct Monitor::Impl {
     last_outside_.assign(n, -1);
     for (topology::UavIndex i = 0; i < n; ++i) {
       readers_[i] = dds_->record_reader(s_.formation.uav(i).id, o.clock, &notifier_, how);
-      status_r_.push_back(dds_->status_reader(s_.formation.uav(i).id, &notifier_, how));
+      status_r_.push_back(dds_->status_reader(s_.formation.uav(i).id, &notifier_));
     }
     if (o.clock == Clock::kLockstep && !o.attach)  // an attached monitor holds no producer back
       for (topology::UavIndex i = 0; i < n; ++i) {
@@ -398,6 +398,7 @@ struct Monitor::Impl {
     }
     const std::int64_t through = writer ? writer->continued_through() : -1;
     const std::int64_t first_missing = through < 0 ? 0 : next_recorded(through);
+    if (read_only_) read_best_effort(*dds_, s_.formation, status_r_, control_r_, &notifier_);
     joined_ = join_step(queues_, o_.take_over ? first_missing : 0, absent_now);
     for (auto& n : next_) n = std::max(n, joined_);
     last_progress_ = Clock_t::now();

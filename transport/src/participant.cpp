@@ -411,6 +411,11 @@ DataReader* Dds::reader(const std::string& topic_name, const std::string& type,
   return r;
 }
 
+void Dds::delete_reader(DataReader* r) {
+  if (r && subscriber_->delete_datareader(r) != ReturnCode_t::RETCODE_OK)
+    throw std::runtime_error("cannot delete the DDS reader of " + r->get_topicdescription()->get_name());
+}
+
 namespace {
 template <class Qos>
 Qos with(void (*policy)(Qos&), Qos q) {

@@ -61,6 +61,9 @@ class Dds {
   dds::DataReader* consumed_reader(const std::string& uav, const std::string& who,
                                    dds::DataReaderListener* l);
 
+  /// Deletes a reader this participant created (its writers unmatch it at once).
+  void delete_reader(dds::DataReader* r);
+
   const DdsOptions& options() const { return options_; }
   /// This participant's GUID prefix (format_guid_prefix).
   std::string guid_prefix() const;
