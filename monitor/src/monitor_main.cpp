@@ -1,7 +1,8 @@
 // wingman-monitor: watches a formation over DDS (wingman::monitor::Monitor).
 //
-// Exit codes: 0 converged; 1 ran to the end but did not converge; 2 a UAV failed, vanished or
-// never appeared, invalid input, or interrupted.
+// Exit codes: 0 converged (or, attached with --attach, detached by Ctrl-C); 1 ran to the end but
+// did not converge; 2 a UAV failed, vanished or never appeared, invalid input, or interrupted;
+// 3 a UAV was lost without a plan; 4 (--take-over) the records have a gap.
 #include <CLI/CLI.hpp>
 
 #include <spdlog/spdlog.h>

@@ -22,9 +22,10 @@ class Monitor {
   Monitor(const Monitor&) = delete;
   Monitor& operator=(const Monitor&) = delete;
 
-  /// Runs to the end. Returns the exit code: 0 converged, 1 ran to the end but did not
-  /// converge, 2 a UAV failed, vanished or never appeared, or interrupted. Throws only when
-  /// the records cannot be written.
+  /// Runs to the end (--attach: joins the run under way, and Ctrl-C leaves it). Returns the exit
+  /// code (runtime::Exit): 0 converged (or detached), 1 ran to the end but did not converge, 2 a
+  /// UAV failed, vanished or never appeared, or interrupted, 3 a UAV lost without a plan, 4 the
+  /// records have a gap (--take-over). Throws only when the records cannot be written.
   int run();
 
  private:
