@@ -163,18 +163,25 @@ add_custom_command(
   COMMENT "npm ci: the web tests' Node clients (tests/web/package-lock.json)"
   VERBATIM)
 add_custom_target(web_test_npm ALL DEPENDS ${test_npm}/npm-ci.stamp)
+
+# A test target of the web pages (web_support.h): the paths it defines, node, chromium, its Node
+# packages and its own output folder under the build tree.
+function(wingman_web_test target out)
+  target_compile_definitions(${target} PRIVATE
+    WINGMAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    WINGMAN_BIN="$<TARGET_FILE:wingman>"
+    WINGMAN_NODE="${WINGMAN_NODE_EXE}"
+    WINGMAN_CHROMIUM="${WINGMAN_CHROMIUM_EXE}"
+    WINGMAN_TEST_NODE_MODULES="${test_npm}/node_modules"
+    WINGMAN_TEST_OUT_DIR="${CMAKE_CURRENT_BINARY_DIR}/${out}")
+  add_dependencies(${target} wingman web_test_npm)
+  wingman_warnings(${target})
+endfunction()
 add_executable(web_test web_test.cpp)
 target_link_libraries(web_test PRIVATE wingman::web wingman::scenario wingman::util Boost::boost
                                        nlohmann_json::nlohmann_json GTest::gtest_main)
-target_compile_definitions(web_test PRIVATE
-  WINGMAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  WINGMAN_BIN="$<TARGET_FILE:wingman>"
-  WINGMAN_NODE="${WINGMAN_NODE_EXE}"
-  WINGMAN_CHROMIUM="${WINGMAN_CHROMIUM_EXE}"
-  WINGMAN_TEST_NODE_MODULES="${test_npm}/node_modules"
-  WINGMAN_TEST_OUT_DIR="${CMAKE_CURRENT_BINARY_DIR}/web-out")
-add_dependencies(web_test wingman wingman-agent wingman-monitor web_test_npm)
-wingman_warnings(web_test)
+wingman_web_test(web_test web-out)
+add_dependencies(web_test wingman-agent wingman-monitor)
 gtest_discover_tests(web_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
 
 # README's commands run as written (readme_test.sh: the ```sh blocks after <!-- test -->, from a
@@ -195,15 +202,7 @@ set_tests_properties(WebFormat.NumbersKeepIntegerZerosAndLoseTrailingDecimalZero
 add_executable(editor_web_test editor_web_test.cpp)
 target_link_libraries(editor_web_test PRIVATE wingman::scenario wingman::util Boost::boost
                                               nlohmann_json::nlohmann_json GTest::gtest_main)
-target_compile_definitions(editor_web_test PRIVATE
-  WINGMAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  WINGMAN_BIN="$<TARGET_FILE:wingman>"
-  WINGMAN_NODE="${WINGMAN_NODE_EXE}"
-  WINGMAN_CHROMIUM="${WINGMAN_CHROMIUM_EXE}"
-  WINGMAN_TEST_NODE_MODULES="${test_npm}/node_modules"
-  WINGMAN_TEST_OUT_DIR="${CMAKE_CURRENT_BINARY_DIR}/editor-out")
-add_dependencies(editor_web_test wingman web_test_npm)
-wingman_warnings(editor_web_test)
+wingman_web_test(editor_web_test editor-out)
 gtest_discover_tests(editor_web_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 
 # The layout from the outside (issue 26): guides and project files present, README short, topic
@@ -248,13 +247,6 @@ add_executable(reparent_test reparent_test.cpp)
 target_link_libraries(reparent_test PRIVATE wingman::monitor wingman::web wingman::scenario wingman::util
                                             Boost::boost nlohmann_json::nlohmann_json GTest::gtest_main)
 target_include_directories(reparent_test PRIVATE ${PROJECT_SOURCE_DIR}/monitor/src)
-target_compile_definitions(reparent_test PRIVATE
-  WINGMAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  WINGMAN_BIN="$<TARGET_FILE:wingman>"
-  WINGMAN_NODE="${WINGMAN_NODE_EXE}"
-  WINGMAN_CHROMIUM="${WINGMAN_CHROMIUM_EXE}"
-  WINGMAN_TEST_NODE_MODULES="${test_npm}/node_modules"
-  WINGMAN_TEST_OUT_DIR="${CMAKE_CURRENT_BINARY_DIR}/reparent-out")
-add_dependencies(reparent_test wingman wingman-agent wingman-monitor web_test_npm)
-wingman_warnings(reparent_test)
+wingman_web_test(reparent_test reparent-out)
+add_dependencies(reparent_test wingman-agent wingman-monitor)
 gtest_discover_tests(reparent_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 400 RUN_SERIAL TRUE)

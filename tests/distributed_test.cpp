@@ -33,6 +33,8 @@ namespace {
 using wingman::testing::command_line;
 using wingman::testing::processes_with;
 using wingman::testing::read;
+using wingman::testing::scenario_text;
+using wingman::testing::write_text;
 using wingman::testing::wait_for_text;
 using wingman::testing::wait_or_kill;
 
@@ -77,30 +79,13 @@ ProcessResult run_wingman(const std::vector<std::string>& args, std::chrono::sec
 
 /// scenarios/tree15.yaml with another duration (e.g. "300 s"), written to dir.
 fs::path tree15_lasting(const fs::path& dir, const std::string& duration) {
-  std::string text = read(kSource / "scenarios/tree15.yaml");
-  const std::string from = "topology: ../topology/tree15.dot";
-  text.replace(text.find(from), from.size(), "topology: " + (kSource / "topology/tree15.dot").string());
-  text.replace(text.find("duration: 120 s"), 15, "duration: " + duration);
-  const fs::path scenario = dir / "tree15.yaml";
-  std::ofstream(scenario) << text;
-  return scenario;
+  return write_text(dir / "tree15.yaml", scenario_text(kSource, "tree15", {{"duration: 120 s", "duration: " + duration}}));
 }
 
-/// scenarios/paper.yaml with its topology path made absolute and each `edits` (text, with)
-/// applied once, written to dir/name.
+/// scenarios/paper.yaml with each of `edits` (text, with) applied once, written to dir/name.
 fs::path edited_paper(const fs::path& dir, const std::string& name,
                       const std::vector<std::pair<std::string, std::string>>& edits) {
-  std::string text = read(kSource / "scenarios/paper.yaml");
-  const std::string from = "topology: ../topology/";
-  text.replace(text.find(from), from.size(), "topology: " + (kSource / "topology").string() + "/");
-  for (const auto& [what, with] : edits) {
-    const auto at = text.find(what);
-    EXPECT_NE(at, std::string::npos) << "scenarios/paper.yaml has no '" << what << "'";
-    if (at != std::string::npos) text.replace(at, what.size(), with);
-  }
-  const fs::path scenario = dir / name;
-  std::ofstream(scenario) << text;
-  return scenario;
+  return write_text(dir / name, scenario_text(kSource, "paper", edits));
 }
 
 /// scenarios/paper.yaml lasting `duration` (e.g. "10 s") with every step recorded (1 ms), in dir:
@@ -539,21 +524,11 @@ TEST(Faults, ShippedFaultScenariosAreByteIdenticalToSim) {
 }
 
 namespace {
-/// scenarios/NAME.yaml with its topology path made absolute and each of `edits` (text, with)
-/// applied once, written to dir/NAME_edited.yaml.
+/// scenarios/NAME.yaml with each of `edits` (text, with) applied once, written to
+/// dir/NAME_edited.yaml.
 fs::path edited_scenario(const fs::path& dir, const std::string& name,
                          const std::vector<std::pair<std::string, std::string>>& edits) {
-  std::string text = read(kSource / ("scenarios/" + name + ".yaml"));
-  const std::string from = "topology: ../topology/";
-  text.replace(text.find(from), from.size(), "topology: " + (kSource / "topology").string() + "/");
-  for (const auto& [what, with] : edits) {
-    const auto at = text.find(what);
-    EXPECT_NE(at, std::string::npos) << "scenarios/" << name << ".yaml has no '" << what << "'";
-    if (at != std::string::npos) text.replace(at, what.size(), with);
-  }
-  const fs::path scenario = dir / (name + "_edited.yaml");
-  std::ofstream(scenario) << text;
-  return scenario;
+  return write_text(dir / (name + "_edited.yaml"), scenario_text(kSource, name, edits));
 }
 
 /// Runs `scenario` in lockstep (domain 86) and in process; expects both to end with

@@ -11,13 +11,11 @@
 #include <gtest/gtest.h>
 #include <signal.h>
 
-#include <boost/asio.hpp>
-#include <boost/beast/core.hpp>
-#include <boost/beast/http.hpp>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
 #include "test_support.h"
+#include "web_support.h"
 #include "wingman/scenario/scenario.h"
 #include "wingman/topology/formation.h"
 #include "wingman/util/process.h"
@@ -25,26 +23,15 @@
 namespace {
 
 namespace fs = std::filesystem;
-namespace beast = boost::beast;
-namespace http = beast::http;
-namespace net = boost::asio;
+namespace http = boost::beast::http;
 namespace topo = wingman::topology;
-using tcp = net::ip::tcp;
 using json = nlohmann::json;
 using namespace std::chrono_literals;
 using wingman::testing::read;
-
-const fs::path kSource = WINGMAN_SOURCE_DIR;
-const fs::path kWingman = WINGMAN_BIN;
-const fs::path kNodeModules = WINGMAN_TEST_NODE_MODULES;
-const fs::path kOut = WINGMAN_TEST_OUT_DIR;
-
-fs::path out_dir(const std::string& name) {
-  const fs::path d = kOut / name;
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+using wingman::testing::web::kSource;
+using wingman::testing::web::kWingman;
+using wingman::testing::web::out_dir;
+using wingman::testing::web::require_tools;
 
 void write(const fs::path& p, const std::string& text) {
   wingman::util::write_file_atomic(p.string(), text);
@@ -87,28 +74,12 @@ class Editor {
   std::uint16_t port_ = 0;
 };
 
-struct Answer {
-  int status = 0;
-  std::string body;
+struct Answer : wingman::testing::web::Reply {
   json state() const { return json::parse(body); }
 };
 
-Answer request(std::uint16_t port, http::verb verb, const std::string& target,
-               const std::string& body = "") {
-  net::io_context ioc;
-  beast::tcp_stream s(ioc);
-  s.connect(tcp::endpoint(net::ip::make_address("127.0.0.1"), port));
-  s.expires_after(10s);
-  http::request<http::string_body> req(verb, target, 11);
-  req.set(http::field::host, "127.0.0.1");
-  if (verb == http::verb::post) req.set(http::field::content_type, "application/json");
-  req.body() = body;
-  req.prepare_payload();
-  http::write(s, req);
-  beast::flat_buffer b;
-  http::response<http::string_body> res;
-  http::read(s, b, res);
-  return {static_cast<int>(res.result_int()), res.body()};
+Answer request(std::uint16_t port, http::verb verb, const std::string& target, const std::string& body = "") {
+  return {wingman::testing::web::request(port, verb, target, body)};
 }
 
 Answer post(std::uint16_t port, const std::string& target, const json& body) {
@@ -117,16 +88,6 @@ Answer post(std::uint16_t port, const std::string& target, const json& body) {
 
 std::string text_of(std::uint16_t port) {
   return request(port, http::verb::get, "/api/state").state()["text"].get<std::string>();
-}
-
-void require_tools() {
-  ::setenv("NODE_PATH", kNodeModules.c_str(), 1);  // the script lives in the source tree
-  ASSERT_TRUE(fs::exists(WINGMAN_NODE))
-      << "node not found at " << WINGMAN_NODE << " (scripts/install-deps.sh installs nodejs)";
-  ASSERT_TRUE(fs::exists(kNodeModules / "puppeteer-core"))
-      << "puppeteer-core missing in " << kNodeModules << " (the build runs npm ci in tests/web)";
-  ASSERT_TRUE(fs::exists(WINGMAN_CHROMIUM))
-      << WINGMAN_CHROMIUM << " missing (scripts/install-deps.sh installs chromium)";
 }
 
 /// Runs editor_check.js in `mode`; its JSON line.
@@ -360,7 +321,7 @@ TEST(EditorHttp, AScenariosUavsFollowARenameAndANewUavIsNamedAsMissingUnlessStar
 }
 
 TEST(EditorBrowser, AChainBuiltIntoATreeByClicksRefusesACycleAndSavesAFileTheCheckerAccepts) {
-  require_tools();
+  ASSERT_NO_FATAL_FAILURE(require_tools());
   const fs::path dir = out_dir("tree");
   const fs::path file = dir / "formation.dot";
   const std::string original = read(kSource / "topology/chain5.dot");
@@ -415,7 +376,7 @@ TEST(EditorBrowser, AChainBuiltIntoATreeByClicksRefusesACycleAndSavesAFileTheChe
 }
 
 TEST(EditorBrowser, AnExampleLoadedAndSavedUnchangedIsByteIdentical) {
-  require_tools();
+  ASSERT_NO_FATAL_FAILURE(require_tools());
   const fs::path dir = out_dir("unchanged");
   const fs::path file = dir / "backup9.dot";
   const std::string original = read(kSource / "topology/backup9.dot");

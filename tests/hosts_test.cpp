@@ -39,8 +39,10 @@ namespace {
 
 using wingman::testing::processes_with;
 using wingman::testing::read;
+using wingman::testing::scenario_text;
 using wingman::testing::wait_for_text;
 using wingman::testing::wait_or_kill;
+using wingman::testing::write_text;
 
 const fs::path kSource = WINGMAN_SOURCE_DIR;
 const std::string kBin = fs::path(WINGMAN_BIN).parent_path().string();
@@ -491,15 +493,8 @@ long long linkem_count(const std::string& out, const std::string& what) {
 
 /// v7 for `seconds` of simulated time, written into `dir` (the topology path made absolute).
 fs::path short_v7(const fs::path& dir, int seconds) {
-  std::string y = read(kSource / "scenarios/v7.yaml");
-  const auto d = y.find("duration: 90 s");
-  const auto t = y.find("topology: ../topology/");
-  if (d == std::string::npos || t == std::string::npos) throw std::runtime_error("scenarios/v7.yaml changed");
-  y.replace(d, 14, "duration: " + std::to_string(seconds) + " s");
-  y.replace(t, 22, "topology: " + (kSource / "topology").string() + "/");
-  const fs::path out = dir / ("v7_" + std::to_string(seconds) + "s.yaml");
-  std::ofstream(out) << y;
-  return out;
+  return write_text(dir / ("v7_" + std::to_string(seconds) + "s.yaml"),
+                    scenario_text(kSource, "v7", {{"duration: 90 s", "duration: " + std::to_string(seconds) + " s"}}));
 }
 
 /// Every packet between the three namespaces of `net` through wingman_linkem: the namespaces

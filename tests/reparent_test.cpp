@@ -15,17 +15,14 @@
 #include <signal.h>
 #include <sys/wait.h>
 
-#include <boost/asio.hpp>
-#include <boost/beast/core.hpp>
-#include <boost/beast/http.hpp>
 #include <filesystem>
-#include <fstream>
 #include <nlohmann/json.hpp>
 #include <thread>
 #include <tuple>
 
 #include "live_control.h"
 #include "test_support.h"
+#include "web_support.h"
 #include "wingman/scenario/scenario.h"
 #include "wingman/util/process.h"
 #include "wingman/web/live_server.h"
@@ -33,27 +30,19 @@
 namespace {
 
 namespace fs = std::filesystem;
-namespace beast = boost::beast;
-namespace http = beast::http;
-namespace net = boost::asio;
-using tcp = net::ip::tcp;
+namespace http = boost::beast::http;
 using json = nlohmann::json;
 using namespace std::chrono_literals;
 using wingman::monitor::LiveControl;
 using wingman::testing::read;
 using wingman::testing::wait_or_kill;
-
-const fs::path kSource = WINGMAN_SOURCE_DIR;
-const fs::path kBin = fs::path(WINGMAN_BIN).parent_path();
-const fs::path kNodeModules = WINGMAN_TEST_NODE_MODULES;
-const fs::path kOut = WINGMAN_TEST_OUT_DIR;
-
-fs::path out_dir(const std::string& name) {
-  const fs::path d = kOut / name;
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+using wingman::testing::scenario_text;
+using wingman::testing::write_text;
+using wingman::testing::web::kBin;
+using wingman::testing::web::kSource;
+using wingman::testing::web::out_dir;
+using wingman::testing::web::request;
+using wingman::testing::web::require_tools;
 
 wingman::scenario::Scenario v7() { return wingman::scenario::load_scenario((kSource / "scenarios/v7.yaml").string()); }
 
@@ -143,30 +132,6 @@ TEST_F(LiveControlTest, RefusesWhatTheRuleRefusesWithItsReasonAndSendsNothing) {
 
 // ---------------------------------------------------------------------------------------------
 
-struct Reply {
-  int status = 0;
-  std::string body;
-};
-
-/// One HTTP request on a fresh connection.
-Reply request(std::uint16_t port, http::verb verb, const std::string& target, const std::string& body,
-              const std::string& auth = "") {
-  net::io_context ioc;
-  beast::tcp_stream s(ioc);
-  s.connect(tcp::endpoint(net::ip::make_address("127.0.0.1"), port));
-  s.expires_after(10s);
-  http::request<http::string_body> req(verb, target, 11);
-  req.set(http::field::host, "127.0.0.1");
-  req.set(http::field::content_type, "application/json");
-  if (!auth.empty()) req.set(http::field::authorization, auth);
-  req.body() = body;
-  req.prepare_payload();
-  http::write(s, req);
-  beast::flat_buffer b;
-  http::response<http::string_body> res;
-  http::read(s, b, res);
-  return {static_cast<int>(res.result_int()), res.body()};
-}
 
 TEST(ControlPort, IsReadOnlyWithoutATokenAndNeedsTheTokenWithOne) {
   const auto s = v7();
@@ -280,19 +245,10 @@ std::vector<std::string> switches(const json& summary) {
 }
 
 TEST(Reparent, AFollowerReParentedFromTheDashboardIsRecordedAndReplaysInSim) {
-  ::setenv("NODE_PATH", kNodeModules.c_str(), 1);
-  ASSERT_TRUE(fs::exists(WINGMAN_NODE)) << WINGMAN_NODE;
-  ASSERT_TRUE(fs::exists(kNodeModules / "puppeteer-core")) << kNodeModules;
-  ASSERT_TRUE(fs::exists(WINGMAN_CHROMIUM)) << WINGMAN_CHROMIUM;
+  ASSERT_NO_FATAL_FAILURE(require_tools());
   const fs::path dir = out_dir("reparent");
   // v7 for 40 s of sim time (in 40 s of wall time: chromium may take 15 s to start under load).
-  std::string text = read(kSource / "scenarios/v7.yaml");
-  text.replace(text.find("topology: ../topology/v7.dot"), 28, "topology: " + (kSource / "topology/v7.dot").string());
-  text.replace(text.find("duration: 90 s"), 14, "duration: 40 s");
-  const fs::path scenario = dir / "v7_40s.yaml";
-  {
-    std::ofstream(scenario) << text;
-  }
+  const fs::path scenario = write_text(dir / "v7_40s.yaml", scenario_text(kSource, "v7", {{"duration: 90 s", "duration: 40 s"}}));
   const fs::path events = dir / "operator.yaml";
   Child run({(kBin / "wingman").string(), "run", scenario.string(), "--out", (dir / "run").string(), "--domain",
              "37", "--plain", "--clock", "realtime", "--http", "127.0.0.1:0", "--http-keep", "--http-control",

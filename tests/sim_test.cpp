@@ -34,6 +34,7 @@ const fs::path kSource = WINGMAN_SOURCE_DIR;
 scenario::Scenario paper() { return scenario::load_scenario((kSource / "scenarios/paper.yaml").string()); }
 
 using wingman::testing::read;
+using wingman::testing::scenario_text;
 
 /// Runs lead + one follower step by step, calling `each(k, lead sample, wing before its step)`.
 template <class F>
@@ -336,16 +337,9 @@ TEST(Plan, AKeptDesignIsReusedOnlyForTheSameModelsAndWeights) {
 }
 
 namespace {
-/// The paper pair with `extra` appended (a network: or events: section), in a temporary file.
+/// The paper pair with `extra` appended (a network: or events: section).
 scenario::Scenario paper_with(const std::string& extra, const std::string& name) {
-  std::string text = read(kSource / "scenarios/paper.yaml");
-  const std::string from = "topology: ../topology/paper.dot";
-  text.replace(text.find(from), from.size(), "topology: " + (kSource / "topology/paper.dot").string());
-  const fs::path p = fs::temp_directory_path() / ("wingman-" + name + "-" + std::to_string(::getpid()) + ".yaml");
-  std::ofstream(p) << text << "\n" << extra << "\n";
-  auto s = scenario::load_scenario(p.string());
-  fs::remove(p);
-  return s;
+  return scenario::parse_scenario(scenario_text(kSource, "paper") + "\n" + extra + "\n", name + ".yaml");
 }
 }  // namespace
 
@@ -576,15 +570,9 @@ TEST(Faults, LostLeaderFailsOverToTheFirstBackup) {
 TEST(Faults, NoLiveBackupAppliesTheScenariosPolicy) {
   const std::string lost = "events:\n  - {at: 5 s, lost: a}\n";
   auto tree = [&](const std::string& policy) {
-    std::string text = read(kSource / "scenarios/tree15.yaml");
-    const std::string from = "topology: ../topology/tree15.dot";
-    text.replace(text.find(from), from.size(), "topology: " + (kSource / "topology/tree15.dot").string());
-    text.replace(text.find("duration: 120 s"), 15, "duration: 10 s");
-    const fs::path p = fs::temp_directory_path() / ("wingman-policy-" + std::to_string(::getpid()) + ".yaml");
-    std::ofstream(p) << text << "\n" << lost << "network: {no_leader: " << policy << "}\n";
-    auto s = scenario::load_scenario(p.string());
-    fs::remove(p);
-    return s;
+    return scenario::parse_scenario(scenario_text(kSource, "tree15", {{"duration: 120 s", "duration: 10 s"}}) +
+                                        "\n" + lost + "network: {no_leader: " + policy + "}\n",
+                                    "policy.yaml");
   };
   {
     const auto s = tree("grandparent");
@@ -610,23 +598,10 @@ TEST(Faults, NoLiveBackupAppliesTheScenariosPolicy) {
 }
 
 namespace {
-/// scenarios/NAME.yaml with its topology path made absolute and each of `edits` (text, with)
-/// applied once, loaded from a temporary file.
+/// scenarios/NAME.yaml with each of `edits` (text, with) applied once.
 scenario::Scenario edited(const std::string& name,
                           const std::vector<std::pair<std::string, std::string>>& edits) {
-  std::string text = read(kSource / ("scenarios/" + name + ".yaml"));
-  const std::string from = "topology: ../topology/";
-  text.replace(text.find(from), from.size(), "topology: " + (kSource / "topology").string() + "/");
-  for (const auto& [what, with] : edits) {
-    const auto at = text.find(what);
-    EXPECT_NE(at, std::string::npos) << name << ".yaml has no '" << what << "'";
-    if (at != std::string::npos) text.replace(at, what.size(), with);
-  }
-  const fs::path p = fs::temp_directory_path() / ("wingman-" + name + "-" + std::to_string(::getpid()) + ".yaml");
-  std::ofstream(p) << text;
-  auto s = scenario::load_scenario(p.string());
-  fs::remove(p);
-  return s;
+  return scenario::parse_scenario(scenario_text(kSource, name, edits), name + "_edited.yaml");
 }
 }  // namespace
 

@@ -1,5 +1,6 @@
-// tests/test_support.h: helpers the tests share: reading a file whole, finding live processes
-// by their arguments, and a bounded wait that always reaps.
+// tests/test_support.h: helpers the tests share: reading a file whole, a shipped scenario's text
+// edited for a test, finding live processes by their arguments, and a bounded wait that always
+// reaps.
 #pragma once
 
 #include <gtest/gtest.h>
@@ -15,6 +16,7 @@
 #include <sstream>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 namespace wingman::testing {
@@ -25,6 +27,31 @@ inline std::string read(const std::filesystem::path& p) {
   std::ostringstream s;
   s << in.rdbuf();
   return s.str();
+}
+
+/// Writes `text` to `p` (replacing it) and returns `p`.
+inline std::filesystem::path write_text(const std::filesystem::path& p, const std::string& text) {
+  std::ofstream(p) << text;
+  return p;
+}
+
+/// The text of SOURCE/scenarios/NAME.yaml with its topology path made absolute (so that the text
+/// works from any folder) and each of `edits` (text, replacement) applied to the text's first
+/// occurrence. A missing text fails the test, naming the file and the text.
+inline std::string scenario_text(const std::filesystem::path& source, const std::string& name,
+                                 const std::vector<std::pair<std::string, std::string>>& edits = {}) {
+  const std::string file = "scenarios/" + name + ".yaml";
+  std::string text = read(source / file);
+  const std::string from = "topology: ../topology/";
+  const auto t = text.find(from);
+  EXPECT_NE(t, std::string::npos) << file << " has no '" << from << "'";
+  if (t != std::string::npos) text.replace(t, from.size(), "topology: " + (source / "topology").string() + "/");
+  for (const auto& [what, with] : edits) {
+    const auto at = text.find(what);
+    EXPECT_NE(at, std::string::npos) << file << " has no '" << what << "'";
+    if (at != std::string::npos) text.replace(at, what.size(), with);
+  }
+  return text;
 }
 
 /// A command line: `program`, then the options every process of the run shares, then its own.

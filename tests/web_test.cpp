@@ -29,6 +29,7 @@
 #include <thread>
 
 #include "test_support.h"
+#include "web_support.h"
 #include "wingman/scenario/scenario.h"
 #include "wingman/util/process.h"
 #include "wingman/web/live_server.h"
@@ -46,17 +47,13 @@ using namespace std::chrono_literals;
 using wingman::testing::read;
 using wingman::testing::wait_or_kill;
 
-const fs::path kSource = WINGMAN_SOURCE_DIR;
-const fs::path kBin = fs::path(WINGMAN_BIN).parent_path();
-const fs::path kNodeModules = WINGMAN_TEST_NODE_MODULES;
-const fs::path kOut = WINGMAN_TEST_OUT_DIR;
-
-fs::path out_dir(const std::string& name) {
-  const fs::path d = kOut / name;
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+using wingman::testing::web::Chromium;
+using wingman::testing::web::kBin;
+using wingman::testing::web::kNodeModules;
+using wingman::testing::web::kSource;
+using wingman::testing::web::out_dir;
+using wingman::testing::web::request;
+using wingman::testing::web::require_tools;
 
 // ---------------------------------------------------------------------------------------------
 // Raw clients for the in-process server.
@@ -75,18 +72,8 @@ int raw_status(std::uint16_t port, const std::string& raw) {
   return ec && ec != http::error::end_of_stream ? 0 : static_cast<int>(res.result_int());
 }
 
-http::response<http::string_body> get(std::uint16_t port, const std::string& target) {
-  net::io_context ioc;
-  beast::tcp_stream s(ioc);
-  s.connect(tcp::endpoint(net::ip::make_address("127.0.0.1"), port));
-  s.expires_after(10s);
-  http::request<http::empty_body> req(http::verb::get, target, 11);
-  req.set(http::field::host, "127.0.0.1");
-  http::write(s, req);
-  beast::flat_buffer b;
-  http::response<http::string_body> res;
-  http::read(s, b, res);
-  return res;
+wingman::testing::web::Reply get(std::uint16_t port, const std::string& target) {
+  return request(port, http::verb::get, target);
 }
 
 wingman::web::Snapshot snapshot(const wingman::scenario::Scenario& s, std::int64_t step) {
@@ -162,21 +149,21 @@ TEST_F(WebServer, ServesThePageTheFormationAndAnswersBadRequestsWith4xx) {
   wingman::web::LiveServer srv(s_, {});
   const auto port = srv.port();
   auto page = get(port, "/");
-  EXPECT_EQ(page.result_int(), 200u);
-  EXPECT_NE(page.body().find("/vendor/uPlot.iife.min.js"), std::string::npos);
+  EXPECT_EQ(page.status, 200);
+  EXPECT_NE(page.body.find("/vendor/uPlot.iife.min.js"), std::string::npos);
   for (const char* asset : {"/app.js", "/format.js", "/style.css", "/vendor/uPlot.iife.min.js", "/vendor/uPlot.min.css",
                             "/vendor/viz-global.js"}) {
     auto r = get(port, asset);
-    EXPECT_EQ(r.result_int(), 200u) << asset;
-    EXPECT_GT(r.body().size(), 1000u) << asset;
+    EXPECT_EQ(r.status, 200) << asset;
+    EXPECT_GT(r.body.size(), 1000u) << asset;
   }
-  const json f = json::parse(get(port, "/api/formation").body());
+  const json f = json::parse(get(port, "/api/formation").body);
   EXPECT_EQ(f["uavs"].size(), 15u);
   EXPECT_EQ(f["states"].size(), s_.state_names.size());
   EXPECT_NE(f["dot"].get<std::string>().find("digraph"), std::string::npos);
 
-  EXPECT_EQ(get(port, "/nope").result_int(), 404u);
-  EXPECT_EQ(get(port, "/../../etc/passwd").result_int(), 404u);
+  EXPECT_EQ(get(port, "/nope").status, 404);
+  EXPECT_EQ(get(port, "/../../etc/passwd").status, 404);
   EXPECT_EQ(raw_status(port, "POST / HTTP/1.1\r\nHost: x\r\nContent-Length: 0\r\n\r\n"), 405);
   EXPECT_EQ(raw_status(port, "GET / HTTP/1.1\r\nHost: x\r\nX-Big: " + std::string(20000, 'a') + "\r\n\r\n"), 431);
   EXPECT_EQ(raw_status(port, "POST / HTTP/1.1\r\nHost: x\r\nContent-Length: 100000\r\n\r\n" + std::string(4096, 'b')), 413);
@@ -185,13 +172,13 @@ TEST_F(WebServer, ServesThePageTheFormationAndAnswersBadRequestsWith4xx) {
                              "Sec-WebSocket-Version: 13\r\nSec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\n\r\n"),
             400);
   EXPECT_GE(srv.stats().bad_requests, 7u);
-  EXPECT_EQ(get(port, "/api/snapshot").result_int(), 200u);  // still serving
+  EXPECT_EQ(get(port, "/api/snapshot").status, 200);  // still serving
 }
 
 TEST_F(WebServer, TheErrorHistoryIsStrideDecimatedBoundedAndKeepsTheFirstAndTheNewestPoint) {
   wingman::web::LiveServer srv(s_, {});
   const std::size_t followers = s_.formation.size() - 1;
-  auto history = [&] { return json::parse(get(srv.port(), "/api/history").body()); };
+  auto history = [&] { return json::parse(get(srv.port(), "/api/history").body); };
   json h = history();
   EXPECT_EQ(h["type"], "history");
   EXPECT_EQ(h["ids"].size(), followers);
@@ -292,7 +279,7 @@ TEST_F(WebServer, ClientsThatNeverReadOrFloodAreDroppedAndUpdatesKeepFlowing) {
     sleeper.read(b, ec);
   }
   EXPECT_TRUE(ec);
-  EXPECT_EQ(get(port, "/api/snapshot").result_int(), 200u);
+  EXPECT_EQ(get(port, "/api/snapshot").status, 200);
 }
 
 TEST_F(WebServer, AThousandConnectsAndDisconnectsAndTooManyClientsLeaveItServing) {
@@ -320,7 +307,7 @@ TEST_F(WebServer, AThousandConnectsAndDisconnectsAndTooManyClientsLeaveItServing
   idle.clear();
   EXPECT_TRUE(eventually([&] { return srv.stats().open == 0; }, 10s)) << srv.stats().open;
   EXPECT_EQ(srv.stats().connections, 1040u);
-  EXPECT_EQ(get(srv.port(), "/").result_int(), 200u);
+  EXPECT_EQ(get(srv.port(), "/").status, 200);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -428,15 +415,6 @@ std::string url_in(const std::string& line) {
   return line.substr(at, line.find(' ', at) - at);
 }
 
-void require_tools() {
-  ::setenv("NODE_PATH", kNodeModules.c_str(), 1);  // the scripts live in the source tree
-  ASSERT_TRUE(fs::exists(WINGMAN_NODE)) << "node not found at " << WINGMAN_NODE
-                                        << " (scripts/install-deps.sh installs nodejs)";
-  for (const char* m : {"@foxglove/ws-protocol", "ws", "puppeteer-core"})
-    ASSERT_TRUE(fs::exists(kNodeModules / m)) << m << " missing in " << kNodeModules
-                                              << " (the build runs npm ci in tests/web)";
-}
-
 /// trajectory.csv: the last row of each UAV, as numbers by column name.
 std::map<std::string, std::map<std::string, double>> last_rows(const fs::path& csv) {
   std::istringstream in(read(csv));
@@ -463,7 +441,7 @@ std::map<std::string, std::map<std::string, double>> last_rows(const fs::path& c
 }
 
 TEST(WebRun, AFoxgloveClientGetsEveryUavsChannelAndTheLastStepOfTrajectoryCsv) {
-  require_tools();
+  ASSERT_NO_FATAL_FAILURE(require_tools({"@foxglove/ws-protocol", "ws"}, Chromium::kNotNeeded));
   const fs::path dir = out_dir("foxglove");
   const auto s = wingman::scenario::load_scenario((kSource / "scenarios/v7.yaml").string());
   Child run({(kBin / "wingman").string(), "run", (kSource / "scenarios/v7.yaml").string(), "--out",
@@ -518,8 +496,7 @@ TEST(WebRun, AFoxgloveClientGetsEveryUavsChannelAndTheLastStepOfTrajectoryCsv) {
 }
 
 TEST(WebRun, TheDashboardInHeadlessChromiumShowsEveryUavAndItsColoursChange) {
-  require_tools();
-  ASSERT_TRUE(fs::exists(WINGMAN_CHROMIUM)) << WINGMAN_CHROMIUM << " missing (scripts/install-deps.sh installs chromium)";
+  ASSERT_NO_FATAL_FAILURE(require_tools());
   const fs::path dir = out_dir("dashboard");
   const fs::path scenario = kSource / "scenarios/tree15.yaml";
   const auto s = wingman::scenario::load_scenario(scenario.string());
@@ -583,8 +560,7 @@ json page_result(const Child& page) {
 }
 
 TEST(WebRun, APageOpenedAfterTheRunShowsTheWholeErrorHistoryAndTheEventsAtTheirOwnTimes) {
-  require_tools();
-  ASSERT_TRUE(fs::exists(WINGMAN_CHROMIUM)) << WINGMAN_CHROMIUM << " missing (scripts/install-deps.sh installs chromium)";
+  ASSERT_NO_FATAL_FAILURE(require_tools());
   const fs::path dir = out_dir("late_page");
   const fs::path scenario = kSource / "scenarios/v7_switch.yaml";  // switches, a cut, a restore
   const auto s = wingman::scenario::load_scenario(scenario.string());

@@ -10,66 +10,40 @@
 // Usage: node dashboard_check.js URL OUT_DIR TIMEOUT_SECONDS [CHROMIUM]
 // Exit 0 when done (the caller checks the result), 1 on a timeout or a browser failure.
 "use strict";
-const puppeteer = require("puppeteer-core");
 const path = require("path");
+const { runCheck } = require("./browser");
 
 const [url, outDir, timeoutText, chromium] = process.argv.slice(2);
 const timeoutMs = 1000 * Number(timeoutText || 120);
 
-(async () => {
-  const browser = await puppeteer.launch({
-    executablePath: chromium || "/usr/bin/chromium",
-    headless: true,
-    args: ["--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage", "--no-first-run"],
-    timeout: 60000,
+const options = { chromium, timeoutSeconds: timeoutText, viewport: { width: 1400, height: 1000 } };
+runCheck("dashboard_check", options, async (page, problems) => {
+  page.on("response", (r) => { if (r.status() >= 400) problems.push(`HTTP ${r.status()}: ${r.url()}`); });
+  await page.goto(url, { waitUntil: "load", timeout: 30000 });
+  await page.waitForFunction(() => window.wingman && window.wingman.nodes > 0 && window.wingman.snapshots > 0,
+                             { timeout: 30000, polling: 50 });
+  const n = await page.evaluate(() => window.wingman.nodes);
+  process.stdout.write(`READY ${n}\n`);
+  await page.waitForFunction(() => window.wingman.status === "completed" || window.wingman.status === "failed",
+                             { timeout: timeoutMs, polling: 50 });
+  // ... and the history of the whole run, which follows the final snapshot.
+  await page.waitForFunction(() => window.wingman.historyEnd === window.wingman.last.t,
+                             { timeout: 30000, polling: 50 });
+  // The final snapshot is drawn once it is received: give the page its next frame.
+  await page.evaluate(() => new Promise((r) => requestAnimationFrame(() => r())));
+  await page.screenshot({ path: path.join(outDir, "dashboard.png"), fullPage: true });
+  const result = await page.evaluate(() => {
+    const nodes = [...document.querySelectorAll("#graph g.node")].map((g) => g.dataset.uav);
+    const final = {};
+    for (const g of document.querySelectorAll("#graph g.node")) final[g.dataset.uav] = g.dataset.colour || null;
+    const w = window.wingman;
+    const data = w.plotData();
+    const plot = { points: data[0].length, first: data[0][0], last: data[0][data[0].length - 1],
+                   filled: data.slice(1).map((s) => s.filter((v) => v !== null).length) };
+    return { nodes, colours: w.colours, final, snapshots: w.snapshots, status: w.status,
+             events: w.events.map((e) => ({ t: e.t, kind: e.kind, uav: e.uav })),
+             shown: [...document.querySelectorAll("#events li")].map((li) => li.textContent),
+             plot, rtf: { shown: document.getElementById("rtf").textContent, value: w.last.rtf } };
   });
-  const problems = [];
-  const killer = setTimeout(async () => {
-    console.error("dashboard_check: timed out; problems so far: " + JSON.stringify(problems));
-    await browser.close().catch(() => {});
-    process.exit(1);
-  }, timeoutMs);
-  try {
-    const page = await browser.newPage();
-    await page.setViewport({ width: 1400, height: 1000 });
-    page.on("console", (m) => { if (m.type() === "error") problems.push("console: " + m.text()); });
-    page.on("pageerror", (e) => problems.push("pageerror: " + e.message));
-    page.on("requestfailed", (r) => problems.push("requestfailed: " + r.url()));
-    page.on("response", (r) => { if (r.status() >= 400) problems.push(`HTTP ${r.status()}: ${r.url()}`); });
-    await page.goto(url, { waitUntil: "load", timeout: 30000 });
-    await page.waitForFunction(() => window.wingman && window.wingman.nodes > 0 && window.wingman.snapshots > 0,
-                               { timeout: 30000, polling: 50 });
-    const n = await page.evaluate(() => window.wingman.nodes);
-    process.stdout.write(`READY ${n}\n`);
-    await page.waitForFunction(() => window.wingman.status === "completed" || window.wingman.status === "failed",
-                               { timeout: timeoutMs, polling: 50 });
-    // ... and the history of the whole run, which follows the final snapshot.
-    await page.waitForFunction(() => window.wingman.historyEnd === window.wingman.last.t,
-                               { timeout: 30000, polling: 50 });
-    // The final snapshot is drawn once it is received: give the page its next frame.
-    await page.evaluate(() => new Promise((r) => requestAnimationFrame(() => r())));
-    await page.screenshot({ path: path.join(outDir, "dashboard.png"), fullPage: true });
-    const result = await page.evaluate(() => {
-      const nodes = [...document.querySelectorAll("#graph g.node")].map((g) => g.dataset.uav);
-      const final = {};
-      for (const g of document.querySelectorAll("#graph g.node")) final[g.dataset.uav] = g.dataset.colour || null;
-      const w = window.wingman;
-      const data = w.plotData();
-      const plot = { points: data[0].length, first: data[0][0], last: data[0][data[0].length - 1],
-                     filled: data.slice(1).map((s) => s.filter((v) => v !== null).length) };
-      return { nodes, colours: w.colours, final, snapshots: w.snapshots, status: w.status,
-               events: w.events.map((e) => ({ t: e.t, kind: e.kind, uav: e.uav })),
-               shown: [...document.querySelectorAll("#events li")].map((li) => li.textContent),
-               plot, rtf: { shown: document.getElementById("rtf").textContent, value: w.last.rtf } };
-    });
-    result.console = problems;
-    clearTimeout(killer);
-    await browser.close();
-    process.stdout.write(JSON.stringify(result) + "\n");
-    process.exit(0);
-  } catch (e) {
-    console.error("dashboard_check: " + (e && e.stack ? e.stack : e) + "; problems: " + JSON.stringify(problems));
-    await browser.close().catch(() => {});
-    process.exit(1);
-  }
-})();
+  return result;
+});
