@@ -27,6 +27,8 @@ namespace fs = std::filesystem;
 using wingman::testing::processes_with;
 using wingman::testing::read;
 using wingman::testing::remove_if_passed;
+using wingman::testing::scenario_text;
+using wingman::testing::write_text;
 using wingman::testing::wait_for_text;
 using wingman::testing::wait_or_kill;
 
@@ -47,18 +49,10 @@ fs::path temp_dir(const std::string& name) {
 
 /// scenarios/tree15.yaml lasting `duration`, recording every `record`, written to dir.
 fs::path tree15(const fs::path& dir, const std::string& duration, const std::string& record) {
-  std::string text = read(kSource / "scenarios/tree15.yaml");
-  const auto edit = [&](const std::string& from, const std::string& to) {
-    const auto at = text.find(from);
-    EXPECT_NE(at, std::string::npos) << from;
-    if (at != std::string::npos) text.replace(at, from.size(), to);
-  };
-  edit("topology: ../topology/tree15.dot", "topology: " + (kSource / "topology/tree15.dot").string());
-  edit("duration: 120 s", "duration: " + duration);
-  edit("record_interval: 10 ms", "record_interval: " + record);
-  const fs::path scenario = dir / "tree15.yaml";
-  std::ofstream(scenario) << text;
-  return scenario;
+  return write_text(dir / "tree15.yaml",
+                    scenario_text(kSource, "tree15",
+                                  {{"duration: 120 s", "duration: " + duration},
+                                   {"record_interval: 10 ms", "record_interval: " + record}}));
 }
 
 /// Ends a launcher that did not get where a test needed it (and every process of its run).
@@ -304,5 +298,47 @@ TEST(Attach, LockstepMonitorKilledEndsTheRun) {
   EXPECT_TRUE(fs::exists(dir / "run/trajectory.csv.partial"));
   EXPECT_FALSE(fs::exists(dir / "run/trajectory.csv"));
   EXPECT_TRUE(processes_with({"--run", run_id("ld")}).empty());
+  remove_if_passed(dir);
+}
+
+// Realtime, without security: the replacement monitor's control is the run's (its GUID prefix is
+// one of those wingman run announced to the agents before they started). Interrupted, it sends
+// STOP, and every agent obeys it (none drops it as a stranger's), so the run ends at once.
+TEST(Attach, ReplacementMonitorsStopIsObeyed) {
+  const fs::path dir = temp_dir("stop");
+  const fs::path scenario = tree15(dir, "120 s", "10 ms");
+  const fs::path out = dir / "launcher.out";
+  const int launcher = wingman::util::spawn(
+      {kWingman, "run", scenario.string(), "--out", (dir / "run").string(), "--domain", "83", "--run",
+       run_id("st"), "--clock", "realtime", "--rate", "2", "--publish-rate", "200"},
+      out.string());
+  const bool midway = wait_for_text(out, "; started (", std::chrono::seconds(120)) &&
+                      progress_after(out, 0, 4.0, std::chrono::seconds(60));
+  std::vector<int> first = processes_with({"--run", run_id("st")});
+  first.erase(std::remove_if(first.begin(), first.end(),
+                             [](int pid) { return read("/proc/" + std::to_string(pid) + "/cmdline").find("wingman-monitor") == std::string::npos; }),
+              first.end());
+  if (!midway || first.size() != 1u) {
+    abandon(launcher);
+    FAIL() << "no progress, or not one monitor (" << first.size() << "): " << read(out);
+  }
+  ::kill(first[0], SIGKILL);
+  const bool took_over = wait_for_text(out, "taking over the records after step", std::chrono::seconds(60));
+  const std::vector<int> second = processes_with({"--attach", run_id("st"), "--take-over"});
+  if (!took_over || second.size() != 1u) {
+    abandon(launcher);
+    FAIL() << "no replacement (" << second.size() << "): " << read(out);
+  }
+  ::kill(second[0], SIGINT);
+  const auto done = wait_or_kill(launcher, std::chrono::seconds(60));  // 60 s of flight were left
+  const std::string text = read(out);
+  ASSERT_TRUE(done && WIFEXITED(*done)) << text;
+  EXPECT_EQ(WEXITSTATUS(*done), 2) << text;
+  for (const char* uav : {"lead", "a", "b22"}) {
+    const std::string log = read(dir / "run/logs" / (std::string(uav) + ".log"));
+    EXPECT_NE(log.find("stopped: interrupted"), std::string::npos) << uav << ":\n" << log;
+    EXPECT_EQ(log.find("stranger"), std::string::npos) << uav << ":\n" << log;
+  }
+  EXPECT_TRUE(processes_with({"--run", run_id("st")}).empty());
   remove_if_passed(dir);
 }

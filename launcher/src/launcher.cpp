@@ -263,6 +263,7 @@ class Launch {
         std::cerr << "error: " << failure_ << '\n';
         signal_all(SIGTERM);
       }
+      started();  // START, as it passes: later commands may push it out of the reader's history
       int st = 0;
       rusage ru{};
       const int pid = ::wait4(-1, &st, WNOHANG, &ru);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <thread>
 
 namespace wingman::monitor {
@@ -22,6 +23,16 @@ std::int64_t join_step(std::vector<core::RingQueue<core::Sample>>& queues, std::
     }
   }
   return k;
+}
+
+std::unique_ptr<sim::TrajectoryWriter> records_writer(const scenario::Scenario& s,
+                                                      const runtime::MonitorOptions& o,
+                                                      const std::string& dir) {
+  if (o.attach && !o.take_over && o.out.empty()) return nullptr;
+  std::filesystem::create_directories(dir);
+  const std::string csv = (std::filesystem::path(dir) / "trajectory.csv").string();
+  if (o.take_over) return std::make_unique<sim::TrajectoryWriter>(s, csv, sim::TrajectoryWriter::Continue{});
+  return std::make_unique<sim::TrajectoryWriter>(s, csv);
 }
 
 void mark_gap(sim::TrajectoryWriter& w, sim::RunInfo& info, std::int64_t first_missing,

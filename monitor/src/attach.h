@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -22,6 +23,13 @@ namespace wingman::monitor {
 /// next for it follows the step returned). Steps in a queue increase.
 std::int64_t join_step(std::vector<core::RingQueue<core::Sample>>& queues, std::int64_t floor,
                        const std::function<bool(std::size_t)>& absent);
+
+/// The records' writer of a monitor writing to `dir`: continuing them with --take-over, none for
+/// an attached read-only monitor without --out (it writes records only when asked), else
+/// afresh. Creates `dir`.
+std::unique_ptr<sim::TrajectoryWriter> records_writer(const scenario::Scenario& s,
+                                                      const runtime::MonitorOptions& o,
+                                                      const std::string& dir);
 
 /// --take-over: the gaps `w` found in the records it continues, and the recorded steps
 /// [first_missing, joined) as one more when there are any (rows of nan in `w` at first_missing

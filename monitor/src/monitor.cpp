@@ -134,26 +134,19 @@ struct Monitor::Impl {
     info.controller = sim::controller_name(plans_);
     info.mode = o_.clock == Clock::kLockstep ? "lockstep" : "realtime";
     info.steps = s_.steps;
-    // A read-only attached monitor writes records only when asked (--out).
-    const bool records = !read_only_ || !o_.out.empty();
-    if (records) fs::create_directories(dir_);
-    const std::string csv = (fs::path(dir_) / "trajectory.csv").string();
-    std::unique_ptr<sim::TrajectoryWriter> writer;
-    if (o_.take_over) writer = std::make_unique<sim::TrajectoryWriter>(s_, csv, sim::TrajectoryWriter::Continue{});
-    else if (records) writer = std::make_unique<sim::TrajectoryWriter>(s_, csv);
+    const std::unique_ptr<sim::TrajectoryWriter> writer = records_writer(s_, o_, dir_);
+    const bool records = writer != nullptr;
     sim::FormationTracker tracker(s_);
     int code = runtime::code(runtime::Exit::kFailed);
-    bool detached = false;
     try {
-      if (o_.attach) {
-        join(writer.get(), info);
-      } else {
-        wait_for_agents();
-        publish_control(control_w_, msg::RUN_START);
-      }
+      if (o_.attach) join(writer.get(), info);
+      if (!o_.attach) wait_for_agents();
+      if (!o_.attach) publish_control(control_w_, msg::RUN_START);
       started_ = true;
       publish_status(status_w_, "monitor", msg::AGENT_RUNNING, -1);
-      start_ = Clock_t::now();
+      // Attached: the run's wall clock started joined_ steps ago (what --http-control steers by).
+      start_ = Clock_t::now() - std::chrono::duration_cast<Clock_t::duration>(
+                                    std::chrono::duration<double>(static_cast<double>(joined_) * s_.dt / o_.rate));
       steer(true);
       view_->begin();
       if (!o_.attach)
@@ -171,7 +164,7 @@ struct Monitor::Impl {
     } catch (const std::exception& e) {
       steer(false);
       if (read_only_ && stop_requested() && started_) {  // Ctrl-C: an attached monitor leaves
-        detached = info.detached = true;
+        info.detached = true;
         code = runtime::code(runtime::Exit::kOk);
         std::cout << detached_line(o_.dds.run, joined_, std::max(info.last_step, joined_), s_.dt) << '\n';
       } else {
@@ -214,7 +207,7 @@ struct Monitor::Impl {
     // only wait, for 2 s, on the readers of agents that have already left without acknowledging
     // START (short runs; their removal travels slowly through a Discovery Server).
     if (!info.error.empty() && control_w_) control_w_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
-    if (web_ && !detached) web_->finish(info.error, [] { return stop_requested(); });
+    if (web_ && !info.detached) web_->finish(info.error, [] { return stop_requested(); });
     return code;
   }
 
