@@ -8,6 +8,7 @@
 #include <chrono>
 #include <csignal>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <map>
 #include <memory>
@@ -16,7 +17,6 @@
 #include "discovery_server.h"
 #include "participant_ids.h"
 #include "processes.h"
-#include "wingman/protocol/boundary.h"
 #include "wingman/protocol/codec.h"
 #include "wingman/protocol/topics.h"
 #include "wingman/runtime/process.h"
@@ -195,7 +195,6 @@ class Launch {
           o_.dds.control_from.push_back(successors_.back());
         }
       }
-      control_r_ = dds_->control_reader(nullptr);  // to see START: a monitor that dies after it is replaced
       return true;
     } catch (const std::exception& e) {
       std::cerr << "error: " << e.what() << '\n';
@@ -263,7 +262,6 @@ class Launch {
         std::cerr << "error: " << failure_ << '\n';
         signal_all(SIGTERM);
       }
-      started();  // START, as it passes: later commands may push it out of the reader's history
       int st = 0;
       rusage ru{};
       const int pid = ::wait4(-1, &st, WNOHANG, &ru);
@@ -320,23 +318,21 @@ class Launch {
                                 line + " --attach '" + o_.dds.run + "' \"$@\"\n");
   }
 
-  /// Whether START has been published by the run's monitor (or launcher).
-  bool started() {
-    msg::RunControl c;
-    transport::dds::SampleInfo info;
-    while (!started_ && control_r_->take_next_sample(&c, &info) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK)
-      started_ = info.valid_data && c.command() == msg::RUN_START &&
-                 !protocol::check_control_sender(info.sample_identity.writer_guid(), c, o_.dds.control_from);
-    return started_;
+  /// Whether the monitor had begun its records (a row past the header of
+  /// OUT/trajectory.csv.partial): the run has started, and there is something to take over.
+  bool recording() const {
+    std::ifstream in(fs::path(o_.out) / "trajectory.csv.partial");
+    std::string header, row;
+    return std::getline(in, header) && std::getline(in, row);
   }
 
-  /// Realtime, after START: a monitor killed (not one that ended with its verdict) is replaced
+  /// Realtime, once its records have begun: a monitor killed (not one that ended with its verdict) is replaced
   /// by one that attaches and takes over the records (wingman-monitor --attach RUN --take-over),
   /// while the formation flies on; the agents are told (RUN_LOST of "monitor"), so that they wait
   /// no acknowledgment of the dead one at the end. Returns whether it was replaced.
   bool replace_monitor(int status) {
     if (o_.clock != transport::Clock::kRealtime || !WIFSIGNALED(status) || !failure_.empty() || g_interrupt ||
-        !started() || replaced_ >= kMonitorReplacements)
+        replaced_ >= kMonitorReplacements || !recording())
       return false;
     const std::string why = "the monitor " + util::describe_exit(status);
     std::cerr << "warning: " << why << "; the formation flies on, and another monitor takes over the "
@@ -441,8 +437,6 @@ class Launch {
   std::vector<std::string> successors_;  ///< those of its replacements (empty with security)
   std::vector<std::string> monitor_args_;  ///< the monitor's command line
   std::size_t replaced_ = 0;     ///< monitors replaced so far
-  bool started_ = false;         ///< START seen
-  transport::dds::DataReader* control_r_ = nullptr;
   std::unique_ptr<LocalDiscoveryServer> server_;
   std::unique_ptr<transport::Dds> dds_;
   transport::dds::DataWriter* control_ = nullptr;
