@@ -16,3 +16,11 @@ wingman_warnings(wingman_dds_floor)
 # timer wake-up and a system call (bench/formation.sh prints it; docs/performance.md#machine).
 add_executable(wingman_vm_costs vm_costs.cpp)
 wingman_warnings(wingman_vm_costs)
+
+# wingman_web_bench: the monitor's live server per snapshot at 200 and 500 UAVs (the dashboard's
+# JSON, the Foxglove channels; docs/performance.md#dashboard-cost). It reaches the server's
+# private state (web/src), as its tests do not need to.
+add_executable(wingman_web_bench web_bench.cpp)
+target_link_libraries(wingman_web_bench PRIVATE wingman::web wingman::scenario wingman::topology benchmark::benchmark)
+target_include_directories(wingman_web_bench PRIVATE ${PROJECT_SOURCE_DIR}/web/src)
+wingman_warnings(wingman_web_bench)

@@ -225,6 +225,54 @@ TEST_F(WebServer, TheErrorHistoryIsStrideDecimatedBoundedAndKeepsTheFirstAndTheN
   EXPECT_EQ(h["e"][2].back().get<double>(), 5e-7);
 }
 
+// A snapshot is written as JSON only when someone asks for it, and then shows every UAV as the
+// newest update() has it: the UAVs that changed with their new values, the others as before.
+TEST_F(WebServer, SnapshotsAreWrittenOnlyWhenAskedForAndShowEveryUavOfTheNewestUpdate) {
+  wingman::web::LiveServer srv(s_, {});
+  for (std::uint64_t k = 1; k <= 5; ++k) {  // one at a time: a newer one replaces one not sent
+    srv.update(snapshot(s_, static_cast<std::int64_t>(k)));
+    ASSERT_TRUE(eventually([&] { return srv.stats().updates_sent == k; }, 10s));
+  }
+  EXPECT_EQ(srv.stats().snapshots_written, 0u);  // nobody connected: no JSON
+  json j = json::parse(get(srv.port(), "/api/snapshot").body());
+  EXPECT_EQ(srv.stats().snapshots_written, 1u);
+  EXPECT_EQ(j["type"], "snapshot");
+  EXPECT_EQ(j["step"], 5);
+  ASSERT_EQ(j["uavs"].size(), s_.formation.size());
+  EXPECT_EQ(j["uavs"][3]["x"][0].get<double>(), 0.1 * 5);
+  json again = json::parse(get(srv.port(), "/api/snapshot").body());
+  EXPECT_EQ(again, j);  // the same snapshot: written once
+  EXPECT_EQ(srv.stats().snapshots_written, 1u);
+  // Step 6 changes UAV 3 only (its state, its status and its error); step 7 changes nothing.
+  auto sn = snapshot(s_, 5);
+  sn.step = 6;
+  sn.uavs[3].x[1] = -2.5;
+  sn.uavs[3].status = "done";
+  sn.uavs[3].error.assign(s_.state_names.size(), std::nan(""));
+  sn.uavs[3].converged = true;
+  srv.update(sn);
+  ASSERT_TRUE(eventually([&] { return srv.stats().updates_sent == 6; }, 10s));
+  j = json::parse(get(srv.port(), "/api/snapshot").body());
+  EXPECT_EQ(j["step"], 6);
+  EXPECT_EQ(j["uavs"][3]["x"][1].get<double>(), -2.5);
+  EXPECT_EQ(j["uavs"][3]["status"], "done");
+  EXPECT_TRUE(j["uavs"][3]["e"][0].is_null());  // NaN
+  EXPECT_EQ(j["uavs"][3]["c"], true);
+  EXPECT_EQ(j["uavs"][4], again["uavs"][4]);
+  const auto lead = s_.formation.lead();
+  EXPECT_EQ(j["uavs"][lead]["leader"], "");
+  EXPECT_FALSE(j["uavs"][lead].contains("e"));
+  sn.step = 7;
+  sn.uavs[3].has_data = false;
+  srv.update(sn);
+  ASSERT_TRUE(eventually([&] { return srv.stats().updates_sent == 7; }, 10s));
+  j = json::parse(get(srv.port(), "/api/snapshot").body());
+  EXPECT_EQ(j["step"], 7);
+  EXPECT_EQ(j["uavs"][3]["has_data"], false);
+  EXPECT_FALSE(j["uavs"][3].contains("x"));
+  EXPECT_EQ(srv.stats().snapshots_written, 3u);
+}
+
 TEST_F(WebServer, ClientsThatNeverReadOrFloodAreDroppedAndUpdatesKeepFlowing) {
   wingman::web::Options o;
   o.max_queue_bytes = 256 << 10;

@@ -116,7 +116,7 @@ const std::vector<Asset>& assets() {
 " @ONLY)
 set_source_files_properties(${assets_cpp} PROPERTIES OBJECT_DEPENDS "${files};${vendor_stamp}")
 
-add_library(wingman_web STATIC src/live_server.cpp src/payloads.cpp src/editor_server.cpp
+add_library(wingman_web STATIC src/live_server.cpp src/payloads.cpp src/snapshot_json.cpp src/editor_server.cpp
                               src/editor_scenario.cpp src/http_common.cpp
                               src/assets.cpp ${assets_cpp} ${vendor_stamp})
 add_library(wingman::web ALIAS wingman_web)

@@ -54,7 +54,9 @@ std::unique_ptr<CommandLine> g_prepared;
   try {
     finish_options(o);
     // Before the participant: its threads inherit the class (forked children start with one thread).
-    spdlog::info("scheduling: {}", apply_rt_priority(o.rt_priority, o.clock == wingman::transport::Clock::kRealtime).text);
+    const bool realtime = o.clock == wingman::transport::Clock::kRealtime;
+    const wingman::runtime::Scheduling sched = apply_rt_priority(o.rt_priority, realtime);
+    spdlog::info("scheduling: {}{}", sched.text, realtime && !sched.round_robin ? apply_realtime_slice() : "");
     o.dds.identity = security::uav_identity(o.uav);  // used with --security
     wingman::agents::Agent a(o);
     wingman::util::report_started();  // our DDS entities exist: the fork server may go on

@@ -1,16 +1,35 @@
 #include "pace.h"
 
+#include <sys/resource.h>
+#include <time.h>
+
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <spdlog/fmt/fmt.h>
 
 #include <cmath>
 #include <limits>
-#include <thread>
 
 namespace wingman::agents {
 
 namespace {
 const auto kOk = eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
+
+/// Sleeps until `t` on CLOCK_MONOTONIC (libstdc++'s steady_clock), by an absolute deadline: a
+/// relative sleep (std::this_thread::sleep_until) computes its length first, and a preemption
+/// between that and the system call adds to the lag. Returns early on a signal.
+void sleep_until(RealtimePace::Clock::time_point t) {
+  const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(t.time_since_epoch()).count();
+  timespec ts{};
+  ts.tv_sec = static_cast<time_t>(ns / 1'000'000'000);
+  ts.tv_nsec = static_cast<long>(ns % 1'000'000'000);
+  ::clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr);
+}
+
+rusage self_usage() {
+  rusage u{};
+  ::getrusage(RUSAGE_SELF, &u);
+  return u;
+}
 }  // namespace
 
 std::int64_t chunk_steps(const AgentOptions& o, double dt) {
@@ -33,12 +52,19 @@ RealtimePace::RealtimePace(const AgentOptions& o, double dt, std::int64_t steps)
   lags_ms_.reserve(static_cast<std::size_t>(steps / every_ + 2));
 }
 
+void RealtimePace::begin() {
+  t0_ = Clock::now();
+  const rusage u = self_usage();
+  voluntary0_ = u.ru_nvcsw;
+  involuntary0_ = u.ru_nivcsw;
+}
+
 void RealtimePace::wait_for(std::int64_t k1, const std::function<void()>& check) {
   const auto target = t0_ + std::chrono::duration_cast<Clock::duration>(
                                 std::chrono::duration<double>(static_cast<double>(k1) * step_wall_));
   while (Clock::now() < target) {
     check();
-    std::this_thread::sleep_until(std::min(target, Clock::now() + std::chrono::milliseconds(50)));
+    sleep_until(std::min(target, Clock::now() + std::chrono::milliseconds(50)));
   }
   last_lag_ms_ = std::chrono::duration<double, std::milli>(Clock::now() - target).count();
   worst_lag_ms_ = std::max(worst_lag_ms_, last_lag_ms_);
@@ -58,11 +84,15 @@ double RealtimePace::lag_quantile(double q) const {
 }
 
 std::string RealtimePace::summary(std::int64_t playout_now) const {
+  const rusage u = self_usage();
+  const double wall = std::max(1e-3, std::chrono::duration<double>(Clock::now() - t0_).count());
   return fmt::format(
       ", worst lag {:.3f} ms, last step's lag {:.3f} ms, lag p50 {:.3f} ms, p99 {:.3f} ms over {} "
-      "chunks; START reached us {:.3f} ms after it was sent{}",
+      "chunks; context switches {:.1f} voluntary, {:.1f} involuntary a second; START reached us "
+      "{:.3f} ms after it was sent{}",
       worst_lag_ms_, last_lag_ms_, lag_quantile(0.5), lag_quantile(0.99), lags_ms_.size(),
-      start_delay_ms_,
+      static_cast<double>(u.ru_nvcsw - voluntary0_) / wall,
+      static_cast<double>(u.ru_nivcsw - involuntary0_) / wall, start_delay_ms_,
       playout_now >= 0 ? fmt::format("; playout delay {:.1f} ms at the end, at most {:.1f} ms",
                                      wall_ms(playout_now), wall_ms(max_playout_))
                        : std::string());

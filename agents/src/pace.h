@@ -47,8 +47,8 @@ class RealtimePace {
 
   /// Steps per chunk (chunk_steps).
   std::int64_t every() const { return every_; }
-  /// Step 0's wall time is now.
-  void begin() { t0_ = Clock::now(); }
+  /// Step 0's wall time is now; the process's context switches count from here.
+  void begin();
   /// Waits until the wall clock reaches step k1, calling `check` at least every 50 ms (it
   /// throws to end the run), and records how late the wait ended (the chunk's lag).
   void wait_for(std::int64_t k1, const std::function<void()>& check);
@@ -63,8 +63,10 @@ class RealtimePace {
   double worst_lag_ms() const { return worst_lag_ms_; }
   /// Steps as wall milliseconds.
   double wall_ms(std::int64_t steps) const;
-  /// The realtime part of the done line: the lags (worst, last, p50, p99), when START came,
-  /// and for a follower (`playout_now` >= 0) its playout delay at the end and at most.
+  /// The realtime part of the done line: the lags (worst, last, p50, p99), the process's
+  /// context switches per wall second since begin() (voluntary: a thread of it slept, each a
+  /// wake-up; involuntary: one was preempted), when START came, and for a follower
+  /// (`playout_now` >= 0) its playout delay at the end and at most.
   std::string summary(std::int64_t playout_now) const;
 
  private:
@@ -79,6 +81,7 @@ class RealtimePace {
   double last_lag_ms_ = 0;   ///< that of the last chunk (a growing lag shows here)
   std::vector<float> lags_ms_;  ///< every chunk's lag, for the distribution
   std::int64_t max_playout_ = 0;  ///< largest playout delay [steps]
+  long voluntary0_ = 0, involuntary0_ = 0;  ///< the process's context switches at begin()
 };
 
 /// Lockstep: the producer's side of the credits of one UAV's samples, one credit topic per

@@ -16,13 +16,13 @@ double seconds(const timeval& t) { return static_cast<double>(t.tv_sec) + 1e-6 *
 
 void write_processes_csv(const fs::path& path, const std::map<int, Child>& children,
                          const std::vector<int>& order) {
-  std::string csv = "process,exit,user_s,sys_s,max_rss_kib\n";
+  std::string csv = "process,exit,user_s,sys_s,max_rss_kib,voluntary_switches,involuntary_switches\n";
   for (int pid : order) {
     const Child& c = children.at(pid);
     char row[256];
-    std::snprintf(row, sizeof row, ",%s,%.3f,%.3f,%ld\n",
+    std::snprintf(row, sizeof row, ",%s,%.3f,%.3f,%ld,%ld,%ld\n",
                   c.running ? "running" : util::describe_exit(c.status).c_str(),
-                  seconds(c.usage.ru_utime), seconds(c.usage.ru_stime), c.usage.ru_maxrss);
+                  seconds(c.usage.ru_utime), seconds(c.usage.ru_stime), c.usage.ru_maxrss, c.usage.ru_nvcsw, c.usage.ru_nivcsw);
     csv += c.name + row;
   }
   util::write_file_atomic(path.string(), csv);

@@ -22,7 +22,8 @@ struct Child {
 
 /// OUT/processes.csv: one row per process of the run (the monitor, the fork server the agents
 /// were forked from, then the agents in topological order): its exit, CPU time [s] and peak
-/// resident memory [KiB], from wait4. The fork server's row holds what starting them cost it
+/// resident memory [KiB], and its context switches, voluntary (a thread slept: each wake-up) and
+/// involuntary (preempted), from wait4. The fork server's row holds what starting them cost it
 /// (its exec and linking once, two forks per agent); an agent's row what it cost from its fork.
 void write_processes_csv(const std::filesystem::path& path, const std::map<int, Child>& children,
                          const std::vector<int>& order);

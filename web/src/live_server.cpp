@@ -135,7 +135,7 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
     } else {
       send(std::make_shared<const std::string>(srv_.history_json()), false);
       for (const auto& e : srv_.events) send(e, false);
-      send(std::make_shared<const std::string>(srv_.latest), false);
+      send(srv_.latest_json(), false);
     }
     read();
   }
@@ -200,7 +200,7 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
         }
         sub_of_channel_[ch - 1] = static_cast<std::int64_t>(id);
         // The newest message at once (a finished run still shows its last step).
-        srv_.ensure_channels();
+        srv_.ensure_channel(ch - 1);
         if (const auto& p = srv_.channel_latest[ch - 1])
           send_message(static_cast<std::uint32_t>(id), srv_.latest_ns, *p);
       }
@@ -355,7 +355,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
     if (path == "/api/formation") {
       res = make(http::status::ok, "application/json", srv_.formation, req.version(), keep);
     } else if (path == "/api/snapshot") {
-      res = make(http::status::ok, "application/json", srv_.latest, req.version(), keep);
+      res = make(http::status::ok, "application/json", *srv_.latest_json(), req.version(), keep);
     } else if (path == "/api/history") {
       res = make(http::status::ok, "application/json", srv_.history_json(), req.version(), keep);
     } else if (path == "/api/events") {
@@ -518,27 +518,35 @@ void LiveServer::Impl::flush() {
 }
 
 void LiveServer::Impl::broadcast_snapshot(Snapshot sn) {
-  latest = snapshot_json(sn);
   latest_ns = static_cast<std::int64_t>(std::llround(sn.t * 1e9));
   ++counters.updates_sent;
-  latest_snap = std::move(sn);  // moved, not copied: nothing per snapshot without Foxglove
-  channels_fresh = false;
-  bool foxglove = false;
-  for (auto& w : sessions)
-    if (const auto p = w.lock(); p && !p->closed() && p->foxglove()) foxglove = true;
-  if (foxglove) ensure_channels();
-  auto text = std::make_shared<const std::string>(latest);
+  latest_snap = std::move(sn);  // moved, not copied
+  latest_fresh = false;
+  std::fill(channel_fresh.begin(), channel_fresh.end(), 0);
+  std::shared_ptr<const std::string> text;  // written once, for the first dashboard client
   for (auto& w : sessions) {
     const auto p = w.lock();
     if (!p || p->closed()) continue;
     if (!p->foxglove()) {
+      if (!text) text = latest_json();
       p->send(text, false);
       continue;
     }
     for (std::size_t c = 0; c < channel_latest.size(); ++c)
-      if (const auto sub = p->subscription(c); sub && channel_latest[c])
-        p->send_message(*sub, latest_ns, *channel_latest[c]);
+      if (const auto sub = p->subscription(c)) {
+        ensure_channel(c);
+        if (channel_latest[c]) p->send_message(*sub, latest_ns, *channel_latest[c]);
+      }
   }
+}
+
+std::shared_ptr<const std::string> LiveServer::Impl::latest_json() {
+  if (!latest_fresh) {
+    latest = std::make_shared<const std::string>(snapshot_json.write(latest_snap, o.keep_serving));
+    latest_fresh = true;
+    ++counters.snapshots_written;
+  }
+  return latest;
 }
 
 LiveServer::LiveServer(const scenario::Scenario& s, Options o) : impl_(std::make_unique<Impl>(s, std::move(o))) {
@@ -601,7 +609,7 @@ void LiveServer::finish(std::chrono::milliseconds flush) {
 
 LiveServer::Stats LiveServer::stats() const {
   const auto& c = impl_->counters;
-  return Stats{c.connections, c.open, c.refused, c.bad_requests, c.dropped, c.updates_sent};
+  return Stats{c.connections, c.open, c.refused, c.bad_requests, c.dropped, c.updates_sent, c.snapshots_written};
 }
 
 }  // namespace wingman::web

@@ -18,6 +18,7 @@
 #include <thread>
 #include <vector>
 
+#include "snapshot_json.h"
 #include "wingman/web/live_server.h"
 
 namespace wingman::web {
@@ -45,13 +46,17 @@ struct LiveServer::Impl {
   // --- server thread ---
   void accept();
   void flush();
-  /// Takes the snapshot (kept as latest_snap) and sends it to every client.
+  /// Takes the snapshot (kept as latest_snap) and sends it to every client: the dashboard's
+  /// JSON only when a dashboard client is connected, and to each Foxglove client the channels
+  /// it subscribed to, each written once for all of them.
   void broadcast_snapshot(Snapshot s);
-  /// Builds channel_latest from latest_snap unless it is already from it: only when a Foxglove
-  /// client is there to get it (at 200 UAVs that is 201 JSON documents a snapshot, which the
-  /// dashboard alone does not need).
-  void ensure_channels();
-  std::string snapshot_json(const Snapshot& s) const;
+  /// The dashboard's JSON of latest_snap, written (snapshot_json) only when it is asked for
+  /// after latest_snap changed: with no dashboard client and no GET /api/snapshot, never.
+  std::shared_ptr<const std::string> latest_json();
+  /// Builds channel_latest[c] from latest_snap unless it is already from it: only for a
+  /// channel some Foxglove client subscribed to (at 200 UAVs there are 201 channels, and a
+  /// client rarely wants them all; the dashboard alone needs none).
+  void ensure_channel(std::size_t c);
   std::string event_json(const Event& e) const;
   /// The history message (LiveServer::history()); copies the points under m.
   std::string history_json();
@@ -79,7 +84,7 @@ struct LiveServer::Impl {
 
   struct Counters {
     std::atomic<std::uint64_t> connections{0}, open{0}, refused{0}, bad_requests{0}, dropped{0},
-        updates_sent{0};
+        updates_sent{0}, snapshots_written{0};
   } counters;
 
   net::io_context ioc{1};
@@ -95,11 +100,13 @@ struct LiveServer::Impl {
   // Server thread only.
   std::string formation;          ///< /api/formation
   std::string server_info, advertise;  ///< Foxglove: sent to every new client
-  std::string latest;             ///< the newest snapshot, dashboard JSON
+  Snapshot latest_snap;           ///< the newest snapshot
   std::int64_t latest_ns = 0;     ///< its sim time [ns]
+  detail::SnapshotJson snapshot_json;         ///< writes latest (latest_json)
+  std::shared_ptr<const std::string> latest;  ///< dashboard JSON of latest_snap, when fresh
+  bool latest_fresh = false;                  ///< latest is from latest_snap
   std::vector<std::shared_ptr<const std::string>> channel_latest;  ///< per Foxglove channel
-  Snapshot latest_snap;           ///< what channel_latest is built from (ensure_channels)
-  bool channels_fresh = true;     ///< channel_latest is from latest_snap
+  std::vector<char> channel_fresh;  ///< per channel: channel_latest[c] is from latest_snap
   std::deque<std::shared_ptr<const std::string>> events;          ///< dashboard JSON, bounded
   std::list<std::weak_ptr<WsSession>> sessions;
   std::list<std::weak_ptr<HttpSession>> http_sessions;  ///< to close them on stop()

@@ -155,6 +155,7 @@ LiveServer::Impl::Impl(const scenario::Scenario& sc, Options opt) : s(sc), o(std
                       {"schemaEncoding", "jsonschema"}});
   advertise = json{{"op", "advertise"}, {"channels", channels}}.dump();
   channel_latest.resize(f.size() + 1);
+  channel_fresh.assign(f.size() + 1, 1);  // nothing to send before the first snapshot
 
   Snapshot initial;
   initial.steps = s.steps;
@@ -165,7 +166,7 @@ LiveServer::Impl::Impl(const scenario::Scenario& sc, Options opt) : s(sc), o(std
     u.status = "waiting";
     initial.uavs.push_back(u);
   }
-  latest = snapshot_json(initial);
+  latest_snap = std::move(initial);
 
   bound_port = detail::listen(acceptor, o.address, o.port);
 }
@@ -220,44 +221,16 @@ std::string LiveServer::Impl::history_json() {
   return out + "]}";
 }
 
-std::string LiveServer::Impl::snapshot_json(const Snapshot& sn) const {
-  json uavs = json::array();
-  for (const auto& u : sn.uavs) {
-    json j = {{"id", u.id}, {"leader", u.leader}, {"status", u.status}, {"has_data", u.has_data}};
-    if (u.has_data) {
-      j["x"] = u.x;
-      j["u"] = u.u;
-      j["g"] = u.gain_norm;
-      if (!u.error.empty()) {
-        j["e"] = u.error;
-        j["en"] = u.error_norm;
-        j["c"] = u.converged;
-      }
-    }
-    uavs.push_back(std::move(j));
-  }
-  return text(json{{"type", "snapshot"}, {"status", sn.status}, {"mode", sn.mode},
-              {"step", sn.step},     {"steps", sn.steps},   {"t", sn.t},
-              {"wall_s", sn.wall_s}, {"rtf", sn.rtf},       {"keep_serving", o.keep_serving},
-              {"uavs", uavs}});
-}
-
-void LiveServer::Impl::ensure_channels() {
-  if (channels_fresh) return;
-  channels_fresh = true;
+void LiveServer::Impl::ensure_channel(std::size_t c) {
+  if (c >= channel_fresh.size() || channel_fresh[c]) return;
+  channel_fresh[c] = 1;
   const auto& f = s.formation;
   const Snapshot& sn = latest_snap;
-  // Foxglove payloads: per UAV, then the formation with every edge's error.
-  std::map<std::string, std::size_t> index;
-  for (std::size_t i = 0; i < sn.uavs.size(); ++i) index[sn.uavs[i].id] = i;
-  std::size_t converged = 0, followers = 0;
-  for (std::size_t i = 0; i < sn.uavs.size() && i < f.size(); ++i) {
-    const auto& u = sn.uavs[i];
-    if (!u.leader.empty()) {
-      ++followers;
-      converged += u.converged;
-    }
-    if (!u.has_data) continue;
+  // Foxglove payloads: a UAV's (channel c < n), or the formation with every edge's error (n).
+  if (c < f.size()) {
+    if (c >= sn.uavs.size()) return;
+    const auto& u = sn.uavs[c];
+    if (!u.has_data) return;
     json j = {{"t", sn.t},
               {"step", sn.step},
               {"leader", u.leader},
@@ -270,8 +243,17 @@ void LiveServer::Impl::ensure_channels() {
       j["error_norm"] = u.error_norm;
       j["converged"] = u.converged;
     }
-    channel_latest[i] = std::make_shared<const std::string>(text(j));
+    channel_latest[c] = std::make_shared<const std::string>(text(j));
+    return;
   }
+  std::map<std::string, std::size_t> index;
+  for (std::size_t i = 0; i < sn.uavs.size(); ++i) index[sn.uavs[i].id] = i;
+  std::size_t converged = 0, followers = 0;
+  for (const auto& u : sn.uavs)
+    if (!u.leader.empty()) {
+      ++followers;
+      converged += u.converged;
+    }
   json edges = json::array();
   auto add_edge = [&](const std::string& from, std::size_t to, bool nominal) {
     const auto it = index.find(from);

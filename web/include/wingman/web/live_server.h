@@ -27,6 +27,9 @@
 // Threads: the server runs its own thread (one Boost.Asio io_context). Every public member is
 // thread-safe. update() and event() only copy their argument under a mutex and wake the server
 // thread: serialization and sending happen there, the newest snapshot replaces one not yet sent,
+// a snapshot is written as JSON only for the clients there are (the dashboard's once for all
+// of them, reusing the previous text of every UAV that did not change; for a Foxglove client the
+// channels it subscribed to),
 // and a client that does not read fast enough is disconnected once its queue exceeds
 // Options::max_queue_bytes, so no client can slow the caller.
 //
@@ -159,7 +162,10 @@ class LiveServer {
     std::uint64_t refused = 0;       ///< closed on accept (over max_clients)
     std::uint64_t bad_requests = 0;  ///< answered with 4xx
     std::uint64_t dropped = 0;       ///< WebSocket clients disconnected for not reading/flooding
-    std::uint64_t updates_sent = 0;  ///< snapshots serialized and broadcast
+    std::uint64_t updates_sent = 0;  ///< snapshots broadcast (update() calls taken)
+    /// Dashboard JSON documents of a snapshot written: only for a snapshot some dashboard
+    /// client or GET /api/snapshot asked for, and then once for all of them.
+    std::uint64_t snapshots_written = 0;
   };
   Stats stats() const;
 
