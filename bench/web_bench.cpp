@@ -5,9 +5,9 @@
 //
 //   Nlohmann            every UAV's object through nlohmann::json (what the server did for every
 //                       snapshot, with or without a client: the reference)
-//   Json/N/changed      detail::SnapshotJson with `changed` UAVs of 1000 different from the
-//                       previous snapshot (1000: lockstep; 250: realtime at 200 UAVs, records
-//                       every 400 ms against snapshots every 100 ms; 100: realtime at 500)
+//   Json/N/every        detail::SnapshotJson with one UAV in `every` different from the previous
+//                       snapshot (1: lockstep; 4: realtime at 200 UAVs, records every 400 ms
+//                       against snapshots every 100 ms; 10: realtime at 500, records every 1 s)
 //   BroadcastNoClient   LiveServer's work for a snapshot with nobody connected
 //   FoxgloveAll/One     the Foxglove payloads of every channel (what any Foxglove client cost
 //                       before) against the one channel a client subscribed to
@@ -41,14 +41,17 @@ const wingman::scenario::Scenario& tree(std::size_t n) {
   std::ofstream(dir / dot) << wingman::topology::generate_dot(g);
   const std::string yaml = "name: tree" + std::to_string(n) + "\ntopology: " + dot +
                            "\ntime: {dt: 1 ms, duration: 10 s, record_interval: 10 ms}\n"
-                           "defaults: {airframe: silver_fox, controller: mrac}\n";
+                           "defaults: {airframe: silver_fox, controller: mrac}\n"
+                           "uavs:\n  lead: {command: {longitudinal: [4 deg, 0.05], lateral: [-1 deg, -1 deg]}}\n"
+                           "  \"*\": {initial_state: {longitudinal: [1 m/s, 1 deg, 0 deg/s, -1 deg], "
+                           "lateral: [0.5 deg, 1 deg/s, 0 deg/s]}}\n";
   auto s = wingman::scenario::parse_scenario(yaml, (dir / "s.yaml").string());
   fs::remove_all(dir);
   return cache.emplace(n, std::move(s)).first->second;
 }
 
-/// A running snapshot at `step`; UAV i's values change with step when i % 1000 < changed.
-Snapshot snapshot(const wingman::scenario::Scenario& s, std::int64_t step, int changed) {
+/// A running snapshot at `step`; UAV i's values change with step when i % every == 0.
+Snapshot snapshot(const wingman::scenario::Scenario& s, std::int64_t step, int every) {
   Snapshot sn;
   sn.status = "running";
   sn.mode = "realtime";
@@ -63,7 +66,7 @@ Snapshot snapshot(const wingman::scenario::Scenario& s, std::int64_t step, int c
     u.leader = s.formation.uav(i).leader ? s.formation.uav(*s.formation.uav(i).leader).id : "";
     u.status = "running";
     u.has_data = true;
-    const double k = static_cast<int>(i % 1000) < changed ? static_cast<double>(step) : 0.0;
+    const double k = i % static_cast<std::size_t>(every) == 0 ? static_cast<double>(step) : 0.0;
     const auto d = [](std::size_t v) { return static_cast<double>(v); };
     for (std::size_t j = 0; j < s.state_names.size(); ++j) u.x.push_back(0.0123456789 * (k + 1) * d(j + 1) + 1e-3 * d(i));
     for (std::size_t j = 0; j < s.input_names.size(); ++j) u.u.push_back(0.51234567 + 1e-4 * k);
@@ -106,7 +109,7 @@ void Nlohmann(benchmark::State& st) {
   std::int64_t k = 0;
   for (auto _ : st) {
     st.PauseTiming();
-    const Snapshot sn = snapshot(s, ++k, 1000);
+    const Snapshot sn = snapshot(s, ++k, 1);
     st.ResumeTiming();
     benchmark::DoNotOptimize(nlohmann_json(sn));
   }
@@ -116,7 +119,7 @@ BENCHMARK(Nlohmann)->Arg(200)->Arg(500)->Unit(benchmark::kMillisecond);
 void Json(benchmark::State& st) {
   const auto& s = tree(static_cast<std::size_t>(st.range(0)));
   wingman::web::detail::SnapshotJson w;
-  w.write(snapshot(s, 0, 1000), false);
+  w.write(snapshot(s, 0, 1), false);
   std::int64_t k = 0;
   for (auto _ : st) {
     st.PauseTiming();
@@ -126,7 +129,7 @@ void Json(benchmark::State& st) {
   }
   st.counters["rewritten"] = static_cast<double>(w.rewritten());
 }
-BENCHMARK(Json)->Args({200, 1000})->Args({200, 250})->Args({500, 1000})->Args({500, 100})
+BENCHMARK(Json)->Args({200, 1})->Args({200, 4})->Args({500, 1})->Args({500, 10})
     ->Unit(benchmark::kMillisecond);
 
 wingman::web::LiveServer::Impl& server(std::size_t n) {
@@ -141,7 +144,7 @@ void BroadcastNoClient(benchmark::State& st) {
   std::int64_t k = 0;
   for (auto _ : st) {
     st.PauseTiming();
-    Snapshot sn = snapshot(srv.s, ++k, 1000);
+    Snapshot sn = snapshot(srv.s, ++k, 1);
     st.ResumeTiming();
     srv.broadcast_snapshot(std::move(sn));
   }
@@ -153,7 +156,7 @@ void Foxglove(benchmark::State& st, bool all) {
   std::int64_t k = 0;
   for (auto _ : st) {
     st.PauseTiming();
-    srv.broadcast_snapshot(snapshot(srv.s, ++k, 1000));
+    srv.broadcast_snapshot(snapshot(srv.s, ++k, 1));
     st.ResumeTiming();
     if (all)
       for (std::size_t c = 0; c < srv.channel_latest.size(); ++c) srv.ensure_channel(c);

@@ -54,9 +54,7 @@ std::unique_ptr<CommandLine> g_prepared;
   try {
     finish_options(o);
     // Before the participant: its threads inherit the class (forked children start with one thread).
-    const bool realtime = o.clock == wingman::transport::Clock::kRealtime;
-    const wingman::runtime::Scheduling sched = apply_rt_priority(o.rt_priority, realtime);
-    spdlog::info("scheduling: {}{}", sched.text, realtime && !sched.round_robin ? apply_realtime_slice() : "");
+    spdlog::info("scheduling: {}", apply_rt_priority(o.rt_priority, o.clock == wingman::transport::Clock::kRealtime).text);
     o.dds.identity = security::uav_identity(o.uav);  // used with --security
     wingman::agents::Agent a(o);
     wingman::util::report_started();  // our DDS entities exist: the fork server may go on

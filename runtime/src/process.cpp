@@ -51,19 +51,11 @@ Scheduling apply_rt_priority(int rt_priority, bool realtime) {
   if (rt_priority < 0 && !realtime) return {"normal (lockstep: --rt-priority N for SCHED_RR)", {}};
   const int p = rt_priority < 0 ? kDefaultRtPriority : rt_priority;
   const std::string refused = util::set_round_robin(p);
-  if (refused.empty()) return {"SCHED_RR priority " + std::to_string(p), {}, true};
+  if (refused.empty()) return {"SCHED_RR priority " + std::to_string(p), {}};
   const std::string why = "SCHED_RR priority " + std::to_string(p) + " refused: " + refused +
                           " (it takes root, CAP_SYS_NICE or `ulimit -r " + std::to_string(p) + "`)";
   if (rt_priority > 0) throw std::invalid_argument("--rt-priority " + std::to_string(p) + ": " + why);
   return {"normal (" + why + ")", why};
-}
-
-std::string apply_realtime_slice() {
-  auto slice = kRealtimeSlice;
-  if (const char* us = std::getenv("WINGMAN_SLICE_US")) slice = std::chrono::microseconds(std::atoi(us));  // EXPERIMENT
-  const std::string refused = util::set_fair_slice(slice);
-  if (!refused.empty()) return "; slice " + std::to_string(slice.count()) + " us refused: " + refused;
-  return "; slice " + std::to_string(slice.count()) + " us";
 }
 
 void setup_logging(const std::string& name, const std::string& level) {

@@ -6,13 +6,11 @@
 #include <poll.h>
 #include <sched.h>
 #include <signal.h>
-#include <sys/syscall.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <cerrno>
-#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -92,25 +90,6 @@ std::string set_round_robin(int priority) {
   sched_param p{};
   p.sched_priority = priority;
   if (::sched_setscheduler(0, SCHED_RR, &p) != 0) return errno_text(errno);
-  return {};
-}
-
-std::string set_fair_slice(std::chrono::microseconds slice) {
-  // struct sched_attr of the kernel's UAPI (glibc 2.36 has no wrapper; <linux/sched/types.h>
-  // clashes with <sched.h>'s sched_param).
-  struct Attr {
-    std::uint32_t size, policy;
-    std::uint64_t flags;
-    std::int32_t nice;
-    std::uint32_t priority;
-    std::uint64_t runtime, deadline, period;
-  } a{};
-  if (::syscall(SYS_sched_getattr, 0, &a, static_cast<unsigned>(sizeof a), 0u) != 0) return errno_text(errno);
-  if (a.policy != SCHED_OTHER) return "not in the normal class";
-  a.size = sizeof a;
-  a.flags = 0;
-  a.runtime = static_cast<std::uint64_t>(std::chrono::nanoseconds(slice).count());
-  if (::syscall(SYS_sched_setattr, 0, &a, 0u) != 0) return errno_text(errno);
   return {};
 }
 

@@ -71,19 +71,7 @@ inline constexpr int kDefaultRtPriority = 10;
 struct Scheduling {
   std::string text;     ///< for the log: "SCHED_RR priority 10", "normal (...)"
   std::string refused;  ///< auto, refused: "SCHED_RR priority 10 refused: <why> (it takes ...)"
-  bool round_robin = false;  ///< SCHED_RR it is
 };
-
-/// The fair-scheduler slice a realtime agent asks for in the normal class: about what one chunk
-/// costs it, far below the default slice, so that its period's wake-up preempts the task
-/// running then instead of waiting for its slice to end
-/// (docs/performance.md#short-slices-in-the-normal-class).
-inline constexpr std::chrono::microseconds kRealtimeSlice{100};
-
-/// For a realtime agent in the normal class: util::set_fair_slice(kRealtimeSlice) for the
-/// calling thread (call it before the participant's threads exist: they inherit it). Returns
-/// what to add to the scheduling line of the log: "; slice 0.1 ms", or why the kernel refused.
-std::string apply_realtime_slice();
 
 /// Parses --rt-priority: "auto" -1, "off" 0, "1".."99" that priority. Throws
 /// std::invalid_argument saying what was expected.

@@ -43,14 +43,6 @@ void huge_pages_for_children();
 /// CAP_SYS_NICE or an RLIMIT_RTPRIO of at least `priority`, `ulimit -r`).
 std::string set_round_robin(int priority);
 
-/// Asks the kernel's fair scheduler (EEVDF, Linux 6.6 and later) for a slice of `slice` for
-/// the calling thread in the normal class (sched_setattr's sched_runtime; the kernel clamps it
-/// to 0.1 - 100 ms); the threads it creates from then on inherit it. A task with a shorter slice
-/// than the running one preempts it on waking (Linux 6.12 and later) instead of waiting for the
-/// end of that task's slice (by default 0.75 ms times 1 + log2 of the CPUs: 1.5 ms on 2 cores).
-/// It needs no privilege. Returns an empty string, or why it was refused.
-std::string set_fair_slice(std::chrono::microseconds slice);
-
 /// Text for a waitpid() status: "exited with code 2", "killed by signal 9 (Killed)".
 std::string describe_exit(int status);
 
