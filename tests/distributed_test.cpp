@@ -621,6 +621,42 @@ TEST(Faults, AGapInTheTransientIsReSynchronisedAlikeInEveryAgent) {
   remove_if_passed(dir);
 }
 
+// The case that once blew up a cascade (docs/scenarios.md#re-synchronisation-after-a-gap): on
+// the bench's generated 100-UAV tree (bench/tree_scenario.sh, so that test and bench fly the
+// same formation) the link uav11 -> uav23 is cut 0.2 s into the transient and restored at 6 s,
+// uav23 holding on its last sample meanwhile. With the default re-synchronisation the run stays
+// finite, every follower converges (exit 0) and lockstep is byte-identical to the simulator.
+// Domain 56.
+TEST(Faults, ALongGapInTheTransientOfA100UavTreeConvergesAlikeInSimAndLockstep) {
+  const fs::path dir = temp_dir("resync100");
+  ProcessResult g = run_wingman({"topology", "generate", "--shape", "tree", "--n", "100", "-o",
+                                 (dir / "tree100.dot").string()},
+                                std::chrono::seconds(60));
+  ASSERT_EQ(g.exit_code, 0) << g.err;
+  ProcessResult y = wingman::util::run_process(
+      {"bash", "-c", "source \"$0\" && tree_scenario tree100_gap tree100.dot '1 ms' '60 s' '10 ms'",
+       (kSource / "bench/tree_scenario.sh").string()},
+      "", std::chrono::seconds(30));
+  ASSERT_EQ(y.exit_code, 0) << y.err;
+  const fs::path scenario = write_text(
+      dir / "tree100_gap.yaml",
+      y.out + "network: {stale_after: 10 ms, leader_timeout: 20 s}\n"
+              "events: [{at: 0.2 s, cut: uav11 -> uav23}, {at: 6 s, restore: uav11 -> uav23}]\n");
+  ProcessResult sim = run_wingman({"sim", scenario.string(), "--out", (dir / "sim").string()},
+                                  std::chrono::seconds(300));
+  EXPECT_EQ(sim.exit_code, 0) << sim.out << sim.err;  // 0: finite, every follower converged
+  ProcessResult r = run_wingman({"run", scenario.string(), "--out", (dir / "run").string(),
+                                 "--domain", "56", "--run", run_id("resync100"), "--plain"},
+                                std::chrono::seconds(600));
+  EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
+  EXPECT_TRUE(read(dir / "run/trajectory.csv") == read(dir / "sim/trajectory.csv"))
+      << "trajectories differ";
+  EXPECT_EQ(comparable_summary(read(dir / "run/summary.json")),
+            comparable_summary(read(dir / "sim/summary.json")));
+  EXPECT_TRUE(processes_with({"--run", run_id("resync100")}).empty());
+  remove_if_passed(dir);
+}
+
 // A scheduled loss really ends that UAV's agent process, with exit code 0 (it left as planned).
 TEST(Faults, ScheduledLossEndsTheAgentProcess) {
   const fs::path dir = temp_dir("planned");

@@ -699,11 +699,11 @@ scenario::Scenario tree15_gap(const std::string& resync) {
 
 // Re-synchronisation after a gap (reference.h): at the restore the reference a1 flies on
 // starts from a1's own state instead of jumping to its leader's live sample, and moves to it
-// with the time constant (3 s by default): a1 stays close to that reference (no jump of the
+// with the time constant (5 s by default): a1 stays close to that reference (no jump of the
 // tracking error), the whole tree converges, and the offset is gone before the end.
 TEST(Resync, ARestoredLinkInTheTransientIsReSynchronisedAndTheTreeConverges) {
   const auto s = tree15_gap("");
-  EXPECT_EQ(s.faults.resync_steps, 3000);
+  EXPECT_EQ(s.faults.resync_steps, 5000);
   const auto plans = scenario::plan_formation(s);
   const auto r = sim::run_inprocess(s, plans, "");
   EXPECT_TRUE(r.converged);

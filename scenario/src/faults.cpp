@@ -16,7 +16,7 @@ namespace {
 
 /// The default time constant of the re-synchronisation after a gap [s] (reference.h; the
 /// measurements behind it: docs/performance.md#re-synchronisation).
-constexpr double kResyncDefault = 3.0;
+constexpr double kResyncDefault = 5.0;
 
 std::string num(double v) {
   std::ostringstream o;

@@ -83,7 +83,7 @@
 // flew on was not fresh and this one is (a restored link, a leader resuming after silence). At
 // the end of a gap the reference does not jump to the live sample s(k) = (x_s(k), u_s(k)): it
 // starts from where the follower is and moves to the live sample as a first-order lag of time
-// constant tau = resync (scenario `network: {resync: ...}`, default 3 s; `off`: the old jump),
+// constant tau = resync (scenario `network: {resync: ...}`, default 5 s; `off`: the old jump),
 // in steps T = tau / dt:
 //   at the gap's end k0:  d_x(k0) = x_i(k0) - x_s(k0)     (x_i: the follower's own state)
 //                         d_u(k0) = u_r(k0 - 1) - u_s(k0)  (u_r: the input part of the last
