@@ -221,13 +221,13 @@ TEST_F(WebServer, SnapshotsAreWrittenOnlyWhenAskedForAndShowEveryUavOfTheNewestU
     ASSERT_TRUE(eventually([&] { return srv.stats().updates_sent == k; }, 10s));
   }
   EXPECT_EQ(srv.stats().snapshots_written, 0u);  // nobody connected: no JSON
-  json j = json::parse(get(srv.port(), "/api/snapshot").body());
+  json j = json::parse(get(srv.port(), "/api/snapshot").body);
   EXPECT_EQ(srv.stats().snapshots_written, 1u);
   EXPECT_EQ(j["type"], "snapshot");
   EXPECT_EQ(j["step"], 5);
   ASSERT_EQ(j["uavs"].size(), s_.formation.size());
   EXPECT_EQ(j["uavs"][3]["x"][0].get<double>(), 0.1 * 5);
-  json again = json::parse(get(srv.port(), "/api/snapshot").body());
+  json again = json::parse(get(srv.port(), "/api/snapshot").body);
   EXPECT_EQ(again, j);  // the same snapshot: written once
   EXPECT_EQ(srv.stats().snapshots_written, 1u);
   // Step 6 changes UAV 3 only (its state, its status and its error); step 7 changes nothing.
@@ -239,7 +239,7 @@ TEST_F(WebServer, SnapshotsAreWrittenOnlyWhenAskedForAndShowEveryUavOfTheNewestU
   sn.uavs[3].converged = true;
   srv.update(sn);
   ASSERT_TRUE(eventually([&] { return srv.stats().updates_sent == 6; }, 10s));
-  j = json::parse(get(srv.port(), "/api/snapshot").body());
+  j = json::parse(get(srv.port(), "/api/snapshot").body);
   EXPECT_EQ(j["step"], 6);
   EXPECT_EQ(j["uavs"][3]["x"][1].get<double>(), -2.5);
   EXPECT_EQ(j["uavs"][3]["status"], "done");
@@ -253,7 +253,7 @@ TEST_F(WebServer, SnapshotsAreWrittenOnlyWhenAskedForAndShowEveryUavOfTheNewestU
   sn.uavs[3].has_data = false;
   srv.update(sn);
   ASSERT_TRUE(eventually([&] { return srv.stats().updates_sent == 7; }, 10s));
-  j = json::parse(get(srv.port(), "/api/snapshot").body());
+  j = json::parse(get(srv.port(), "/api/snapshot").body);
   EXPECT_EQ(j["step"], 7);
   EXPECT_EQ(j["uavs"][3]["has_data"], false);
   EXPECT_FALSE(j["uavs"][3].contains("x"));
