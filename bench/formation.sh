@@ -12,6 +12,11 @@
 #     per agent and of the monitor (the launcher's processes.csv, from wait4), distributed /
 #     in-process ratio, and whether trajectory.csv is byte-identical to the simulator's; then
 #     the CPU per agent against N (least squares over the trees: the slope is what grows with N);
+#     the memory of the agents while they run: the largest sum, sampled every 2 s from
+#     /proc/PID/smaps_rollup, of their proportional set sizes (PSS: a page shared by k processes
+#     counts 1/k in each, so what forked agents share counts once in all) and unique set sizes
+#     (USS: their own pages), per agent. Trees of more than 200 UAVs get --start-timeout 600
+#     (their start on 2 cores outlasts the default 120 s when the machine is loaded);
 #  3. realtime at 100 Hz (every agent publishes 100 messages per wall second; dt = 1 ms, rate 1)
 #     with the 100-UAV tree for 30 s: the distribution of the lag of every chunk behind
 #     wall-clock time (each agent's p50 and p99; the worst), the last step's lag (a growing lag
@@ -114,19 +119,49 @@ for n in $sizes; do tree "$n" "1 ms"; cases="$cases tree$n"; done
 [ "${SKIP_LOCKSTEP:-0}" = 1 ] || [ "${ONLY_SECURITY:-0}" = 1 ] && cases=""
 
 now() { date +%s.%N; }
+# The agents of the run whose launcher is $1: "n pss_kib uss_kib" summed over them (the fork
+# server, which leaves once the last agent is up, left out), one awk over every smaps_rollup.
+agents_memory() {
+  local p files=()
+  for p in $(pgrep -P "$1" -x wingman-agent); do
+    grep -qs -- --fork-server "/proc/$p/cmdline" || files+=("/proc/$p/smaps_rollup")
+  done
+  [ ${#files[@]} -gt 0 ] || { echo "0 0 0"; return; }
+  awk 'FNR == 1 { n++ } /^Pss:/ { s += $2 } /^Private_(Clean|Dirty):/ { u += $2 }
+    END { print n + 0, s + 0, u + 0 }' "${files[@]}" 2>/dev/null || echo "0 0 0"
+}
+# Runs `wingman run ARGS...` (stdout and stderr to $RUN_LOG) and samples agents_memory every 2 s;
+# its exit code; "pss_per_agent_kib uss_per_agent_kib agents" of the sample with the largest
+# PSS sum in $tmp/memory.txt.
+run_sampled() {
+  local rc=0 pid best="0 0 0" m
+  "$bin/wingman" run "$@" > "$RUN_LOG" 2>&1 &
+  pid=$!
+  while kill -0 "$pid" 2>/dev/null; do
+    m=$(agents_memory "$pid")
+    [ "$(echo "$m" | cut -d' ' -f2)" -gt "$(echo "$best" | cut -d' ' -f2)" ] && best=$m
+    sleep 2
+  done
+  wait "$pid" || rc=$?
+  echo "$best" | awk '{ if ($1) printf "%.0f %.0f %d\n", $2 / $1, $3 / $1, $1; else print "- - 0" }' > "$tmp/memory.txt"
+  return "$rc"
+}
 # "100 SCHED_RR priority 10": the scheduling class each agent logged (--rt-priority), counted.
 scheduling_of() { sed -n 's/.*scheduling: //p' "$@" | sort | uniq -c | sed 's/^ *//' | paste -sd ';' -; }
 calc() { echo "$1" | bc -l; }
+fmt1() { if [[ $1 =~ ^[0-9]*\.?[0-9]+$ ]]; then printf %.1f "$1"; else printf -; fi; }  # 1 decimal, or -
 [ -n "$cases" ] && echo "## Lockstep, 60 s at dt = 1 ms"
-[ -n "$cases" ] && printf '%-8s %4s %9s %9s %10s %10s %10s %10s %9s %9s %7s  %s\n' case UAVs "sim [s]" "run [s]" \
-  "first [s]" "steady x" "agent CPU" "agent max" "agent MB" "mon CPU" ratio trajectory
+[ -n "$cases" ] && printf '%-8s %4s %9s %9s %10s %10s %10s %10s %9s %7s %7s %9s %7s  %s\n' case UAVs "sim [s]" "run [s]" \
+  "first [s]" "steady x" "agent CPU" "agent max" "agent MB" "PSS MB" "USS MB" "mon CPU" ratio trajectory
 for c in $cases; do
   # exit code 1 (not converged within 60 s) is fine here; 2 is not
   t0=$(now); "$bin/wingman" sim "$tmp/$c.yaml" --out "$tmp/$c-sim" > "$tmp/$c-sim.txt" || [ $? -eq 1 ]; t1=$(now)
   wall_sim=$(calc "$t1 - $t0")
+  start_args=()
+  [[ $c =~ ^tree([0-9]+)$ ]] && [ "${BASH_REMATCH[1]}" -gt 200 ] && start_args=(--start-timeout 600)
   t0=$(now)
   # shellcheck disable=SC2086
-  "$bin/wingman" run "$tmp/$c.yaml" --out "$tmp/$c-run" --domain "$domain" --plain $run_args > "$tmp/$c-run.txt" 2>&1 ||
+  RUN_LOG="$tmp/$c-run.txt" run_sampled "$tmp/$c.yaml" --out "$tmp/$c-run" --domain "$domain" --plain "${start_args[@]}" $run_args ||
     [ $? -eq 1 ] || {  # a result (e.g. tree200 not ready on 2 cores): say it, go on with the rest
       printf '%-8s FAILED: %s\n' "$c" "$(grep -m1 '^error' "$tmp/$c-run.txt" | cut -c1-160)"; continue; }
   t1=$(now)
@@ -143,17 +178,22 @@ for c in $cases; do
     END { printf "%d %.3f %.3f %.1f %.3f\n", n, (sum + fs) / n, max, rss / 1024, mon }' "$tmp/$c-run/processes.csv")
   same=$(cmp -s "$tmp/$c-sim/trajectory.csv" "$tmp/$c-run/trajectory.csv" && echo identical || echo DIFFERENT)
   [ "$c" != paper ] && echo "$n $cpu" >> "$tmp/slope.txt"
-  printf '{"case":%s,"uavs":%s,"sim_s":%s,"run_s":%s,"ready_s":%s,"steady_x":%s,"cpu_per_agent_s":%s,"cpu_agent_max_s":%s,"agent_peak_mb":%s,"monitor_cpu_s":%s,"byte_identical":%s,"scheduling":%s}\n' \
+  read -r pss uss _ < "$tmp/memory.txt"
+  pss_mb=- uss_mb=-
+  if [ "$pss" != - ]; then pss_mb=$(calc "$pss / 1024"); uss_mb=$(calc "$uss / 1024"); fi
+  printf '{"case":%s,"uavs":%s,"sim_s":%s,"run_s":%s,"ready_s":%s,"steady_x":%s,"cpu_per_agent_s":%s,"cpu_agent_max_s":%s,"agent_peak_mb":%s,"agent_pss_mb":%s,"agent_uss_mb":%s,"monitor_cpu_s":%s,"byte_identical":%s,"scheduling":%s}\n' \
     "$(jstr "$c")" "$(jnum "$n")" "$(jnum "$wall_sim")" "$(jnum "$wall_run")" "$(jnum "$first")" "$(jnum "$steady")" \
-    "$(jnum "$cpu")" "$(jnum "$cpumax")" "$(jnum "$rss")" "$(jnum "$mon")" "$(jbool "$same")" \
+    "$(jnum "$cpu")" "$(jnum "$cpumax")" "$(jnum "$rss")" "$(jnum "$pss_mb")" "$(jnum "$uss_mb")" "$(jnum "$mon")" "$(jbool "$same")" \
     "$(jstr "$(scheduling_of "$tmp/$c-run"/logs/*.log)")" >> "$tmp/lockstep.jsonl"
-  printf '%-8s %4d %9.3f %9.3f %10.3f %10.1f %10.3f %10.3f %9.1f %9.3f %7.1f  %s\n' "$c" "$n" \
-    "$wall_sim" "$wall_run" "$first" "$steady" "$cpu" "$cpumax" "$rss" "$mon" \
+  printf '%-8s %4d %9.3f %9.3f %10.3f %10.1f %10.3f %10.3f %9.1f %7s %7s %9.3f %7.1f  %s\n' "$c" "$n" \
+    "$wall_sim" "$wall_run" "$first" "$steady" "$cpu" "$cpumax" "$rss" "$(fmt1 "$pss_mb")" "$(fmt1 "$uss_mb")" "$mon" \
     "$(calc "$wall_run / $wall_sim")" "$same"
 done
 [ -n "$cases" ] && echo "(sim/run: wall time with start-up; first: time to the first step; steady x: sim
  seconds per wall second after START; agent CPU: mean user+sys per agent [s], the fork
- server's included, agent max: the largest agent's own; agent MB: the largest peak RSS of an agent; mon CPU: the monitor's user+sys [s])"
+ server's included, agent max: the largest agent's own; agent MB: the largest peak RSS of an agent;
+ PSS MB, USS MB: per agent, while the most memory was in use in all (what shares count once);
+ mon CPU: the monitor's user+sys [s])"
 [ -n "$cases" ] && echo "scheduling of the agents (--rt-priority auto): $(scheduling_of "$tmp"/*-run/logs/*.log)"
 if [ -s "$tmp/slope.txt" ]; then  # agent CPU = a + b N, least squares over the trees
   awk '{ n++; sx += $1; sy += $2; sxx += $1 * $1; sxy += $1 * $2; x[n] = $1; y[n] = $2 }
