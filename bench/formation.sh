@@ -15,8 +15,7 @@
 #     the memory of the agents while they run: the largest sum, sampled every 2 s from
 #     /proc/PID/smaps_rollup, of their proportional set sizes (PSS: a page shared by k processes
 #     counts 1/k in each, so what forked agents share counts once in all) and unique set sizes
-#     (USS: their own pages), per agent. Trees of more than 200 UAVs get --start-timeout 600
-#     (their start on 2 cores outlasts the default 120 s when the machine is loaded);
+#     (USS: their own pages), per agent;
 #  3. realtime at 100 Hz (every agent publishes 100 messages per wall second; dt = 1 ms, rate 1)
 #     with the 100-UAV tree for 30 s: the distribution of the lag of every chunk behind
 #     wall-clock time (each agent's p50 and p99; the worst), the last step's lag (a growing lag
@@ -157,11 +156,9 @@ for c in $cases; do
   # exit code 1 (not converged within 60 s) is fine here; 2 is not
   t0=$(now); "$bin/wingman" sim "$tmp/$c.yaml" --out "$tmp/$c-sim" > "$tmp/$c-sim.txt" || [ $? -eq 1 ]; t1=$(now)
   wall_sim=$(calc "$t1 - $t0")
-  start_args=()
-  [[ $c =~ ^tree([0-9]+)$ ]] && [ "${BASH_REMATCH[1]}" -gt 200 ] && start_args=(--start-timeout 600)
   t0=$(now)
   # shellcheck disable=SC2086
-  RUN_LOG="$tmp/$c-run.txt" run_sampled "$tmp/$c.yaml" --out "$tmp/$c-run" --domain "$domain" --plain "${start_args[@]}" $run_args ||
+  RUN_LOG="$tmp/$c-run.txt" run_sampled "$tmp/$c.yaml" --out "$tmp/$c-run" --domain "$domain" --plain $run_args ||
     [ $? -eq 1 ] || {  # a result (e.g. tree200 not ready on 2 cores): say it, go on with the rest
       printf '%-8s FAILED: %s\n' "$c" "$(grep -m1 '^error' "$tmp/$c-run.txt" | cut -c1-160)"; continue; }
   t1=$(now)

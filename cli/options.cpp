@@ -107,7 +107,11 @@ void add_timeout_options(CLI::App& app, runtime::RunOptions& o, const std::strin
          "fail after this many seconds without progress (default 30)")
       ->check(CLI::Range(1, 86400));
   app.add_option_function<int>(
-         "--start-timeout", [&o](int s) { o.start_timeout = std::chrono::seconds(s); },
+         "--start-timeout",
+         [&o](int s) {
+           o.start_timeout = std::chrono::seconds(s);
+           o.start_timeout_given = true;
+         },
          start_help.empty() ? "fail when not every agent is ready after this many seconds (default 120)"
                             : start_help)
       ->check(CLI::Range(1, 86400));

@@ -41,7 +41,9 @@ void add_run_command(CLI::App& app, int& exit_code) {
   run->add_option("--discovery-server", o->dds.discovery_server,
                   "auto: start a Fast DDS Discovery Server for this run on 127.0.0.1; HOST:PORT: "
                   "use that server (id 0); none: the same as --discovery simple");
-  add_timeout_options(*run, *o);
+  add_timeout_options(*run, *o,
+                      "fail when not every agent is ready after this many seconds (default 120, or "
+                      "0.5 per UAV above 240 UAVs: the agents start one at a time)");
   run->add_option("--security", o->dds.security_dir,
                   "DDS-Security folder (wingman security init): every process authenticates with "
                   "its own identity; works with --discovery static (default) and simple, not server")

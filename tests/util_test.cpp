@@ -1,10 +1,13 @@
 // tests/util_test.cpp: util/suggest.h (edit distance, closest names) and util/cli_suggest.h on
-// a real CLI11 app shaped like wingman's (commands, nested commands, options with values).
+// a real CLI11 app shaped like wingman's (commands, nested commands, options with values); the
+// start timeout `wingman run` gives a formation without --start-timeout.
 #include <gtest/gtest.h>
 
 #include <CLI/CLI.hpp>
 
 #include "cli_suggest.h"
+#include "options.h"
+#include "wingman/runtime/options.h"
 #include "wingman/util/suggest.h"
 
 namespace {
@@ -115,6 +118,28 @@ TEST(CliSuggest, AValueOutOfRangeNamesTheOptionAndTheRange) {
     EXPECT_NE(what.find("--domain"), std::string::npos) << what;
     EXPECT_NE(what.find("300 not in range 0 to 232"), std::string::npos) << what;
   }
+}
+
+TEST(StartTimeout, GrowsWithTheFormationAboveTwoHundredFortyUavs) {
+  using std::chrono::seconds;
+  EXPECT_EQ(wingman::runtime::default_start_timeout(2), seconds(120));
+  EXPECT_EQ(wingman::runtime::default_start_timeout(240), seconds(120));
+  EXPECT_EQ(wingman::runtime::default_start_timeout(500), seconds(250));
+  EXPECT_EQ(wingman::runtime::default_start_timeout(1000), seconds(500));
+}
+
+TEST(StartTimeout, AGivenOneIsMarkedSoTheLauncherKeepsIt) {
+  CLI::App app;
+  wingman::runtime::RunOptions o;
+  wingman::cli::add_timeout_options(app, o);
+  app.parse(std::vector<std::string>{"30", "--start-timeout"});  // CLI11 parses a reversed vector
+  EXPECT_TRUE(o.start_timeout_given);
+  EXPECT_EQ(o.start_timeout, std::chrono::seconds(30));
+  wingman::runtime::RunOptions d;
+  CLI::App none;
+  wingman::cli::add_timeout_options(none, d);
+  none.parse(std::vector<std::string>{});
+  EXPECT_FALSE(d.start_timeout_given);
 }
 
 }  // namespace

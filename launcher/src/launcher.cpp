@@ -80,6 +80,7 @@ class Launch {
   /// are claimed and every identity checks: a bad run is refused before anything starts.
   void prepare() {
     s_ = scenario::load_scenario(o_.scenario);
+    if (!o_.start_timeout_given) o_.start_timeout = runtime::default_start_timeout(s_.formation.size());
     scenario::plan_formation(s_);
     protocol::lockstep_batch(protocol::SampleCodec(s_), s_.record_every, o_.batch);  // as every agent will
     choose_discovery();

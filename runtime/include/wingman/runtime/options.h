@@ -2,6 +2,7 @@
 // library (cli/options.h binds them to CLI11 for the three mains).
 #pragma once
 
+#include <algorithm>
 #include <chrono>
 #include <cstddef>
 #include <string>
@@ -27,6 +28,7 @@ struct RunOptions {
   std::size_t batch = 0;    ///< lockstep: steps per message; 0: SampleCodec::max_batch
   std::chrono::seconds stall_timeout{30};   ///< no progress for this long: fail
   std::chrono::seconds start_timeout{120};  ///< not all ready / started within this: fail
+  bool start_timeout_given = false;  ///< --start-timeout was given (else default_start_timeout)
   std::string log_level;    ///< spdlog level; empty: SPDLOG_LEVEL or info
   /// --rt-priority: -1 auto (SCHED_RR at kDefaultRtPriority when permitted, normal scheduling
   /// otherwise), 0 off (normal scheduling), 1..99 SCHED_RR at that priority or fail
@@ -56,6 +58,14 @@ struct MonitorOptions : RunOptions {
 /// agents and a monitor started by hand without --run agree; checks what options cannot be
 /// combined. Throws std::invalid_argument naming the option.
 void finish_options(RunOptions& o);
+
+/// The start timeout `wingman run` gives a formation of `uavs` UAVs without --start-timeout:
+/// 120 s, or 0.5 s per UAV when that is longer (above 240 UAVs). The launcher starts its agents
+/// one at a time, so a large formation's start grows with N: on 2 cores, with other work on
+/// them, 500 UAVs took 89 - 174 s (docs/performance.md#500-uavs-on-one-host).
+inline std::chrono::seconds default_start_timeout(std::size_t uavs) {
+  return std::max(std::chrono::seconds(120), std::chrono::seconds(uavs / 2));
+}
 
 /// The command-line arguments that reproduce `o` (the same for every participant of a run), with
 /// `scenario` as --scenario: what the launcher and `wingman compose` pass to every agent and the
