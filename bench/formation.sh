@@ -126,23 +126,31 @@ agents_memory() {
     grep -qs -- --fork-server "/proc/$p/cmdline" || files+=("/proc/$p/smaps_rollup")
   done
   [ ${#files[@]} -gt 0 ] || { echo "0 0 0"; return; }
+  # an agent that has just left is a file awk cannot open: skipped, its share not counted
   awk 'FNR == 1 { n++ } /^Pss:/ { s += $2 } /^Private_(Clean|Dirty):/ { u += $2 }
-    END { print n + 0, s + 0, u + 0 }' "${files[@]}" 2>/dev/null || echo "0 0 0"
+    END { print n + 0, s + 0, u + 0 }' "${files[@]}" 2>/dev/null
 }
-# Runs `wingman run ARGS...` (stdout and stderr to $RUN_LOG) and samples agents_memory every 2 s;
-# its exit code; "pss_per_agent_kib uss_per_agent_kib agents" of the sample with the largest
-# PSS sum in $tmp/memory.txt.
+# Runs `wingman run ARGS...` (stdout and stderr to $RUN_LOG) while a sampler takes
+# agents_memory every second; returns its exit code as soon as it ends (the sampler does not
+# delay it; a run shorter than a second may end before a sample sees an agent) and leaves "pss_per_agent_kib uss_per_agent_kib agents" of the sample with the
+# largest PSS sum in $tmp/memory.txt ("- - 0" when none saw an agent).
 run_sampled() {
-  local rc=0 pid best="0 0 0" m
+  local rc=0 pid sampler
   "$bin/wingman" run "$@" > "$RUN_LOG" 2>&1 &
   pid=$!
-  while kill -0 "$pid" 2>/dev/null; do
-    m=$(agents_memory "$pid")
-    [ "$(echo "$m" | cut -d' ' -f2)" -gt "$(echo "$best" | cut -d' ' -f2)" ] && best=$m
-    sleep 2
-  done
+  echo "0 0 0" > "$tmp/memory.best"
+  ( while kill -0 "$pid" 2>/dev/null; do
+      m=$(agents_memory "$pid" | tail -1)
+      if [ "$(echo "$m" | cut -d' ' -f2)" -gt "$(cut -d' ' -f2 "$tmp/memory.best")" ] 2>/dev/null; then
+        echo "$m" > "$tmp/memory.best"
+      fi
+      sleep 1
+    done ) &
+  sampler=$!
   wait "$pid" || rc=$?
-  echo "$best" | awk '{ if ($1) printf "%.0f %.0f %d\n", $2 / $1, $3 / $1, $1; else print "- - 0" }' > "$tmp/memory.txt"
+  kill "$sampler" 2>/dev/null || true
+  wait "$sampler" 2>/dev/null || true
+  awk '{ if ($1) printf "%.0f %.0f %d\n", $2 / $1, $3 / $1, $1; else print "- - 0" }' "$tmp/memory.best" > "$tmp/memory.txt"
   return "$rc"
 }
 # "100 SCHED_RR priority 10": the scheduling class each agent logged (--rt-priority), counted.
