@@ -527,8 +527,10 @@ bool start_linkem(const Network& net, Children& kids, const Impaired& link, cons
 }  // namespace
 
 // A real impaired network: every packet between the hosts is delayed 20 ms one way and lost with
-// probability 5 % (IP fragments of a large message each on their own), so RTPS has to repair
-// what it loses. A lockstep run stays byte-identical to `wingman sim`, only slower.
+// probability 5 %, so RTPS has to repair what it loses. A lockstep run with full batches (1462
+// steps, 160 KB a message) stays byte-identical to `wingman sim`, only slower, and sends no
+// datagram larger than the link's MTU: Fast DDS fragments the messages itself
+// (transport/datagram.h), so no IP fragment crosses the relay.
 TEST(Hosts, V7ThroughDelayAndLossInLockstepIsByteIdenticalToSim) {
   const fs::path dir = temp_dir("lossy");
   std::vector<std::string> names;
@@ -542,7 +544,7 @@ TEST(Hosts, V7ThroughDelayAndLossInLockstepIsByteIdenticalToSim) {
     ASSERT_TRUE(start_linkem(*net, kids, link, dir / "linkem.out", "20", "0.05")) << read(dir / "linkem.out");
     const fs::path scenario = short_v7(dir, 10);
     const Spread s = spread_v7(*net, kids, dir, "64", tag("hosts-lossy"),
-                               {"--transport", "udp", "--discovery", "static", "--batch", "64", "--hosts",
+                               {"--transport", "udp", "--discovery", "static", "--hosts",
                                 v7_hosts_at([&](int h) { return link.ip(h); })},
                                scenario, std::chrono::seconds(240));
     EXPECT_EQ(kids.stop("linkem"), "exited with code 0");
@@ -558,6 +560,7 @@ TEST(Hosts, V7ThroughDelayAndLossInLockstepIsByteIdenticalToSim) {
     // The formation's traffic went through the relay, and it really lost packets.
     EXPECT_GT(linkem_count(relay, "forwarded "), 1000) << relay;
     EXPECT_GT(linkem_count(relay, "lost "), 10) << relay;
+    EXPECT_EQ(linkem_count(relay, "fragments "), 0) << relay;
     std::cout << "[ hosts    ] lockstep through 20 ms / 5 %: " << relay.substr(relay.find("linkem: forwarded"));
   }
   expect_gone(names);

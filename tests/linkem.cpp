@@ -12,7 +12,8 @@
 //   wingman_linkem --ns A=10.7.0.1 --ns B=10.7.0.2 [--ns ...] --delay-ms 20 --loss 0.05 --seed 1
 //
 // Prints "linkem: ready" once every device is up; on SIGTERM or SIGINT prints what it did
-// ("linkem: forwarded N packets (B bytes), lost L, unroutable U, overflow O, delay D ms") and
+// ("linkem: forwarded N packets (B bytes), lost L, unroutable U, overflow O, fragments F, delay
+// D ms"; F: the IP fragments among the packets it read, lost or not) and
 // exits 0. Bad options or a namespace it cannot enter: a message naming it, exit 2. The devices
 // are gone when it exits (they belong to its file descriptors). Needs CAP_NET_ADMIN and
 // CAP_SYS_ADMIN (setns).
@@ -172,7 +173,7 @@ int main(int argc, char** argv) {
   std::bernoulli_distribution drop(loss);
   const auto delay = std::chrono::duration_cast<Clock_t::duration>(std::chrono::duration<double, std::milli>(delay_ms));
   std::deque<Packet> line;  // constant delay: in order of due time
-  std::uint64_t forwarded = 0, bytes = 0, lost = 0, unroutable = 0, overflow = 0;
+  std::uint64_t forwarded = 0, bytes = 0, lost = 0, unroutable = 0, overflow = 0, fragments = 0;
   std::vector<pollfd> fds;
   for (const auto& h : hosts) fds.push_back({h.fd, POLLIN, 0});
   std::vector<unsigned char> buf(65536);
@@ -206,6 +207,8 @@ int main(int argc, char** argv) {
           ++unroutable;
           continue;
         }
+        // A fragment has More Fragments set or a non-zero offset (flags and offset: bytes 6-7).
+        if (((buf[6] & 0x3f) | buf[7]) != 0) ++fragments;
         if (drop(rng)) {
           ++lost;
           continue;
@@ -225,7 +228,8 @@ int main(int argc, char** argv) {
     }
   }
   std::cout << "linkem: forwarded " << forwarded << " packets (" << bytes << " bytes), lost " << lost
-            << ", unroutable " << unroutable << ", overflow " << overflow << ", delay " << delay_ms << " ms"
+            << ", unroutable " << unroutable << ", overflow " << overflow << ", fragments " << fragments
+            << ", delay " << delay_ms << " ms"
             << std::endl;
   for (auto& h : hosts) ::close(h.fd);
   return 0;

@@ -2,7 +2,7 @@
 # discovery (host map, static discovery, the port formula), the notifier, the lockstep credits.
 find_package(spdlog REQUIRED)
 add_library(wingman_transport STATIC src/participant.cpp src/discovery.cpp src/notifier.cpp
-                                     src/credits.cpp)
+                                     src/credits.cpp src/datagram.cpp)
 add_library(wingman::transport ALIAS wingman_transport)
 target_include_directories(wingman_transport PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(wingman_transport PUBLIC wingman::protocol wingman::topology

@@ -135,7 +135,7 @@ struct Agent::Impl {
       for (auto j : readers_) credit_from.push_back(s_.formation.uav(j).id);
       credit_from.push_back(kMonitorReader);
       credits_.emplace(*dds_, o.uav, credit_from, &notifier_,
-                       static_cast<std::int64_t>(kLockstepWindow * batch_), s_.steps, boundary_,
+                       lockstep_window(codec_.max_batch(s_.record_every), batch_), s_.steps, boundary_,
                        [this](const std::string& r) { return gone(r); });
     }
   }

@@ -61,7 +61,7 @@ LeaderInput::LeaderInput(Dds& dds, const AgentOptions& o, const scenario::Scenar
     // write it; only c reads it).
     if (o.clock == Clock::kLockstep)
       src->credits = std::make_unique<CreditReporter>(dds.consumed_writer(src->id, my_id), my_id,
-                                                      src->id, s.steps);
+                                                      src->id, s.steps, codec.max_batch(s.record_every));
     sources_.push_back(std::move(src));
   }
 }

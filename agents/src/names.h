@@ -27,7 +27,7 @@ using protocol::check_records;
 using protocol::check_samples;
 using protocol::check_status;
 using protocol::consumed_topic;
-using protocol::kLockstepWindow;
+using protocol::lockstep_window;
 using protocol::kMonitorReader;
 using protocol::record_topic;
 using protocol::sample_topic;

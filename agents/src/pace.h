@@ -1,7 +1,7 @@
 // agents/src/pace.h (private to the agent): what each clock adds to the step loop the two share.
 // Realtime paces the steps by the wall clock, in chunks of one publish period, and keeps the
 // lag of each chunk for the done line. Lockstep paces them by the data: a producer publishes no
-// more than kLockstepWindow messages ahead of its slowest reader (transport/credits.h).
+// more than one window (protocol::lockstep_window) ahead of its slowest reader (transport/credits.h).
 #pragma once
 
 #include <algorithm>
@@ -90,7 +90,7 @@ class CreditWindow {
   using Gone = std::function<bool(const std::string&)>;
 
   /// `readers`: the reader ids; `window`: how many steps past the slowest reader's credit a
-  /// message may end (kLockstepWindow * batch); `steps`: the run's last step (a credit beyond
+  /// message may end (protocol::lockstep_window); `steps`: the run's last step (a credit beyond
   /// it is rejected at the boundary).
   CreditWindow(Dds& dds, const std::string& uav, const std::vector<std::string>& readers,
                Notifier* notifier, std::int64_t window, std::int64_t steps, Boundary& boundary,

@@ -117,7 +117,8 @@ struct Monitor::Impl {
     if (o.clock == Clock::kLockstep)
       for (topology::UavIndex i = 0; i < n; ++i) {
         const std::string& id = s_.formation.uav(i).id;
-        credits_.emplace_back(dds_->consumed_writer(id, kMonitorReader), kMonitorReader, id, s_.steps);
+        credits_.emplace_back(dds_->consumed_writer(id, kMonitorReader), kMonitorReader, id, s_.steps,
+                              codec_.max_batch(s_.record_every));
       }
   }
 

@@ -24,8 +24,9 @@ void CreditReporter::hello() {
 
 void CreditReporter::taken(std::int64_t through, std::size_t batch) {
   if (!w_ || through <= credited_) return;
-  const auto half = static_cast<std::int64_t>(kLockstepWindow / 2 * std::max<std::size_t>(batch, 1));
-  if (through - credited_ < half && through < last_step_) return;
+  const std::int64_t every =
+      protocol::lockstep_window(max_batch_, std::max<std::size_t>(batch, 1)) / kCreditsPerWindow;
+  if (through - credited_ < every && through < last_step_) return;
   publish_consumed(w_, reader_, uav_, through);
   credited_ = through;
 }

@@ -27,6 +27,7 @@
 #include "wingman/protocol/type_support.h"
 #include "wingman/security/security.h"
 #include "wingman/topology/formation.h"
+#include "wingman/transport/datagram.h"
 
 namespace wingman::transport {
 
@@ -260,6 +261,10 @@ DomainParticipantQos participant_qos(const DdsOptions& o, const std::string& nam
     // of a large formation receives a burst of discovery data at once, and what overflows the
     // buffer waits for a resend (docs/performance.md#receive-buffers).
     udp->receiveBufferSize = kReceiveBuffer;
+    // Across hosts, datagrams that fit the route's MTU: Fast DDS fragments a larger message
+    // itself, and a lost packet costs one fragment's repair, not the whole datagram's
+    // (datagram.h; docs/performance.md#real-links). On one host, 64 KB datagrams.
+    udp->maxMessageSize = datagram_size(o);
     q.transport().user_transports.push_back(udp);
   }
   return q;

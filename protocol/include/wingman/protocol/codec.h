@@ -34,10 +34,24 @@ static_assert(topology::kMaxIdLength <= kMaxIdLength,
 /// are at most this long). Lockstep batches default to SampleCodec::max_batch, which is larger
 /// for smaller airframes (batching changes no value).
 inline constexpr std::size_t kMaxBatch = 256;
-/// Lockstep credit window, in messages: a UAV's agent publishes the message ending at step k
-/// only when every reader of its samples has reported (wingman/consumed) taking step
-/// k - kLockstepWindow * batch or later. Bounds memory per link to this many messages.
+/// Lockstep credit window, in full messages (SampleCodec::max_batch steps each): see
+/// lockstep_window.
 inline constexpr int kLockstepWindow = 8;
+/// The most messages a lockstep window holds, whatever the batch (a bound on what is in flight
+/// per link, far below the DDS history limits).
+inline constexpr std::size_t kMaxWindowMessages = 512;
+/// The lockstep credit window [steps] for messages of `batch` steps when a full one holds
+/// `max_batch` (SampleCodec::max_batch): a UAV's agent publishes the message ending at step k
+/// only when every reader of its samples has reported (wingman/consumed) taking step
+/// k - window or later. kLockstepWindow full messages' worth of steps, whatever the batch: a
+/// window of small batches covers as many steps in flight, and so as long a round trip through
+/// a delayed or lossy network, as one of full batches (docs/performance.md#real-links); at most
+/// kMaxWindowMessages messages. Bounds memory per link to kLockstepWindow full messages.
+constexpr std::int64_t lockstep_window(std::size_t max_batch, std::size_t batch) {
+  const std::size_t full = static_cast<std::size_t>(kLockstepWindow) * max_batch;
+  const std::size_t most = kMaxWindowMessages * batch;
+  return static_cast<std::int64_t>(full < most ? full : most);
+}
 
 /// Converts between core samples and the flat per-step blocks of the IDL messages (layout:
 /// idl/wingman.idl); the one place that knows both.
