@@ -13,14 +13,15 @@
 #
 # Usage: bench/links.sh [BUILD_DIR]   (root: ip netns, TUN)
 # Environment: DELAY_MS (default 20), LOSS (default 0.05), DURATION (realtime, default 60 s),
-#   BATCH (lockstep steps per message, default 64: small messages, few IP fragments), DOMAIN (65).
+#   BATCH (lockstep steps per message, default 0: the agents' default), DOMAIN (65).
+# The lockstep grid over delay and loss: bench/lockstep_links.sh.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 bin=${1:-$root/build}/bin
 delay=${DELAY_MS:-20}
 loss=${LOSS:-0.05}
 duration=${DURATION:-60}
-batch=${BATCH:-64}
+batch=${BATCH:-0}
 domain=${DOMAIN:-65}
 for b in wingman wingman-agent wingman-monitor wingman_linkem; do
   [ -x "$bin/$b" ] || { echo "bench/links.sh: $bin/$b missing (./build.sh build)" >&2; exit 2; }
@@ -97,7 +98,7 @@ echo "(t_c: converge_time of summary.json, when the follower last entered its to
 echo " null: not within tolerance at the end; |e|: final_error_norm against its leader)"
 
 echo
-echo "## v7 lockstep ($(grep -o 'duration: [0-9]* s' "$root/scenarios/v7.yaml")) through delay $delay ms, loss $loss, --batch $batch"
+echo "## v7 lockstep ($(grep -o 'duration: [0-9]* s' "$root/scenarios/v7.yaml")) through delay $delay ms, loss $loss, --batch $batch (0: default)"
 "$bin/wingman" sim "$root/scenarios/v7.yaml" --out "$tmp/sim" > /dev/null || [ $? -eq 1 ]
 run lockstep-clean 0 0 lockstep "$root/scenarios/v7.yaml" --batch "$batch"
 run lockstep "$delay" "$loss" lockstep "$root/scenarios/v7.yaml" --batch "$batch"

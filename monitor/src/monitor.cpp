@@ -306,6 +306,10 @@ struct Monitor::Impl {
   void wait_for_agents() {
     const auto deadline = Clock_t::now() + o_.start_timeout;
     auto next_report = Clock_t::now() + std::chrono::seconds(5);
+    // Lockstep: whose records have matched once. A short run can end before every UAV's status
+    // and match have reached us at once (through a lossy link), and an agent that has left
+    // unmatches; it wrote nothing before our hello and left only once we had acknowledged all.
+    std::vector<bool> matched_once(s_.formation.size(), false);
     for (;;) {
       check_signal();
       poll_status(false);
@@ -326,7 +330,8 @@ struct Monitor::Impl {
         // Lockstep: our side of its records matched, we say hello (an agent writes nothing
         // before every reader of its has, CreditReporter).
         if (m.current_count >= 1 && !credits_.empty()) credits_[i].hello();
-        if (!up || m.current_count < 1)
+        if (m.current_count >= 1 && o_.clock == Clock::kLockstep) matched_once[i] = true;
+        if (!up || (m.current_count < 1 && !matched_once[i]))
           missing.push_back(s_.formation.uav(i).id + (seen_[i] ? " (" + to_string(state_[i]) + ")"
                                                                : " (never appeared)"));
       }
