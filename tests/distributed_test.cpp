@@ -33,6 +33,8 @@ namespace {
 using wingman::testing::command_line;
 using wingman::testing::processes_with;
 using wingman::testing::read;
+using wingman::testing::scenario_text;
+using wingman::testing::write_text;
 using wingman::testing::wait_for_text;
 using wingman::testing::wait_or_kill;
 
@@ -77,30 +79,13 @@ ProcessResult run_wingman(const std::vector<std::string>& args, std::chrono::sec
 
 /// scenarios/tree15.yaml with another duration (e.g. "300 s"), written to dir.
 fs::path tree15_lasting(const fs::path& dir, const std::string& duration) {
-  std::string text = read(kSource / "scenarios/tree15.yaml");
-  const std::string from = "topology: ../topology/tree15.dot";
-  text.replace(text.find(from), from.size(), "topology: " + (kSource / "topology/tree15.dot").string());
-  text.replace(text.find("duration: 120 s"), 15, "duration: " + duration);
-  const fs::path scenario = dir / "tree15.yaml";
-  std::ofstream(scenario) << text;
-  return scenario;
+  return write_text(dir / "tree15.yaml", scenario_text(kSource, "tree15", {{"duration: 120 s", "duration: " + duration}}));
 }
 
-/// scenarios/paper.yaml with its topology path made absolute and each `edits` (text, with)
-/// applied once, written to dir/name.
+/// scenarios/paper.yaml with each of `edits` (text, with) applied once, written to dir/name.
 fs::path edited_paper(const fs::path& dir, const std::string& name,
                       const std::vector<std::pair<std::string, std::string>>& edits) {
-  std::string text = read(kSource / "scenarios/paper.yaml");
-  const std::string from = "topology: ../topology/";
-  text.replace(text.find(from), from.size(), "topology: " + (kSource / "topology").string() + "/");
-  for (const auto& [what, with] : edits) {
-    const auto at = text.find(what);
-    EXPECT_NE(at, std::string::npos) << "scenarios/paper.yaml has no '" << what << "'";
-    if (at != std::string::npos) text.replace(at, what.size(), with);
-  }
-  const fs::path scenario = dir / name;
-  std::ofstream(scenario) << text;
-  return scenario;
+  return write_text(dir / name, scenario_text(kSource, "paper", edits));
 }
 
 /// scenarios/paper.yaml lasting `duration` (e.g. "10 s") with every step recorded (1 ms), in dir:
@@ -539,21 +524,11 @@ TEST(Faults, ShippedFaultScenariosAreByteIdenticalToSim) {
 }
 
 namespace {
-/// scenarios/NAME.yaml with its topology path made absolute and each of `edits` (text, with)
-/// applied once, written to dir/NAME_edited.yaml.
+/// scenarios/NAME.yaml with each of `edits` (text, with) applied once, written to
+/// dir/NAME_edited.yaml.
 fs::path edited_scenario(const fs::path& dir, const std::string& name,
                          const std::vector<std::pair<std::string, std::string>>& edits) {
-  std::string text = read(kSource / ("scenarios/" + name + ".yaml"));
-  const std::string from = "topology: ../topology/";
-  text.replace(text.find(from), from.size(), "topology: " + (kSource / "topology").string() + "/");
-  for (const auto& [what, with] : edits) {
-    const auto at = text.find(what);
-    EXPECT_NE(at, std::string::npos) << "scenarios/" << name << ".yaml has no '" << what << "'";
-    if (at != std::string::npos) text.replace(at, what.size(), with);
-  }
-  const fs::path scenario = dir / (name + "_edited.yaml");
-  std::ofstream(scenario) << text;
-  return scenario;
+  return write_text(dir / (name + "_edited.yaml"), scenario_text(kSource, name, edits));
 }
 
 /// Runs `scenario` in lockstep (domain 86) and in process; expects both to end with
@@ -643,6 +618,42 @@ TEST(Faults, AGapInTheTransientIsReSynchronisedAlikeInEveryAgent) {
             comparable_summary(read(dir / "sim/summary.json")));
   EXPECT_NE(read(dir / "run/summary.json").find("\"kind\": \"restored\""), std::string::npos);
   EXPECT_TRUE(processes_with({"--run", run_id("resync")}).empty());
+  remove_if_passed(dir);
+}
+
+// The case that once blew up a cascade (docs/scenarios.md#re-synchronisation-after-a-gap): on
+// the bench's generated 100-UAV tree (bench/tree_scenario.sh, so that test and bench fly the
+// same formation) the link uav11 -> uav23 is cut 0.2 s into the transient and restored at 6 s,
+// uav23 holding on its last sample meanwhile. With the default re-synchronisation the run stays
+// finite, every follower converges (exit 0) and lockstep is byte-identical to the simulator.
+// Domain 56.
+TEST(Faults, ALongGapInTheTransientOfA100UavTreeConvergesAlikeInSimAndLockstep) {
+  const fs::path dir = temp_dir("resync100");
+  ProcessResult g = run_wingman({"topology", "generate", "--shape", "tree", "--n", "100", "-o",
+                                 (dir / "tree100.dot").string()},
+                                std::chrono::seconds(60));
+  ASSERT_EQ(g.exit_code, 0) << g.err;
+  ProcessResult y = wingman::util::run_process(
+      {"bash", "-c", "source \"$0\" && tree_scenario tree100_gap tree100.dot '1 ms' '60 s' '10 ms'",
+       (kSource / "bench/tree_scenario.sh").string()},
+      "", std::chrono::seconds(30));
+  ASSERT_EQ(y.exit_code, 0) << y.err;
+  const fs::path scenario = write_text(
+      dir / "tree100_gap.yaml",
+      y.out + "network: {stale_after: 10 ms, leader_timeout: 20 s}\n"
+              "events: [{at: 0.2 s, cut: uav11 -> uav23}, {at: 6 s, restore: uav11 -> uav23}]\n");
+  ProcessResult sim = run_wingman({"sim", scenario.string(), "--out", (dir / "sim").string()},
+                                  std::chrono::seconds(300));
+  EXPECT_EQ(sim.exit_code, 0) << sim.out << sim.err;  // 0: finite, every follower converged
+  ProcessResult r = run_wingman({"run", scenario.string(), "--out", (dir / "run").string(),
+                                 "--domain", "56", "--run", run_id("resync100"), "--plain"},
+                                std::chrono::seconds(600));
+  EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
+  EXPECT_TRUE(read(dir / "run/trajectory.csv") == read(dir / "sim/trajectory.csv"))
+      << "trajectories differ";
+  EXPECT_EQ(comparable_summary(read(dir / "run/summary.json")),
+            comparable_summary(read(dir / "sim/summary.json")));
+  EXPECT_TRUE(processes_with({"--run", run_id("resync100")}).empty());
   remove_if_passed(dir);
 }
 
