@@ -35,11 +35,8 @@ std::uint32_t unfragmented_payload(const std::vector<std::string>& ipv4s) {
 
 std::uint32_t datagram_size(const DdsOptions& o) {
   std::vector<std::string> ips;
-  if (o.discovery == Discovery::kStatic) {
+  if (o.discovery == Discovery::kStatic)
     for (const auto& [name, entry] : parse_hosts(o.hosts, o.resolve_timeout)) ips.push_back(entry.ip);
-  } else if (o.discovery == Discovery::kServer && !o.discovery_server.empty()) {
-    ips.push_back(parse_server_address(o.discovery_server, "--discovery-server", o.resolve_timeout).ip);
-  }
   return unfragmented_payload(ips);
 }
 

@@ -40,8 +40,10 @@ std::uint32_t unfragmented_payload(const std::vector<std::string>& ipv4s);
 /// Every participant of a run must agree (Fast DDS's receive buffer is this size too, and a
 /// larger datagram is dropped), so it depends on the run, not on the participant: static
 /// discovery, unfragmented_payload over every address of the host map (none: this host only,
-/// kMaxDatagram); a Discovery Server, over the server's address; simple discovery, whose
-/// peers are unknown beforehand, kMaxDatagram. Throws std::invalid_argument as parse_hosts.
+/// kMaxDatagram); otherwise kMaxDatagram: simple discovery's peers are unknown beforehand, and
+/// a Discovery Server, which need not be wingman's, sends 64 KB datagrams of discovery data
+/// that a participant with a smaller size would drop. Throws std::invalid_argument as
+/// parse_hosts.
 std::uint32_t datagram_size(const DdsOptions& o);
 
 }  // namespace wingman::transport
