@@ -261,9 +261,9 @@ DomainParticipantQos participant_qos(const DdsOptions& o, const std::string& nam
     // of a large formation receives a burst of discovery data at once, and what overflows the
     // buffer waits for a resend (docs/performance.md#receive-buffers).
     udp->receiveBufferSize = kReceiveBuffer;
-    // Across hosts, datagrams that fit the route's MTU: Fast DDS fragments a larger message
-    // itself, and a lost packet costs one fragment's repair, not the whole datagram's
-    // (datagram.h; docs/performance.md#real-links). On one host, 64 KB datagrams.
+    // Static discovery across hosts: datagrams that fit the route's MTU, so Fast DDS fragments
+    // a larger message itself and a lost packet costs one fragment's repair, not the whole
+    // datagram's (datagram.h; docs/performance.md#real-links). Otherwise 64 KB datagrams.
     udp->maxMessageSize = datagram_size(o);
     q.transport().user_transports.push_back(udp);
   }
