@@ -35,7 +35,7 @@ std::uint32_t unfragmented_payload(const std::vector<std::string>& ipv4s) {
 
 std::uint32_t datagram_size(const DdsOptions& o) {
   std::vector<std::string> ips;
-  if (o.discovery == Discovery::kStatic)
+  if (o.discovery == Discovery::kStatic && o.security_dir.empty())
     for (const auto& [name, entry] : parse_hosts(o.hosts, o.resolve_timeout)) ips.push_back(entry.ip);
   return unfragmented_payload(ips);
 }

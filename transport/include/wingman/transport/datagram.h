@@ -40,10 +40,11 @@ std::uint32_t unfragmented_payload(const std::vector<std::string>& ipv4s);
 /// Every participant of a run must agree (Fast DDS's receive buffer is this size too, and a
 /// larger datagram is dropped), so it depends on the run, not on the participant: static
 /// discovery, unfragmented_payload over every address of the host map (none: this host only,
-/// kMaxDatagram); otherwise kMaxDatagram: simple discovery's peers are unknown beforehand, and
-/// a Discovery Server, which need not be wingman's, sends 64 KB datagrams of discovery data
-/// that a participant with a smaller size would drop. Throws std::invalid_argument as
-/// parse_hosts.
+/// kMaxDatagram); otherwise kMaxDatagram: simple discovery's peers are unknown beforehand, a
+/// Discovery Server, which need not be wingman's, sends 64 KB datagrams of discovery data that
+/// a participant with a smaller size would drop, and with DDS-Security (security_dir) Fast DDS
+/// 2.9.1's secure endpoint discovery does not get through with datagrams of 1472 bytes (v7 across
+/// namespaces: no endpoint matched in 60 s). Throws std::invalid_argument as parse_hosts.
 std::uint32_t datagram_size(const DdsOptions& o);
 
 }  // namespace wingman::transport
