@@ -47,6 +47,18 @@ fs::path temp_dir(const std::string& name) {
   return d;
 }
 
+/// Pids of the monitors of run RUN (its wingman-monitor processes, attached ones included).
+std::vector<int> monitors_of(const std::string& run) {
+  std::vector<int> pids = processes_with({"--run", run});
+  pids.erase(std::remove_if(pids.begin(), pids.end(),
+                            [](int pid) {
+                              return read("/proc/" + std::to_string(pid) + "/cmdline").find("wingman-monitor") ==
+                                     std::string::npos;
+                            }),
+             pids.end());
+  return pids;
+}
+
 /// scenarios/tree15.yaml lasting `duration`, recording every `record`, written to dir.
 fs::path tree15(const fs::path& dir, const std::string& duration, const std::string& record) {
   return write_text(dir / "tree15.yaml",
@@ -232,10 +244,7 @@ TEST(Attach, RealtimeMonitorKilledIsReplacedAndTheGapMarked) {
       out.string());
   const bool midway = wait_for_text(out, "; started (", std::chrono::seconds(120)) &&
                       progress_after(out, 0, 10.0, std::chrono::seconds(60));
-  std::vector<int> first = processes_with({"--run", run_id("rk")});
-  first.erase(std::remove_if(first.begin(), first.end(),
-                             [](int pid) { return read("/proc/" + std::to_string(pid) + "/cmdline").find("wingman-monitor") == std::string::npos; }),
-              first.end());
+  const std::vector<int> first = monitors_of(run_id("rk"));
   if (!midway || first.size() != 1u) {
     abandon(launcher);
     FAIL() << "no progress, or not one monitor (" << first.size() << "): " << read(out);
@@ -280,10 +289,7 @@ TEST(Attach, LockstepMonitorKilledEndsTheRun) {
        run_id("ld"), "--rt-priority", "off"},
       out.string());
   const bool started = wait_for_text(out, "; started (", std::chrono::seconds(120));
-  std::vector<int> monitor = processes_with({"--run", run_id("ld")});
-  monitor.erase(std::remove_if(monitor.begin(), monitor.end(),
-                               [](int pid) { return read("/proc/" + std::to_string(pid) + "/cmdline").find("wingman-monitor") == std::string::npos; }),
-                monitor.end());
+  const std::vector<int> monitor = monitors_of(run_id("ld"));
   if (!started || monitor.size() != 1u) {
     abandon(launcher);
     FAIL() << "not started, or not one monitor (" << monitor.size() << "): " << read(out);
@@ -314,10 +320,7 @@ TEST(Attach, ReplacementMonitorsStopIsObeyed) {
       out.string());
   const bool midway = wait_for_text(out, "; started (", std::chrono::seconds(120)) &&
                       progress_after(out, 0, 4.0, std::chrono::seconds(60));
-  std::vector<int> first = processes_with({"--run", run_id("st")});
-  first.erase(std::remove_if(first.begin(), first.end(),
-                             [](int pid) { return read("/proc/" + std::to_string(pid) + "/cmdline").find("wingman-monitor") == std::string::npos; }),
-              first.end());
+  const std::vector<int> first = monitors_of(run_id("st"));
   if (!midway || first.size() != 1u) {
     abandon(launcher);
     FAIL() << "no progress, or not one monitor (" << first.size() << "): " << read(out);
