@@ -26,10 +26,10 @@ domain=${DOMAIN:-65}
 for b in wingman wingman-agent wingman-monitor wingman_linkem; do
   [ -x "$bin/$b" ] || { echo "bench/links.sh: $bin/$b missing (./build.sh build)" >&2; exit 2; }
 done
+# shellcheck source=three_hosts.sh
+source "$root/bench/three_hosts.sh"
 tmp=$(mktemp -d)
-ns=(wmlk$$a wmlk$$b wmlk$$c)
-ips=(10.165.0.1 10.165.0.2 10.165.0.3)
-uavs=(lead left1 left2 left3 right1 right2 right3)
+three_hosts lk 10.165.0
 pids=()
 cleanup() {
   for p in "${pids[@]}"; do kill -9 "$p" 2>/dev/null || true; done
@@ -38,38 +38,18 @@ cleanup() {
   rm -rf "$tmp"
 }
 trap cleanup EXIT
-for n in "${ns[@]}"; do ip netns add "$n"; ip -n "$n" link set lo up; done
-hosts="monitor=${ips[0]}:1"
-next=(2 2 2)
-for k in "${!uavs[@]}"; do
-  h=$((k % 3)); hosts+=",${uavs[$k]}=${ips[$h]}:${next[$h]}"; next[$h]=$((next[$h] + 1))
-done
+three_hosts_up
 now() { date +%s.%N; }
 
 # run LABEL DELAY LOSS CLOCK SCENARIO EXTRA... : one formation through a fresh relay
 run() {
   local label=$1 d=$2 l=$3 clock=$4 scenario=$5; shift 5
-  "$bin/wingman_linkem" --ns "${ns[0]}=${ips[0]}" --ns "${ns[1]}=${ips[1]}" --ns "${ns[2]}=${ips[2]}" \
-    --delay-ms "$d" --loss "$l" --seed 7 > "$tmp/$label-linkem.txt" 2>&1 &
-  local relay=$!
-  pids+=("$relay")
-  for _ in $(seq 100); do grep -q 'linkem: ready' "$tmp/$label-linkem.txt" && break; sleep 0.05; done
-  grep -q 'linkem: ready' "$tmp/$label-linkem.txt" || { cat "$tmp/$label-linkem.txt"; exit 1; }
+  start_relay "$tmp/$label-linkem.txt" "$d" "$l" 7
   local common=(--scenario "$scenario" --domain "$domain" --run "links-$label-$$" --clock "$clock"
                 --transport udp --discovery static --hosts "$hosts" --start-timeout 60 --stall-timeout 60 "$@")
-  local t0 agents=()
+  local t0
   t0=$(now)
-  ip netns exec "${ns[0]}" "$bin/wingman-monitor" "${common[@]}" --out "$tmp/$label" --plain \
-    > "$tmp/$label-monitor.txt" 2>&1 &
-  local mon=$!
-  for k in "${!uavs[@]}"; do
-    ip netns exec "${ns[$((k % 3))]}" "$bin/wingman-agent" "${common[@]}" --uav "${uavs[$k]}" \
-      > "$tmp/$label-${uavs[$k]}.log" 2>&1 &
-    agents+=($!)
-  done
-  local rc=0
-  wait "$mon" || rc=$?
-  for a in "${agents[@]}"; do wait "$a" || true; done
+  fly_formation "$tmp/$label" "${common[@]}"
   elapsed=$(echo "$(now) - $t0" | bc)
   kill -TERM "$relay"; wait "$relay" || true
   relay_line=$(grep 'linkem: forwarded' "$tmp/$label-linkem.txt" || echo '?')

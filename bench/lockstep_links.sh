@@ -36,10 +36,10 @@ read -r -a run_args <<< "${RUN_ARGS:-}"
 for b in wingman wingman-agent wingman-monitor wingman_linkem; do
   [ -x "$bin/$b" ] || { echo "bench/lockstep_links.sh: $bin/$b missing (./build.sh build)" >&2; exit 2; }
 done
+# shellcheck source=three_hosts.sh
+source "$root/bench/three_hosts.sh"
 tmp=$(mktemp -d)
-ns=(wmls$$a wmls$$b wmls$$c)
-ips=(10.166.0.1 10.166.0.2 10.166.0.3)
-uavs=(lead left1 left2 left3 right1 right2 right3)
+three_hosts ls 10.166.0
 pids=()
 cleanup() {
   for p in "${pids[@]}"; do kill -9 "$p" 2>/dev/null || true; done
@@ -49,12 +49,7 @@ cleanup() {
   rm -rf "$tmp"
 }
 trap cleanup EXIT
-for n in "${ns[@]}"; do ip netns add "$n"; ip -n "$n" link set lo up; done
-hosts="monitor=${ips[0]}:1"
-next=(2 2 2)
-for k in "${!uavs[@]}"; do
-  h=$((k % 3)); hosts+=",${uavs[$k]}=${ips[$h]}:${next[$h]}"; next[$h]=$((next[$h] + 1))
-done
+three_hosts_up
 now() { date +%s.%N; }
 # counters: UDP receive-buffer drops and failed IP reassemblies, summed over the namespaces
 counters() {
@@ -79,28 +74,14 @@ scenario() {
 # run DELAY LOSS FLIGHT R: one lockstep formation through a fresh relay
 run() {
   local d=$1 l=$2 f=$3 r=$4 label="d$1-l$2-f$3-r$4"
-  "$bin/wingman_linkem" --ns "${ns[0]}=${ips[0]}" --ns "${ns[1]}=${ips[1]}" --ns "${ns[2]}=${ips[2]}" \
-    --delay-ms "$d" --loss "$l" --seed $((seed + r)) > "$tmp/$label-linkem.txt" 2>&1 &
-  local relay=$!
-  pids+=("$relay")
-  for _ in $(seq 100); do grep -q 'linkem: ready' "$tmp/$label-linkem.txt" && break; sleep 0.05; done
-  grep -q 'linkem: ready' "$tmp/$label-linkem.txt" || { cat "$tmp/$label-linkem.txt"; exit 1; }
+  start_relay "$tmp/$label-linkem.txt" "$d" "$l" $((seed + r))
   local common=(--scenario "$tmp/v7-$f.yaml" --domain "$domain" --run "ll-$label-$$" --clock lockstep
                 --transport udp --discovery static --hosts "$hosts" --start-timeout 60 --stall-timeout 60
                 --batch "$batch" "${run_args[@]}")
-  local t0 agents=() rc=0 c0 c1
+  local t0 c0 c1
   c0=$(counters)
   t0=$(now)
-  ip netns exec "${ns[0]}" "$bin/wingman-monitor" "${common[@]}" --out "$tmp/$label" --plain \
-    > "$tmp/$label-monitor.txt" 2>&1 &
-  local mon=$!
-  for k in "${!uavs[@]}"; do
-    ip netns exec "${ns[$((k % 3))]}" "$bin/wingman-agent" "${common[@]}" --uav "${uavs[$k]}" \
-      > "$tmp/$label-${uavs[$k]}.log" 2>&1 &
-    agents+=($!)
-  done
-  wait "$mon" || rc=$?
-  for a in "${agents[@]}"; do wait "$a" || true; done
+  fly_formation "$tmp/$label" "${common[@]}"
   local elapsed lost same
   elapsed=$(echo "$(now) - $t0" | bc)
   kill -TERM "$relay"; wait "$relay" || true
