@@ -43,7 +43,7 @@ void add_run_command(CLI::App& app, int& exit_code) {
                   "use that server (id 0); none: the same as --discovery simple");
   add_timeout_options(*run, *o,
                       "fail when not every agent is ready after this many seconds (default 120, or "
-                      "0.5 per UAV above 240 UAVs: the agents start one at a time)");
+                      "1 per UAV above 120 UAVs: the agents start one at a time)");
   run->add_option("--security", o->dds.security_dir,
                   "DDS-Security folder (wingman security init): every process authenticates with "
                   "its own identity; works with --discovery static (default) and simple, not server")

@@ -120,12 +120,13 @@ TEST(CliSuggest, AValueOutOfRangeNamesTheOptionAndTheRange) {
   }
 }
 
-TEST(StartTimeout, GrowsWithTheFormationAboveTwoHundredFortyUavs) {
+TEST(StartTimeout, GrowsWithTheFormationAboveOneHundredTwentyUavs) {
   using std::chrono::seconds;
   EXPECT_EQ(wingman::runtime::default_start_timeout(2), seconds(120));
-  EXPECT_EQ(wingman::runtime::default_start_timeout(240), seconds(120));
-  EXPECT_EQ(wingman::runtime::default_start_timeout(500), seconds(250));
-  EXPECT_EQ(wingman::runtime::default_start_timeout(1000), seconds(500));
+  EXPECT_EQ(wingman::runtime::default_start_timeout(120), seconds(120));
+  EXPECT_EQ(wingman::runtime::default_start_timeout(121), seconds(121));
+  EXPECT_EQ(wingman::runtime::default_start_timeout(500), seconds(500));
+  EXPECT_EQ(wingman::runtime::default_start_timeout(1000), seconds(1000));
 }
 
 TEST(StartTimeout, AGivenOneIsMarkedSoTheLauncherKeepsIt) {

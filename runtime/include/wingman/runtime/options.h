@@ -68,11 +68,13 @@ struct MonitorOptions : RunOptions {
 void finish_options(RunOptions& o);
 
 /// The start timeout `wingman run` gives a formation of `uavs` UAVs without --start-timeout:
-/// 120 s, or 0.5 s per UAV when that is longer (above 240 UAVs). The launcher starts its agents
-/// one at a time, so a large formation's start grows with N: on 2 cores, with other work on
-/// them, 500 UAVs took 89 - 174 s (docs/performance.md#500-uavs-on-one-host).
+/// 120 s, or 1 s per UAV when that is longer (above 120 UAVs). The launcher starts its agents
+/// one at a time, so a large formation's start grows with N: on 2 cores 500 UAVs took 89 - 174 s
+/// with other work on them and once 222 s to the first step on a quiet machine
+/// (docs/performance.md#500-uavs-on-one-host); a timeout only bounds how long a failed start
+/// takes to be reported, so it leaves room.
 inline std::chrono::seconds default_start_timeout(std::size_t uavs) {
-  return std::max(std::chrono::seconds(120), std::chrono::seconds(uavs / 2));
+  return std::max(std::chrono::seconds(120), std::chrono::seconds(uavs));
 }
 
 /// The command-line arguments that reproduce `o` (the same for every participant of a run), with
