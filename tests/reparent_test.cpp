@@ -38,6 +38,7 @@ using wingman::testing::read;
 using wingman::testing::wait_or_kill;
 using wingman::testing::scenario_text;
 using wingman::testing::write_text;
+using wingman::testing::web::Child;
 using wingman::testing::web::kBin;
 using wingman::testing::web::kSource;
 using wingman::testing::web::out_dir;
@@ -176,63 +177,6 @@ TEST(ControlPort, IsReadOnlyWithoutATokenAndNeedsTheTokenWithOne) {
 
 // ---------------------------------------------------------------------------------------------
 // A real run.
-
-/// A child process whose output goes to a log file; killed and reaped if still running.
-class Child {
- public:
-  Child(const std::vector<std::string>& argv, fs::path log) : log_(std::move(log)) {
-    fs::remove(log_);
-    pid_ = wingman::util::spawn(argv, log_.string());
-  }
-  ~Child() {
-    if (pid_ > 0) wait_or_kill(pid_, 1ms);
-  }
-  Child(const Child&) = delete;
-  Child& operator=(const Child&) = delete;
-  /// The first complete log line containing `needle`, waiting at most `timeout` (empty: none).
-  std::string wait_line(const std::string& needle, std::chrono::milliseconds timeout) {
-    const auto end = std::chrono::steady_clock::now() + timeout;
-    for (;;) {
-      std::istringstream in(read(log_));
-      for (std::string l; std::getline(in, l);)
-        if (l.find(needle) != std::string::npos && !in.eof()) return l;
-      if (!running() || std::chrono::steady_clock::now() > end) return "";
-      std::this_thread::sleep_for(20ms);
-    }
-  }
-  bool running() {
-    if (pid_ <= 0) return false;
-    int st = 0;
-    const int r = ::waitpid(pid_, &st, WNOHANG);
-    if (r == 0) return true;
-    if (r == pid_) {
-      status_ = st;
-      exited_ = true;
-    }
-    pid_ = -1;
-    return false;
-  }
-  int wait(std::chrono::milliseconds timeout) {
-    if (pid_ > 0) {
-      const auto st = wait_or_kill(pid_, timeout);
-      pid_ = -1;
-      status_ = st ? *st : -1;
-      exited_ = st.has_value();
-    }
-    return exited_ && WIFEXITED(status_) ? WEXITSTATUS(status_) : -1;
-  }
-  int interrupt(std::chrono::milliseconds timeout) {
-    if (pid_ > 0 && running()) ::kill(pid_, SIGINT);
-    return wait(timeout);
-  }
-  std::string log() const { return read(log_); }
-
- private:
-  fs::path log_;
-  int pid_ = -1;
-  int status_ = 0;
-  bool exited_ = false;
-};
 
 /// The switch events of a summary.json, as comparable text ("step uav from->to cause").
 std::vector<std::string> switches(const json& summary) {

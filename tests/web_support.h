@@ -1,10 +1,13 @@
 // tests/web_support.h: what the tests of the web pages share (web_test, editor_web_test,
 // reparent_test): the paths their CMake targets define (wingman_web_test in tests/CMakeLists.txt),
-// a fresh output folder, one HTTP request on a fresh loopback connection, and the check that
-// Node, its packages and chromium are there (the browser tests fail without them, never skip).
+// a fresh output folder, one HTTP request on a fresh loopback connection, the check that Node,
+// its packages and chromium are there (the browser tests fail without them, never skip), and a
+// child process with its log (a run, a Node client, a browser check).
 #pragma once
 
 #include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
 
 #include <boost/asio.hpp>
 #include <boost/beast/core.hpp>
@@ -13,8 +16,14 @@
 #include <cstdint>
 #include <cstdlib>
 #include <filesystem>
+#include <sstream>
 #include <string>
+#include <thread>
+#include <utility>
 #include <vector>
+
+#include "test_support.h"
+#include "wingman/util/process.h"
 
 namespace wingman::testing::web {
 
@@ -79,5 +88,65 @@ inline void require_tools(const std::vector<std::string>& packages = {"puppeteer
         << WINGMAN_CHROMIUM << " missing (scripts/install-deps.sh installs chromium)";
   }
 }
+
+/// A child process whose stdout and stderr go to a log file; killed and reaped if still running.
+class Child {
+ public:
+  Child(const std::vector<std::string>& argv, std::filesystem::path log) : log_(std::move(log)) {
+    std::filesystem::remove(log_);
+    pid_ = wingman::util::spawn(argv, log_.string());
+  }
+  ~Child() {
+    if (pid_ > 0) wingman::testing::wait_or_kill(pid_, std::chrono::milliseconds(1));
+  }
+  Child(const Child&) = delete;
+  Child& operator=(const Child&) = delete;
+  /// The first complete log line containing `needle`, waiting at most `timeout` (empty: none).
+  std::string wait_line(const std::string& needle, std::chrono::milliseconds timeout) {
+    const auto end = std::chrono::steady_clock::now() + timeout;
+    for (;;) {
+      std::istringstream in(wingman::testing::read(log_));
+      for (std::string l; std::getline(in, l);)
+        if (l.find(needle) != std::string::npos && !in.eof()) return l;
+      if (!running() || std::chrono::steady_clock::now() > end) return "";
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+  }
+  /// Whether it still runs (reaps it when it has ended).
+  bool running() {
+    if (pid_ <= 0) return false;
+    int st = 0;
+    const int r = ::waitpid(pid_, &st, WNOHANG);
+    if (r == 0) return true;
+    if (r == pid_) {
+      status_ = st;
+      exited_ = true;
+    }
+    pid_ = -1;
+    return false;
+  }
+  /// Waits at most `timeout` (then kills); returns the exit code (-1: killed or signalled).
+  int wait(std::chrono::milliseconds timeout) {
+    if (pid_ > 0) {
+      const auto st = wingman::testing::wait_or_kill(pid_, timeout);
+      pid_ = -1;
+      status_ = st ? *st : -1;
+      exited_ = st.has_value();
+    }
+    return exited_ && WIFEXITED(status_) ? WEXITSTATUS(status_) : -1;
+  }
+  /// Sends SIGINT and waits as wait() does.
+  int interrupt(std::chrono::milliseconds timeout) {
+    if (pid_ > 0 && running()) ::kill(pid_, SIGINT);
+    return wait(timeout);
+  }
+  std::string log() const { return wingman::testing::read(log_); }
+
+ private:
+  std::filesystem::path log_;
+  int pid_ = -1;
+  int status_ = 0;
+  bool exited_ = false;
+};
 
 }  // namespace wingman::testing::web

@@ -47,6 +47,7 @@ using namespace std::chrono_literals;
 using wingman::testing::read;
 using wingman::testing::wait_or_kill;
 
+using wingman::testing::web::Child;
 using wingman::testing::web::Chromium;
 using wingman::testing::web::kBin;
 using wingman::testing::web::kNodeModules;
@@ -391,70 +392,6 @@ TEST(WebCli, BadHttpOptionsAreRefusedBeforeAnythingStartsAndComposePublishesTheP
 
 // ---------------------------------------------------------------------------------------------
 // Real runs.
-
-/// A child process whose stdout and stderr go to a log file; killed and reaped if still running.
-class Child {
- public:
-  Child(const std::vector<std::string>& argv, fs::path log) : log_(std::move(log)) {
-    fs::remove(log_);
-    pid_ = wingman::util::spawn(argv, log_.string());
-  }
-  ~Child() {
-    if (pid_ > 0) wait_or_kill(pid_, 1ms);
-  }
-  Child(const Child&) = delete;
-  Child& operator=(const Child&) = delete;
-
-  /// The first log line containing `needle`, waiting at most `timeout` (empty: not seen).
-  std::string wait_line(const std::string& needle, std::chrono::milliseconds timeout) {
-    std::string line;
-    eventually(
-        [&] {
-          std::istringstream in(read(log_));
-          for (std::string l; std::getline(in, l);)
-            if (l.find(needle) != std::string::npos && !in.eof()) {
-              line = l;
-              return true;
-            }
-          return !running();
-        },
-        timeout);
-    return line;
-  }
-  bool running() {
-    if (pid_ <= 0) return false;
-    int st = 0;
-    const int r = ::waitpid(pid_, &st, WNOHANG);
-    if (r == 0) return true;
-    if (r == pid_) {
-      status_ = st;
-      exited_ = true;
-    }
-    pid_ = -1;
-    return false;
-  }
-  /// Sends SIGINT and waits; returns the exit code (-1: killed or signalled).
-  int interrupt(std::chrono::milliseconds timeout) {
-    if (pid_ > 0 && running()) ::kill(pid_, SIGINT);
-    return wait(timeout);
-  }
-  int wait(std::chrono::milliseconds timeout) {
-    if (pid_ > 0) {
-      const auto st = wait_or_kill(pid_, timeout);
-      pid_ = -1;
-      status_ = st ? *st : -1;
-      exited_ = st.has_value();
-    }
-    return exited_ && WIFEXITED(status_) ? WEXITSTATUS(status_) : -1;
-  }
-  std::string log() const { return read(log_); }
-
- private:
-  fs::path log_;
-  int pid_ = -1;
-  int status_ = 0;
-  bool exited_ = false;
-};
 
 /// "http://127.0.0.1:PORT/" from the monitor's "dashboard: URL ..." line.
 std::string url_in(const std::string& line) {
