@@ -14,6 +14,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -184,6 +185,29 @@ TEST(Attach, LockstepAttachedMonitorNeitherChangesNorHoldsTheRun) {
   remove_if_passed(dir);
 }
 
+/// `wingman run SCENARIO` in realtime (rate 2, 200 Hz publishing; domain 83) as run RUN, its
+/// records in dir/run and its output in OUT; the launcher's pid.
+int start_realtime(const fs::path& dir, const fs::path& scenario, const std::string& run, const fs::path& out) {
+  return wingman::util::spawn({kWingman, "run", scenario.string(), "--out", (dir / "run").string(), "--domain", "83",
+                               "--run", run, "--clock", "realtime", "--rate", "2", "--publish-rate", "200"},
+                              out.string());
+}
+
+/// Kills (-9) the one monitor of run RUN once the launcher's output OUT says the run started and,
+/// for t_min > 0, has reached sim time t_min. When that does not happen the launcher is abandoned
+/// and the answer says why (the caller fails the test with it); empty when the monitor was killed.
+std::optional<std::string> kill_the_monitor(int launcher, const fs::path& out, const std::string& run, double t_min) {
+  const bool there = wait_for_text(out, "; started (", std::chrono::seconds(120)) &&
+                     (t_min <= 0 || progress_after(out, 0, t_min, std::chrono::seconds(60)));
+  const std::vector<int> monitors = monitors_of(run);
+  if (!there || monitors.size() != 1u) {
+    abandon(launcher);
+    return "not started or no progress, or not one monitor (" + std::to_string(monitors.size()) + "): " + read(out);
+  }
+  ::kill(monitors[0], SIGKILL);
+  return std::nullopt;
+}
+
 // Realtime: an attached monitor shows the running formation from the step it joins and leaves
 // on Ctrl-C (exit 0, "detached ..."), its records marked as starting where it joined; the run
 // completes as if it had never come (no gap, its own monitor's records complete).
@@ -191,10 +215,7 @@ TEST(Attach, RealtimeAttachedMonitorShowsTheRunAndDetaches) {
   const fs::path dir = temp_dir("realtime");
   const fs::path scenario = tree15(dir, "40 s", "10 ms");
   const fs::path out = dir / "launcher.out", watched = dir / "attached.out";
-  const int launcher = wingman::util::spawn(
-      {kWingman, "run", scenario.string(), "--out", (dir / "run").string(), "--domain", "83", "--run",
-       run_id("rt"), "--clock", "realtime", "--rate", "2", "--publish-rate", "200"},
-      out.string());
+  const int launcher = start_realtime(dir, scenario, run_id("rt"), out);
   if (!wait_for_text(out, "; started (", std::chrono::seconds(120)) || !fs::exists(dir / "run/attach.sh")) {
     abandon(launcher);
     FAIL() << "the run did not start: " << read(out);
@@ -238,18 +259,8 @@ TEST(Attach, RealtimeMonitorKilledIsReplacedAndTheGapMarked) {
   const fs::path dir = temp_dir("replace");
   const fs::path scenario = tree15(dir, "40 s", "10 ms");
   const fs::path out = dir / "launcher.out";
-  const int launcher = wingman::util::spawn(
-      {kWingman, "run", scenario.string(), "--out", (dir / "run").string(), "--domain", "83", "--run",
-       run_id("rk"), "--clock", "realtime", "--rate", "2", "--publish-rate", "200"},
-      out.string());
-  const bool midway = wait_for_text(out, "; started (", std::chrono::seconds(120)) &&
-                      progress_after(out, 0, 10.0, std::chrono::seconds(60));
-  const std::vector<int> first = monitors_of(run_id("rk"));
-  if (!midway || first.size() != 1u) {
-    abandon(launcher);
-    FAIL() << "no progress, or not one monitor (" << first.size() << "): " << read(out);
-  }
-  ::kill(first[0], SIGKILL);
+  const int launcher = start_realtime(dir, scenario, run_id("rk"), out);
+  if (const auto why = kill_the_monitor(launcher, out, run_id("rk"), 10.0)) FAIL() << *why;
   const auto done = wait_or_kill(launcher, std::chrono::seconds(180));
   const std::string text = read(out);
   ASSERT_TRUE(done && WIFEXITED(*done)) << text;
@@ -288,13 +299,7 @@ TEST(Attach, LockstepMonitorKilledEndsTheRun) {
       {kWingman, "run", scenario.string(), "--out", (dir / "run").string(), "--domain", "84", "--run",
        run_id("ld"), "--rt-priority", "off"},
       out.string());
-  const bool started = wait_for_text(out, "; started (", std::chrono::seconds(120));
-  const std::vector<int> monitor = monitors_of(run_id("ld"));
-  if (!started || monitor.size() != 1u) {
-    abandon(launcher);
-    FAIL() << "not started, or not one monitor (" << monitor.size() << "): " << read(out);
-  }
-  ::kill(monitor[0], SIGKILL);
+  if (const auto why = kill_the_monitor(launcher, out, run_id("ld"), 0)) FAIL() << *why;
   const auto done = wait_or_kill(launcher, std::chrono::seconds(120));
   const std::string text = read(out);
   ASSERT_TRUE(done && WIFEXITED(*done)) << text;
@@ -314,18 +319,8 @@ TEST(Attach, ReplacementMonitorsStopIsObeyed) {
   const fs::path dir = temp_dir("stop");
   const fs::path scenario = tree15(dir, "120 s", "10 ms");
   const fs::path out = dir / "launcher.out";
-  const int launcher = wingman::util::spawn(
-      {kWingman, "run", scenario.string(), "--out", (dir / "run").string(), "--domain", "83", "--run",
-       run_id("st"), "--clock", "realtime", "--rate", "2", "--publish-rate", "200"},
-      out.string());
-  const bool midway = wait_for_text(out, "; started (", std::chrono::seconds(120)) &&
-                      progress_after(out, 0, 4.0, std::chrono::seconds(60));
-  const std::vector<int> first = monitors_of(run_id("st"));
-  if (!midway || first.size() != 1u) {
-    abandon(launcher);
-    FAIL() << "no progress, or not one monitor (" << first.size() << "): " << read(out);
-  }
-  ::kill(first[0], SIGKILL);
+  const int launcher = start_realtime(dir, scenario, run_id("st"), out);
+  if (const auto why = kill_the_monitor(launcher, out, run_id("st"), 4.0)) FAIL() << *why;
   const bool took_over = wait_for_text(out, "taking over the records after step", std::chrono::seconds(60));
   const std::vector<int> second = processes_with({"--attach", run_id("st"), "--take-over"});
   if (!took_over || second.size() != 1u) {
