@@ -46,26 +46,27 @@ target_compile_definitions(sim_test PRIVATE WINGMAN_SOURCE_DIR="${PROJECT_SOURCE
 wingman_warnings(sim_test)
 gtest_discover_tests(sim_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 
+# A test of real runs (wingman, its agents and monitor as processes): the paths it is given, the
+# executables it runs built first, warnings; its tests one at a time (each run takes the machine).
+function(wingman_run_test target timeout)
+  target_compile_definitions(${target} PRIVATE
+    WINGMAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    WINGMAN_BIN="$<TARGET_FILE:wingman>")
+  add_dependencies(${target} wingman wingman-agent wingman-monitor)
+  wingman_warnings(${target})
+  gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${timeout} RUN_SERIAL TRUE)
+endfunction()
+
 # Distributed runs: real agent and monitor processes over real DDS, each test on its own domain.
 add_executable(distributed_test distributed_test.cpp)
 target_link_libraries(distributed_test PRIVATE wingman::util GTest::gtest_main)
-target_compile_definitions(distributed_test PRIVATE
-  WINGMAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  WINGMAN_BIN="$<TARGET_FILE:wingman>")
-add_dependencies(distributed_test wingman wingman-agent wingman-monitor)
-wingman_warnings(distributed_test)
-gtest_discover_tests(distributed_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+wingman_run_test(distributed_test 300)
 
 # A monitor that can come and go: --attach, the launcher replacing a realtime monitor that dies
 # (domains 83 and 84).
 add_executable(attach_test attach_test.cpp)
 target_link_libraries(attach_test PRIVATE wingman::sim wingman::util GTest::gtest_main)
-target_compile_definitions(attach_test PRIVATE
-  WINGMAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  WINGMAN_BIN="$<TARGET_FILE:wingman>")
-add_dependencies(attach_test wingman wingman-agent wingman-monitor)
-wingman_warnings(attach_test)
-gtest_discover_tests(attach_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+wingman_run_test(attach_test 300)
 
 # Containers: builds the image with podman (docker/Dockerfile) and runs the paper pair and the
 # 7-UAV V one container per UAV; trajectories byte-identical to `wingman sim`. Needs root, podman,
@@ -97,13 +98,9 @@ target_link_libraries(wingman_linkem PRIVATE CLI11::CLI11)
 wingman_warnings(wingman_linkem)
 add_executable(hosts_test hosts_test.cpp)
 target_link_libraries(hosts_test PRIVATE wingman::util GTest::gtest_main)
-target_compile_definitions(hosts_test PRIVATE
-  WINGMAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  WINGMAN_BIN="$<TARGET_FILE:wingman>"
-  WINGMAN_LINKEM="$<TARGET_FILE:wingman_linkem>")
-add_dependencies(hosts_test wingman wingman-agent wingman-monitor wingman_linkem)
-wingman_warnings(hosts_test)
-gtest_discover_tests(hosts_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 180 RUN_SERIAL TRUE)
+target_compile_definitions(hosts_test PRIVATE WINGMAN_LINKEM="$<TARGET_FILE:wingman_linkem>")
+add_dependencies(hosts_test wingman_linkem)
+wingman_run_test(hosts_test 180)
 
 # Security and the boundary: `wingman security init`, secure runs, and wingman_rogue, a hostile
 # participant (tests/rogue.cpp) that forges, garbles and impersonates. Own domains 70-74; needs
@@ -113,13 +110,9 @@ target_link_libraries(wingman_rogue PRIVATE wingman::transport wingman::security
 wingman_warnings(wingman_rogue)
 add_executable(security_test security_test.cpp)
 target_link_libraries(security_test PRIVATE wingman::util GTest::gtest_main)
-target_compile_definitions(security_test PRIVATE
-  WINGMAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  WINGMAN_BIN="$<TARGET_FILE:wingman>"
-  WINGMAN_ROGUE="$<TARGET_FILE:wingman_rogue>")
-add_dependencies(security_test wingman wingman-agent wingman-monitor wingman_rogue)
-wingman_warnings(security_test)
-gtest_discover_tests(security_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+target_compile_definitions(security_test PRIVATE WINGMAN_ROGUE="$<TARGET_FILE:wingman_rogue>")
+add_dependencies(security_test wingman_rogue)
+wingman_run_test(security_test 300)
 
 # The fuzz targets (tests/fuzz/) without libFuzzer: each replays its seeds and every input a
 # fuzzer once failed on (tests/fuzz/regressions/<target>/), so a crash found stays a test.
