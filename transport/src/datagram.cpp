@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <set>
 
 namespace wingman::transport {
 
@@ -34,10 +35,11 @@ std::uint32_t unfragmented_payload(const std::vector<std::string>& ipv4s) {
 }
 
 std::uint32_t datagram_size(const DdsOptions& o) {
-  std::vector<std::string> ips;
+  // Each address once: a host map names every UAV, and many share a host (one socket each).
+  std::set<std::string> ips;
   if (o.discovery == Discovery::kStatic && o.security_dir.empty())
-    for (const auto& [name, entry] : parse_hosts(o.hosts, o.resolve_timeout)) ips.push_back(entry.ip);
-  return unfragmented_payload(ips);
+    for (const auto& [name, entry] : parse_hosts(o.hosts, o.resolve_timeout)) ips.insert(entry.ip);
+  return unfragmented_payload({ips.begin(), ips.end()});
 }
 
 }  // namespace wingman::transport
