@@ -187,12 +187,15 @@ class Launch {
       // already say who may write control (and the prefix derives from the certificate).
       if (o_.dds.security_dir.empty()) {
         const std::string own = dds_->guid_prefix();
-        monitor_prefix_ = transport::format_guid_prefix(transport::launch_guid_prefix(
-            transport::parse_guid_prefix(own, "the launcher's GUID prefix"), o_.dds.id_base + 1));
+        const transport::GuidPrefix own_prefix = transport::parse_guid_prefix(own, "the launcher's GUID prefix");
+        // A monitor's prefix: random where Fast DDS puts the process, so each one differs.
+        const auto monitor_prefix = [&] {
+          return transport::format_guid_prefix(transport::launch_guid_prefix(own_prefix, o_.dds.id_base + 1));
+        };
+        monitor_prefix_ = monitor_prefix();
         o_.dds.control_from = {own, monitor_prefix_};
         for (std::size_t r = 0; r < kMonitorReplacements; ++r) {
-          successors_.push_back(transport::format_guid_prefix(transport::launch_guid_prefix(
-              transport::parse_guid_prefix(own, "the launcher's GUID prefix"), o_.dds.id_base + 1)));
+          successors_.push_back(monitor_prefix());
           o_.dds.control_from.push_back(successors_.back());
         }
       }
