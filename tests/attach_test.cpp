@@ -26,6 +26,7 @@
 
 namespace fs = std::filesystem;
 using wingman::testing::processes_with;
+using wingman::testing::first_difference;
 using wingman::testing::read;
 using wingman::testing::remove_if_passed;
 using wingman::testing::scenario_text;
@@ -179,7 +180,7 @@ TEST(Attach, LockstepAttachedMonitorNeitherChangesNorHoldsTheRun) {
   const auto sim = wingman::util::run_process({kWingman, "sim", scenario.string(), "--out", (dir / "sim").string()},
                                               "", std::chrono::seconds(240));
   ASSERT_EQ(sim.exit_code, 0) << sim.err;
-  EXPECT_TRUE(read(dir / "run/trajectory.csv") == read(dir / "sim/trajectory.csv")) << "trajectories differ";
+  EXPECT_EQ(first_difference(read(dir / "run/trajectory.csv"), read(dir / "sim/trajectory.csv")), "") << "trajectories differ";
   EXPECT_TRUE(processes_with({"--run", run_id("ls")}).empty());
   EXPECT_TRUE(processes_with({"--attach", run_id("ls")}).empty());
   remove_if_passed(dir);

@@ -52,6 +52,7 @@ const std::string kWingman = WINGMAN_BIN;
 const std::string kBase = "localhost/bookworm-base";
 const std::string kImage = "localhost/wingman:ctest";
 
+using wingman::testing::first_difference;
 using wingman::testing::read;
 
 std::string tail(const std::string& s, std::size_t n = 3000) {
@@ -342,7 +343,7 @@ TEST(Container, PaperPairWithPodmanRunOnHostNetworkIsByteIdenticalToSim) {
   EXPECT_NE(mlog.out.find("converged: 1 of 1 followers"), std::string::npos) << mlog.out;
   const std::string trajectory = read(dir / "records/trajectory.csv");
   EXPECT_GT(trajectory.size(), 1000000u);
-  EXPECT_TRUE(trajectory == sim_trajectory("scenarios/paper.yaml", dir)) << "trajectories differ";
+  EXPECT_EQ(first_difference(trajectory, sim_trajectory("scenarios/paper.yaml", dir)), "") << "trajectories differ";
   EXPECT_NE(read(dir / "records/summary.json").find("\"status\": \"completed\""), std::string::npos);
   remove_if_passed(dir);
 }
@@ -378,7 +379,7 @@ TEST(Container, V7FormationWithPodmanComposeOnBridgeNetworkIsByteIdenticalToSim)
   const ProcessResult down =
       run({"podman-compose", "-p", project, "-f", file, "down"}, seconds(120));
   EXPECT_EQ(down.exit_code, 0) << describe(down);
-  EXPECT_TRUE(read(dir / "records/trajectory.csv") == sim_trajectory("scenarios/v7.yaml", dir))
+  EXPECT_EQ(first_difference(read(dir / "records/trajectory.csv"), sim_trajectory("scenarios/v7.yaml", dir)), "")
       << "trajectories differ";
   EXPECT_NE(read(dir / "records/summary.json").find("\"status\": \"completed\""), std::string::npos);
   remove_if_passed(dir);
@@ -536,7 +537,7 @@ TEST(Container, V7KubePlayFindsTheDiscoveryServerByNameAndIsByteIdenticalToSim) 
   const fs::path dir = temp_dir("kube");
   play_v7(run_id("kube"), 92, {}, dir);
   if (::testing::Test::HasFatalFailure()) return;
-  EXPECT_TRUE(read(dir / "records/trajectory.csv") == sim_trajectory("scenarios/v7.yaml", dir))
+  EXPECT_EQ(first_difference(read(dir / "records/trajectory.csv"), sim_trajectory("scenarios/v7.yaml", dir)), "")
       << "trajectories differ";
   EXPECT_NE(read(dir / "records/summary.json").find("\"status\": \"completed\""), std::string::npos);
   remove_if_passed(dir);
@@ -554,7 +555,7 @@ TEST(Container, V7KubePlaySecureWithStaticDiscoveryIsByteIdenticalToSim) {
   ASSERT_EQ(own.exit_code, 0) << describe(own);
   play_v7(run_id("kube-secure"), 93, {"--security", (dir / "sec").string(), "--secrets-as", "hostpath"}, dir);
   if (::testing::Test::HasFatalFailure()) return;
-  EXPECT_TRUE(read(dir / "records/trajectory.csv") == sim_trajectory("scenarios/v7.yaml", dir))
+  EXPECT_EQ(first_difference(read(dir / "records/trajectory.csv"), sim_trajectory("scenarios/v7.yaml", dir)), "")
       << "trajectories differ";
   EXPECT_NE(read(dir / "records/summary.json").find("\"status\": \"completed\""), std::string::npos);
   remove_if_passed(dir);

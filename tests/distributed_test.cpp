@@ -32,6 +32,7 @@ namespace {
 
 using wingman::testing::command_line;
 using wingman::testing::processes_with;
+using wingman::testing::first_difference;
 using wingman::testing::read;
 using wingman::testing::scenario_text;
 using wingman::testing::write_text;
@@ -117,7 +118,7 @@ TEST(Distributed, PaperRunIsByteIdenticalToSim) {
   EXPECT_NE(r.out.find("\nwing      lead "), std::string::npos) << r.out;
   const std::string run = read(dir / "run/trajectory.csv");
   EXPECT_GT(run.size(), 1000000u);
-  EXPECT_TRUE(run == sim_trajectory("scenarios/paper.yaml", dir)) << "trajectories differ";
+  EXPECT_EQ(first_difference(run, sim_trajectory("scenarios/paper.yaml", dir)), "") << "trajectories differ";
   EXPECT_TRUE(read(dir / "run/gains.csv") == read(dir / "sim/gains.csv")) << "gains differ";
   const std::string summary = read(dir / "run/summary.json");
   EXPECT_NE(summary.find("\"mode\": \"lockstep\""), std::string::npos);
@@ -139,7 +140,7 @@ TEST(Distributed, ExecSpawnedAgentsFlyTheSameRun) {
                                  "--spawn", "exec"},
                                 std::chrono::seconds(120));
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
-  EXPECT_TRUE(read(dir / "run/trajectory.csv") == sim_trajectory("scenarios/paper.yaml", dir))
+  EXPECT_EQ(first_difference(read(dir / "run/trajectory.csv"), sim_trajectory("scenarios/paper.yaml", dir)), "")
       << "trajectories differ";
   const std::string procs = read(dir / "run/processes.csv");
   EXPECT_EQ(procs.find("fork-server"), std::string::npos) << procs;
@@ -207,7 +208,7 @@ TEST(Distributed, Tree15RunIsByteIdenticalToSim) {
                              (dir / "run").string(), "--domain", "42", "--run", run_id("tree15")},
                             std::chrono::seconds(300));
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
-  EXPECT_TRUE(read(dir / "run/trajectory.csv") == sim_trajectory("scenarios/tree15.yaml", dir))
+  EXPECT_EQ(first_difference(read(dir / "run/trajectory.csv"), sim_trajectory("scenarios/tree15.yaml", dir)), "")
       << "trajectories differ";
   EXPECT_TRUE(processes_with({"--run", run_id("tree15")}).empty());
   remove_if_passed(dir);
@@ -389,7 +390,7 @@ TEST(Distributed, LockstepAgentsFlyBeforeTheLastStartsAndTheRunIsUnchanged) {
   const auto at = lead.find(said);
   ASSERT_NE(at, std::string::npos) << lead;
   EXPECT_GT(std::strtoll(lead.c_str() + at + said.size(), nullptr, 10), 0) << lead;
-  EXPECT_TRUE(read(dir / "run/trajectory.csv") == sim_trajectory("scenarios/chain5.yaml", dir))
+  EXPECT_EQ(first_difference(read(dir / "run/trajectory.csv"), sim_trajectory("scenarios/chain5.yaml", dir)), "")
       << "trajectories differ";
   EXPECT_TRUE(processes_with({"--run", rid}).empty());
   remove_if_passed(dir);
@@ -514,7 +515,7 @@ TEST(Faults, ShippedFaultScenariosAreByteIdenticalToSim) {
                                    "--domain", "63", "--run", run_id(name)},
                                   std::chrono::seconds(300));
     EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
-    EXPECT_TRUE(read(dir / "run/trajectory.csv") == sim_trajectory(scenario, dir)) << "trajectories differ";
+    EXPECT_EQ(first_difference(read(dir / "run/trajectory.csv"), sim_trajectory(scenario, dir)), "") << "trajectories differ";
     const std::string js = read(dir / "run/summary.json");
     EXPECT_EQ(comparable_summary(js), comparable_summary(read(dir / "sim/summary.json")));
     EXPECT_NE(js.find("\"events\": ["), std::string::npos);
@@ -542,7 +543,7 @@ void expect_run_is_sim(const fs::path& scenario, const fs::path& dir, const std:
   ProcessResult sim = run_wingman({"sim", scenario.string(), "--out", (dir / "sim").string()},
                                   std::chrono::seconds(120));
   EXPECT_EQ(sim.exit_code, exit_code) << sim.err;
-  EXPECT_TRUE(read(dir / "run/trajectory.csv") == read(dir / "sim/trajectory.csv"))
+  EXPECT_EQ(first_difference(read(dir / "run/trajectory.csv"), read(dir / "sim/trajectory.csv")), "")
       << "trajectories differ";
   EXPECT_EQ(comparable_summary(read(dir / "run/summary.json")),
             comparable_summary(read(dir / "sim/summary.json")));
@@ -612,7 +613,7 @@ TEST(Faults, AGapInTheTransientIsReSynchronisedAlikeInEveryAgent) {
   ProcessResult sim = run_wingman({"sim", scenario.string(), "--out", (dir / "sim").string()},
                                   std::chrono::seconds(120));
   EXPECT_EQ(sim.exit_code, 0) << sim.err;
-  EXPECT_TRUE(read(dir / "run/trajectory.csv") == read(dir / "sim/trajectory.csv"))
+  EXPECT_EQ(first_difference(read(dir / "run/trajectory.csv"), read(dir / "sim/trajectory.csv")), "")
       << "trajectories differ";
   EXPECT_EQ(comparable_summary(read(dir / "run/summary.json")),
             comparable_summary(read(dir / "sim/summary.json")));
@@ -646,10 +647,10 @@ TEST(Faults, ALongGapInTheTransientOfA100UavTreeConvergesAlikeInSimAndLockstep) 
                                   std::chrono::seconds(300));
   EXPECT_EQ(sim.exit_code, 0) << sim.out << sim.err;  // 0: finite, every follower converged
   ProcessResult r = run_wingman({"run", scenario.string(), "--out", (dir / "run").string(),
-                                 "--domain", "56", "--run", run_id("resync100"), "--plain"},
+                                 "--domain", "33", "--run", run_id("resync100"), "--plain"},
                                 std::chrono::seconds(600));
   EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
-  EXPECT_TRUE(read(dir / "run/trajectory.csv") == read(dir / "sim/trajectory.csv"))
+  EXPECT_EQ(first_difference(read(dir / "run/trajectory.csv"), read(dir / "sim/trajectory.csv")), "")
       << "trajectories differ";
   EXPECT_EQ(comparable_summary(read(dir / "run/summary.json")),
             comparable_summary(read(dir / "sim/summary.json")));

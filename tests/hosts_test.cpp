@@ -38,6 +38,7 @@ using Clock_t = std::chrono::steady_clock;
 namespace {
 
 using wingman::testing::processes_with;
+using wingman::testing::first_difference;
 using wingman::testing::read;
 using wingman::testing::scenario_text;
 using wingman::testing::wait_for_text;
@@ -276,7 +277,7 @@ void expect_identical_and_crossed(const Spread& s, const fs::path& dir) {
   EXPECT_NE(s.monitor_out.find("converged: 6 of 6 followers"), std::string::npos) << s.monitor_out;
   const std::string run = read(dir / "run/trajectory.csv");
   EXPECT_GT(run.size(), 1000000u);
-  EXPECT_TRUE(run == sim_trajectory(kSource / "scenarios/v7.yaml", dir)) << "trajectories differ";
+  EXPECT_EQ(first_difference(run, sim_trajectory(kSource / "scenarios/v7.yaml", dir)), "") << "trajectories differ";
   // The records of namespaces 1 and 2 reached the monitor over their veth pairs, not /dev/shm.
   EXPECT_GE(s.tx[1], 2 * kRecordBytesPerUav) << "namespace 1 sent too little over UDP";
   EXPECT_GE(s.tx[2], 2 * kRecordBytesPerUav) << "namespace 2 sent too little over UDP";
@@ -551,7 +552,7 @@ TEST(Hosts, V7ThroughDelayAndLossInLockstepIsByteIdenticalToSim) {
     for (const auto& [u, e] : s.agent_exit) EXPECT_EQ(e, "exited with code 0") << u << ": " << read(dir / (u + ".log"));
     const std::string run = read(dir / "run/trajectory.csv");
     EXPECT_GT(run.size(), 100000u);
-    EXPECT_TRUE(run == read(dir / "sim/trajectory.csv")) << "trajectories differ";
+    EXPECT_EQ(first_difference(run, read(dir / "sim/trajectory.csv")), "") << "trajectories differ";
     // The formation's traffic went through the relay, and it really lost packets.
     EXPECT_GT(linkem_count(relay, "forwarded "), 1000) << relay;
     EXPECT_GT(linkem_count(relay, "lost "), 10) << relay;
@@ -673,7 +674,7 @@ TEST(Hosts, LockstepThroughOnePercentDatagramLossIsByteIdenticalToSim) {
   EXPECT_FALSE(r.timed_out);
   EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
   EXPECT_GT(lo->dropped(), 10) << "the loopback lost too little to test anything";
-  EXPECT_TRUE(read(dir / "run/trajectory.csv") == sim_trajectory(scenario, dir)) << "trajectories differ";
+  EXPECT_EQ(first_difference(read(dir / "run/trajectory.csv"), sim_trajectory(scenario, dir)), "") << "trajectories differ";
   std::cout << "[ hosts    ] lockstep chain5_delay through 1 % loss: " << lo->dropped() << " datagrams dropped\n";
   lo.reset();
   EXPECT_TRUE(processes_with({"--run", tag("lossylo")}).empty());

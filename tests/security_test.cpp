@@ -25,6 +25,7 @@ using wingman::testing::remove_if_passed;
 namespace fs = std::filesystem;
 using wingman::testing::command_line;
 using wingman::testing::processes_with;
+using wingman::testing::first_difference;
 using wingman::testing::read;
 using wingman::testing::wait_for_text;
 using wingman::testing::wait_or_kill;
@@ -208,7 +209,7 @@ TEST(Security, AStrangerIsNotMatchedAndTheSecureRunIsByteIdenticalToSim) {
                                  "--security", sec.string()});
   stop(rogue);
   EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
-  EXPECT_TRUE(read(dir / "run/trajectory.csv") == sim_trajectory(dir)) << "trajectories differ";
+  EXPECT_EQ(first_difference(read(dir / "run/trajectory.csv"), sim_trajectory(dir)), "") << "trajectories differ";
   EXPECT_NE(read(rogue_out).find("matched 0"), std::string::npos) << read(rogue_out);
   EXPECT_EQ(read(dir / "run/logs/wing.log").find("dropped"), std::string::npos);  // nothing even reached it
   EXPECT_TRUE(processes_with({"--run", rid}).empty());
@@ -272,7 +273,7 @@ TEST(Security, ACredentialedUavCannotImpersonateAnother) {
       << mon;
   EXPECT_NE(mon.find("status of 'lead' on wing's topic"), std::string::npos) << mon;
   EXPECT_EQ(mon.find("UAV lead failed"), std::string::npos) << mon;
-  EXPECT_TRUE(read(dir / "run/trajectory.csv") == sim_trajectory(dir)) << "trajectories differ";
+  EXPECT_EQ(first_difference(read(dir / "run/trajectory.csv"), sim_trajectory(dir)), "") << "trajectories differ";
   remove_if_passed(dir);
 }
 
@@ -312,7 +313,7 @@ TEST(Boundary, AStrangersBadSamplesAreDroppedCountedAndNamed) {
         << kind << "\n" << log;
   EXPECT_NE(log.find("2 writers matched on wingman/sample/lead"), std::string::npos) << log;
   EXPECT_EQ(log.find("diverged"), std::string::npos) << log;
-  EXPECT_TRUE(read(dir / "run/trajectory.csv") == sim_trajectory(dir)) << "trajectories differ";
+  EXPECT_EQ(first_difference(read(dir / "run/trajectory.csv"), sim_trajectory(dir)), "") << "trajectories differ";
   remove_if_passed(dir);
 }
 
@@ -332,7 +333,7 @@ TEST(Security, FaultScenariosFlySecureLikeSim) {
     EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
     ProcessResult s = wingman_cmd({"sim", scenario, "--out", (dir / "sim").string()});
     EXPECT_EQ(s.exit_code, 0) << s.err;
-    EXPECT_TRUE(read(dir / "run/trajectory.csv") == read(dir / "sim/trajectory.csv")) << "trajectories differ";
+    EXPECT_EQ(first_difference(read(dir / "run/trajectory.csv"), read(dir / "sim/trajectory.csv")), "") << "trajectories differ";
     EXPECT_NE(read(dir / "run/summary.json").find("\"events\": ["), std::string::npos);
     EXPECT_EQ(r.err.find("dropped"), std::string::npos) << r.err;  // the monitor's boundary
     for (const auto& e : fs::directory_iterator(dir / "run/logs"))  // every agent's
@@ -382,7 +383,7 @@ TEST(Boundary, AStrangersLostNoticesAndEventsAreDroppedAndNamed) {
   EXPECT_NE(mon.find(rec + "unknown UAV"), std::string::npos) << mon;
   EXPECT_EQ(mon.find("\nevent: "), std::string::npos) << mon;  // no event line, no loss was taken
   EXPECT_EQ(mon.find("lost without a plan"), std::string::npos) << mon;
-  EXPECT_TRUE(read(dir / "run/trajectory.csv") == sim_trajectory(dir)) << "trajectories differ";
+  EXPECT_EQ(first_difference(read(dir / "run/trajectory.csv"), sim_trajectory(dir)), "") << "trajectories differ";
   remove_if_passed(dir);
 }
 
@@ -457,7 +458,7 @@ TEST(Security, AStrangersStopCannotEvenMatchASecureRun) {
   EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
   EXPECT_NE(read(rogue_out).find("matched 0"), std::string::npos) << read(rogue_out);
   EXPECT_NE(read(rogue_out).find("sent 0"), std::string::npos) << read(rogue_out);
-  EXPECT_TRUE(read(dir / "run/trajectory.csv") == sim_trajectory(dir)) << "trajectories differ";
+  EXPECT_EQ(first_difference(read(dir / "run/trajectory.csv"), sim_trajectory(dir)), "") << "trajectories differ";
   for (const char* uav : {"lead", "wing"})
     EXPECT_EQ(read(dir / "run/logs" / (std::string(uav) + ".log")).find("dropped"), std::string::npos) << uav;
   EXPECT_TRUE(processes_with({"--run", rid}).empty());

@@ -29,6 +29,20 @@ inline std::string read(const std::filesystem::path& p) {
   return s.str();
 }
 
+/// Empty when `a` and `b` are the same text; otherwise where they first differ: the line number
+/// and both lines (or which text ends first), so that a failed byte-identity check says where.
+inline std::string first_difference(const std::string& a, const std::string& b) {
+  if (a == b) return "";
+  std::istringstream ia(a), ib(b);
+  std::string la, lb;
+  for (std::size_t line = 1;; ++line) {
+    const bool ha = static_cast<bool>(std::getline(ia, la)), hb = static_cast<bool>(std::getline(ib, lb));
+    if (!ha || !hb || la != lb)
+      return "line " + std::to_string(line) + ": " + (ha ? "'" + la + "'" : "(end)") + " against " +
+             (hb ? "'" + lb + "'" : "(end)");
+  }
+}
+
 /// Writes `text` to `p` (replacing it) and returns `p`.
 inline std::filesystem::path write_text(const std::filesystem::path& p, const std::string& text) {
   std::ofstream(p) << text;
