@@ -23,10 +23,10 @@ using Clock_t = std::chrono::steady_clock;
 namespace {
 /// How often the start-up looks for the server's "Server is running" line in its log: every run
 /// with a Discovery Server of its own waits for that line, so it is seen soon after it is written.
-constexpr std::chrono::milliseconds kReadyPoll{20};
+constexpr std::chrono::milliseconds kReadyPoll{5};
 /// How often stop() looks whether the server has exited after SIGTERM (at most 3 s, then
 /// SIGKILL).
-constexpr std::chrono::milliseconds kExitPoll{10};
+constexpr std::chrono::milliseconds kExitPoll{1};
 
 /// A UDP port on 127.0.0.1 that is free now (the kernel's pick for port 0).
 std::uint16_t free_udp_port() {

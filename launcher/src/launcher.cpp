@@ -37,8 +37,21 @@ namespace {
 volatile std::sig_atomic_t g_interrupt = 0;
 void on_signal(int) { g_interrupt = 1; }
 
-/// How often the launcher looks at its children while it waits for them.
+/// How often the launcher looks at its children while it waits for them, at the longest: a child
+/// that ends cuts the nap short (nap).
 constexpr std::chrono::milliseconds kReapPoll{20};
+
+/// SIGCHLD's handler: none needed, only its interruption of nap (nanosleep and poll end with
+/// EINTR after a handler, SA_RESTART or not; reads and writes restart). Fast DDS's threads
+/// block the signal (join), so it always interrupts the main thread.
+void on_child(int) {}
+
+/// Sleeps `d`, or until a signal arrives (a child ended, Ctrl-C): the end of a run is seen when
+/// it happens, not up to kReapPoll later (std::this_thread::sleep_for resumes after a signal).
+void nap(std::chrono::milliseconds d) {
+  const timespec ts{static_cast<time_t>(d.count() / 1000), static_cast<long>(d.count() % 1000) * 1'000'000L};
+  ::nanosleep(&ts, nullptr);
+}
 /// Realtime: how many times a monitor that dies is replaced (docs/distributed.md#a-monitor-that-dies).
 /// Each replacement's GUID prefix is chosen before the agents start, so that they obey its
 /// control messages (--control-from).
@@ -68,13 +81,26 @@ class Launch {
 
   int run() {
     util::huge_pages_for_children();  // first: no thread of ours exists yet
+    struct sigaction child{};
+    child.sa_handler = on_child;
+    child.sa_flags = SA_RESTART;  // reads and writes go on; sleeps and polls end (EINTR)
+    ::sigemptyset(&child.sa_mask);
+    ::sigaction(SIGCHLD, &child, nullptr);
     try {
       prepare();
     } catch (const std::exception& e) {
       print_error(e);
       return runtime::code(Exit::kFailed);
     }
-    if (!make_folders() || !join()) return runtime::code(Exit::kFailed);
+    if (!make_folders() || !start_fork_server()) return runtime::code(Exit::kFailed);
+    if (!join()) {
+      if (forks_) forks_->close();  // it leaves once its requests close: nothing was started
+      if (!reap_for(std::chrono::seconds(5))) {
+        signal_all(SIGKILL);
+        reap_for(std::chrono::seconds(5));
+      }
+      return runtime::code(Exit::kFailed);
+    }
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
     start();
@@ -167,6 +193,25 @@ class Launch {
     return true;
   }
 
+  /// The fork server (docs/performance.md#fork-server), unless --spawn exec: started before the
+  /// launcher joins the domain, so that its exec, linking and pre-loading of the scenario overlap
+  /// the Discovery Server's and the launcher's own DDS start (it needs nothing from either:
+  /// every agent's arguments come with its request). Whether it started.
+  bool start_fork_server() {
+    if (!o_.fork_agents) return true;
+    try {
+      const std::string log = (logs_ / "fork-server.log").string();
+      std::error_code ec;
+      fs::remove(log, ec);
+      forks_ = std::make_unique<util::ForkServer>(std::vector<std::string>{agent_, "--preload", o_.scenario}, log);
+      add_child(forks_->pid(), Child{"fork-server", log, true, false, 0, {}, false});
+      return true;
+    } catch (const std::exception& e) {
+      std::cerr << "error: " << e.what() << '\n';
+      return false;
+    }
+  }
+
   /// The run's Discovery Server (when it has its own) and the launcher's participant, whose
   /// control writer carries STOP and RUN_LOST.
   bool join() {
@@ -178,9 +223,20 @@ class Launch {
       transport::DdsOptions mine = o_.dds;
       mine.participant_id = o_.dds.id_base;
       mine.identity = "launcher";
-      dds_ = std::make_unique<transport::Dds>(
-          transport::for_participant(mine, s_.formation, "launcher"), "wingman-run");
-      control_ = dds_->control_writer();
+      // Fast DDS's threads, created here, inherit a mask that blocks SIGCHLD (see nap).
+      sigset_t chld, before;
+      ::sigemptyset(&chld);
+      ::sigaddset(&chld, SIGCHLD);
+      ::pthread_sigmask(SIG_BLOCK, &chld, &before);
+      try {
+        dds_ = std::make_unique<transport::Dds>(
+            transport::for_participant(mine, s_.formation, "launcher"), "wingman-run");
+        control_ = dds_->control_writer();
+      } catch (...) {
+        ::pthread_sigmask(SIG_SETMASK, &before, nullptr);
+        throw;
+      }
+      ::pthread_sigmask(SIG_SETMASK, &before, nullptr);
       // Control only from the run (docs/security.md#control-only-from-the-run): every agent and
       // the monitor obey wingman/control from this participant and the monitor only, known by
       // their GUID prefixes: ours, and one we give the monitor. With security the permissions
@@ -225,13 +281,6 @@ class Launch {
       monitor_pid_ = util::spawn(margs, "");
       add_child(monitor_pid_, Child{"monitor", "", true, false, 0, {}, false});
       std::error_code ec;
-      if (o_.fork_agents) {
-        const std::string log = (logs_ / "fork-server.log").string();
-        fs::remove(log, ec);
-        forks_ = std::make_unique<util::ForkServer>(
-            std::vector<std::string>{agent_, "--preload", o_.scenario}, log);
-        add_child(forks_->pid(), Child{"fork-server", log, true, false, 0, {}, false});
-      }
       for (topology::UavIndex i : s_.formation.topological_order()) {
         if (g_interrupt) break;  // Ctrl-C while starting: start no more
         const std::string id = s_.formation.uav(i).id;
@@ -270,7 +319,7 @@ class Launch {
       rusage ru{};
       const int pid = ::wait4(-1, &st, WNOHANG, &ru);
       if (pid <= 0) {
-        std::this_thread::sleep_for(kReapPoll);
+        nap(kReapPoll);
         continue;
       }
       if (server_ && pid == server_->pid()) {
@@ -412,7 +461,7 @@ class Launch {
         }
       }
       if (!any || Clock_t::now() > until) return !any;
-      std::this_thread::sleep_for(kReapPoll);
+      nap(kReapPoll);
     }
   }
 

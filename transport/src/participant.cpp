@@ -219,10 +219,12 @@ DomainParticipantQos participant_qos(const DdsOptions& o, const std::string& nam
     // A lost announcement (a peer not up yet, a socket buffer full under load) is repaired by
     // the next periodic one: every second here, not every 5 s, which on a loaded host would
     // hold a pair's start back by seconds (docs/performance.md#discovery-static-or-server).
-    // Unicast to a handful of peers, so cheap; the first second sends ten.
+    // In the first second one every 20 ms: an announcement sent before the peer's socket was
+    // open is repeated 20 ms later, not 100 ms (docs/performance.md#start-up-latency). Unicast
+    // to the participant's own peers (its degree; N for the monitor and the launcher), so cheap.
     b.discovery_config.leaseDuration_announcementperiod = Duration_t(1, 0);
-    b.discovery_config.initial_announcements.count = 10;
-    b.discovery_config.initial_announcements.period = Duration_t(0, 100'000'000);
+    b.discovery_config.initial_announcements.count = 50;
+    b.discovery_config.initial_announcements.period = Duration_t(0, 20'000'000);
     for (const Peer& p : o.peers) {
       eprosima::fastrtps::rtps::Locator_t loc;
       eprosima::fastrtps::rtps::IPLocator::setIPv4(loc, p.ip);

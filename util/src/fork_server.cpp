@@ -264,8 +264,16 @@ int ForkServer::spawn(const std::vector<std::string>& argv, const std::string& l
   std::int32_t reply = 0;
   bool ok = send_full(fd_, msg.data(), msg.size());
   if (ok) {  // a fork takes milliseconds; 30 s means the server is stuck
+    // A signal (the caller's SIGCHLD of an agent that ended) ends a poll early: wait on.
+    const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(30);
     pollfd p{fd_, POLLIN, 0};
-    ok = ::poll(&p, 1, 30000) == 1 && read_full(fd_, &reply, sizeof reply);
+    int ready = -1;
+    for (;;) {
+      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(until - std::chrono::steady_clock::now());
+      ready = ::poll(&p, 1, static_cast<int>(std::max<long long>(0, left.count())));
+      if (ready >= 0 || errno != EINTR || left.count() <= 0) break;
+    }
+    ok = ready == 1 && read_full(fd_, &reply, sizeof reply);
   }
   if (!ok) throw std::runtime_error("the fork server of " + program_ + " (pid " + std::to_string(pid_) +
                                     ") is gone or does not answer (its log: " + log_ + ")");
