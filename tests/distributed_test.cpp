@@ -396,6 +396,21 @@ TEST(Distributed, LockstepAgentsFlyBeforeTheLastStartsAndTheRunIsUnchanged) {
   remove_if_passed(dir);
 }
 
+// A formation whose agents never come: the monitor gives up after --start-timeout naming the
+// missing UAVs by state on one line (a 500-UAV formation's message is a line, not a page).
+TEST(Distributed, NotReadyNamesTheMissingUavsByStateOnOneLine) {
+  const fs::path dir = temp_dir("notready");
+  const std::string monitor = (fs::path(kWingman).parent_path() / "wingman-monitor").string();
+  ProcessResult r = wingman::util::run_process(
+      {monitor, "--scenario", (kSource / "scenarios/tree15.yaml").string(), "--domain", "38", "--run",
+       run_id("notready"), "--start-timeout", "2", "--out", (dir / "run").string(), "--plain"},
+      "", std::chrono::seconds(60));
+  EXPECT_EQ(r.exit_code, 2) << r.out << r.err;
+  EXPECT_NE(r.err.find("error: not ready after 2 s: 15 never appeared (a, a1, a11, a12, a2, a21, a22, ..., lead)\n"),
+            std::string::npos) << r.err;
+  remove_if_passed(dir);
+}
+
 // An agent that dies before START can never be ready: the run fails at once naming it (it
 // waited for the start timeout before), and the agents that obeyed the STOP (exit code 3) are
 // not reported as lost. The lead is killed as soon as its process exists: it cannot have been

@@ -1,6 +1,6 @@
 // tests/util_test.cpp: util/suggest.h (edit distance, closest names) and util/cli_suggest.h on
 // a real CLI11 app shaped like wingman's (commands, nested commands, options with values); the
-// start timeout `wingman run` gives a formation without --start-timeout.
+// start timeout `wingman run` gives a formation without --start-timeout; util/text.h's lists.
 #include <gtest/gtest.h>
 
 #include <CLI/CLI.hpp>
@@ -9,9 +9,11 @@
 #include "options.h"
 #include "wingman/runtime/options.h"
 #include "wingman/util/suggest.h"
+#include "wingman/util/text.h"
 
 namespace {
 
+using wingman::util::abbreviated_list;
 using wingman::util::closest;
 using wingman::util::did_you_mean;
 using wingman::util::edit_distance;
@@ -144,3 +146,16 @@ TEST(StartTimeout, AGivenOneIsMarkedSoTheLauncherKeepsIt) {
 }
 
 }  // namespace
+
+// A list of names in a message: whole up to `most`, then its head, "..." and its last name, so a
+// 500-UAV formation's "waiting for" is a line.
+TEST(Text, AbbreviatedListKeepsShortListsWholeAndLongOnesToTheirEnds) {
+  EXPECT_EQ(abbreviated_list({}), "");
+  EXPECT_EQ(abbreviated_list({"lead"}), "lead");
+  EXPECT_EQ(abbreviated_list({"a", "b", "c"}, 3), "a, b, c");
+  EXPECT_EQ(abbreviated_list({"a", "b", "c", "d"}, 3), "a, b, ..., d");
+  V ids;
+  for (int i = 92; i <= 184; ++i) ids.push_back("uav" + std::to_string(i));
+  EXPECT_EQ(abbreviated_list(ids), "uav92, uav93, uav94, uav95, uav96, uav97, uav98, ..., uav184");
+  EXPECT_EQ(abbreviated_list({"a", "b", "c"}, 0), "a, ..., c");  // below 2 counts as 2
+}

@@ -23,6 +23,7 @@
 #include "wingman/reference/reference.h"
 #include "wingman/sim/sim.h"
 #include "wingman/util/process.h"
+#include "wingman/util/text.h"
 #include "attach.h"
 #include "live_control.h"
 #include "web_feed.h"
@@ -322,6 +323,25 @@ struct Monitor::Impl {
     }
   }
 
+  /// UAVs not ready yet, by state in the order first met, each state's ids abbreviated:
+  /// "uav05 (starting)", or "92 starting (uav092, ..., uav184), 316 never appeared (...)".
+  std::string describe(const std::vector<topology::UavIndex>& uavs) const {
+    std::vector<std::pair<std::string, std::vector<std::string>>> by_state;
+    for (topology::UavIndex i : uavs) {
+      const std::string state = seen_[i] ? to_string(state_[i]) : "never appeared";
+      auto g = std::find_if(by_state.begin(), by_state.end(), [&](const auto& p) { return p.first == state; });
+      if (g == by_state.end()) g = by_state.insert(by_state.end(), {state, {}});
+      g->second.push_back(s_.formation.uav(i).id);
+    }
+    std::string out;
+    for (const auto& [state, ids] : by_state) {
+      out += out.empty() ? "" : ", ";
+      out += ids.size() == 1 ? ids[0] + " (" + state + ")"
+                             : std::to_string(ids.size()) + " " + state + " (" + util::abbreviated_list(ids) + ")";
+    }
+    return out;
+  }
+
   void wait_for_agents() {
     const auto deadline = Clock_t::now() + o_.start_timeout;
     auto next_report = Clock_t::now() + std::chrono::seconds(5);
@@ -338,7 +358,7 @@ struct Monitor::Impl {
         if (e.kind == "lost")
           throw Failure("UAV " + e.uav + " was lost before the run started (" + e.cause +
                         "); its log says why");
-      std::vector<std::string> missing;
+      std::vector<topology::UavIndex> missing;
       for (topology::UavIndex i = 0; i < s_.formation.size(); ++i) {
         dds::SubscriptionMatchedStatus m;
         readers_[i]->get_subscription_matched_status(m);
@@ -350,20 +370,16 @@ struct Monitor::Impl {
         // before every reader of its has, CreditReporter).
         if (m.current_count >= 1 && !credits_.empty()) credits_[i].hello();
         if (m.current_count >= 1 && o_.clock == Clock::kLockstep) matched_once[i] = true;
-        if (!up || (m.current_count < 1 && !matched_once[i]))
-          missing.push_back(s_.formation.uav(i).id + (seen_[i] ? " (" + to_string(state_[i]) + ")"
-                                                               : " (never appeared)"));
+        if (!up || (m.current_count < 1 && !matched_once[i])) missing.push_back(i);
       }
       if (missing.empty()) return;
-      std::string list;
-      for (const auto& m : missing) list += (list.empty() ? "" : ", ") + m;
       if (Clock_t::now() > next_report) {
-        std::cout << "waiting for " << missing.size() << " UAV(s): " << list << '\n' << std::flush;
+        std::cout << "waiting for " << missing.size() << " UAV(s): " << describe(missing) << '\n' << std::flush;
         next_report += std::chrono::seconds(5);
       }
       if (Clock_t::now() > deadline)
         throw Failure("not ready after " + std::to_string(o_.start_timeout.count()) +
-                      " s: " + list);
+                      " s: " + describe(missing));
       notifier_.wait_for(kIdleWait);
     }
   }
@@ -634,12 +650,12 @@ struct Monitor::Impl {
           last_progress_ = Clock_t::now();
         }
         if (Clock_t::now() - last_progress_ > o_.stall_timeout) {
-          std::string waiting;
+          std::vector<std::string> waiting;
           for (topology::UavIndex i = 0; i < n; ++i)
-            if (queues_[i].empty() && !absent(i, k))
-              waiting += (waiting.empty() ? "" : ", ") + s_.formation.uav(i).id;
-          throw Failure("no progress for " + std::to_string(o_.stall_timeout.count()) +
-                        " s; waiting for step " + std::to_string(k) + " of " + waiting);
+            if (queues_[i].empty() && !absent(i, k)) waiting.push_back(s_.formation.uav(i).id);
+          throw Failure("no progress for " + std::to_string(o_.stall_timeout.count()) + " s; waiting for step " +
+                        std::to_string(k) + " of " + std::to_string(waiting.size()) + " UAV(s): " +
+                        util::abbreviated_list(waiting));
         }
         if (o_.clock == Clock::kRealtime)
           std::this_thread::sleep_for(kRealtimeBatch);  // see kRealtimeBatch
