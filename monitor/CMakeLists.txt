@@ -4,7 +4,7 @@
 find_package(spdlog REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 add_library(wingman_monitor STATIC src/monitor.cpp src/live_view.cpp src/web_feed.cpp src/live_control.cpp
-                                   src/attach.cpp)
+                                   src/attach.cpp src/readiness.cpp)
 add_library(wingman::monitor ALIAS wingman_monitor)
 target_include_directories(wingman_monitor PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(wingman_monitor PUBLIC wingman::runtime wingman::reference wingman::sim

@@ -26,6 +26,7 @@
 #include "wingman/util/text.h"
 #include "attach.h"
 #include "live_control.h"
+#include "readiness.h"
 #include "web_feed.h"
 
 namespace wingman::monitor {
@@ -323,25 +324,6 @@ struct Monitor::Impl {
     }
   }
 
-  /// UAVs not ready yet, by state in the order first met, each state's ids abbreviated:
-  /// "uav05 (starting)", or "92 starting (uav092, ..., uav184), 316 never appeared (...)".
-  std::string describe(const std::vector<topology::UavIndex>& uavs) const {
-    std::vector<std::pair<std::string, std::vector<std::string>>> by_state;
-    for (topology::UavIndex i : uavs) {
-      const std::string state = seen_[i] ? to_string(state_[i]) : "never appeared";
-      auto g = std::find_if(by_state.begin(), by_state.end(), [&](const auto& p) { return p.first == state; });
-      if (g == by_state.end()) g = by_state.insert(by_state.end(), {state, {}});
-      g->second.push_back(s_.formation.uav(i).id);
-    }
-    std::string out;
-    for (const auto& [state, ids] : by_state) {
-      out += out.empty() ? "" : ", ";
-      out += ids.size() == 1 ? ids[0] + " (" + state + ")"
-                             : std::to_string(ids.size()) + " " + state + " (" + util::abbreviated_list(ids) + ")";
-    }
-    return out;
-  }
-
   void wait_for_agents() {
     const auto deadline = Clock_t::now() + o_.start_timeout;
     auto next_report = Clock_t::now() + std::chrono::seconds(5);
@@ -374,12 +356,13 @@ struct Monitor::Impl {
       }
       if (missing.empty()) return;
       if (Clock_t::now() > next_report) {
-        std::cout << "waiting for " << missing.size() << " UAV(s): " << describe(missing) << '\n' << std::flush;
+        std::cout << "waiting for " << missing.size()
+                  << " UAV(s): " << not_ready_text(s_.formation, missing, seen_, state_) << '\n' << std::flush;
         next_report += std::chrono::seconds(5);
       }
       if (Clock_t::now() > deadline)
         throw Failure("not ready after " + std::to_string(o_.start_timeout.count()) +
-                      " s: " + describe(missing));
+                      " s: " + not_ready_text(s_.formation, missing, seen_, state_));
       notifier_.wait_for(kIdleWait);
     }
   }
