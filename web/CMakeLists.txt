@@ -117,7 +117,7 @@ const std::vector<Asset>& assets() {
 set_source_files_properties(${assets_cpp} PROPERTIES OBJECT_DEPENDS "${files};${vendor_stamp}")
 
 add_library(wingman_web STATIC src/live_server.cpp src/payloads.cpp src/snapshot_json.cpp src/editor_server.cpp
-                              src/editor_scenario.cpp src/http_common.cpp
+                              src/editor_scenario.cpp src/http_common.cpp src/http_server.cpp
                               src/assets.cpp ${assets_cpp} ${vendor_stamp})
 add_library(wingman::web ALIAS wingman_web)
 target_include_directories(wingman_web PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include

@@ -6,17 +6,15 @@
 #include <boost/beast/http.hpp>
 #include <filesystem>
 #include <fstream>
-#include <future>
-#include <list>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <stdexcept>
-#include <thread>
 #include <vector>
 
 #include "assets.h"
 #include "editor_scenario.h"
 #include "http_common.h"
+#include "http_server.h"
 #include "wingman/topology/dot_document.h"
 #include "wingman/topology/formation.h"
 #include "wingman/topology/generate.h"
@@ -121,8 +119,6 @@ class EditorHttpSession;
 struct EditorServer::Impl {
   Impl(std::string p, EditorOptions opt);
   void start();
-  void stop();
-  void accept();
 
   // --- the editing session (server thread only) ---
   std::shared_ptr<detail::Response> handle(const http::request<http::string_body>& req);
@@ -161,79 +157,29 @@ struct EditorServer::Impl {
   std::atomic<std::uint64_t> save_count{0};
   std::atomic<std::size_t> open{0};
 
-  net::io_context ioc{1};
-  std::optional<net::executor_work_guard<net::io_context::executor_type>> work;
-  tcp::acceptor acceptor{ioc};
-  net::steady_timer accept_retry{ioc};
-  std::thread thread;
-  std::future<void> ended;
-  std::uint16_t bound_port = 0;
-  std::list<std::weak_ptr<EditorHttpSession>> sessions;
+  detail::HttpServer server;
 };
 
-/// One HTTP connection: requests answered in turn until it closes.
-class EditorHttpSession : public std::enable_shared_from_this<EditorHttpSession> {
+/// One HTTP connection of the editor: requests answered in turn until it closes.
+class EditorHttpSession : public detail::HttpSession {
  public:
   EditorHttpSession(EditorServer::Impl& srv, tcp::socket&& socket)
-      : srv_(srv), stream_(std::move(socket)) {}
-  ~EditorHttpSession() { --srv_.open; }
-  void start() { read(); }
-  void close() {
-    beast::error_code ec;
-    stream_.socket().close(ec);
-  }
+      : HttpSession(std::move(socket), limits(srv.o)), srv_(srv) {}
+  ~EditorHttpSession() override { --srv_.open; }
 
  private:
-  void read() {
-    parser_.emplace();
-    parser_->header_limit(kHeaderLimit);
-    parser_->body_limit(kMaxEditorBody);
-    stream_.expires_after(srv_.o.request_timeout);
-    http::async_read(
-        stream_, buffer_, *parser_,
-        [self = shared_from_this()](beast::error_code ec, std::size_t) { self->on_read(ec); });
+  static detail::HttpLimits limits(const EditorOptions& o) {
+    detail::HttpLimits l;
+    l.header_limit = kHeaderLimit;
+    l.body_limit = kMaxEditorBody;
+    l.body_limit_text = "request body over " + std::to_string(kMaxEditorBody) + " bytes";
+    l.request_timeout = o.request_timeout;
+    l.server = kServer;
+    return l;
   }
-
-  void on_read(beast::error_code ec) {
-    if (ec == http::error::end_of_stream || ec == beast::error::timeout) return shutdown();
-    if (ec == http::error::header_limit)
-      return reply_error(http::status::request_header_fields_too_large,
-                         "request headers over 8 KiB");
-    if (ec == http::error::body_limit)
-      return reply_error(http::status::payload_too_large,
-                         "request body over " + std::to_string(kMaxEditorBody) + " bytes");
-    if (ec && ec.category() == http::make_error_code(http::error::bad_target).category())
-      return reply_error(http::status::bad_request, "malformed HTTP request: " + ec.message());
-    if (ec) return shutdown();
-    const auto req = parser_->release();
-    write(srv_.handle(req));
-  }
-
-  void reply_error(http::status st, const std::string& why) {
-    write(detail::make_response(st, "text/plain; charset=utf-8", why + "\n", 11, false, kServer));
-  }
-
-  void write(std::shared_ptr<detail::Response> res) {
-    const bool close_after = !res->keep_alive();
-    stream_.expires_after(srv_.o.request_timeout);
-    http::async_write(
-        stream_, *res,
-        [self = shared_from_this(), res, close_after](beast::error_code ec, std::size_t) {
-          if (ec || close_after) return self->shutdown();
-          self->read();
-        });
-  }
-
-  void shutdown() {
-    beast::error_code ec;
-    stream_.socket().shutdown(tcp::socket::shutdown_both, ec);
-    stream_.close();
-  }
+  void on_request(detail::Request&& req) override { write(srv_.handle(req)); }
 
   EditorServer::Impl& srv_;
-  beast::tcp_stream stream_;
-  beast::flat_buffer buffer_;
-  std::optional<http::request_parser<http::string_body>> parser_;
 };
 
 EditorServer::Impl::Impl(std::string p, EditorOptions opt) : path(std::move(p)), o(std::move(opt)) {
@@ -266,7 +212,7 @@ EditorServer::Impl::Impl(std::string p, EditorOptions opt) : path(std::move(p)),
     initial = topo::generate_dot(g);
   }
   doc.emplace(initial, path);
-  bound_port = detail::listen(acceptor, o.address, o.port);
+  server.listen(o.address, o.port);
 }
 
 json EditorServer::Impl::state() const {
@@ -610,57 +556,14 @@ std::shared_ptr<detail::Response> EditorServer::Impl::handle(
 }
 
 void EditorServer::Impl::start() {
-  work.emplace(ioc.get_executor());
-  accept();
-  std::promise<void> done;
-  ended = done.get_future();
-  thread = std::thread([this, done = std::move(done)]() mutable {
-    for (;;) {
-      try {
-        ioc.run();
-        break;
-      } catch (...) {  // a handler threw (should not happen): keep serving
-      }
-    }
-    done.set_value();
-  });
-}
-
-void EditorServer::Impl::stop() {
-  net::post(ioc, [this] {
-    beast::error_code ec;
-    acceptor.close(ec);
-    accept_retry.cancel();
-    for (auto& w : sessions)
-      if (auto p = w.lock()) p->close();
-    sessions.clear();
-    work.reset();
-  });
-  if (ended.wait_for(std::chrono::seconds(2)) != std::future_status::ready) ioc.stop();
-  thread.join();
-}
-
-void EditorServer::Impl::accept() {
-  acceptor.async_accept(ioc, [this](beast::error_code ec, tcp::socket socket) {
-    if (ec == net::error::operation_aborted) return;
-    if (ec) {
-      accept_retry.expires_after(std::chrono::milliseconds(100));
-      accept_retry.async_wait([this](beast::error_code e) {
-        if (!e) accept();
-      });
-      return;
-    }
+  server.start([this](tcp::socket&& socket) {
     if (open >= o.max_clients) {
       beast::error_code ignored;
       socket.close(ignored);
-    } else {
-      ++open;
-      auto s = std::make_shared<EditorHttpSession>(*this, std::move(socket));
-      sessions.remove_if([](const std::weak_ptr<EditorHttpSession>& w) { return w.expired(); });
-      sessions.push_back(s);
-      s->start();
+      return;
     }
-    accept();
+    ++open;
+    server.serve(std::make_shared<EditorHttpSession>(*this, std::move(socket)));
   });
 }
 
@@ -669,11 +572,11 @@ EditorServer::EditorServer(std::string path, EditorOptions o)
   impl_->start();
 }
 
-EditorServer::~EditorServer() { impl_->stop(); }
+EditorServer::~EditorServer() { impl_->server.stop(); }
 
-std::uint16_t EditorServer::port() const { return impl_->bound_port; }
+std::uint16_t EditorServer::port() const { return impl_->server.port(); }
 
-std::string EditorServer::url() const { return detail::url(impl_->o.address, impl_->bound_port); }
+std::string EditorServer::url() const { return detail::url(impl_->o.address, impl_->server.port()); }
 
 std::string EditorServer::file() const { return impl_->path; }
 

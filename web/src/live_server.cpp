@@ -15,6 +15,7 @@
 
 #include "assets.h"
 #include "http_common.h"
+#include "http_server.h"
 #include "live_server_impl.h"
 
 namespace wingman::web {
@@ -32,6 +33,7 @@ constexpr std::size_t kWsMessageMax = 64 << 10;  ///< one client WebSocket messa
 constexpr double kClientBurst = 1000;           ///< client messages in a burst at most
 constexpr double kClientRate = 200;             ///< client messages per second, sustained
 constexpr const char* kFoxglove = "foxglove.websocket.v1";
+constexpr const char* kServer = "wingman-monitor";
 
 /// True when the comma-separated header value lists `token`.
 bool lists(std::string_view header, std::string_view token) {
@@ -70,7 +72,7 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
     ws_.read_message_max(kWsMessageMax);
     const bool fg = foxglove_;
     ws_.set_option(websocket::stream_base::decorator([fg](websocket::response_type& r) {
-      r.set(http::field::server, "wingman-monitor");
+      r.set(http::field::server, kServer);
       if (fg) r.set(http::field::sec_websocket_protocol, kFoxglove);
     }));
     ws_.async_accept(req, [self = shared_from_this()](beast::error_code ec) { self->on_accept(ec); });
@@ -244,42 +246,31 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
 };
 
 /// One HTTP connection: requests answered in turn until it closes or upgrades to WebSocket.
-class HttpSession : public std::enable_shared_from_this<HttpSession> {
+class HttpSession : public detail::HttpSession {
  public:
-  HttpSession(LiveServer::Impl& srv, tcp::socket&& socket) : srv_(srv), stream_(std::move(socket)) {}
-  ~HttpSession() {
-    if (!upgraded_) --srv_.counters.open;
-  }
-  void start() { read(); }
-  void close() {
-    if (upgraded_) return;  // the stream belongs to the WebSocket session now
-    beast::error_code ec;
-    stream_.socket().close(ec);
+  HttpSession(LiveServer::Impl& srv, tcp::socket&& socket)
+      : detail::HttpSession(std::move(socket), limits(srv.o)), srv_(srv) {}
+  ~HttpSession() override {
+    if (!taken()) --srv_.counters.open;  // else the WebSocket session's
   }
 
  private:
-  void read() {
-    parser_.emplace();
-    parser_->header_limit(kHeaderLimit);
-    parser_->body_limit(kBodyLimit);
-    stream_.expires_after(srv_.o.request_timeout);
-    http::async_read(stream_, buffer_, *parser_,
-                     [self = shared_from_this()](beast::error_code ec, std::size_t) { self->on_read(ec); });
+  static detail::HttpLimits limits(const Options& o) {
+    detail::HttpLimits l;
+    l.header_limit = kHeaderLimit;
+    l.body_limit = kBodyLimit;
+    l.body_limit_text = "request body over 1 KiB";
+    l.request_timeout = o.request_timeout;
+    l.server = kServer;
+    return l;
   }
 
-  void on_read(beast::error_code ec) {
-    if (ec == http::error::end_of_stream || ec == beast::error::timeout) return shutdown();
-    if (ec == http::error::header_limit)
-      return reply_error(http::status::request_header_fields_too_large, "request headers over 8 KiB");
-    if (ec == http::error::body_limit)
-      return reply_error(http::status::payload_too_large, "request body over 1 KiB");
-    if (ec && ec.category() == http::make_error_code(http::error::bad_target).category())
-      return reply_error(http::status::bad_request, "malformed HTTP request: " + ec.message());
-    if (ec) return shutdown();  // reset, closed: nothing to answer
-    http::request<http::string_body> req = parser_->release();
+  void on_request(detail::Request&& req) override {
     if (websocket::is_upgrade(req)) return upgrade(std::move(req));
     answer(req);
   }
+
+  void on_refused() override { ++srv_.counters.bad_requests; }
 
   void upgrade(http::request<http::string_body> req) {
     const auto offered = req[http::field::sec_websocket_protocol];
@@ -289,8 +280,8 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
       return reply_error(http::status::bad_request,
                          "WebSocket: use path /ws (the dashboard's stream) or subprotocol " +
                              std::string(kFoxglove));
-    upgraded_ = true;  // the open connection is the WebSocket session's now
-    std::make_shared<WsSession>(srv_, std::move(stream_), foxglove)->start(std::move(req));
+    // The open connection is the WebSocket session's now.
+    std::make_shared<WsSession>(srv_, take_stream(), foxglove)->start(std::move(req));
   }
 
   /// POST /api/switch: live control (--http-control), token first.
@@ -381,96 +372,31 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   std::shared_ptr<http::response<http::string_body>> make(http::status st, std::string_view type,
                                                          std::string body, unsigned version,
                                                          bool keep) {
-    return detail::make_response(st, type, std::move(body), version, keep, "wingman-monitor");
-  }
-
-  void reply_error(http::status st, const std::string& why) {
-    ++srv_.counters.bad_requests;
-    write(make(st, "text/plain; charset=utf-8", why + "\n", 11, false));
-  }
-
-  void write(std::shared_ptr<http::response<http::string_body>> res) {
-    const bool close = !res->keep_alive();
-    stream_.expires_after(srv_.o.request_timeout);
-    http::async_write(stream_, *res,
-                      [self = shared_from_this(), res, close](beast::error_code ec, std::size_t) {
-                        if (ec || close) return self->shutdown();
-                        self->read();
-                      });
-  }
-
-  void shutdown() {
-    beast::error_code ec;
-    stream_.socket().shutdown(tcp::socket::shutdown_both, ec);
-    stream_.close();
+    return detail::make_response(st, type, std::move(body), version, keep, kServer);
   }
 
   LiveServer::Impl& srv_;
-  beast::tcp_stream stream_;
-  beast::flat_buffer buffer_;
-  std::optional<http::request_parser<http::string_body>> parser_;
-  bool upgraded_ = false;
 };
 
 void LiveServer::Impl::start() {
-  work.emplace(ioc.get_executor());
-  accept();
-  std::promise<void> done;
-  ended = done.get_future();
-  thread = std::thread([this, done = std::move(done)]() mutable {
-    for (;;) {
-      try {
-        ioc.run();
-        break;
-      } catch (...) {  // a handler threw (should not happen): keep serving the others
-      }
-    }
-    done.set_value();
-  });
-}
-
-void LiveServer::Impl::stop() {
-  net::post(ioc, [this] {
-    beast::error_code ec;
-    acceptor.close(ec);
-    accept_retry.cancel();
-    for (auto& w : sessions)
-      if (auto p = w.lock()) p->close();
-    for (auto& w : http_sessions)
-      if (auto p = w.lock()) p->close();
-    sessions.clear();
-    http_sessions.clear();
-    work.reset();
-  });
-  // Every operation ends at once with its socket closed; a stuck one is abandoned.
-  if (ended.wait_for(std::chrono::seconds(2)) != std::future_status::ready) ioc.stop();
-  thread.join();
-}
-
-void LiveServer::Impl::accept() {
-  acceptor.async_accept(ioc, [this](beast::error_code ec, tcp::socket socket) {
-    if (ec == net::error::operation_aborted) return;
-    if (ec) {  // e.g. out of file descriptors: try again shortly instead of spinning
-      accept_retry.expires_after(std::chrono::milliseconds(100));
-      accept_retry.async_wait([this](beast::error_code e) {
-        if (!e) accept();
-      });
-      return;
-    }
+  server.start([this](tcp::socket&& socket) {
     ++counters.connections;
     if (counters.open >= o.max_clients) {
       ++counters.refused;
       beast::error_code ignored;
       socket.close(ignored);
-    } else {
-      ++counters.open;
-      auto session = std::make_shared<HttpSession>(*this, std::move(socket));
-      if (http_sessions.size() > 2 * o.max_clients)
-        http_sessions.remove_if([](const std::weak_ptr<HttpSession>& w) { return w.expired(); });
-      http_sessions.push_back(session);
-      session->start();
+      return;
     }
-    accept();
+    ++counters.open;
+    server.serve(std::make_shared<HttpSession>(*this, std::move(socket)));
+  });
+}
+
+void LiveServer::Impl::stop() {
+  server.stop([this] {
+    for (auto& w : sessions)
+      if (auto p = w.lock()) p->close();
+    sessions.clear();
   });
 }
 
@@ -478,7 +404,7 @@ void LiveServer::Impl::post_flush() {
   std::lock_guard<std::mutex> l(m);
   if (posted) return;
   posted = true;
-  net::post(ioc, [this] { flush(); });
+  net::post(server.ioc(), [this] { flush(); });
 }
 
 void LiveServer::Impl::prune() {
@@ -555,9 +481,9 @@ LiveServer::LiveServer(const scenario::Scenario& s, Options o) : impl_(std::make
 
 LiveServer::~LiveServer() { impl_->stop(); }
 
-std::uint16_t LiveServer::port() const { return impl_->bound_port; }
+std::uint16_t LiveServer::port() const { return impl_->server.port(); }
 
-std::string LiveServer::url() const { return detail::url(impl_->o.address, impl_->bound_port); }
+std::string LiveServer::url() const { return detail::url(impl_->o.address, impl_->server.port()); }
 
 void LiveServer::update(Snapshot s) {
   {

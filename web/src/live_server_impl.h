@@ -9,15 +9,14 @@
 #include <condition_variable>
 #include <cstdint>
 #include <deque>
-#include <future>
 #include <list>
 #include <memory>
 #include <mutex>
 #include <optional>
 #include <string>
-#include <thread>
 #include <vector>
 
+#include "http_server.h"
 #include "snapshot_json.h"
 #include "wingman/web/live_server.h"
 
@@ -27,7 +26,6 @@ namespace net = boost::asio;
 using tcp = net::ip::tcp;
 using SteadyClock = std::chrono::steady_clock;
 
-class HttpSession;
 class WsSession;
 
 struct LiveServer::Impl {
@@ -44,7 +42,6 @@ struct LiveServer::Impl {
   }
 
   // --- server thread ---
-  void accept();
   void flush();
   /// Takes the snapshot (kept as latest_snap) and sends it to every client: the dashboard's
   /// JSON only when a dashboard client is connected, and to each Foxglove client the channels
@@ -65,8 +62,8 @@ struct LiveServer::Impl {
   const scenario::Scenario& s;
   Options o;
 
-  // Shared with the callers of update()/event()/finish(); guarded by m. Declared before ioc:
-  // sessions destroyed with ioc's handlers still reach them.
+  // Shared with the callers of update()/event()/finish(); guarded by m. Declared before server:
+  // sessions destroyed with its io_context's handlers still reach them.
   mutable std::mutex m;
   std::condition_variable cv;
   std::optional<Snapshot> pending;
@@ -87,13 +84,7 @@ struct LiveServer::Impl {
         updates_sent{0}, snapshots_written{0};
   } counters;
 
-  net::io_context ioc{1};
-  std::optional<net::executor_work_guard<net::io_context::executor_type>> work;
-  tcp::acceptor acceptor{ioc};
-  net::steady_timer accept_retry{ioc};
-  std::thread thread;
-  std::future<void> ended;
-  std::uint16_t bound_port = 0;
+  detail::HttpServer server;  ///< io_context, server thread, acceptor, HTTP sessions
 
   std::vector<std::string> history_ids;  ///< the followers, in formation order (constant)
 
@@ -109,7 +100,6 @@ struct LiveServer::Impl {
   std::vector<char> channel_fresh;  ///< per channel: channel_latest[c] is from latest_snap
   std::deque<std::shared_ptr<const std::string>> events;          ///< dashboard JSON, bounded
   std::list<std::weak_ptr<WsSession>> sessions;
-  std::list<std::weak_ptr<HttpSession>> http_sessions;  ///< to close them on stop()
 };
 
 }  // namespace wingman::web

@@ -168,7 +168,7 @@ LiveServer::Impl::Impl(const scenario::Scenario& sc, Options opt) : s(sc), o(std
   }
   latest_snap = std::move(initial);
 
-  bound_port = detail::listen(acceptor, o.address, o.port);
+  server.listen(o.address, o.port);
 }
 
 std::string LiveServer::Impl::event_json(const Event& e) const {
