@@ -31,7 +31,6 @@ using json = nlohmann::json;
 
 namespace {
 
-constexpr std::size_t kHeaderLimit = 8192;
 constexpr std::size_t kUndoDepth = 1000;  ///< steps kept for undo
 constexpr const char* kServer = "wingman-topology-edit";
 
@@ -170,7 +169,6 @@ class EditorHttpSession : public detail::HttpSession {
  private:
   static detail::HttpLimits limits(const EditorOptions& o) {
     detail::HttpLimits l;
-    l.header_limit = kHeaderLimit;
     l.body_limit = kMaxEditorBody;
     l.body_limit_text = "request body over " + std::to_string(kMaxEditorBody) + " bytes";
     l.request_timeout = o.request_timeout;

@@ -22,7 +22,7 @@ beast::tcp_stream HttpSession::take_stream() {
 
 void HttpSession::read() {
   parser_.emplace();
-  parser_->header_limit(static_cast<std::uint32_t>(limits_.header_limit));
+  parser_->header_limit(kHeaderLimit);
   parser_->body_limit(limits_.body_limit);
   stream_.expires_after(limits_.request_timeout);
   http::async_read(

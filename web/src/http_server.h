@@ -23,10 +23,12 @@ namespace wingman::web::detail {
 
 using Request = http::request<http::string_body>;
 
+/// Request header bytes an HTTP session reads at most; more: 431 "request headers over 8 KiB".
+constexpr std::uint32_t kHeaderLimit = 8192;
+
 /// What one HTTP session accepts and how it names itself.
 struct HttpLimits {
-  std::size_t header_limit = 8192;  ///< request header bytes; more: 431 "request headers over 8 KiB"
-  std::size_t body_limit = 1024;    ///< request body bytes; more: 413 with body_limit_text
+  std::size_t body_limit = 1024;  ///< request body bytes; more: 413 with body_limit_text
   std::string body_limit_text;      ///< the 413's text, without the newline
   std::chrono::milliseconds request_timeout{10000};  ///< to receive one request, to write one answer
   std::string server;                                ///< the Server header of the error answers

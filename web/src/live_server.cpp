@@ -27,7 +27,6 @@ using json = nlohmann::json;
 
 namespace {
 
-constexpr std::size_t kHeaderLimit = 8192;      ///< request header bytes; more: 431
 constexpr std::size_t kBodyLimit = 1024;        ///< request body bytes; more: 413
 constexpr std::size_t kWsMessageMax = 64 << 10;  ///< one client WebSocket message [bytes]
 constexpr double kClientBurst = 1000;           ///< client messages in a burst at most
@@ -257,7 +256,6 @@ class HttpSession : public detail::HttpSession {
  private:
   static detail::HttpLimits limits(const Options& o) {
     detail::HttpLimits l;
-    l.header_limit = kHeaderLimit;
     l.body_limit = kBodyLimit;
     l.body_limit_text = "request body over 1 KiB";
     l.request_timeout = o.request_timeout;
