@@ -49,7 +49,7 @@ scenario() {  # scenario N NAME NETWORK EVENTS -> $tmp/NAME.yaml
 largest_input() {
   awk -F, -v after="$2" 'NR == 1 { for (i = 1; i <= NF; ++i) if ($i ~ /^delta_/) c[i] = 1; next }
     $1 > after { for (i in c) { v = $i < 0 ? -$i : $i; if (v > m) { m = v; t = $1; u = $2 } } }
-    END { printf "%.3g (%s s, %s)", m, t, u }' "$1"
+    END { printf "%.3g (%.3f s, %s)", m, t, u }' "$1"
 }
 
 fail=0
