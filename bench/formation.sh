@@ -178,6 +178,7 @@ for c in $cases; do
   # agent CPU: the agents' own plus the fork server's (their exec and linking, once, and two
   # forks each), spread over them; agent max: the largest agent's own
   read -r n cpu cpumax rss mon < <(awk -F, 'NR > 1 && $1 == "monitor" { mon = $3 + $4; next }
+    NR > 1 && $1 == "discovery-server" { next }
     NR > 1 && $1 == "fork-server" { fs = $3 + $4; next }
     NR > 1 { n++; c = $3 + $4; sum += c; if (c > max) max = c; if ($5 > rss) rss = $5 }
     END { printf "%d %.3f %.3f %.1f %.3f\n", n, (sum + fs) / n, max, rss / 1024, mon }' "$tmp/$c-run/processes.csv")
@@ -236,7 +237,8 @@ security() {
       first=$(sed -n 's/.*ready after \([0-9.e-]*\) s.*/\1/p' "$out.txt")
       y=$(sed -n 's/.* simulated in \([0-9.e-]*\) s wall.*/\1/p' "$out.txt")
       read -r cpu mon < <(awk -F, 'NR > 1 && $1 == "monitor" { mon = $3 + $4; next }
-        NR > 1 && $1 == "fork-server" { sum += $3 + $4; next }
+        NR > 1 && $1 == "discovery-server" { next }
+    NR > 1 && $1 == "fork-server" { sum += $3 + $4; next }
         NR > 1 { n++; sum += $3 + $4 } END { printf "%.3f %.3f\n", sum / n, mon }' "$out/processes.csv")
       same=$(cmp -s "$tmp/$c-ssim/trajectory.csv" "$out/trajectory.csv" && echo identical || echo DIFFERENT)
       printf '%-8s %-8s %9.3f %10.3f %10.1f %10.3f %9.3f  %s\n' "$c" "$p" "$(calc "$t1 - $t0")" "$first" \
@@ -291,7 +293,8 @@ rc=0
   > "$tmp/rt.txt" 2>&1 || rc=$?
 if [ "$rc" -eq 2 ]; then  # a result, not a failure of this command: say what happened
   echo "realtime run FAILED (does not keep up): $(grep -m1 '^error:' "$tmp/rt.txt" || tail -1 "$tmp/rt.txt")"
-  awk -F, 'NR > 1 && $1 == "fork-server" { sum += $3 + $4; next }
+  awk -F, 'NR > 1 && $1 == "discovery-server" { next }
+    NR > 1 && $1 == "fork-server" { sum += $3 + $4; next }
     NR > 1 && $1 != "monitor" { n++; sum += $3 + $4 } END { printf "CPU: %.1f s in all %d agents\n", sum, n }' \
     "$tmp/rt/processes.csv"
   printf '{"completed":false,"error":%s,"scheduling":%s}\n' "$(jstr "$(grep -m1 '^error:' "$tmp/rt.txt" || tail -1 "$tmp/rt.txt")")" \
@@ -330,7 +333,8 @@ printf 'wall %.2f s (30 s simulated, after %s s to first step); worst step lag o
   "$rt_wall" "$rt_first" "$worst"
 printf 'largest lag at the last step %s ms; samples the monitor held: %s\n' "$last" "${held:-0}"
 read -r rt_cpu rt_mon rt_n rt_all < <(awk -F, 'NR > 1 && $1 == "monitor" { mon = $3 + $4; next }
-  NR > 1 && $1 == "fork-server" { sum += $3 + $4; next } NR > 1 { n++; sum += $3 + $4 }
+  NR > 1 && $1 == "discovery-server" { next }
+    NR > 1 && $1 == "fork-server" { sum += $3 + $4; next } NR > 1 { n++; sum += $3 + $4 }
   END { printf "%.3f %.3f %d %.1f\n", sum / n, mon, n, sum }' "$tmp/rt/processes.csv")
 echo "CPU: $rt_cpu s per agent (mean), monitor $rt_mon s, all $rt_n agents $rt_all s over 30 s"
 converged=$(grep -E "converged:" "$tmp/rt.txt" || true)

@@ -75,6 +75,7 @@ for r in $(seq 1 "$repeat"); do
   grep -v ' -$' "$out.lags" | sort -k4 -g | awk '{ v[NR] = $4; s += $4; t += $5 } END { if (NR)
     printf "context switches per agent per second: voluntary median %.1f (mean %.1f), involuntary mean %.1f\n", v[int((NR + 1) / 2)], s / NR, t / NR }'
   awk -F, 'NR > 1 && $1 == "monitor" { mon = $3 + $4; mv = $6; next }
+    NR > 1 && $1 == "discovery-server" { next }
     NR > 1 && $1 == "fork-server" { next } NR > 1 { k++; sum += $3 + $4 }
     END { printf "CPU: %.3f s per agent, monitor %.2f s (%s voluntary switches)\n", sum / k, mon, mv }' "$out/processes.csv"
   grep -E "converged:" "$out.txt" || true

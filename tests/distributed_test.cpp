@@ -128,6 +128,7 @@ TEST(Distributed, PaperRunIsByteIdenticalToSim) {
   const std::string procs = read(dir / "run/processes.csv");
   EXPECT_NE(procs.find("\nfork-server,exited with code 0,"), std::string::npos) << procs;
   EXPECT_NE(procs.find("\nwing,exited with code 0,"), std::string::npos) << procs;
+  EXPECT_EQ(procs.find("discovery-server"), std::string::npos) << procs;  // static discovery: none
   EXPECT_TRUE(processes_with({"--run", run_id("paper")}).empty());
   remove_if_passed(dir);
 }
@@ -669,6 +670,9 @@ TEST(Faults, ALongGapInTheTransientOfA100UavTreeConvergesAlikeInSimAndLockstep) 
       << "trajectories differ";
   EXPECT_EQ(comparable_summary(read(dir / "run/summary.json")),
             comparable_summary(read(dir / "sim/summary.json")));
+  // Above 20 UAVs the run has a Discovery Server of its own: its row, stopped once all had left.
+  EXPECT_NE(read(dir / "run/processes.csv").find("\ndiscovery-server,stopped at the end,"), std::string::npos)
+      << read(dir / "run/processes.csv");
   EXPECT_TRUE(processes_with({"--run", run_id("resync100")}).empty());
   remove_if_passed(dir);
 }

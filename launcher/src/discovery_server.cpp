@@ -7,6 +7,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <chrono>
 #include <fstream>
 #include <sstream>
@@ -83,15 +84,17 @@ void LocalDiscoveryServer::stop() {
   ::kill(pid_, SIGTERM);
   const auto until = Clock_t::now() + std::chrono::seconds(3);
   int st = 0;
-  while (::waitpid(pid_, &st, WNOHANG) != pid_) {
+  rusage ru{};
+  while (::wait4(pid_, &st, WNOHANG, &ru) != pid_) {
     if (Clock_t::now() > until) {
       ::kill(pid_, SIGKILL);
-      ::waitpid(pid_, &st, 0);
+      while (::wait4(pid_, &st, 0, &ru) < 0 && errno == EINTR) {
+      }
       break;
     }
     std::this_thread::sleep_for(kExitPoll);
   }
-  pid_ = -1;
+  reaped(st, ru);
 }
 
 }  // namespace wingman::launcher

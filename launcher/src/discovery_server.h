@@ -1,6 +1,8 @@
 // `--discovery-server auto`: the run's own Fast DDS Discovery Server.
 #pragma once
 
+#include <sys/resource.h>
+
 #include <filesystem>
 #include <string>
 
@@ -19,15 +21,28 @@ class LocalDiscoveryServer {
   LocalDiscoveryServer& operator=(const LocalDiscoveryServer&) = delete;
   const std::string& address() const { return address_; }
   int pid() const { return pid_; }
-  /// The launcher's wait loop reaped it: it died during the run.
-  void reaped() { pid_ = -1; }
+  /// The launcher's wait loop reaped it (it died during the run), with what wait4 said.
+  void reaped(int status, const rusage& usage) {
+    pid_ = -1;
+    status_ = status;
+    usage_ = usage;
+    ended_ = true;
+  }
   /// SIGTERM, up to 3 s, then SIGKILL; always reaped.
   void stop();
+  /// Whether it has been reaped; then its wait status and its resource use (wait4), for
+  /// OUT/processes.csv.
+  bool ended() const { return ended_; }
+  int status() const { return status_; }
+  const rusage& usage() const { return usage_; }
 
  private:
   std::filesystem::path log_;
   std::string address_;
   int pid_ = -1;
+  bool ended_ = false;
+  int status_ = 0;
+  rusage usage_{};
 };
 
 }  // namespace wingman::launcher

@@ -323,7 +323,7 @@ class Launch {
         continue;
       }
       if (server_ && pid == server_->pid()) {
-        server_->reaped();
+        server_->reaped(st, ru);
         if (failure_.empty() && !g_interrupt)
           fail("the discovery server " + util::describe_exit(st) + " (log: " +
                (logs_ / "discovery-server.log").string() + ")");
@@ -424,13 +424,20 @@ class Launch {
         reap_for(std::chrono::seconds(5));
       }
     }
+    dds_.reset();  // leave the domain before its discovery server goes
+    if (server_) {
+      server_->stop();
+      // Its row (first: it started first), keyed apart from every pid: what relaying the
+      // formation's discovery cost.
+      children_[-1] = Child{"discovery-server", (logs_ / "discovery-server.log").string(), false, false,
+                            server_->status(), server_->usage(), false};
+      order_.insert(order_.begin(), -1);
+    }
     try {
       write_processes_csv(fs::path(o_.out) / "processes.csv", children_, order_);
     } catch (const std::exception& e) {
       std::cerr << "warning: " << e.what() << '\n';
     }
-    dds_.reset();  // leave the domain before its discovery server goes
-    if (server_) server_->stop();
     for (const auto& [pid, c] : children_)
       if (c.uav && !agent_ended_well(c.status) && failure_.empty() && !g_interrupt && !c.reported)
         std::cerr << "warning: UAV " << c.name << ": agent " << util::describe_exit(c.status)

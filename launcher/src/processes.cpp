@@ -2,6 +2,7 @@
 
 #include <sys/wait.h>
 
+#include <csignal>
 #include <cstdio>
 
 #include "wingman/runtime/process.h"
@@ -12,6 +13,14 @@ namespace fs = std::filesystem;
 
 namespace {
 double seconds(const timeval& t) { return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec); }
+
+/// How a process ended: its wait status, except that SIGTERM is how the launcher stops the
+/// run's Discovery Server once everyone has left (LocalDiscoveryServer::stop).
+std::string exit_text(const Child& c) {
+  if (c.name == "discovery-server" && WIFSIGNALED(c.status) && WTERMSIG(c.status) == SIGTERM)
+    return "stopped at the end";
+  return util::describe_exit(c.status);
+}
 }  // namespace
 
 void write_processes_csv(const fs::path& path, const std::map<int, Child>& children,
@@ -21,7 +30,7 @@ void write_processes_csv(const fs::path& path, const std::map<int, Child>& child
     const Child& c = children.at(pid);
     char row[256];
     std::snprintf(row, sizeof row, ",%s,%.3f,%.3f,%ld,%ld,%ld\n",
-                  c.running ? "running" : util::describe_exit(c.status).c_str(),
+                  c.running ? "running" : exit_text(c).c_str(),
                   seconds(c.usage.ru_utime), seconds(c.usage.ru_stime), c.usage.ru_maxrss, c.usage.ru_nvcsw, c.usage.ru_nivcsw);
     csv += c.name + row;
   }

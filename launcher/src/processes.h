@@ -11,17 +11,18 @@
 namespace wingman::launcher {
 
 struct Child {
-  std::string name;  ///< UAV id, "monitor" or "fork-server"
+  std::string name;  ///< UAV id, "monitor", "fork-server" or "discovery-server"
   std::string log;
   bool running = true;
   bool reported = false;  ///< its death was reported as a loss during the run
   int status = 0;
   rusage usage{};    ///< what wait4 reported when it was reaped
-  bool uav = true;   ///< an agent (not the monitor or the fork server)
+  bool uav = true;   ///< an agent (not the monitor, the fork server or the Discovery Server)
 };
 
-/// OUT/processes.csv: one row per process of the run (the monitor, the fork server the agents
-/// were forked from, then the agents in topological order): its exit, CPU time [s] and peak
+/// OUT/processes.csv: one row per process of the run (the run's own Discovery Server when it has
+/// one, the fork server the agents were forked from, the monitor, then the agents in
+/// topological order): its exit, CPU time [s] and peak
 /// resident memory [KiB], and its context switches, voluntary (a thread slept: each wake-up) and
 /// involuntary (preempted), from wait4. The fork server's row holds what starting them cost it
 /// (its exec and linking once, two forks per agent); an agent's row what it cost from its fork.
