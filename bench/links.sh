@@ -32,9 +32,7 @@ tmp=$(mktemp -d)
 three_hosts lk 10.165.0
 pids=()
 cleanup() {
-  for p in "${pids[@]}"; do kill -9 "$p" 2>/dev/null || true; done
-  wait 2>/dev/null || true
-  for n in "${ns[@]}"; do ip netns del "$n" 2>/dev/null || true; done
+  three_hosts_down
   rm -rf "$tmp"
 }
 trap cleanup EXIT

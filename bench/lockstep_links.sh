@@ -42,9 +42,7 @@ tmp=$(mktemp -d)
 three_hosts ls 10.166.0
 pids=()
 cleanup() {
-  for p in "${pids[@]}"; do kill -9 "$p" 2>/dev/null || true; done
-  wait 2>/dev/null || true
-  for n in "${ns[@]}"; do ip netns del "$n" 2>/dev/null || true; done
+  three_hosts_down
   if [ -n "${KEEP:-}" ]; then mkdir -p "$KEEP" && cp -r "$tmp"/. "$KEEP"/; fi
   rm -rf "$tmp"
 }

@@ -8,6 +8,8 @@
 #   NET.3), `uavs` and `hosts` (the --hosts map); creates nothing, so that a cleanup trap set
 #   after it may always delete "${ns[@]}".
 # three_hosts_up: creates the namespaces (loopback up).
+# three_hosts_down: kills every process in `pids` (-9), reaps them and deletes the namespaces;
+#   for the caller's cleanup trap (safe before three_hosts_up and when called twice).
 # start_relay LOG DELAY_MS LOSS SEED: starts wingman_linkem between the namespaces, its output in
 #   LOG, and waits (5 s at most) until it is ready; sets `relay` to its pid and adds it to `pids`.
 # fly_formation OUT_PREFIX OPTIONS...: the monitor (--out OUT_PREFIX, output in
@@ -27,6 +29,13 @@ three_hosts() {
 three_hosts_up() {
   local n
   for n in "${ns[@]}"; do ip netns add "$n"; ip -n "$n" link set lo up; done
+}
+
+three_hosts_down() {
+  local p n
+  for p in "${pids[@]}"; do kill -9 "$p" 2>/dev/null || true; done
+  wait 2>/dev/null || true
+  for n in "${ns[@]}"; do ip netns del "$n" 2>/dev/null || true; done
 }
 
 start_relay() {

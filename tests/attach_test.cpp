@@ -27,6 +27,7 @@
 namespace fs = std::filesystem;
 using wingman::testing::processes_with;
 using wingman::testing::first_difference;
+using wingman::testing::fresh_dir;
 using wingman::testing::read;
 using wingman::testing::remove_if_passed;
 using wingman::testing::scenario_text;
@@ -43,10 +44,7 @@ const std::string kMonitor = (fs::path(WINGMAN_BIN).parent_path() / "wingman-mon
 std::string run_id(const std::string& name) { return "t-" + name + "-" + std::to_string(::getpid()); }
 
 fs::path temp_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("wingman_attach_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
+  return fresh_dir(fs::temp_directory_path() / ("wingman_attach_" + name + "_" + std::to_string(::getpid())));
 }
 
 /// Pids of the monitors of run RUN (its wingman-monitor processes, attached ones included).

@@ -53,6 +53,7 @@ const std::string kBase = "localhost/bookworm-base";
 const std::string kImage = "localhost/wingman:ctest";
 
 using wingman::testing::first_difference;
+using wingman::testing::fresh_dir;
 using wingman::testing::read;
 
 std::string tail(const std::string& s, std::size_t n = 3000) {
@@ -176,12 +177,7 @@ const std::string& prepared() {
 /// A run id unique to this test process.
 std::string run_id(const std::string& name) { return "ct-" + name + "-" + std::to_string(::getpid()); }
 
-fs::path temp_dir(const std::string& name) {
-  const fs::path d = kWork / (name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+fs::path temp_dir(const std::string& name) { return fresh_dir(kWork / (name + "_" + std::to_string(::getpid()))); }
 
 ProcessResult run_wingman(std::vector<std::string> args, seconds timeout) {
   args.insert(args.begin(), kWingman);

@@ -33,6 +33,7 @@ namespace {
 using wingman::testing::command_line;
 using wingman::testing::processes_with;
 using wingman::testing::first_difference;
+using wingman::testing::fresh_dir;
 using wingman::testing::read;
 using wingman::testing::scenario_text;
 using wingman::testing::write_text;
@@ -47,11 +48,7 @@ std::string run_id(const std::string& name) { return "t-" + name + "-" + std::to
 
 
 fs::path temp_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() /
-                     ("wingman_distributed_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
+  return fresh_dir(fs::temp_directory_path() / ("wingman_distributed_" + name + "_" + std::to_string(::getpid())));
 }
 
 /// Waits (bounded by `timeout`) until the launcher's output at `out` reports sim time >= `t_min`

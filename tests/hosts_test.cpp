@@ -39,6 +39,7 @@ namespace {
 
 using wingman::testing::processes_with;
 using wingman::testing::first_difference;
+using wingman::testing::fresh_dir;
 using wingman::testing::read;
 using wingman::testing::scenario_text;
 using wingman::testing::wait_for_text;
@@ -55,12 +56,7 @@ const std::string kLinkem = WINGMAN_LINKEM;
 std::string tag(const std::string& name) { return name + "-" + std::to_string(::getpid()); }
 
 
-fs::path temp_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("wingman_hosts_" + tag(name));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+fs::path temp_dir(const std::string& name) { return fresh_dir(fs::temp_directory_path() / ("wingman_hosts_" + tag(name))); }
 
 std::string join(const std::vector<std::string>& v) {
   std::string s;

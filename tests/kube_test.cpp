@@ -46,12 +46,7 @@ std::string describe(const ProcessResult& r) {
   return "exit code " + std::to_string(r.exit_code) + "\n" + r.out + r.err;
 }
 
-fs::path fresh(const std::string& name) {
-  const fs::path d = kOut / name;
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+fs::path fresh(const std::string& name) { return wingman::testing::fresh_dir(kOut / name); }
 
 /// A security folder for v7 in the test's folder `d` (ctest runs the tests in parallel).
 fs::path security_dir(const fs::path& d) {

@@ -26,6 +26,7 @@ namespace fs = std::filesystem;
 using wingman::testing::command_line;
 using wingman::testing::processes_with;
 using wingman::testing::first_difference;
+using wingman::testing::fresh_dir;
 using wingman::testing::read;
 using wingman::testing::wait_for_text;
 using wingman::testing::wait_or_kill;
@@ -43,10 +44,7 @@ const std::string kPaper = (kSource / "scenarios/paper.yaml").string();
 std::string run_id(const std::string& name) { return "s-" + name + "-" + std::to_string(::getpid()); }
 
 fs::path temp_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("wingman_security_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
+  return fresh_dir(fs::temp_directory_path() / ("wingman_security_" + name + "_" + std::to_string(::getpid())));
 }
 
 ProcessResult run(const std::vector<std::string>& argv, std::chrono::seconds timeout = std::chrono::seconds(120)) {

@@ -78,6 +78,13 @@ inline std::vector<std::string> command_line(const std::string& program,
   return v;
 }
 
+/// `dir`, emptied (whatever an earlier run of the test left) and created; returns it.
+inline std::filesystem::path fresh_dir(const std::filesystem::path& dir) {
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
 /// Removes a test's folder once the test has passed; a failed test keeps it (every process's log,
 /// the records) and says where.
 inline void remove_if_passed(const std::filesystem::path& dir) {

@@ -34,12 +34,7 @@ inline const std::filesystem::path kNodeModules = WINGMAN_TEST_NODE_MODULES;
 inline const std::filesystem::path kOut = WINGMAN_TEST_OUT_DIR;
 
 /// kOut/NAME, emptied and created.
-inline std::filesystem::path out_dir(const std::string& name) {
-  const std::filesystem::path d = kOut / name;
-  std::filesystem::remove_all(d);
-  std::filesystem::create_directories(d);
-  return d;
-}
+inline std::filesystem::path out_dir(const std::string& name) { return wingman::testing::fresh_dir(kOut / name); }
 
 struct Reply {
   int status = 0;  ///< HTTP status
