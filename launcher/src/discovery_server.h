@@ -26,13 +26,11 @@ class LocalDiscoveryServer {
     pid_ = -1;
     status_ = status;
     usage_ = usage;
-    ended_ = true;
   }
   /// SIGTERM, up to 3 s, then SIGKILL; always reaped.
   void stop();
-  /// Whether it has been reaped; then its wait status and its resource use (wait4), for
+  /// Once it has been reaped: its wait status and its resource use (wait4), for
   /// OUT/processes.csv.
-  bool ended() const { return ended_; }
   int status() const { return status_; }
   const rusage& usage() const { return usage_; }
 
@@ -40,7 +38,6 @@ class LocalDiscoveryServer {
   std::filesystem::path log_;
   std::string address_;
   int pid_ = -1;
-  bool ended_ = false;
   int status_ = 0;
   rusage usage_{};
 };

@@ -12,7 +12,6 @@
 #include <iostream>
 #include <map>
 #include <memory>
-#include <thread>
 
 #include "discovery_server.h"
 #include "participant_ids.h"
